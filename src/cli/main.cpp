@@ -26,6 +26,7 @@
 #include "autosculpt/sculpt/animation_export.h"
 #include "autosculpt/sculpt/replay.h"
 #include "cli/args.h"
+#include "cli/commands.h"
 
 using namespace autosculpt;
 
@@ -41,23 +42,23 @@ constexpr const char* kMainUsage =
     "                      predict the strokes still missing from frame K\n"
     "  replay SESSION -o OUT.glb [--obj-dir DIR] [--fps F]\n"
     "                      replay every frame and export the animation (glTF 2.0)\n"
-    "  demo SESSION        predict the last frame and print what was predicted\n"
+    "  demo SESSION        predict the last frame and print what was predicted\n";
+constexpr const char* kMainUsageTail =
     "\n"
     "Run 'autosculpt <command> --help' for a command's options.\n"
     "Exit status: 0 success, 2 bad input or usage, 1 internal error.\n";
 
-// Reads a session and gives every frame its real shape: frames whose file
-// gave no `mesh` are replayed with the sculpting engine.
-Session load(const std::string& path) {
-  Session s = read_session(path);
-  try {
-    replay_session(s);
-  } catch (const Error& e) {
-    if (!e.file().empty()) throw;
-    throw Error(path, e.path(), e.message());
+// The built-in commands above, then every command registered through cli::Registrar.
+std::string main_usage() {
+  std::string u = kMainUsage;
+  for (const cli::Command& c : cli::commands()) {
+    std::string head = "  " + c.name + " " + c.synopsis;
+    u += head + "\n                      " + c.summary + "\n";
   }
-  return s;
+  return u + kMainUsageTail;
 }
+
+Session load(const std::string& path) { return cli::load_session(path); }
 
 std::string method_list() {
   std::string s;
@@ -302,17 +303,18 @@ int main(int argc, char** argv) {
   std::vector<std::string> args(argv + 1, argv + argc);
   try {
     if (args.empty()) {
-      std::fputs(kMainUsage, stderr);
+      std::fputs(main_usage().c_str(), stderr);
       return 2;
     }
     const std::string cmd = args[0];
     args.erase(args.begin());
     if (cmd == "--help" || cmd == "-h" || cmd == "help") {
-      std::fputs(kMainUsage, stdout);
+      std::fputs(main_usage().c_str(), stdout);
       return 0;
     }
-    const std::map<std::string, std::function<int(const std::vector<std::string>&)>> commands = {
+    std::map<std::string, std::function<int(const std::vector<std::string>&)>> commands = {
         {"info", cmd_info}, {"validate", cmd_validate}, {"predict", cmd_predict}, {"replay", cmd_replay}, {"demo", cmd_demo}};
+    for (const cli::Command& c : cli::commands()) commands.emplace(c.name, c.run);
     auto it = commands.find(cmd);
     if (it == commands.end()) throw cli::UsageError("unknown command '" + cmd + "' (try autosculpt --help)");
     return it->second(args);
