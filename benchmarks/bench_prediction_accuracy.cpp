@@ -82,47 +82,6 @@ Eigen::Affine3d fit_rigid(const std::vector<Vec3>& src, const std::vector<Vec3>&
   return t;
 }
 
-// The creature's body (similarity/synthetic.cpp): a surface of revolution
-// r(z) = 1 + 0.15 sin(1.3 z), z in [0, 4], closed by hemispherical caps.
-TriangleMesh body_mesh(int rings, int segments) {
-  TriangleMesh m;
-  auto r_of = [](double z) { return 1.0 + 0.15 * std::sin(1.3 * z); };
-  std::vector<std::pair<double, double>> profile;  // (z, radius)
-  const int cap = rings / 6 + 2;
-  const double r0 = r_of(0), r1 = r_of(4);
-  for (int k = 1; k < cap; ++k) {
-    const double a = 0.5 * M_PI * k / cap;
-    profile.push_back({-r0 * std::cos(a), r0 * std::sin(a)});
-  }
-  for (int k = 0; k <= rings; ++k) {
-    const double z = 4.0 * k / rings;
-    profile.push_back({z, r_of(z)});
-  }
-  for (int k = cap - 1; k >= 1; --k) {
-    const double a = 0.5 * M_PI * k / cap;
-    profile.push_back({4.0 + r1 * std::cos(a), r1 * std::sin(a)});
-  }
-  m.positions.push_back(Vec3(0, 0, -r0));
-  for (const auto& [z, r] : profile)
-    for (int j = 0; j < segments; ++j) {
-      const double t = 2 * M_PI * j / segments;
-      m.positions.push_back(Vec3(r * std::cos(t), r * std::sin(t), z));
-    }
-  m.positions.push_back(Vec3(0, 0, 4.0 + r1));
-  const int nr = static_cast<int>(profile.size());
-  auto v = [segments](int ring, int j) { return 1 + ring * segments + (j % segments); };
-  for (int j = 0; j < segments; ++j) m.triangles.push_back({0, v(0, j + 1), v(0, j)});
-  for (int k = 0; k + 1 < nr; ++k)
-    for (int j = 0; j < segments; ++j) {
-      m.triangles.push_back({v(k, j), v(k, j + 1), v(k + 1, j + 1)});
-      m.triangles.push_back({v(k, j), v(k + 1, j + 1), v(k + 1, j)});
-    }
-  const int top = static_cast<int>(m.positions.size()) - 1;
-  for (int j = 0; j < segments; ++j) m.triangles.push_back({v(nr - 1, j), v(nr - 1, j + 1), top});
-  m.compute_vertex_normals();
-  return m;
-}
-
 struct Tally {
   int hits = 0, total = 0;
   std::vector<double> errors;  // % of diagonal
@@ -216,7 +175,7 @@ int main(int argc, char** argv) {
         pair.source.index = 0;
         pair.current.index = 1;
         // Meshes: F(k-1)'s body; F(k) either the moved body or a bare copy.
-        TriangleMesh body = body_mesh(48, 48);
+        TriangleMesh body = syn::make_body_mesh(48, 48);
         for (Vec3& p : body.positions) p = S * p;
         body.compute_vertex_normals();
         pair.source.start.kind = StartShape::Kind::Mesh;
@@ -225,7 +184,7 @@ int main(int argc, char** argv) {
         pair.current.start.kind = StartShape::Kind::Copy;
         pair.current.start.copy_of = 0;
         if (v.shape != 2) {
-          TriangleMesh moved = v.shape == 1 ? body_mesh(70, 64) : body_mesh(48, 48);
+          TriangleMesh moved = v.shape == 1 ? syn::make_body_mesh(70, 64) : syn::make_body_mesh(48, 48);
           for (Vec3& p : moved.positions) p = S * syn::move_point(m, fo.amount, p);
           moved.compute_vertex_normals();
           pair.current.mesh.kind = MeshRef::Kind::Inline;

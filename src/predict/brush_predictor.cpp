@@ -140,10 +140,11 @@ struct BrushPredictor::Impl {
 
   FrameMatcher matcher;
 
-  // Forward deformation over the source samples mapped by the current
-  // frame's manipulations (rebuilt when they change).
+  // Forward deformation over the source samples, built once per source frame
+  // and warm-started from update to update; initialised from the robust
+  // pre-alignment at the first update and whenever the frame's manipulations change.
   DeformationSolver forward;
-  Eigen::Affine3d forward_map = Eigen::Affine3d::Identity();
+  Eigen::Affine3d forward_manip = Eigen::Affine3d::Identity();
   bool forward_ready = false;
 
   // Target frame F(k) surface (rebuilt when its mesh changes).
@@ -203,6 +204,7 @@ void BrushPredictor::set_source(const Keyframe& source) {
   if (s.source.current_mesh && !s.source.current_mesh->empty())
     s.src_surface = std::make_unique<SurfaceQuery>(*s.source.current_mesh);
   s.matcher.set_source(s.src_strokes);
+  s.forward.set_source(s.src_pts, s.opt.graph);
   s.forward_ready = false;
   s.tgt_mesh.reset();
   s.tgt_surface.reset();
@@ -284,14 +286,11 @@ Hints BrushPredictor::predict(const Keyframe& target) {
     }
     fitness.swap(kept);
   }
-  const Mat3 align_normals = align.linear().inverse().transpose();
   const double align_scale = std::cbrt(std::abs(align.linear().determinant()));
-  if (!s.forward_ready || !affine_equal(align, s.forward_map)) {
-    std::vector<Vec3> mapped;
-    mapped.reserve(s.src_pts.size());
-    for (const Vec3& p : s.src_pts) mapped.push_back(align * p);
-    s.forward.set_source(mapped, s.opt.graph);
-    s.forward_map = align;
+  const DeformationSolveOptions& fo = s.opt.refine ? s.opt.refine_solve : s.opt.interactive_solve;
+  if (!s.forward_ready || !affine_equal(manip, s.forward_manip) || !fo.warm_start) {
+    s.forward.set_similarity(align);
+    s.forward_manip = manip;
     s.forward_ready = true;
   }
   const std::size_t handle_count = fitness.size();
@@ -394,8 +393,9 @@ Hints BrushPredictor::predict(const Keyframe& target) {
     }
   }
 
-  // 5. Forward pass.
-  const DeformationSolveOptions& fo = s.opt.refine ? s.opt.refine_solve : s.opt.interactive_solve;
+  // 5. Forward pass (warm: the state is the previous update's solution, or the pre-alignment).
+  DeformationSolveOptions fwd = fo;
+  fwd.warm_start = true;
   DeformationSolver::CorrespondenceUpdate update;
   if (!surface_prior.empty()) {
     update = [&](const DeformationSolver& solver, std::vector<PointTarget>& targets) {
@@ -409,7 +409,7 @@ Hints BrushPredictor::predict(const Keyframe& target) {
   }
   bool solved = false;
   if (!fitness.empty() || !sculpt.empty()) {
-    s.forward.solve(fitness, sculpt, fo, update);
+    s.forward.solve(fitness, sculpt, fwd, update);
     solved = true;
     if (!transfer && !sculpt.empty()) {
       // Without a surface correspondence, E_sculpt's targets are the surface
@@ -418,7 +418,7 @@ Hints BrushPredictor::predict(const Keyframe& target) {
         const SurfacePoint sp = tsurf->closest(s.forward.deformed_point(st.point));
         if (sp.triangle >= 0) st.target = sp.point;
       }
-      s.forward.solve(fitness, sculpt, fo, update);
+      s.forward.solve(fitness, sculpt, fwd, update);
     }
   }
   s.timings.forward = ms_since(t);
@@ -457,12 +457,11 @@ Hints BrushPredictor::predict(const Keyframe& target) {
       o.frame = target.index;
       o.has_normal = o.has_pressure = o.has_radius = true;
       if (solved) {
-        const Vec3 mapped = align * s.src_pts[static_cast<std::size_t>(pi)];
         o.p = s.forward.deformed_point(pi);
-        const Mat3 J = s.forward.jacobian_at(mapped);
-        const double rs = std::cbrt(std::abs(J.determinant())) * align_scale;
+        const Mat3 J = s.forward.point_jacobian(pi);
+        const double rs = std::cbrt(std::abs(J.determinant()));
         o.radius = src.samples[i].radius * (std::isfinite(rs) && rs > 0 ? rs : align_scale);
-        const Vec3 nn = J.inverse().transpose() * (align_normals * src.samples[i].n);
+        const Vec3 nn = J.inverse().transpose() * src.samples[i].n;
         o.n = nn.allFinite() && nn.norm() > 0 ? Vec3(nn.normalized()) : src.samples[i].n;
         radius_scale_sum += o.radius / std::max(src.samples[i].radius, std::numeric_limits<double>::min());
       } else {

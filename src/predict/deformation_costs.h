@@ -12,6 +12,7 @@
 // weight schedule needs no problem rebuild. All lengths are in the solver's
 // normalised units (scene units divided by the scene length), chi = 0.
 #include <ceres/ceres.h>
+#include <ceres/rotation.h>
 
 #include <array>
 #include <cmath>
@@ -170,6 +171,90 @@ private:
   const double* w_;
   const double* phi_;
   double mult_;
+};
+
+// ---------------------------------------------------------------------------
+// The naive reference configuration (DeformationSolveOptions::reference): the
+// same residuals written once for automatic differentiation, and the
+// confidence phi of a fitness residual as a parameter with E_conf (Eq. 11) as
+// its own residual. Benchmarks compare against it; the solver never uses it
+// otherwise.
+
+/// E_rigid (Eq. 8) for autodiff: AutoDiffCostFunction<NaiveRigid, 6, 9>.
+struct NaiveRigid {
+  const double* w;
+  template <typename T>
+  bool operator()(const T* a, T* r) const {
+    const T s(*w);
+    auto dot = [&](int i, int j) { return a[i] * a[j] + a[i + 1] * a[j + 1] + a[i + 2] * a[j + 2]; };
+    r[0] = s * dot(0, 3);
+    r[1] = s * dot(0, 6);
+    r[2] = s * dot(3, 6);
+    r[3] = s * (T(1) - dot(0, 0));
+    r[4] = s * (T(1) - dot(3, 3));
+    r[5] = s * (T(1) - dot(6, 6));
+    return true;
+  }
+};
+
+/// E_reg (Eq. 9) for autodiff: AutoDiffCostFunction<NaiveReg, 3, 9, 3, 3>.
+struct NaiveReg {
+  Vec3 d;
+  const double* w;
+  template <typename T>
+  bool operator()(const T* A, const T* di, const T* dj, T* r) const {
+    const T s(*w);
+    for (int row = 0; row < 3; ++row) {
+      T ad = A[row] * d[0] + A[3 + row] * d[1] + A[6 + row] * d[2];
+      r[row] = s * (ad - T(d[row]) + di[row] - dj[row]);
+    }
+    return true;
+  }
+};
+
+/// E_fitness (Eq. 10, phi a parameter: the last block) or E_sculpt (Eq. 12,
+/// no phi block) for autodiff, over [A_0, delta_0, ..., R (4), T (3), (phi)]:
+/// DynamicAutoDiffCostFunction<NaivePoint, 4>.
+struct NaivePoint {
+  Vec3 p, t;
+  std::vector<double> wm;
+  std::vector<Vec3> g;
+  const double* w;
+  bool with_phi;
+  double mult;
+  template <typename T>
+  bool operator()(T const* const* params, T* r) const {
+    const std::size_t n = g.size();
+    T q[3] = {T(0), T(0), T(0)};
+    for (std::size_t m = 0; m < n; ++m) {
+      const T* A = params[2 * m];
+      const T* d = params[2 * m + 1];
+      const Vec3 e = p - g[m];
+      for (int row = 0; row < 3; ++row)
+        q[row] += T(wm[m]) * (A[row] * e[0] + A[3 + row] * e[1] + A[6 + row] * e[2] + T(g[m][row]) + d[row]);
+    }
+    // Eigen quaternion order (x, y, z, w): ceres::QuaternionRotatePoint wants (w, x, y, z).
+    const T* qx = params[2 * n];
+    const T wxyz[4] = {qx[3], qx[0], qx[1], qx[2]};
+    T Rq[3];
+    ceres::QuaternionRotatePoint(wxyz, q, Rq);
+    const T* tr = params[2 * n + 1];
+    T s = T(*w * std::sqrt(mult));
+    if (with_phi) s = s * params[2 * n + 2][0];
+    for (int k = 0; k < 3; ++k) r[k] = s * (Rq[k] + tr[k] - T(t[k]));
+    return true;
+  }
+};
+
+/// E_conf (Eq. 11) for one confidence: sqrt(eta) (1 - phi^2), AutoDiffCostFunction<NaiveConf, 1, 1>.
+struct NaiveConf {
+  const double* w;
+  double mult;
+  template <typename T>
+  bool operator()(const T* phi, T* r) const {
+    r[0] = T(*w * std::sqrt(mult)) * (T(1) - phi[0] * phi[0]);
+    return true;
+  }
 };
 
 }  // namespace autosculpt::detail

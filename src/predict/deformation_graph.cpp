@@ -87,10 +87,45 @@ struct DeformationSolver::Impl {
   std::array<double, 3> T{0, 0, 0};
 
   // Square roots of the current weights, read by the cost functors.
-  double sw_alpha = 0, sw_beta = 0, sw_gamma = 0, sw_xi = 0;
+  double sw_alpha = 0, sw_beta = 0, sw_gamma = 0, sw_xi = 0, sw_eta = 0;
   std::vector<double> phi;  // per fitness target
 
   mutable std::vector<Mat3> affines_cache;
+
+  // The Ceres problem kept between solves: parameter blocks and the E_rigid
+  // and E_reg residuals are built once per graph; each solve swaps only the
+  // point residuals (fitness and sculpt).
+  std::unique_ptr<ceres::Problem> problem;
+  std::vector<ceres::ResidualBlockId> point_blocks;
+  std::shared_ptr<ceres::ParameterBlockOrdering> ordering;
+
+  void build_structure() {
+    ceres::Problem::Options popt;
+    popt.enable_fast_removal = true;
+    problem = std::make_unique<ceres::Problem>(popt);
+    point_blocks.clear();
+    for (std::size_t i = 0; i < nodes.size(); ++i) {
+      problem->AddParameterBlock(A[i].data(), 9);
+      problem->AddParameterBlock(delta[i].data(), 3);
+      problem->AddResidualBlock(new detail::RigidCost(&sw_alpha), nullptr, A[i].data());
+      for (int j : edges[i]) {
+        const std::size_t jj = static_cast<std::size_t>(j);
+        problem->AddResidualBlock(new detail::RegCost(nodes[jj] - nodes[i], &sw_beta), nullptr, A[i].data(),
+                                  delta[i].data(), delta[jj].data());
+      }
+    }
+    problem->AddParameterBlock(quat.data(), 4, new ceres::EigenQuaternionManifold());
+    problem->AddParameterBlock(T.data(), 3);
+    // The global R and T touch every fitness residual: eliminated early they
+    // would make the whole normal matrix dense. Order them last.
+    ordering = std::make_shared<ceres::ParameterBlockOrdering>();
+    for (std::size_t i = 0; i < nodes.size(); ++i) {
+      ordering->AddElementToGroup(A[i].data(), 0);
+      ordering->AddElementToGroup(delta[i].data(), 0);
+    }
+    ordering->AddElementToGroup(quat.data(), 1);
+    ordering->AddElementToGroup(T.data(), 1);
+  }
 
   Skin skin_of(const Vec3& pn) const {
     Skin s;
@@ -218,9 +253,34 @@ void DeformationSolver::set_source(const std::vector<Vec3>& points, const Deform
   s.skins.clear();
   for (const Vec3& p : s.points) s.skins.push_back(s.skin_of(p));
   s.reset();
+  s.problem.reset();  // parameter blocks point into A and delta: rebuilt lazily
+  s.point_blocks.clear();
 }
 
 void DeformationSolver::reset() { impl_->reset(); }
+
+void DeformationSolver::set_similarity(const Eigen::Affine3d& M) {
+  Impl& s = *impl_;
+  if (!M.matrix().allFinite()) throw Error("deformation: the initial similarity is not finite");
+  const double det = M.linear().determinant();
+  const double scale = std::cbrt(std::abs(det));
+  if (!(scale > 0)) throw Error("deformation: the initial similarity is singular");
+  Eigen::JacobiSVD<Mat3> svd(M.linear() / scale, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Mat3 D = Mat3::Identity();
+  if ((svd.matrixU() * svd.matrixV().transpose()).determinant() < 0) D(2, 2) = -1;
+  const Mat3 R = svd.matrixU() * D * svd.matrixV().transpose();
+  // Normalised units (chi = 0): y_n = s R x_n + (s R chi + t - chi) / L; the
+  // local part q(x) = s x (A_i = s I, delta_i = (s - 1) g_i), then R q + T.
+  const Eigen::Quaterniond q(R);
+  s.quat = {q.x(), q.y(), q.z(), q.w()};
+  const Vec3 Tn = (scale * R * s.chi + M.translation() - s.chi) / s.L;
+  s.T = {Tn.x(), Tn.y(), Tn.z()};
+  for (std::size_t i = 0; i < s.nodes.size(); ++i) {
+    s.A[i] = {scale, 0, 0, 0, scale, 0, 0, 0, scale};
+    const Vec3 d = (scale - 1.0) * s.nodes[i];
+    s.delta[i] = {d.x(), d.y(), d.z()};
+  }
+}
 
 std::size_t DeformationSolver::point_count() const { return impl_->points.size(); }
 std::size_t DeformationSolver::node_count() const { return impl_->nodes.size(); }
@@ -241,6 +301,16 @@ Vec3 DeformationSolver::deform(const Vec3& p) const {
 Mat3 DeformationSolver::jacobian_at(const Vec3& p) const {
   const Impl& s = *impl_;
   const Skin sk = s.skin_of(s.to_norm(p));
+  Mat3 J = Mat3::Zero();
+  for (std::size_t m = 0; m < sk.node.size(); ++m)
+    J += sk.w[m] * Eigen::Map<const Mat3>(s.A[static_cast<std::size_t>(sk.node[m])].data());
+  if (sk.node.empty()) J = Mat3::Identity();
+  return s.R() * J;
+}
+
+Mat3 DeformationSolver::point_jacobian(int i) const {
+  const Impl& s = *impl_;
+  const Skin& sk = s.skins.at(static_cast<std::size_t>(i));
   Mat3 J = Mat3::Zero();
   for (std::size_t m = 0; m < sk.node.size(); ++m)
     J += sk.w[m] * Eigen::Map<const Mat3>(s.A[static_cast<std::size_t>(sk.node[m])].data());
@@ -295,23 +365,16 @@ DeformationReport DeformationSolver::solve(std::vector<PointTarget> fitness, con
   s.sw_xi = std::sqrt(w.xi);
   s.phi.assign(fitness.size(), 1.0);
 
-  ceres::Problem::Options popt;
-  popt.enable_fast_removal = true;
-  ceres::Problem problem(popt);
-  for (std::size_t i = 0; i < s.nodes.size(); ++i) {
-    problem.AddParameterBlock(s.A[i].data(), 9);
-    problem.AddParameterBlock(s.delta[i].data(), 3);
-    problem.AddResidualBlock(new detail::RigidCost(&s.sw_alpha), nullptr, s.A[i].data());
-    for (int j : s.edges[i]) {
-      const std::size_t jj = static_cast<std::size_t>(j);
-      problem.AddResidualBlock(new detail::RegCost(s.nodes[jj] - s.nodes[i], &s.sw_beta), nullptr, s.A[i].data(),
-                               s.delta[i].data(), s.delta[jj].data());
-    }
+  const bool ref = options.reference;
+  std::unique_ptr<ceres::Problem> ref_problem;  // reference: rebuilt for every solve
+  std::vector<std::array<double, 1>> phi_param;  // reference: phi as parameters
+  if (!ref && !s.problem) s.build_structure();
+  ceres::Problem* problem = s.problem.get();
+  if (!ref) {
+    for (ceres::ResidualBlockId id : s.point_blocks) problem->RemoveResidualBlock(id);
+    s.point_blocks.clear();
   }
-  problem.AddParameterBlock(s.quat.data(), 4, new ceres::EigenQuaternionManifold());
-  problem.AddParameterBlock(s.T.data(), 3);
 
-  std::vector<ceres::ResidualBlockId> fit_blocks;
   // Representatives of the fitness targets and how many targets each stands for.
   std::vector<int> rep_of;        // fitness index -> representative slot
   std::vector<int> rep_target;    // slot -> fitness index
@@ -321,7 +384,8 @@ DeformationReport DeformationSolver::solve(std::vector<PointTarget> fitness, con
     rep_target.clear();
     rep_count.clear();
     const double cap = options.max_fitness_per_node * static_cast<double>(s.nodes.size());
-    if (options.max_fitness_per_node <= 0 || static_cast<double>(fitness.size()) <= cap || !(s.node_spacing > 0)) {
+    if (ref || options.max_fitness_per_node <= 0 || static_cast<double>(fitness.size()) <= cap ||
+        !(s.node_spacing > 0)) {
       for (std::size_t c = 0; c < fitness.size(); ++c) {
         rep_of[c] = static_cast<int>(c);
         rep_target.push_back(static_cast<int>(c));
@@ -351,7 +415,10 @@ DeformationReport DeformationSolver::solve(std::vector<PointTarget> fitness, con
       rep_count[static_cast<std::size_t>(it->second)] += 1.0;
     }
   };
-  auto add_point = [&](const PointTarget& t, const double* sw, const double* phi, double multiplicity) {
+  // A point residual: analytic (PointCost, phi read through a pointer) or, in
+  // the reference configuration, autodiff with phi as a parameter block.
+  auto add_point = [&](const PointTarget& t, const double* sw, std::size_t fit_index, bool is_fitness,
+                       double multiplicity) {
     const Skin& sk = s.skins[static_cast<std::size_t>(t.point)];
     std::vector<Vec3> g;
     std::vector<double*> blocks;
@@ -362,93 +429,138 @@ DeformationReport DeformationSolver::solve(std::vector<PointTarget> fitness, con
     }
     blocks.push_back(s.quat.data());
     blocks.push_back(s.T.data());
-    return problem.AddResidualBlock(
-        new detail::PointCost(s.points[static_cast<std::size_t>(t.point)], s.to_norm(t.target), sk.w, std::move(g),
-                              sw, phi, multiplicity),
-        nullptr, blocks);
-  };
-  auto add_fitness = [&]() {
-    for (ceres::ResidualBlockId id : fit_blocks) problem.RemoveResidualBlock(id);
-    fit_blocks.clear();
-    s.phi.resize(fitness.size(), 1.0);
-    thin();
-    for (std::size_t r = 0; r < rep_target.size(); ++r) {
-      const std::size_t c = static_cast<std::size_t>(rep_target[r]);
-      fit_blocks.push_back(add_point(fitness[c], &s.sw_gamma, &s.phi[c], rep_count[r]));
+    const Vec3 p = s.points[static_cast<std::size_t>(t.point)];
+    const Vec3 target = s.to_norm(t.target);
+    if (!ref) {
+      s.point_blocks.push_back(problem->AddResidualBlock(
+          new detail::PointCost(p, target, sk.w, std::move(g), sw, is_fitness ? &s.phi[fit_index] : nullptr,
+                                multiplicity),
+          nullptr, blocks));
+      return;
+    }
+    auto* f = new ceres::DynamicAutoDiffCostFunction<detail::NaivePoint, 4>(
+        new detail::NaivePoint{p, target, sk.w, g, sw, is_fitness, multiplicity});
+    for (std::size_t m = 0; m < sk.node.size(); ++m) {
+      f->AddParameterBlock(9);
+      f->AddParameterBlock(3);
+    }
+    f->AddParameterBlock(4);
+    f->AddParameterBlock(3);
+    if (is_fitness) {
+      f->AddParameterBlock(1);
+      blocks.push_back(phi_param[fit_index].data());
+    }
+    f->SetNumResiduals(3);
+    problem->AddResidualBlock(f, nullptr, blocks);
+    if (is_fitness) {
+      problem->AddResidualBlock(new ceres::AutoDiffCostFunction<detail::NaiveConf, 1, 1>(
+                                    new detail::NaiveConf{&s.sw_eta, multiplicity}),
+                                nullptr, phi_param[fit_index].data());
+      problem->SetParameterLowerBound(phi_param[fit_index].data(), 0, 0.0);
+      problem->SetParameterUpperBound(phi_param[fit_index].data(), 0, 1.0);
     }
   };
-  add_fitness();
-  for (const PointTarget& t : sc) add_point(t, &s.sw_xi, nullptr, 1.0);
+  auto build = [&]() {
+    s.phi.resize(fitness.size(), 1.0);
+    thin();
+    if (ref) {
+      // The naive set-up: a new problem with every residual, autodiff.
+      ref_problem = std::make_unique<ceres::Problem>();
+      problem = ref_problem.get();
+      phi_param.assign(fitness.size(), {1.0});
+      for (std::size_t c = 0; c < fitness.size(); ++c) phi_param[c][0] = s.phi[c];
+      for (std::size_t i = 0; i < s.nodes.size(); ++i) {
+        problem->AddResidualBlock(new ceres::AutoDiffCostFunction<detail::NaiveRigid, 6, 9>(
+                                      new detail::NaiveRigid{&s.sw_alpha}),
+                                  nullptr, s.A[i].data());
+        for (int j : s.edges[i]) {
+          const std::size_t jj = static_cast<std::size_t>(j);
+          problem->AddResidualBlock(new ceres::AutoDiffCostFunction<detail::NaiveReg, 3, 9, 3, 3>(
+                                        new detail::NaiveReg{s.nodes[jj] - s.nodes[i], &s.sw_beta}),
+                                    nullptr, s.A[i].data(), s.delta[i].data(), s.delta[jj].data());
+        }
+      }
+      problem->AddParameterBlock(s.quat.data(), 4, new ceres::EigenQuaternionManifold());
+      problem->AddParameterBlock(s.T.data(), 3);
+    } else {
+      for (ceres::ResidualBlockId id : s.point_blocks) problem->RemoveResidualBlock(id);
+      s.point_blocks.clear();
+    }
+    for (std::size_t r = 0; r < rep_target.size(); ++r) {
+      const std::size_t c = static_cast<std::size_t>(rep_target[r]);
+      add_point(fitness[c], &s.sw_gamma, c, true, rep_count[r]);
+    }
+    for (const PointTarget& t : sc) add_point(t, &s.sw_xi, 0, false, 1.0);
+  };
+  build();
 
   ceres::Solver::Options sopt;
-  sopt.minimizer_type = ceres::TRUST_REGION;
-  sopt.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
-  sopt.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
-  sopt.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
-  sopt.num_threads = std::max(1, options.num_threads);
-  sopt.max_num_iterations = std::max(1, options.lm_iterations);
+  if (!ref) {
+    sopt.minimizer_type = ceres::TRUST_REGION;
+    sopt.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+    sopt.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+    sopt.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
+    sopt.num_threads = std::max(1, options.num_threads);
+    sopt.max_num_iterations = std::max(1, options.lm_iterations);
+    sopt.function_tolerance = 1e-12;
+    sopt.gradient_tolerance = 1e-14;
+    sopt.parameter_tolerance = 1e-12;
+    sopt.linear_solver_ordering = s.ordering;
+  }
   sopt.logging_type = ceres::SILENT;
   sopt.minimizer_progress_to_stdout = false;
-  sopt.function_tolerance = 1e-12;
-  sopt.gradient_tolerance = 1e-14;
-  sopt.parameter_tolerance = 1e-12;
 
-  // The global R and T touch every fitness residual: eliminated early they
-  // would make the whole normal matrix dense. Order them last.
-  auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
-  for (std::size_t i = 0; i < s.nodes.size(); ++i) {
-    ordering->AddElementToGroup(s.A[i].data(), 0);
-    ordering->AddElementToGroup(s.delta[i].data(), 0);
-  }
-  ordering->AddElementToGroup(s.quat.data(), 1);
-  ordering->AddElementToGroup(s.T.data(), 1);
-  sopt.linear_solver_ordering = ordering;
-
+  auto residual2 = [&](const PointTarget& t) {
+    const std::size_t k = static_cast<std::size_t>(t.point);
+    return (s.global_n(s.skins[k], s.points[k]) - s.to_norm(t.target)).squaredNorm();
+  };
   auto energy = [&]() {
     // The energy the solver minimises: over the representatives, each counted
     // as many times as the targets it stands for.
     double fit = 0, conf = 0, scul = 0;
     for (std::size_t r = 0; r < rep_target.size(); ++r) {
       const std::size_t c = static_cast<std::size_t>(rep_target[r]);
-      const std::size_t k = static_cast<std::size_t>(fitness[c].point);
-      const double r2 = (s.global_n(s.skins[k], s.points[k]) - s.to_norm(fitness[c].target)).squaredNorm();
-      fit += rep_count[r] * s.phi[c] * s.phi[c] * r2;
-      conf += rep_count[r] * std::pow(1.0 - s.phi[c] * s.phi[c], 2);
+      const double ph = ref ? phi_param[c][0] : s.phi[c];
+      fit += rep_count[r] * ph * ph * residual2(fitness[c]);
+      conf += rep_count[r] * std::pow(1.0 - ph * ph, 2);
     }
-    for (const PointTarget& t : sc) {
-      const std::size_t k = static_cast<std::size_t>(t.point);
-      scul += (s.global_n(s.skins[k], s.points[k]) - s.to_norm(t.target)).squaredNorm();
-    }
+    for (const PointTarget& t : sc) scul += residual2(t);
     return w.alpha * s.rigid_energy() + w.beta * s.reg_energy() + w.gamma * fit + w.eta * conf + w.xi * scul;
   };
 
   // Ceres' timing summary on stderr, for profiling (AUTOSCULPT_DEBUG_SOLVER=1).
   const bool debug = std::getenv("AUTOSCULPT_DEBUG_SOLVER") != nullptr;
+  s.sw_eta = std::sqrt(w.eta);
   double prev = energy();
   for (int it = 0; it < options.max_outer_iterations; ++it) {
     ceres::Solver::Summary summary;
-    ceres::Solve(sopt, &problem, &summary);
+    ceres::Solve(sopt, problem, &summary);
     report.lm_iterations += static_cast<int>(summary.iterations.size());
     if (debug)
-      std::fprintf(stderr, "solve: pre %.2f ms, min %.2f ms (jac %.2f, lin %.2f, res %.2f), post %.2f ms, total %.2f ms, it %zu\n",
-                   1e3 * summary.preprocessor_time_in_seconds, 1e3 * summary.minimizer_time_in_seconds,
+      std::fprintf(stderr, "solve[%d nodes, %d params, %d blocks]: pre %.2f ms, min %.2f ms (jac %.2f, lin %.2f, res %.2f), post %.2f ms, total %.2f ms, it %zu\n",
+                   static_cast<int>(s.nodes.size()), summary.num_parameters, summary.num_residual_blocks, 1e3 * summary.preprocessor_time_in_seconds, 1e3 * summary.minimizer_time_in_seconds,
                    1e3 * summary.jacobian_evaluation_time_in_seconds, 1e3 * summary.linear_solver_time_in_seconds,
                    1e3 * summary.residual_evaluation_time_in_seconds, 1e3 * summary.postprocessor_time_in_seconds,
                    1e3 * summary.total_time_in_seconds, summary.iterations.size());
-    // Confidences: closed-form optimum of gamma phi^2 r^2 + eta (1 - phi^2)^2.
-    for (std::size_t c = 0; c < fitness.size(); ++c) {
-      const std::size_t k = static_cast<std::size_t>(fitness[c].point);
-      const double r2 = (s.global_n(s.skins[k], s.points[k]) - s.to_norm(fitness[c].target)).squaredNorm();
-      const double u = std::clamp(1.0 - w.gamma * r2 / (2.0 * w.eta), 0.0, 1.0);
-      s.phi[c] = std::sqrt(u);
+    if (ref) {
+      for (std::size_t c = 0; c < fitness.size(); ++c) s.phi[c] = phi_param[c][0];
+    } else {
+      // Confidences: closed-form optimum of gamma phi^2 r^2 + eta (1 - phi^2)^2.
+      for (std::size_t c = 0; c < fitness.size(); ++c) {
+        const double u = std::clamp(1.0 - w.gamma * residual2(fitness[c]) / (2.0 * w.eta), 0.0, 1.0);
+        s.phi[c] = std::sqrt(u);
+      }
     }
     bool changed = false;
     if (update) {
       changed = update(*this, fitness);
       if (changed) {
+        std::vector<double> old_phi = s.phi;
         fitness.erase(std::remove_if(fitness.begin(), fitness.end(), [&](const PointTarget& t) { return !valid(t); }),
                       fitness.end());
-        add_fitness();
+        s.phi.assign(fitness.size(), 1.0);
+        for (std::size_t c = 0; c < fitness.size() && c < old_phi.size(); ++c) s.phi[c] = old_phi[c];
+        build();
       }
     }
     const double e = energy();
@@ -467,9 +579,11 @@ DeformationReport DeformationSolver::solve(std::vector<PointTarget> fitness, con
       }
       s.sw_alpha = std::sqrt(w.alpha);
       s.sw_beta = std::sqrt(w.beta);
+      s.sw_eta = std::sqrt(w.eta);
       prev = energy();
     }
   }
+  if (ref) ref_problem.reset();
   report.final_energy = prev * s.L * s.L;
   report.solve_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return report;

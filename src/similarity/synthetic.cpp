@@ -1,5 +1,7 @@
 #include "autosculpt/similarity/synthetic.h"
 
+#include "autosculpt/core/error.h"
+
 #include <algorithm>
 #include <cmath>
 #include <functional>
@@ -413,6 +415,46 @@ FramePair make_frame_pair(const CreatureOptions& co, const FramePairOptions& o) 
   }
   reindex(fp.current);
   return fp;
+}
+
+TriangleMesh make_body_mesh(int rings, int segments) {
+  if (rings < 1 || segments < 3) throw Error("make_body_mesh: needs at least 1 ring and 3 segments");
+  TriangleMesh m;
+  auto r_of = [](double z) { return 1.0 + 0.15 * std::sin(1.3 * z); };
+  std::vector<std::pair<double, double>> profile;  // (z, radius)
+  const int cap = rings / 6 + 2;
+  const double r0 = r_of(0), r1 = r_of(4);
+  for (int k = 1; k < cap; ++k) {
+    const double a = 0.5 * M_PI * k / cap;
+    profile.push_back({-r0 * std::cos(a), r0 * std::sin(a)});
+  }
+  for (int k = 0; k <= rings; ++k) {
+    const double z = 4.0 * k / rings;
+    profile.push_back({z, r_of(z)});
+  }
+  for (int k = cap - 1; k >= 1; --k) {
+    const double a = 0.5 * M_PI * k / cap;
+    profile.push_back({4.0 + r1 * std::cos(a), r1 * std::sin(a)});
+  }
+  m.positions.push_back(Vec3(0, 0, -r0));
+  for (const auto& [z, r] : profile)
+    for (int j = 0; j < segments; ++j) {
+      const double t = 2 * M_PI * j / segments;
+      m.positions.push_back(Vec3(r * std::cos(t), r * std::sin(t), z));
+    }
+  m.positions.push_back(Vec3(0, 0, 4.0 + r1));
+  const int nr = static_cast<int>(profile.size());
+  auto v = [segments](int ring, int j) { return 1 + ring * segments + (j % segments); };
+  for (int j = 0; j < segments; ++j) m.triangles.push_back({0, v(0, j + 1), v(0, j)});
+  for (int k = 0; k + 1 < nr; ++k)
+    for (int j = 0; j < segments; ++j) {
+      m.triangles.push_back({v(k, j), v(k, j + 1), v(k + 1, j + 1)});
+      m.triangles.push_back({v(k, j), v(k + 1, j + 1), v(k + 1, j)});
+    }
+  const int top = static_cast<int>(m.positions.size()) - 1;
+  for (int j = 0; j < segments; ++j) m.triangles.push_back({v(nr - 1, j), v(nr - 1, j + 1), top});
+  m.compute_vertex_normals();
+  return m;
 }
 
 }  // namespace autosculpt::synthetic

@@ -80,6 +80,15 @@ struct DeformationSolveOptions {
   /// by how many it stands for (the cost of an LM iteration is dominated by
   /// the fitness residuals, each touching ell nodes). <= 0: never thin.
   double max_fitness_per_node = 3.0;
+  /// The naive reference configuration, for benchmarks only: the confidences
+  /// phi as Ceres parameters (bounded to [0, 1], with E_conf as residuals)
+  /// instead of their closed-form update, automatic differentiation instead of
+  /// the analytic Jacobians, a problem rebuilt for every solve and Ceres'
+  /// default solver options (up to 50 LM iterations per outer iteration).
+  /// Combine with DeformationGraphOptions{node_spacing_factor = 0, max_nodes = 0}
+  /// (every point a node). Same energy, same schedule, same result up to the
+  /// solvers' tolerances; lm_iterations, num_threads and thinning are ignored.
+  bool reference = false;
 };
 
 /// A point of the source whose deformed position should reach `target`.
@@ -124,6 +133,11 @@ public:
 
   /// Resets every node to identity and R, T to identity.
   void reset();
+  /// Sets the state to a similarity x -> M x (rotation, uniform scale and
+  /// translation; M's linear part is orthogonalised): R, T from M, every
+  /// A_i = s I and delta_i chosen so that the local part is the scale about chi.
+  /// A starting point for solve() with warm_start, e.g. a robust pre-alignment.
+  void set_similarity(const Eigen::Affine3d& M);
 
   std::size_t point_count() const;
   std::size_t node_count() const;
@@ -135,6 +149,8 @@ public:
   Vec3 deform(const Vec3& p) const;
   /// The local linear part at p (sum_i w_i R A_i), e.g. to carry normals and radii.
   Mat3 jacobian_at(const Vec3& p) const;
+  /// The same at source point i (its stored skinning: no nearest-node search).
+  Mat3 point_jacobian(int i) const;
   /// The confidence phi of each fitness target of the last solve (same order).
   const std::vector<double>& confidences() const;
   /// Global rotation R and translation T, and chi.

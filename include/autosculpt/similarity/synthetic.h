@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "autosculpt/core/keyframe.h"
+#include "autosculpt/mesh/triangle_mesh.h"
 
 namespace autosculpt::synthetic {
 
@@ -79,6 +80,11 @@ void transform_stroke(Stroke& stroke, const Eigen::Affine3d& t);
 /// `stroke` resampled by arc length at `spacing` (scene units) from its first
 /// sample; attributes interpolated linearly; the last sample kept.
 Stroke resample_stroke(const Stroke& stroke, double spacing);
+
+/// The creature's body as a closed triangle mesh (a surface of revolution
+/// r(z) = 1 + 0.15 sin(1.3 z), z in [0, 4], closed by hemispherical caps),
+/// with `rings` rings along z and `segments` vertices around; normals computed.
+TriangleMesh make_body_mesh(int rings = 48, int segments = 48);
 
 /// Sets t(s) of every sample of `frame`'s strokes (frame, stroke position, index).
 void reindex(Keyframe& frame);

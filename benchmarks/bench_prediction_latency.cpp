@@ -1,0 +1,170 @@
+// Latency of one prediction update: the user finishes a stroke in F(k) and the
+// hints are recomputed (BrushPredictor::predict on the frame with one more
+// stroke, warm from the previous update), with N samples in F(k-1).
+//
+//   build/bin/bench_prediction_latency [--benchmark_filter=...]
+//
+// Scene: the synthetic creature (similarity/synthetic.h) scaled so that F(k-1)
+// holds about N samples (brush radius and stroke count scale with sqrt(N), one
+// sample per brush radius, the matcher's resample spacing); F(k) re-brushes
+// 60% of its strokes in a shuffled order after a bend of the body, and F(k)'s
+// mesh is the bent body (the paper's edit-propagation set-up, the costlier
+// path: surface targets come on top of the stroke handles).
+//
+// Each benchmark iteration replays the whole brushing of F(k), one update per
+// stroke, and records every update's time; counters give p50 / p95 over the
+// updates after the first (the first also builds the caches of F(k-1):
+// "first_ms"), and the mean breakdown (matching, backward pass, forward pass,
+// output). Times are the thread's CPU time (the machine is shared).
+//
+// BM_Update_Reference: the same updates through the naive reference
+// configuration (every sample a graph node, the confidences as Ceres
+// parameters, Ceres' default solver options, automatic differentiation), run
+// in the same process so that the speed-up is a ratio. It replays only the
+// first few updates of the sequence (it is slow).
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <ctime>
+#include <memory>
+#include <vector>
+
+#include "autosculpt/core/session.h"
+#include "autosculpt/predict/brush_predictor.h"
+#include "autosculpt/similarity/synthetic.h"
+
+using namespace autosculpt;
+namespace syn = autosculpt::synthetic;
+
+namespace {
+
+double thread_seconds() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+struct Scene {
+  Keyframe source;
+  Keyframe target;                // with all of F(k)'s strokes
+  std::vector<Operation> strokes;  // F(k)'s strokes in brushing order
+  std::size_t samples = 0;
+};
+
+Scene make_scene(int n) {
+  // The default creature with one sample per radius holds about 300 samples;
+  // the count grows about as f^1.4 with the factor below (measured).
+  const double f = std::pow(std::max(1.0, n / 300.0), 1.0 / 1.4);
+  syn::CreatureOptions co;
+  co.radius = 0.15 / f;
+  co.spacing = 1.0;
+  co.strokes_per_cluster = static_cast<int>(std::lround(4 * f));
+  co.rings = static_cast<int>(std::lround(3 * f));
+  co.dabs = static_cast<int>(std::lround(5 * f));
+  co.tentacles = static_cast<int>(std::lround(3 * f));
+  syn::FramePairOptions fo;
+  fo.motion = syn::Motion::Bend;
+  fo.brushed_fraction = 0.6;
+  fo.shuffle = true;
+  syn::FramePair pair = syn::make_frame_pair(co, fo);
+  Scene sc;
+  const TriangleMesh body = syn::make_body_mesh(48, 48);
+  TriangleMesh bent = body;
+  for (Vec3& p : bent.positions) p = syn::move_point(fo.motion, fo.amount, p);
+  bent.compute_vertex_normals();
+  sc.source = pair.source;
+  sc.source.index = 0;
+  sc.source.current_mesh = sc.source.start_mesh = std::make_shared<const TriangleMesh>(body);
+  sc.target = pair.current;
+  sc.target.index = 1;
+  sc.target.start_mesh = sc.source.current_mesh;
+  sc.target.current_mesh = std::make_shared<const TriangleMesh>(bent);
+  sc.strokes = sc.target.operations;
+  for (const Stroke* s : static_cast<const Keyframe&>(sc.source).strokes()) sc.samples += s->samples.size();
+  return sc;
+}
+
+const Scene& scene(int n) {
+  static std::vector<std::pair<int, std::unique_ptr<Scene>>> cache;
+  for (auto& [k, s] : cache)
+    if (k == n) return *s;
+  cache.emplace_back(n, std::make_unique<Scene>(make_scene(n)));
+  return *cache.back().second;
+}
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const double x = q * static_cast<double>(v.size() - 1);
+  const std::size_t i = static_cast<std::size_t>(x);
+  const double t = x - static_cast<double>(i);
+  return i + 1 < v.size() ? (1 - t) * v[i] + t * v[i + 1] : v[i];
+}
+
+BrushPredictorOptions reference_options() {
+  BrushPredictorOptions o;
+  o.graph.node_spacing_factor = 0.0;  // every sample a node
+  o.graph.max_nodes = 0;
+  o.interactive_solve.reference = true;
+  o.refine_solve.reference = true;
+  return o;
+}
+
+void run_updates(benchmark::State& state, const BrushPredictorOptions& options, std::size_t max_updates) {
+  const Scene& sc = scene(static_cast<int>(state.range(0)));
+  const std::size_t updates = std::min(max_updates, sc.strokes.size());
+  std::vector<double> later, first;
+  PredictionTimings sum;
+  std::size_t timed = 0, hints = 0;
+  for (auto _ : state) {
+    BrushPredictor predictor(options);
+    predictor.set_source(sc.source);
+    Keyframe target = sc.target;
+    target.operations.clear();
+    double total = 0;
+    for (std::size_t k = 0; k < updates; ++k) {
+      target.operations.push_back(sc.strokes[k]);
+      const double t0 = thread_seconds();
+      const Hints h = predictor.predict(target);
+      const double dt = 1e3 * (thread_seconds() - t0);
+      benchmark::DoNotOptimize(h.hints.data());
+      total += dt;
+      hints = h.hints.size();
+      if (k == 0) {
+        first.push_back(dt);
+        continue;
+      }
+      later.push_back(dt);
+      const PredictionTimings& t = predictor.timings();
+      sum.matching += t.matching;
+      sum.backward += t.backward;
+      sum.forward += t.forward;
+      sum.output += t.output;
+      ++timed;
+    }
+    state.SetIterationTime(1e-3 * total / static_cast<double>(updates));
+  }
+  const double n = static_cast<double>(std::max<std::size_t>(1, timed));
+  state.counters["samples"] = static_cast<double>(sc.samples);
+  state.counters["updates"] = static_cast<double>(updates);
+  state.counters["p50_ms"] = percentile(later, 0.5);
+  state.counters["p95_ms"] = percentile(later, 0.95);
+  state.counters["first_ms"] = percentile(first, 0.5);
+  state.counters["match_ms"] = sum.matching / n;
+  state.counters["backward_ms"] = sum.backward / n;
+  state.counters["forward_ms"] = sum.forward / n;
+  state.counters["output_ms"] = sum.output / n;
+  state.counters["hints"] = static_cast<double>(hints);
+}
+
+void BM_Update(benchmark::State& state) { run_updates(state, BrushPredictorOptions{}, 1000); }
+void BM_Update_Reference(benchmark::State& state) { run_updates(state, reference_options(), 4); }
+
+}  // namespace
+
+BENCHMARK(BM_Update)->Arg(500)->Arg(2000)->Arg(5000)->UseManualTime()->Iterations(3)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Update_Reference)->Arg(500)->Arg(2000)->Arg(5000)->UseManualTime()->Iterations(1)->Unit(benchmark::kMillisecond);
+
+BENCHMARK_MAIN();
