@@ -1,0 +1,72 @@
+#pragma once
+// Brush hint across frames as a tool: the predictor (brush_predictor.h) kept
+// for a SculptDocument's current frame and recomputed after each stroke, its
+// hints given as a Suggestion; and ranked alternative suggestions to cycle
+// through (beyond the paper: its future work).
+#include <cstdint>
+#include <vector>
+
+#include "autosculpt/autocomplete/suggestion.h"
+#include "autosculpt/core/session.h"
+#include "autosculpt/predict/brush_predictor.h"
+
+namespace autosculpt {
+
+class SculptDocument;
+
+struct BrushHintOptions {
+  BrushPredictorOptions predictor;  ///< interactive budget by default
+};
+
+/// The across-frame brush hint of a document's current frame F(k), predicted
+/// from the frame before it, F(k-1). Stateful: the predictor (matcher,
+/// KD-trees, warm-started solver) is kept while the user brushes in F(k); a
+/// change of frame, or an edit of F(k-1), resets it.
+class BrushHintTool {
+public:
+  explicit BrushHintTool(const BrushHintOptions& options = {});
+  ~BrushHintTool();
+  BrushHintTool(BrushHintTool&&) noexcept;
+  BrushHintTool& operator=(BrushHintTool&&) noexcept;
+
+  /// Recomputes the suggestion for doc's current frame (call after every
+  /// stroke). Empty when the current frame is the first one or there is none.
+  const Suggestion& update(const SculptDocument& doc);
+  /// The last suggestion computed.
+  const Suggestion& suggestion() const;
+  /// The hints behind it (matches included).
+  const Hints& hints() const;
+  const PredictionTimings& timings() const;
+  /// Forgets the state (the next update rebuilds the predictor).
+  void reset();
+
+private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+struct AlternativeHintOptions {
+  /// Candidates tried, best first after ranking: the semi-causal predictor
+  /// from F(k-1), the causal one from F(k-1), the semi-causal one from F(k-2)
+  /// and F(k-3) (repetition with a longer period), and the identity baseline.
+  int max_earlier_frames = 2;
+  bool include_causal = true;
+  bool include_identity = true;
+  BrushPredictorOptions predictor;
+  /// Two candidates are the same suggestion when every stroke of one has a
+  /// stroke of the other of the same brush whose samples lie, on average,
+  /// within this many brush radii of its own.
+  double duplicate_radii = 0.5;
+};
+
+/// Up to `n` distinct alternative across-frame brush hints for frames[pos]
+/// (n >= 1), ranked by score, best first. A candidate's score is its mean hint
+/// confidence times the fraction of the strokes already in frames[pos] that it
+/// matched to source strokes (1 when the frame has no strokes yet): a
+/// candidate whose source frame explains more of what the user brushed ranks
+/// higher. Candidates without hints are dropped. Throws Error when pos is not
+/// a frame position or n < 1.
+SuggestionSet alternative_brush_hints(const Session& session, int pos, int n,
+                                      const AlternativeHintOptions& options = {});
+
+}  // namespace autosculpt

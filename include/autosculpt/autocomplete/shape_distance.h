@@ -1,0 +1,18 @@
+#pragma once
+// Distances between two shapes, for comparing in-betweens with keyframes and
+// with vertex blending whatever their topology.
+#include "autosculpt/mesh/triangle_mesh.h"
+
+namespace autosculpt {
+
+struct ShapeDistance {
+  double mean = 0.0;  ///< mean over both vertex sets of the distance to the other surface (scene units)
+  double max = 0.0;   ///< largest such distance (vertex-to-surface Hausdorff distance)
+  double diagonal = 0.0;  ///< bounding-box diagonal of the union, to make the two relative
+};
+
+/// Symmetric vertex-to-surface distance between meshes a and b (exact closest
+/// points, through SurfaceQuery). Both must be non-empty.
+ShapeDistance shape_distance(const TriangleMesh& a, const TriangleMesh& b);
+
+}  // namespace autosculpt

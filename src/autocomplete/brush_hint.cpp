@@ -1,0 +1,150 @@
+#include "autosculpt/autocomplete/brush_hint.h"
+
+#include <algorithm>
+#include <limits>
+#include <string>
+
+#include "autosculpt/core/error.h"
+#include "autosculpt/predict/predictor.h"
+#include "autosculpt/sculpt/sculpt_document.h"
+
+namespace autosculpt {
+
+struct BrushHintTool::Impl {
+  BrushHintOptions options;
+  BrushPredictor predictor;
+  int source_pos = -1, target_pos = -1;
+  // What the source frame looked like when the predictor was given it.
+  std::vector<StrokeId> source_ops;
+  std::shared_ptr<const TriangleMesh> source_mesh;
+  Suggestion suggestion;
+  Hints hints;
+
+  explicit Impl(const BrushHintOptions& o) : options(o), predictor(o.predictor) {}
+};
+
+BrushHintTool::BrushHintTool(const BrushHintOptions& options) : impl_(std::make_unique<Impl>(options)) {}
+BrushHintTool::~BrushHintTool() = default;
+BrushHintTool::BrushHintTool(BrushHintTool&&) noexcept = default;
+BrushHintTool& BrushHintTool::operator=(BrushHintTool&&) noexcept = default;
+
+const Suggestion& BrushHintTool::suggestion() const { return impl_->suggestion; }
+const Hints& BrushHintTool::hints() const { return impl_->hints; }
+const PredictionTimings& BrushHintTool::timings() const { return impl_->predictor.timings(); }
+
+void BrushHintTool::reset() {
+  impl_->source_pos = impl_->target_pos = -1;
+  impl_->source_ops.clear();
+  impl_->source_mesh.reset();
+  impl_->suggestion = {};
+  impl_->hints = {};
+}
+
+const Suggestion& BrushHintTool::update(const SculptDocument& doc) {
+  Impl& m = *impl_;
+  const int pos = doc.current_frame();
+  m.suggestion = {};
+  m.suggestion.frame = pos;
+  m.hints = {};
+  if (pos < 1) return m.suggestion;
+  const Session& s = doc.session();
+  const Keyframe& source = s.frames[static_cast<std::size_t>(pos - 1)];
+  const Keyframe& target = s.frames[static_cast<std::size_t>(pos)];
+  std::vector<StrokeId> ops;
+  for (const Operation& op : source.operations) ops.push_back(operation_id(op));
+  if (m.source_pos != pos - 1 || m.target_pos != pos || ops != m.source_ops || source.current_mesh != m.source_mesh) {
+    m.predictor.set_source(source);
+    m.source_pos = pos - 1;
+    m.target_pos = pos;
+    m.source_ops = ops;
+    m.source_mesh = source.current_mesh;
+  }
+  m.hints = m.predictor.predict(target);
+  m.hints.frame = target.index;
+  m.hints.source_frame = source.index;
+  m.suggestion = suggestion_from_hints(m.hints, pos, Tool::BrushHintAcross);
+  return m.suggestion;
+}
+
+namespace {
+
+double mean_nearest(const Stroke& a, const Stroke& b) {
+  double sum = 0;
+  for (const Sample& x : a.samples) {
+    double best = std::numeric_limits<double>::infinity();
+    for (const Sample& y : b.samples) best = std::min(best, (x.p - y.p).norm());
+    sum += best;
+  }
+  return a.samples.empty() ? 0.0 : sum / static_cast<double>(a.samples.size());
+}
+
+bool covered_by(const Suggestion& a, const Suggestion& b, double radii) {
+  for (const SuggestedStroke& x : a.strokes) {
+    bool found = false;
+    for (const SuggestedStroke& y : b.strokes) {
+      if (x.stroke.brush != y.stroke.brush) continue;
+      const double r = std::max(x.stroke.radius, y.stroke.radius);
+      if (mean_nearest(x.stroke, y.stroke) <= radii * r) {
+        found = true;
+        break;
+      }
+    }
+    if (!found) return false;
+  }
+  return true;
+}
+
+bool same_suggestion(const Suggestion& a, const Suggestion& b, double radii) {
+  return a.strokes.size() == b.strokes.size() && covered_by(a, b, radii) && covered_by(b, a, radii);
+}
+
+}  // namespace
+
+SuggestionSet alternative_brush_hints(const Session& session, int pos, int n, const AlternativeHintOptions& options) {
+  if (pos < 0 || pos >= static_cast<int>(session.frames.size()))
+    throw Error("alternatives: frame position " + std::to_string(pos) + " is not in the session (" +
+                std::to_string(session.frames.size()) + " frames)");
+  if (n < 1) throw Error("alternatives: the number of alternatives must be >= 1 (got " + std::to_string(n) + ")");
+  SuggestionSet set;
+  if (pos < 1) return set;
+  const Keyframe& target = session.frames[static_cast<std::size_t>(pos)];
+  const std::size_t brushed = target.strokes().size();
+
+  std::vector<Suggestion> candidates;
+  auto add = [&](Hints h, int source_pos) {
+    if (h.hints.empty()) return;
+    h.frame = target.index;
+    h.source_frame = session.frames[static_cast<std::size_t>(source_pos)].index;
+    Suggestion sg = suggestion_from_hints(h, pos, Tool::BrushHintAcross);
+    const double matched = brushed == 0 ? 1.0 : static_cast<double>(std::min(h.matches.size(), brushed)) /
+                                                     static_cast<double>(brushed);
+    sg.score *= matched;
+    candidates.push_back(std::move(sg));
+  };
+  auto run = [&](int source_pos, Neighbourhood nb) {
+    BrushPredictorOptions o = options.predictor;
+    o.similarity.neighbourhood = nb;
+    BrushPredictor p(o);
+    p.set_source(session.frames[static_cast<std::size_t>(source_pos)]);
+    add(p.predict(target), source_pos);
+  };
+  run(pos - 1, Neighbourhood::SemiCausal);
+  if (options.include_causal) run(pos - 1, Neighbourhood::Causal);
+  for (int k = 2; k <= options.max_earlier_frames + 1 && pos - k >= 0; ++k) run(pos - k, Neighbourhood::SemiCausal);
+  if (options.include_identity) {
+    PredictOptions po;
+    po.method = "identity";
+    add(predict(session, target.index, po), pos - 1);
+  }
+  std::stable_sort(candidates.begin(), candidates.end(),
+                   [](const Suggestion& a, const Suggestion& b) { return a.score > b.score; });
+  for (Suggestion& c : candidates) {
+    if (static_cast<int>(set.alternatives.size()) >= n) break;
+    bool dup = false;
+    for (const Suggestion& kept : set.alternatives) dup = dup || same_suggestion(c, kept, options.duplicate_radii);
+    if (!dup) set.alternatives.push_back(std::move(c));
+  }
+  return set;
+}
+
+}  // namespace autosculpt

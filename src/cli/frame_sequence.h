@@ -1,0 +1,32 @@
+#pragma once
+// Shared by `autosculpt interpolate` and `autosculpt extrapolate`: reading a
+// "--name A B" frame pair, and writing a sequence of shapes as an animation.
+#include <string>
+#include <vector>
+
+#include "autosculpt/core/session.h"
+
+namespace cli {
+
+/// Removes "--name A B" from argv and returns {A, B}; empty when absent.
+/// Throws UsageError when the option is given twice or without two values.
+std::vector<std::string> take_pair(std::vector<std::string>& argv, const std::string& name, const std::string& command);
+
+/// Position in session.frames of the frame with timeline index `text`;
+/// throws UsageError naming `what` when it is not an integer or not a frame.
+int frame_position(const autosculpt::Session& session, const std::string& text, const std::string& what,
+                   const std::string& path);
+
+/// A shape of the sequence at a timeline time (in timeline frames).
+struct TimedShape {
+  double time = 0.0;
+  std::shared_ptr<const autosculpt::TriangleMesh> mesh;
+};
+
+/// Writes the shapes (strictly increasing times) as a glTF binary animation
+/// at `fps` timeline frames per second: times are turned into integer
+/// keyframe indices at `subdivisions` steps per timeline frame.
+void write_sequence_glb(const std::vector<TimedShape>& shapes, double fps, int subdivisions, const std::string& out,
+                        const std::string& obj_dir);
+
+}  // namespace cli

@@ -1,0 +1,273 @@
+// The interpolate and extrapolate commands, and info's manual/autocomplete
+// counts: exit codes, one-line errors, outputs that validate.
+#include <catch2/catch.hpp>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <sys/wait.h>
+#include <unistd.h>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "autosculpt/autocomplete/suggestion.h"
+#include "autosculpt/io/session_io.h"
+#include "autosculpt/mesh/icosphere.h"
+#include "autosculpt/sculpt/sculpt_document.h"
+
+namespace fs = std::filesystem;
+using namespace autosculpt;
+
+namespace {
+
+struct Run {
+  int code = -1;
+  std::string out, err;
+};
+
+std::string scratch_dir() {
+  const char* t = std::getenv("AUTOSCULPT_TMP");
+  fs::path p = t ? fs::path(t) : fs::temp_directory_path() / "autosculpt-tests";
+  p /= "cli-ac-" + std::to_string(::getpid());
+  fs::create_directories(p);
+  return p.string();
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+std::string quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+Run run(const std::string& args) {
+  static int counter = 0;
+  const std::string base = scratch_dir() + "/run-" + std::to_string(++counter);
+  const std::string cmd = std::string(AUTOSCULPT_CLI) + " " + args + " >" + base + ".out 2>" + base + ".err </dev/null";
+  const int status = std::system(cmd.c_str());
+  Run r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  r.out = slurp(base + ".out");
+  r.err = slurp(base + ".err");
+  return r;
+}
+
+int lines(const std::string& s) {
+  int n = 0;
+  for (char c : s) n += c == '\n';
+  return n;
+}
+
+Sample surface(const SculptDocument& doc, const Vec3& dir, double radius) {
+  const SculptMesh& m = doc.mesh();
+  const Vec3 c = m.centroid(), d = dir.normalized();
+  auto hit = m.pick(c + 10.0 * d, -d);
+  REQUIRE(hit);
+  Sample s;
+  s.p = hit->point;
+  const auto t = m.triangle(hit->triangle);
+  s.n = (hit->barycentric[0] * m.normal(t[0]) + hit->barycentric[1] * m.normal(t[1]) +
+         hit->barycentric[2] * m.normal(t[2])).normalized();
+  s.radius = radius;
+  return s;
+}
+
+Stroke drag(const SculptDocument& doc, const Vec3& dir, double length, double radius, Origin origin = Origin::Manual) {
+  Stroke s;
+  s.brush = BrushType::Drag;
+  s.mode = StrokeMode::Freeform;
+  s.radius = radius;
+  s.origin = origin;
+  const Sample a = surface(doc, dir, radius);
+  for (int i = 0; i <= 3; ++i) {
+    Sample x = a;
+    x.p = a.p + (length * i / 3.0) * dir.normalized();
+    s.samples.push_back(x);
+  }
+  return s;
+}
+
+// Frames 0, 4, 8: a body that swims along x and grows a limb, the limb of
+// frame 8 accepted from a hint (so info has autocompleted strokes to count).
+std::string growing_session() {
+  static std::string path;
+  if (!path.empty()) return path;
+  SculptDocument doc;
+  doc.add_frame_from_mesh(0, make_icosphere(3));
+  doc.apply(drag(doc, Vec3(-1, 0, 0), 0.8, 0.4));
+  doc.add_frame_copy(4, 0);
+  Manipulation t;
+  t.op = ManipulationOp::Translate;
+  t.translation = Vec3(0.5, 0, 0);
+  doc.apply(t);
+  doc.apply(drag(doc, Vec3(0, 1, 0), 0.8, 0.3));
+  doc.add_frame_copy(8, 4);
+  doc.apply(t);
+  doc.apply(drag(doc, Vec3(0, -1, 0), 0.8, 0.3, Origin::Hint));
+  doc.apply(drag(doc, Vec3(0, 0, 1), 0.5, 0.3, Origin::Interpolation));
+  path = scratch_dir() + "/growing.autosculpt.json";
+  write_session(doc.session(), path);
+  return path;
+}
+
+// Where the test set-up installed the npm package gltf-validator (as in tests/sculpt/animation_export.cpp).
+std::string validator_dir() {
+  std::vector<fs::path> c;
+  if (const char* e = std::getenv("AUTOSCULPT_GLTF_VALIDATOR")) c.push_back(e);
+  if (const char* t = std::getenv("AUTOSCULPT_TMP")) c.push_back(fs::path(t) / ".." / ".." / "node" / "node_modules" / "gltf-validator");
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) c.push_back(exe.parent_path() / ".." / "node" / "node_modules" / "gltf-validator");
+  for (const fs::path& p : c)
+    if (fs::exists(p / "package.json", ec)) return fs::canonical(p, ec).string();
+  return {};
+}
+
+void validate_with_khronos(const std::string& glb) {
+  if (std::system("node --version >/dev/null 2>&1") != 0) {
+    WARN("SKIPPED: node is not installed, the glTF-Validator check of " << glb << " did not run");
+    return;
+  }
+  const std::string dir = validator_dir();
+  INFO("install it with: npm install --prefix <build>/node gltf-validator@2.0.0-dev.3.10");
+  REQUIRE_FALSE(dir.empty());
+  const std::string script = scratch_dir() + "/validate.js";
+  std::ofstream(script) << R"(
+const fs = require('fs');
+const v = require(process.argv[2]);
+v.validateBytes(new Uint8Array(fs.readFileSync(process.argv[3])), {maxIssues: 200})
+  .then(r => { console.log(JSON.stringify(r.issues)); process.exit(r.issues.numErrors === 0 ? 0 : 1); })
+  .catch(e => { console.log('validator failed: ' + e); process.exit(2); });
+)";
+  const std::string out_file = scratch_dir() + "/validate.out";
+  const int st = std::system(("node " + quote(script) + " " + quote(dir) + " " + quote(glb) + " >" + out_file + " 2>&1").c_str());
+  const std::string out = slurp(out_file);
+  INFO("validator report: " << out);
+  REQUIRE(WIFEXITED(st));
+  REQUIRE(WEXITSTATUS(st) == 0);
+  CHECK(nlohmann::json::parse(out)["numErrors"] == 0);
+}
+
+}  // namespace
+
+TEST_CASE("interpolate and extrapolate have --help", "[cli][autocomplete]") {
+  for (const char* cmd : {"interpolate --help", "extrapolate --help"}) {
+    const Run r = run(cmd);
+    INFO(cmd);
+    CHECK(r.code == 0);
+    CHECK(r.out.find("usage: autosculpt") != std::string::npos);
+  }
+  const Run all = run("--help");
+  CHECK(all.out.find("interpolate") != std::string::npos);
+  CHECK(all.out.find("extrapolate") != std::string::npos);
+}
+
+TEST_CASE("interpolate writes in-betweens that pass the glTF validator", "[cli][autocomplete]") {
+  const std::string s = growing_session();
+  const std::string out = scratch_dir() + "/inbetween.glb";
+  const Run r = run("interpolate " + quote(s) + " --between 0 4 --count 3 -o " + quote(out) + " --quiet");
+  INFO(r.out << r.err);
+  REQUIRE(r.code == 0);
+  CHECK(r.out.find("method workflow") != std::string::npos);
+  CHECK(r.out.find("t=0.5:") != std::string::npos);
+  CHECK(r.out.find("vertex blending: not possible") != std::string::npos);  // the limb changed the topology
+  CHECK(r.err.empty());
+  REQUIRE(fs::exists(out));
+  validate_with_khronos(out);
+}
+
+TEST_CASE("interpolate --session inserts keyframes that validate and replay", "[cli][autocomplete]") {
+  const std::string s = growing_session();
+  const std::string out = scratch_dir() + "/inb.glb", ses = scratch_dir() + "/inb.autosculpt.json";
+  const Run r = run("interpolate " + quote(s) + " --between 4 8 --count 3 -o " + quote(out) + " --session " + quote(ses) +
+                    " --quiet");
+  INFO(r.out << r.err);
+  REQUIRE(r.code == 0);
+  const Run v = run("validate " + quote(ses));
+  INFO(v.err);
+  CHECK(v.code == 0);
+  CHECK(v.out.find("5 frames") == std::string::npos);
+  CHECK(v.out.find("6 frames") != std::string::npos);
+  const Run info = run("info " + quote(ses));
+  CHECK(info.out.find("frame 5:") != std::string::npos);
+  CHECK(info.out.find("interpolation=") != std::string::npos);
+  // Not whole timeline positions: 4 in-betweens between 4 and 8.
+  const Run bad = run("interpolate " + quote(s) + " --between 4 8 --count 4 -o " + quote(out) + " --session " + quote(ses));
+  CHECK(bad.code == 2);
+  CHECK(lines(bad.err) == 1);
+}
+
+TEST_CASE("extrapolate continues the workflow and validates", "[cli][autocomplete]") {
+  const std::string s = growing_session();
+  const std::string out = scratch_dir() + "/extra.glb", ses = scratch_dir() + "/extra.autosculpt.json";
+  const Run r = run("extrapolate " + quote(s) + " --frames 2 -o " + quote(out) + " --session " + quote(ses) + " --quiet");
+  INFO(r.out << r.err);
+  REQUIRE(r.code == 0);
+  CHECK(r.out.find("extrapolating frames 4 -> 8") != std::string::npos);
+  validate_with_khronos(out);
+  const Run v = run("validate " + quote(ses));
+  CHECK(v.code == 0);
+  CHECK(v.out.find("5 frames") != std::string::npos);
+  const Run one = run("extrapolate " + quote(s) + " --from 0 4 --t 1.5 -o " + quote(out) + " --quiet");
+  INFO(one.err);
+  CHECK(one.code == 0);
+}
+
+TEST_CASE("interpolate and extrapolate reject bad input with exit 2 and one line", "[cli][autocomplete]") {
+  const std::string s = growing_session();
+  const std::string out = scratch_dir() + "/never.glb";
+  const std::string q = quote(s), o = " -o " + quote(out);
+  for (const std::string& args : std::vector<std::string>{
+           "interpolate " + q + " --between 0 7 --count 2" + o,      // unknown frame
+           "interpolate " + q + " --between 4 0 --count 2" + o,      // A after B
+           "interpolate " + q + " --between 4 4 --count 2" + o,      // A == B
+           "interpolate " + q + " --between 0 4 --count 0" + o,      // count < 1
+           "interpolate " + q + " --between 0 4 --count 1000000" + o,  // absurd count
+           "interpolate " + q + " --between 0 4 --count x" + o,
+           "interpolate " + q + " --between 0 4 --t nan" + o,
+           "interpolate " + q + " --between 0 4 --t 1.5" + o,
+           "interpolate " + q + " --between 0 4 --t 0.5 --t 0.25" + o,
+           "interpolate " + q + " --between 0 4 --count 2 --t 0.5" + o,
+           "interpolate " + q + " --between 0 --count 2" + o,
+           "interpolate " + q + " --count 2" + o,
+           "interpolate " + q + " --between 0 4 --count 2",
+           "interpolate " + q + " --between 0 4 --count 2 --method magic" + o,
+           "interpolate " + q + " --between 0 8 --count 2" + o,     // 8 does not copy 0
+           "interpolate /nonexistent/x.autosculpt.json --between 0 4 --count 2" + o,
+           "extrapolate " + q + " --frames 0" + o,
+           "extrapolate " + q + " --frames 1000" + o,
+           "extrapolate " + q + " --t 0.5" + o,
+           "extrapolate " + q + " --t inf" + o,
+           "extrapolate " + q + " --from 8 4 --frames 1" + o,
+           "extrapolate " + q + " --from 0 9 --frames 1" + o,
+           "extrapolate " + q + o,
+           "extrapolate " + q + " --frames 1 --bogus" + o,
+       }) {
+    const Run r = run(args);
+    INFO(args << " -> " << r.err);
+    CHECK(r.code == 2);
+    CHECK(lines(r.err) == 1);
+    CHECK_FALSE(fs::exists(out));
+  }
+}
+
+TEST_CASE("info counts manual and autocompleted strokes per frame and in total", "[cli][autocomplete]") {
+  const Run r = run("info " + quote(growing_session()));
+  INFO(r.out << r.err);
+  REQUIRE(r.code == 0);
+  CHECK(r.out.find("frame 0: start mesh, 1 strokes (1 manual, 0 autocomplete)") != std::string::npos);
+  CHECK(r.out.find("frame 8: start copy of frame 4, 2 strokes (0 manual, 2 autocomplete)") != std::string::npos);
+  CHECK(r.out.find("manual/autocomplete strokes: 2/2") != std::string::npos);
+  CHECK(r.out.find("hint=1") != std::string::npos);
+  CHECK(r.out.find("interpolation=1") != std::string::npos);
+}
