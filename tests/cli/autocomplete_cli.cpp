@@ -271,3 +271,20 @@ TEST_CASE("info counts manual and autocompleted strokes per frame and in total",
   CHECK(r.out.find("hint=1") != std::string::npos);
   CHECK(r.out.find("interpolation=1") != std::string::npos);
 }
+
+TEST_CASE("interpolate compares with vertex blending when the keyframes share topology", "[cli][autocomplete]") {
+  // tests/data/sessions/turning_tadpole: the example tadpole's frame 0, then a
+  // copy that swims forward and turns 1.2 rad (manipulations only: same topology).
+  const std::string s = std::string(AUTOSCULPT_TEST_DATA_DIR) + "/sessions/turning_tadpole.autosculpt.json";
+  const std::string out = scratch_dir() + "/turn.glb";
+  const Run r = run("interpolate " + quote(s) + " --between 0 4 --count 1 -o " + quote(out) + " --quiet");
+  INFO(r.out << r.err);
+  REQUIRE(r.code == 0);
+  const std::string key = "vs vertex blending: mean ";
+  const auto at = r.out.find(key);
+  REQUIRE(at != std::string::npos);
+  // Blending cuts the turn's corner: the rigid in-between differs from it by
+  // more than 1% of the diagonal on average.
+  CHECK(std::stod(r.out.substr(at + key.size())) > 1.0);
+  validate_with_khronos(out);
+}
