@@ -10,6 +10,31 @@
 
 namespace autosculpt {
 
+Keyframe source_for(const Keyframe& source, const Keyframe& target) {
+  const bool copies = target.start.kind == StartShape::Kind::Copy && target.start.copy_of == source.index;
+  if (copies || source.manipulations().empty()) return source;
+  const Eigen::Affine3d back = frame_manipulation_transform(source).inverse();
+  const Mat3 nmap = back.linear().inverse().transpose();
+  const double rs = std::cbrt(std::abs(back.linear().determinant()));
+  Keyframe out = source;
+  for (Stroke* st : out.strokes()) {
+    st->radius *= rs;
+    for (Sample& x : st->samples) {
+      x.p = back * x.p;
+      const Vec3 n = nmap * x.n;
+      if (n.norm() > 0) x.n = n.normalized();
+      x.radius *= rs;
+    }
+  }
+  if (source.current_mesh) {
+    auto m = std::make_shared<TriangleMesh>(*source.current_mesh);
+    for (Vec3& p : m->positions) p = back * p;
+    m->compute_vertex_normals();
+    out.current_mesh = m;
+  }
+  return out;
+}
+
 struct BrushHintTool::Impl {
   BrushHintOptions options;
   BrushPredictor predictor;
@@ -53,7 +78,7 @@ const Suggestion& BrushHintTool::update(const SculptDocument& doc) {
   std::vector<StrokeId> ops;
   for (const Operation& op : source.operations) ops.push_back(operation_id(op));
   if (m.source_pos != pos - 1 || m.target_pos != pos || ops != m.source_ops || source.current_mesh != m.source_mesh) {
-    m.predictor.set_source(source);
+    m.predictor.set_source(source_for(source, target));
     m.source_pos = pos - 1;
     m.target_pos = pos;
     m.source_ops = ops;
@@ -125,7 +150,7 @@ SuggestionSet alternative_brush_hints(const Session& session, int pos, int n, co
     BrushPredictorOptions o = options.predictor;
     o.similarity.neighbourhood = nb;
     BrushPredictor p(o);
-    p.set_source(session.frames[static_cast<std::size_t>(source_pos)]);
+    p.set_source(source_for(session.frames[static_cast<std::size_t>(source_pos)], target));
     add(p.predict(target), source_pos);
   };
   run(pos - 1, Neighbourhood::SemiCausal);

@@ -6,6 +6,7 @@
 #include "autosculpt/autocomplete/brush_hint.h"
 #include "autosculpt/core/error.h"
 #include "autosculpt/mesh/icosphere.h"
+#include "autosculpt/predict/predictor.h"
 
 using namespace autosculpt;
 using namespace autosculpt::test;
@@ -87,4 +88,66 @@ TEST_CASE("brush hint: alternatives are ranked best first, distinct, and bounded
   CHECK_THROWS_AS(alternative_brush_hints(s, 2, 0), Error);
   CHECK_THROWS_AS(alternative_brush_hints(s, 3, 1), Error);
   CHECK(alternative_brush_hints(s, 0, 2).empty());
+}
+
+TEST_CASE("brush hint: frames posed afresh by their manipulations get hints where the body went", "[brush_hint]") {
+  // Each frame starts from the sphere and is posed by a rotation about z, then
+  // brushed: frame 1's hints are frame 0's ridges carried by the pose change.
+  auto rotate = [](double a) {
+    Manipulation m;
+    m.op = ManipulationOp::Rotate;
+    m.axis = Vec3::UnitZ();
+    m.angle = a;
+    m.center = Vec3::Zero();
+    return m;
+  };
+  // (a1 = 0.9 would hit a SculptMesh::pick miss on the rotated icosphere: reported.)
+  const double a0 = 0.3, a1 = 0.8;
+  auto posed_ridge = [&](const SculptDocument& doc, int k, double angle) {
+    const Mat3 r = Eigen::AngleAxisd(angle, Vec3::UnitZ()).toRotationMatrix();
+    const Vec3 d = kDirs[k];
+    // Nine samples along the ridge, about a quarter radius apart, as brushing gives them.
+    std::vector<Sample> v;
+    for (int i = 0; i <= 8; ++i) v.push_back(surface_sample(doc, r * (d + Vec3(0, 0, 0.29 - 0.07 * i)), 0.25));
+    return make_stroke(BrushType::Draw, 0.25, 0.6, v);
+  };
+  SculptDocument doc;
+  doc.add_frame_from_mesh(0, make_icosphere(3));
+  doc.apply(rotate(a0));
+  for (int k = 0; k < 4; ++k) doc.apply(posed_ridge(doc, k, a0));
+  doc.add_frame_from_mesh(1, make_icosphere(3));
+  doc.apply(rotate(a1));
+  doc.apply(posed_ridge(doc, 0, a1));
+  const Session& ses = doc.session();
+  // What the predictor is given: frame 0 in its body frame, so that frame 1's
+  // pose carries each stroke by exactly the pose change a1 - a0.
+  const Keyframe given = source_for(ses.frames[0], ses.frames[1]);
+  const Eigen::Affine3d carry = frame_manipulation_transform(ses.frames[1]);
+  const Mat3 step = Eigen::AngleAxisd(a1 - a0, Vec3::UnitZ()).toRotationMatrix();
+  const auto orig = ses.frames[0].strokes();
+  const auto mapped = given.strokes();
+  REQUIRE(mapped.size() == orig.size());
+  for (std::size_t k = 0; k < orig.size(); ++k) {
+    CHECK(mapped[k]->id == orig[k]->id);
+    for (std::size_t i = 0; i < orig[k]->samples.size(); ++i) {
+      CHECK((carry * mapped[k]->samples[i].p - step * orig[k]->samples[i].p).norm() < 1e-12);
+      CHECK((mapped[k]->samples[i].n - Eigen::AngleAxisd(-a0, Vec3::UnitZ()) * orig[k]->samples[i].n).norm() < 1e-12);
+    }
+  }
+  // A copy keeps the source as it is.
+  SculptDocument chain;
+  chain.add_frame_from_mesh(0, make_icosphere(2));
+  chain.apply(rotate(a0));
+  chain.apply(posed_ridge(chain, 0, a0));
+  chain.add_frame_copy(1, 0);
+  CHECK(source_for(chain.session().frames[0], chain.session().frames[1]).strokes()[0]->samples[0].p ==
+        chain.session().frames[0].strokes()[0]->samples[0].p);
+  // The tool suggests the three ridges it did not match (the four ridges are
+  // alike, so which one the matcher pairs with the brushed one is its call).
+  BrushHintTool tool;
+  const Suggestion sg = tool.update(doc);
+  REQUIRE(sg.strokes.size() == 3);
+  REQUIRE(tool.hints().matches.size() == 1);
+  const StrokeId brushed = tool.hints().matches.at(0).source;
+  for (const SuggestedStroke& h : sg.strokes) CHECK(h.provenance.source_strokes.front() != brushed);
 }

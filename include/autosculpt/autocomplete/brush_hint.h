@@ -14,6 +14,17 @@ namespace autosculpt {
 
 class SculptDocument;
 
+/// The source frame as the predictor should see it for `target`. The
+/// predictor carries F(k-1)'s strokes by F(k)'s manipulations, which is right
+/// when F(k) starts as a copy of F(k-1) (its manipulations are the motion
+/// since). A frame that starts afresh (base shape, explicit mesh) holds its
+/// whole pose in its manipulations, so F(k-1) is given in its own body frame:
+/// its strokes (positions, normals by the inverse transpose, radii by the cube
+/// root of |det|) and current mesh mapped by the inverse of its manipulations'
+/// composed map (frame_manipulation_transform; its manipulations are assumed
+/// to come before its strokes). Otherwise `source` unchanged.
+Keyframe source_for(const Keyframe& source, const Keyframe& target);
+
 struct BrushHintOptions {
   BrushPredictorOptions predictor;  ///< interactive budget by default
 };
