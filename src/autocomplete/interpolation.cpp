@@ -89,6 +89,19 @@ Vec3 nearest_on_strokes(const Vec3& p, const std::vector<const Stroke*>& strokes
   return best;
 }
 
+// The point at fraction u in [0, 1] of a stroke's arc length.
+Vec3 point_at_fraction(const Stroke& s, double u) {
+  const auto& v = s.samples;
+  const double target = std::clamp(u, 0.0, 1.0) * s.arc_length();
+  double acc = 0;
+  for (std::size_t i = 1; i < v.size(); ++i) {
+    const double seg = (v[i].p - v[i - 1].p).norm();
+    if (acc + seg >= target && seg > 0) return v[i - 1].p + ((target - acc) / seg) * (v[i].p - v[i - 1].p);
+    acc += seg;
+  }
+  return v.back().p;
+}
+
 void require_t(double t) {
   if (!std::isfinite(t) || t < 0) throw Error("interpolation: t must be finite and >= 0 (got " + std::to_string(t) + ")");
 }
@@ -336,15 +349,31 @@ WorkflowInterpolator::WorkflowInterpolator(const Session& session, int pos_a, in
     for (const StrokeMatch& x : h.matches)
       for (const Stroke* st : static_cast<const Keyframe&>(m.b).strokes())
         if (st->id == x.stroke) matched_to[x.source].push_back(st);
+    // A stroke re-brushed as one stroke, in the same direction and about as
+    // long, corresponds by arc length (snapping alone would keep an error along
+    // the stroke).
     Eigen::Index k = 0;
     for (const Stroke* st : a_strokes) {
       const auto it = matched_to.find(st->id);
+      const Eigen::Index first = k;
       for (const Sample& x : st->samples) {
         src.col(k) = x.p;
         Vec3 q = d.deformed_point(static_cast<int>(k));
         if (it != matched_to.end()) q = nearest_on_strokes(q, it->second);
         dst.col(k) = q;
         ++k;
+      }
+      if (it == matched_to.end() || it->second.size() != 1 || st->samples.size() < 2) continue;
+      const Stroke& bs = *it->second.front();
+      if (bs.samples.size() < 2) continue;
+      const Vec3 da = d.deformed_point(static_cast<int>(k - 1)) - d.deformed_point(static_cast<int>(first));
+      const Vec3 db = bs.samples.back().p - bs.samples.front().p;
+      const double la = st->arc_length(), lb = bs.arc_length();
+      if (!(da.dot(db) > 0) || !(la > 0) || lb < 0.75 * la || lb > la / 0.75) continue;
+      double acc = 0;
+      for (std::size_t i = 0; i < st->samples.size(); ++i) {
+        if (i > 0) acc += (st->samples[i].p - st->samples[i - 1].p).norm();
+        dst.col(first + static_cast<Eigen::Index>(i)) = point_at_fraction(bs, acc / la);
       }
     }
   }

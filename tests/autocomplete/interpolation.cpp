@@ -244,6 +244,17 @@ TEST_CASE("interpolation: re-brushed frames interpolate through the predictor's 
   const TriangleMesh& hm = *half.session().frames[0].current_mesh;
   CHECK(dh.mean < 0.5 * shape_distance(a, hm).mean);
   CHECK(dh.mean < 0.5 * shape_distance(b, hm).mean);
+  // t = 2 extrapolates: A's workflow rotated twice as far.
+  SculptDocument twice;
+  twice.add_frame_from_mesh(0, make_icosphere(3));
+  brush(twice, 2 * angle);
+  const TriangleMesh& tm = *twice.session().frames[0].current_mesh;
+  const ShapeDistance d2 = shape_distance(w.at(2.0).mesh, tm);
+  INFO("t = 2 vs A rotated twice as far: mean " << d2.mean / d2.diagonal << ", max " << d2.max / d2.diagonal);
+  CHECK(d2.mean <= 0.005 * d2.diagonal);
+  // Not checked against A or B: re-brushing by surface picks on the faceted
+  // sphere already puts B up to 0.7% of the diagonal from A rotated exactly,
+  // and extrapolating doubles that noise.
 }
 
 TEST_CASE("interpolation: bad input is an error", "[interpolation]") {
