@@ -246,8 +246,19 @@ struct WorkflowInterpolator::Impl {
         push(m, f);
       }
       carry = step * carry;
-      for (const Operation& op : b.operations)
-        if (const Stroke* s = std::get_if<Stroke>(&op)) push(Operation(mapped_stroke(*s, carry)), f);
+      for (const Operation& op : b.operations) {
+        const Stroke* s = std::get_if<Stroke>(&op);
+        if (!s) continue;
+        Stroke x = mapped_stroke(*s, carry);
+        // A freeform stroke carried geometry from its first sample to its
+        // last: repeated, it starts where the geometry went (a limb grows on,
+        // a grabbed tip keeps moving).
+        if (s->mode == StrokeMode::Freeform && s->samples.size() >= 2) {
+          const Vec3 moved = carry.linear() * (static_cast<double>(j) * (s->samples.back().p - s->samples.front().p));
+          for (Sample& y : x.samples) y.p += moved;
+        }
+        push(Operation(std::move(x)), f);
+      }
     }
     return ops;
   }

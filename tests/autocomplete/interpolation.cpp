@@ -186,7 +186,9 @@ TEST_CASE("interpolation: extrapolation repeats the workflow in the moving body'
   const WorkflowInterpolator wg(g.session(), 0, 1);
   const InBetween next = wg.at(2.0);
   const TriangleMesh& gb = *g.session().frames[1].current_mesh;
-  CHECK(reach_y(next.mesh) > reach_y(gb) - 1e-9);  // the limb did not shrink
+  // The limb grows on from its tip, by about its length again.
+  INFO("reach " << reach_y(gb) << " -> " << reach_y(next.mesh));
+  CHECK(reach_y(next.mesh) > reach_y(gb) + 0.5);
   double x_next = 0, x_b = 0;
   for (const Vec3& p : next.mesh.positions) x_next += p.x() / next.mesh.positions.size();
   for (const Vec3& p : gb.positions) x_b += p.x() / gb.positions.size();

@@ -288,3 +288,39 @@ TEST_CASE("interpolate compares with vertex blending when the keyframes share to
   CHECK(std::stod(r.out.substr(at + key.size())) > 1.0);
   validate_with_khronos(out);
 }
+
+TEST_CASE("interpolate takes re-brushed keyframes through the predictor", "[cli][autocomplete]") {
+  // Two frames from the same sphere; the second re-brushes the first's two
+  // strokes turned 30 degrees about z.
+  auto brush = [](SculptDocument& doc, double a) {
+    const Mat3 r = Eigen::AngleAxisd(a, Vec3::UnitZ()).toRotationMatrix();
+    for (const Vec3& from : {Vec3(1, 0, 0.5), Vec3(0, 1, 0.3)}) {
+      Stroke s;
+      s.brush = BrushType::Draw;
+      s.radius = 0.3;
+      s.strength = 0.8;
+      for (int i = 0; i <= 10; ++i) s.samples.push_back(surface(doc, r * (from - Vec3(0, 0, 0.07 * i)), 0.3));
+      doc.apply(s);
+    }
+  };
+  SculptDocument doc;
+  doc.add_frame_from_mesh(0, make_icosphere(3));
+  brush(doc, 0.0);
+  doc.add_frame_from_mesh(2, make_icosphere(3));
+  brush(doc, M_PI / 6);
+  const std::string s = scratch_dir() + "/rebrushed.autosculpt.json";
+  write_session(doc.session(), s);
+  const std::string out = scratch_dir() + "/rebrushed.glb", ses = scratch_dir() + "/rebrushed-out.autosculpt.json";
+  const Run r = run("interpolate " + quote(s) + " --between 0 2 --count 1 -o " + quote(out) + " --session " + quote(ses) +
+                    " --quiet");
+  INFO(r.out << r.err);
+  REQUIRE(r.code == 0);
+  CHECK(r.out.find("method deformation") != std::string::npos);
+  validate_with_khronos(out);
+  CHECK(run("validate " + quote(ses)).code == 0);
+  // The workflow method needs a copy: a clear error.
+  const Run w = run("interpolate " + quote(s) + " --between 0 2 --count 1 --method workflow -o " + quote(out));
+  CHECK(w.code == 2);
+  CHECK(lines(w.err) == 1);
+  CHECK(w.err.find("copy") != std::string::npos);
+}

@@ -13,9 +13,12 @@
 //    a rotation by t * angle (log / exp), a scale by factor^t. t = 0 is A's
 //    shape and t = 1 replays exactly B's operations on A's shape, i.e. B.
 //    t > 1 extrapolates: B's workflow repeated in the body's frame (its strokes
-//    carried by the motion increment D = P_B P_A^-1 of the manipulation hint,
-//    manipulation_hint.h, its manipulations replaced by D), the last
-//    repetition performed up to the fractional part of t - 1.
+//    carried by the motion increment D = P_B P_A^-1, B's own manipulations,
+//    applied first as explicit-pivot manipulations; a freeform stroke's j-th
+//    repetition also starts j times its own displacement, last sample minus
+//    first, further on, where the geometry it pulled went), the last
+//    repetition performed up to the fractional part of t - 1. This assumes
+//    B's manipulations come before its strokes.
 //
 //  - Deformation (A and B start from the same shape, B re-brushes A): the
 //    predictor (brush_predictor.h, run to convergence) deforms A's strokes
