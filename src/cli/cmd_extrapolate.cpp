@@ -72,6 +72,8 @@ int run(const std::vector<std::string>& argv_in) {
     if (!(t > 1 && t <= 1.0 + kMaxFrames)) throw cli::UsageError("--t: " + t_s + " is not in (1, 101] (use interpolate for t < 1)");
     params.push_back(t);
   }
+  cli::require_output_folder(out, "-o");
+  cli::require_output_folder(session_out, "--session");
   double fps = 24.0;
   if (!fps_s.empty()) {
     fps = cli::parse_double(fps_s, "--fps");

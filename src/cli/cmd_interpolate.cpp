@@ -83,6 +83,8 @@ int run(const std::vector<std::string>& argv_in) {
       params.push_back(t);
     }
   }
+  cli::require_output_folder(out, "-o");
+  cli::require_output_folder(session_out, "--session");
   double fps = 24.0;
   if (!fps_s.empty()) {
     fps = cli::parse_double(fps_s, "--fps");

@@ -1,6 +1,7 @@
 #include "cli/frame_sequence.h"
 
 #include <cmath>
+#include <filesystem>
 #include <limits>
 
 #include "autosculpt/sculpt/animation_export.h"
@@ -35,6 +36,14 @@ int frame_position(const autosculpt::Session& session, const std::string& text, 
                      (have.empty() ? "none" : have) + ")");
   }
   return pos;
+}
+
+void require_output_folder(const std::string& path, const std::string& what) {
+  if (path.empty()) return;
+  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
+  std::error_code ec;
+  if (!parent.empty() && !std::filesystem::is_directory(parent, ec))
+    throw UsageError(what + ": the folder '" + parent.string() + "' does not exist");
 }
 
 void write_sequence_glb(const std::vector<TimedShape>& shapes, double fps, int subdivisions, const std::string& out,

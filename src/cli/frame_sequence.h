@@ -17,6 +17,10 @@ std::vector<std::string> take_pair(std::vector<std::string>& argv, const std::st
 int frame_position(const autosculpt::Session& session, const std::string& text, const std::string& what,
                    const std::string& path);
 
+/// Throws UsageError naming `what` when the folder `path` would be written in
+/// does not exist, so a bad output path fails before the work, not after.
+void require_output_folder(const std::string& path, const std::string& what);
+
 /// A shape of the sequence at a timeline time (in timeline frames).
 struct TimedShape {
   double time = 0.0;

@@ -244,6 +244,9 @@ TEST_CASE("interpolate and extrapolate reject bad input with exit 2 and one line
            "interpolate " + q + " --between 0 4 --count 2 --method magic" + o,
            "interpolate " + q + " --between 0 8 --count 2" + o,     // 8 does not copy 0
            "interpolate /nonexistent/x.autosculpt.json --between 0 4 --count 2" + o,
+           "interpolate " + q + " --between 0 4 --count 2 -o /nonexistent/dir/x.glb",
+           "interpolate " + q + " --between 0 4 --count 2 --session /nonexistent/dir/x.json" + o,
+           "extrapolate " + q + " --frames 1 -o /nonexistent/dir/x.glb",
            "extrapolate " + q + " --frames 0" + o,
            "extrapolate " + q + " --frames 1000" + o,
            "extrapolate " + q + " --t 0.5" + o,
