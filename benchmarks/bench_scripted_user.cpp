@@ -20,10 +20,14 @@
 // any frame, both in % of the bounding-box diagonal.
 //
 //   build/bin/bench_scripted_user [--tolerance R] [--quick] > table.md
+//
+// With SCRIPTED_DEBUG set, prints on stderr for every target stroke how many
+// hints there were and how far the nearest one was (in the target's radii).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <functional>
 #include <optional>
@@ -361,6 +365,13 @@ SculptDocument author(const Sequence& q, bool assist, double tolerance, Tally& t
             best_d = d;
             best = static_cast<int>(h);
           }
+        }
+        if (std::getenv("SCRIPTED_DEBUG")) {
+          double nearest = 1e300;
+          for (const SuggestedStroke& h : sg.strokes)
+            if (h.stroke.brush == target.brush) nearest = std::min(nearest, path_distance(h.stroke, target));
+          std::fprintf(stderr, "%s frame %d op %zu: %zu hints, nearest %.2f radii (conf %.2f)\n", q.name.c_str(), k, i,
+                       sg.strokes.size(), nearest / target.radius, sg.strokes.empty() ? 0.0 : sg.strokes[0].confidence);
         }
         if (best >= 0) {
           accept(doc, sg, {static_cast<std::size_t>(best)});
