@@ -1,0 +1,153 @@
+// Tests of include/autosculpt/autocomplete/brush_hint.h: the across-frame
+// brush hint follows the user's strokes; alternatives are ranked and distinct.
+#include <catch2/catch.hpp>
+
+#include "autocomplete/autocomplete_test_util.h"
+#include "autosculpt/autocomplete/brush_hint.h"
+#include "autosculpt/core/error.h"
+#include "autosculpt/mesh/icosphere.h"
+#include "autosculpt/predict/predictor.h"
+
+using namespace autosculpt;
+using namespace autosculpt::test;
+
+namespace {
+
+const Vec3 kDirs[4] = {Vec3(1, 0, 0.2), Vec3(0, 1, 0.2), Vec3(-1, 0, 0.2), Vec3(0, -1, 0.2)};
+
+Stroke ridge(const SculptDocument& doc, int k, double shift = 0.0) {
+  const Vec3 d = kDirs[k] + Vec3(0, 0, shift);
+  return across(doc, BrushType::Draw, 0.25, 0.6, {d + Vec3(0, 0, 0.3), d, d - Vec3(0, 0, 0.3)});
+}
+
+}  // namespace
+
+TEST_CASE("brush hint: the suggestion follows each new stroke", "[brush_hint]") {
+  SculptDocument doc;
+  doc.add_frame_from_mesh(0, make_icosphere(3));
+  for (int k = 0; k < 4; ++k) doc.apply(ridge(doc, k));
+  BrushHintTool tool;
+  CHECK(tool.update(doc).empty());  // the first frame has nothing to predict from
+  doc.add_frame_from_mesh(1, make_icosphere(3));
+  doc.apply(ridge(doc, 0, 0.1));
+  const Suggestion first = tool.update(doc);
+  REQUIRE(first.strokes.size() == 3);  // the three ridges not brushed yet
+  CHECK(first.frame == 1);
+  CHECK(first.tool == Tool::BrushHintAcross);
+  for (const SuggestedStroke& s : first.strokes) {
+    CHECK(s.provenance.source_frame == 0);
+    CHECK(s.provenance.source_strokes.size() == 1);
+    CHECK(s.confidence >= 0.0);
+    CHECK(s.confidence <= 1.0);
+  }
+  // The user brushes the second ridge: it is no longer suggested.
+  doc.apply(ridge(doc, 1, 0.1));
+  const Suggestion second = tool.update(doc);
+  CHECK(second.strokes.size() == 2);
+  const StrokeId brushed_source = doc.session().frames[0].strokes()[1]->id;
+  for (const SuggestedStroke& s : second.strokes) CHECK(s.provenance.source_strokes.front() != brushed_source);
+  CHECK(tool.hints().matches.size() == 2);
+}
+
+TEST_CASE("brush hint: alternatives are ranked best first, distinct, and bounded", "[brush_hint]") {
+  SculptDocument doc;
+  doc.add_frame_from_mesh(0, make_icosphere(3));
+  for (int k = 0; k < 4; ++k) doc.apply(ridge(doc, k));
+  doc.add_frame_from_mesh(1, make_icosphere(3));
+  for (int k = 0; k < 2; ++k) doc.apply(ridge(doc, k, 0.15));
+  doc.add_frame_from_mesh(2, make_icosphere(3));
+  doc.apply(ridge(doc, 0, 0.3));
+  const Session& s = doc.session();
+  SuggestionSet set = alternative_brush_hints(s, 2, 4);
+  REQUIRE(!set.empty());
+  CHECK(set.alternatives.size() <= 4);
+  for (std::size_t i = 1; i < set.alternatives.size(); ++i)
+    CHECK(set.alternatives[i - 1].score >= set.alternatives[i].score);
+  // Two alternatives differ in what they suggest (stroke count or placement).
+  for (std::size_t i = 0; i < set.alternatives.size(); ++i)
+    for (std::size_t j = i + 1; j < set.alternatives.size(); ++j) {
+      const Suggestion& a = set.alternatives[i];
+      const Suggestion& b = set.alternatives[j];
+      bool differ = a.strokes.size() != b.strokes.size();
+      for (std::size_t k = 0; !differ && k < a.strokes.size(); ++k)
+        differ = a.strokes[k].stroke.samples.front().p != b.strokes[k].stroke.samples.front().p;
+      CHECK(differ);
+    }
+  // Frame 0 (with three ridges frame 1 lacks) appears as a source of its own.
+  bool from_frame0 = false;
+  for (const Suggestion& a : set.alternatives)
+    for (const SuggestedStroke& x : a.strokes) from_frame0 = from_frame0 || x.provenance.source_frame == 0;
+  CHECK(from_frame0);
+  // n bounds the count; the cursor cycles.
+  CHECK(alternative_brush_hints(s, 2, 1).alternatives.size() == 1);
+  const Suggestion* first = set.active();
+  set.next();
+  if (set.alternatives.size() > 1) CHECK(set.active() != first);
+  set.previous();
+  CHECK(set.active() == first);
+  CHECK_THROWS_AS(alternative_brush_hints(s, 2, 0), Error);
+  CHECK_THROWS_AS(alternative_brush_hints(s, 3, 1), Error);
+  CHECK(alternative_brush_hints(s, 0, 2).empty());
+}
+
+TEST_CASE("brush hint: frames posed afresh by their manipulations get hints where the body went", "[brush_hint]") {
+  // Each frame starts from the sphere and is posed by a rotation about z, then
+  // brushed: frame 1's hints are frame 0's ridges carried by the pose change.
+  auto rotate = [](double a) {
+    Manipulation m;
+    m.op = ManipulationOp::Rotate;
+    m.axis = Vec3::UnitZ();
+    m.angle = a;
+    m.center = Vec3::Zero();
+    return m;
+  };
+  // (a1 = 0.9 would hit a SculptMesh::pick miss on the rotated icosphere: reported.)
+  const double a0 = 0.3, a1 = 0.8;
+  auto posed_ridge = [&](const SculptDocument& doc, int k, double angle) {
+    const Mat3 r = Eigen::AngleAxisd(angle, Vec3::UnitZ()).toRotationMatrix();
+    const Vec3 d = kDirs[k];
+    // Nine samples along the ridge, about a quarter radius apart, as brushing gives them.
+    std::vector<Sample> v;
+    for (int i = 0; i <= 8; ++i) v.push_back(surface_sample(doc, r * (d + Vec3(0, 0, 0.29 - 0.07 * i)), 0.25));
+    return make_stroke(BrushType::Draw, 0.25, 0.6, v);
+  };
+  SculptDocument doc;
+  doc.add_frame_from_mesh(0, make_icosphere(3));
+  doc.apply(rotate(a0));
+  for (int k = 0; k < 4; ++k) doc.apply(posed_ridge(doc, k, a0));
+  doc.add_frame_from_mesh(1, make_icosphere(3));
+  doc.apply(rotate(a1));
+  doc.apply(posed_ridge(doc, 0, a1));
+  const Session& ses = doc.session();
+  // What the predictor is given: frame 0 in its body frame, so that frame 1's
+  // pose carries each stroke by exactly the pose change a1 - a0.
+  const Keyframe given = source_for(ses.frames[0], ses.frames[1]);
+  const Eigen::Affine3d carry = frame_manipulation_transform(ses.frames[1]);
+  const Mat3 step = Eigen::AngleAxisd(a1 - a0, Vec3::UnitZ()).toRotationMatrix();
+  const auto orig = ses.frames[0].strokes();
+  const auto mapped = given.strokes();
+  REQUIRE(mapped.size() == orig.size());
+  for (std::size_t k = 0; k < orig.size(); ++k) {
+    CHECK(mapped[k]->id == orig[k]->id);
+    for (std::size_t i = 0; i < orig[k]->samples.size(); ++i) {
+      CHECK((carry * mapped[k]->samples[i].p - step * orig[k]->samples[i].p).norm() < 1e-12);
+      CHECK((mapped[k]->samples[i].n - Eigen::AngleAxisd(-a0, Vec3::UnitZ()) * orig[k]->samples[i].n).norm() < 1e-12);
+    }
+  }
+  // A copy keeps the source as it is.
+  SculptDocument chain;
+  chain.add_frame_from_mesh(0, make_icosphere(2));
+  chain.apply(rotate(a0));
+  chain.apply(posed_ridge(chain, 0, a0));
+  chain.add_frame_copy(1, 0);
+  CHECK(source_for(chain.session().frames[0], chain.session().frames[1]).strokes()[0]->samples[0].p ==
+        chain.session().frames[0].strokes()[0]->samples[0].p);
+  // The tool suggests the three ridges it did not match (the four ridges are
+  // alike, so which one the matcher pairs with the brushed one is its call).
+  BrushHintTool tool;
+  const Suggestion sg = tool.update(doc);
+  REQUIRE(sg.strokes.size() == 3);
+  REQUIRE(tool.hints().matches.size() == 1);
+  const StrokeId brushed = tool.hints().matches.at(0).source;
+  for (const SuggestedStroke& h : sg.strokes) CHECK(h.provenance.source_strokes.front() != brushed);
+}
