@@ -1,0 +1,304 @@
+// The semi-causal brush predictor (brush_predictor.h, predictor.h) on frame
+// pairs where the truth is known (similarity/synthetic.h).
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <set>
+
+#include "autosculpt/mesh/closest_point.h"
+#include "autosculpt/mesh/icosphere.h"
+#include "autosculpt/predict/brush_predictor.h"
+#include "autosculpt/predict/deformation_graph.h"
+#include "autosculpt/predict/predictor.h"
+#include "autosculpt/similarity/synthetic.h"
+
+using namespace autosculpt;
+namespace syn = autosculpt::synthetic;
+
+namespace {
+
+// A two-frame session from a synthetic pair: F(k-1) on the body, F(k) on the
+// moved body (own shape) or on a bare copy of F(k-1)'s shape.
+Session pair_session(syn::Motion motion, double brushed, bool own_shape, double scale = 1.0,
+                     std::uint32_t seed = 3) {
+  syn::CreatureOptions co;
+  co.seed = seed;
+  syn::FramePairOptions fo;
+  fo.motion = motion;
+  fo.brushed_fraction = brushed;
+  fo.shuffle = true;
+  fo.seed = seed + 100;
+  syn::FramePair pair = syn::make_frame_pair(co, fo);
+  Eigen::Affine3d S = Eigen::Affine3d::Identity();
+  S.linear() *= scale;
+  for (Stroke* s : pair.source.strokes()) syn::transform_stroke(*s, S);
+  for (Stroke* s : pair.current.strokes()) syn::transform_stroke(*s, S);
+  TriangleMesh body = syn::make_body_mesh(32, 32);
+  for (Vec3& p : body.positions) p = S * p;
+  body.compute_vertex_normals();
+  pair.source.index = 0;
+  pair.current.index = 1;
+  pair.source.start.kind = StartShape::Kind::Mesh;
+  pair.source.start.mesh.kind = MeshRef::Kind::Inline;
+  pair.source.start.mesh.mesh = std::make_shared<const TriangleMesh>(body);
+  pair.current.start.kind = StartShape::Kind::Copy;
+  pair.current.start.copy_of = 0;
+  if (own_shape) {
+    TriangleMesh moved = syn::make_body_mesh(32, 32);
+    for (Vec3& p : moved.positions) p = S * syn::move_point(motion, fo.amount, p);
+    moved.compute_vertex_normals();
+    pair.current.mesh.kind = MeshRef::Kind::Inline;
+    pair.current.mesh.mesh = std::make_shared<const TriangleMesh>(moved);
+  }
+  Session s;
+  s.frames = {pair.source, pair.current};
+  s.reindex();
+  s.resolve_meshes();
+  return s;
+}
+
+// Mean distance of each hint to its source stroke moved by the true motion,
+// relative to the scene's extent.
+double mean_error(const Session& s, const Hints& h, syn::Motion motion) {
+  Box3 box;
+  for (const Stroke* st : s.frames[0].strokes())
+    for (const Sample& x : st->samples) box.extend(x.p);
+  double sum = 0;
+  int n = 0;
+  for (const StrokeHint& hint : h.hints) {
+    const Stroke* src = nullptr;
+    for (const Stroke* st : s.frames[0].strokes())
+      if (st->id == hint.source) src = st;
+    REQUIRE(src != nullptr);
+    REQUIRE(hint.samples.size() == src->samples.size());
+    for (std::size_t i = 0; i < hint.samples.size(); ++i) {
+      sum += (hint.samples[i].p - syn::move_point(motion, 1.0, src->samples[i].p)).norm();
+      ++n;
+    }
+  }
+  return n ? sum / n / box.diagonal().norm() : 0.0;
+}
+
+}  // namespace
+
+TEST_CASE("semi-causal: no hint for a source stroke already matched, every hint well formed", "[predict]") {
+  const Session s = pair_session(syn::Motion::Bend, 0.4, true);
+  const Hints h = predict(s, 1);
+  CHECK(h.method == "semi-causal");
+  REQUIRE(!h.matches.empty());
+  REQUIRE(!h.hints.empty());
+  std::set<StrokeId> matched;
+  for (const StrokeMatch& m : h.matches) matched.insert(m.source);
+  std::set<StrokeId> hinted;
+  for (const StrokeHint& hint : h.hints) {
+    CHECK(matched.count(hint.source) == 0);
+    CHECK(hinted.insert(hint.source).second);  // one hint per source stroke
+    CHECK(hint.confidence >= 0.0);
+    CHECK(hint.confidence <= 1.0);
+    CHECK(hint.radius > 0.0);
+    for (const Sample& x : hint.samples) {
+      CHECK(x.p.allFinite());
+      CHECK(x.frame == 1);
+    }
+  }
+  // Every source stroke is hinted, or re-brushed by a stroke of F(k) (as its
+  // primary match, listed, or as the second half of a merge, not listed: a
+  // hints file lists one match per stroke).
+  const std::size_t total = s.frames[0].strokes().size(), current = s.frames[1].strokes().size();
+  CHECK(matched.size() + hinted.size() <= total);
+  CHECK(hinted.size() + 2 * current >= total);
+}
+
+TEST_CASE("semi-causal: surface hints lie on F(k)'s surface, freeform hints start on it", "[predict]") {
+  const Session s = pair_session(syn::Motion::Bend, 0.4, true);
+  const Hints h = predict(s, 1);
+  const SurfaceQuery surface(*s.frames[1].current_mesh);
+  int freeform = 0;
+  for (const StrokeHint& hint : h.hints) {
+    if (hint.mode == StrokeMode::Surface) {
+      for (const Sample& x : hint.samples) CHECK(surface.closest(x.p).distance <= 1e-3 * x.radius);
+    } else {
+      ++freeform;
+      CHECK(surface.closest(hint.samples.front().p).distance <= 1e-3 * hint.samples.front().radius);
+    }
+  }
+  CHECK(freeform > 0);
+}
+
+TEST_CASE("E_sculpt alone pulls a point onto its target within 1e-3 of the radius", "[predict][deformation]") {
+  // A freeform stroke leaving a surface; its first sample must land on a point
+  // 0.3 away; nothing else is constrained.
+  std::vector<Vec3> pts;
+  for (int i = 0; i < 30; ++i) pts.push_back(Vec3(0.05 * i, 0.02 * std::sin(0.4 * i), 0.1 * i));
+  const double radius = 0.1;
+  DeformationSolver solver;
+  solver.set_source(pts);
+  DeformationSolveOptions o;  // converged schedule
+  const Vec3 target = pts[0] + Vec3(0.3, -0.1, 0.05);
+  solver.solve({}, {{0, target}}, o);
+  CHECK((solver.deformed_point(0) - target).norm() <= 1e-3 * radius);
+  // The rest of the stroke follows rigidly (E_rigid, E_reg): it keeps its length.
+  CHECK((solver.deformed_point(29) - solver.deformed_point(0)).norm() ==
+        Approx((pts[29] - pts[0]).norm()).epsilon(1e-3));
+}
+
+TEST_CASE("semi-causal: deterministic output", "[predict]") {
+  const Session s = pair_session(syn::Motion::Twist, 0.4, true);
+  const Hints a = predict(s, 1);
+  const Hints b = predict(s, 1);
+  REQUIRE(a.hints.size() == b.hints.size());
+  for (std::size_t k = 0; k < a.hints.size(); ++k) {
+    CHECK(a.hints[k].source == b.hints[k].source);
+    CHECK(a.hints[k].confidence == b.hints[k].confidence);
+    REQUIRE(a.hints[k].samples.size() == b.hints[k].samples.size());
+    for (std::size_t i = 0; i < a.hints[k].samples.size(); ++i) CHECK(a.hints[k].samples[i].p == b.hints[k].samples[i].p);
+  }
+}
+
+TEST_CASE("semi-causal: a x1000 scene gives x1000 hints", "[predict]") {
+  for (bool own : {true, false}) {
+    const Session s1 = pair_session(syn::Motion::Bend, 0.4, own, 1.0);
+    const Session sk = pair_session(syn::Motion::Bend, 0.4, own, 1000.0);
+    const Hints a = predict(s1, 1);
+    const Hints b = predict(sk, 1);
+    REQUIRE(a.hints.size() == b.hints.size());
+    REQUIRE(!a.hints.empty());
+    double worst = 0;
+    for (std::size_t k = 0; k < a.hints.size(); ++k) {
+      REQUIRE(a.hints[k].source == b.hints[k].source);
+      CHECK(b.hints[k].radius == Approx(1000.0 * a.hints[k].radius).epsilon(1e-6));
+      for (std::size_t i = 0; i < a.hints[k].samples.size(); ++i)
+        worst = std::max(worst, (1000.0 * a.hints[k].samples[i].p - b.hints[k].samples[i].p).norm());
+    }
+    // Relative to the scene's size (the body is about 6 units across).
+    CHECK(worst <= 1e-6 * 1000.0 * 6.0);
+  }
+}
+
+TEST_CASE("semi-causal: an empty F(k) gets F(k-1)'s strokes moved by its manipulation", "[predict]") {
+  Session s;
+  Keyframe a;
+  a.index = 0;
+  a.start.kind = StartShape::Kind::Base;
+  const TriangleMesh sphere = make_icosphere(3);
+  // Surface strokes through mesh vertices (exactly on the surface).
+  StrokeId id = 1;
+  for (int k = 0; k < 4; ++k) {
+    Stroke st;
+    st.id = id++;
+    st.brush = k % 2 ? BrushType::Clay : BrushType::Draw;
+    st.radius = 0.1;
+    for (int i = 0; i < 8; ++i) {
+      Sample x;
+      const double th = 0.3 * i + 1.2 * k, ph = 0.4 + 0.25 * k;
+      x.p = Vec3(std::cos(th) * std::sin(ph), std::sin(th) * std::sin(ph), std::cos(ph));
+      x.p = SurfaceQuery(sphere).closest(x.p).point;
+      x.n = x.p.normalized();
+      x.radius = 0.1;
+      st.samples.push_back(x);
+    }
+    a.operations.emplace_back(st);
+  }
+  Keyframe b;
+  b.index = 1;
+  b.start.kind = StartShape::Kind::Copy;
+  b.start.copy_of = 0;
+  Manipulation m;
+  m.id = 100;
+  m.op = ManipulationOp::Rotate;
+  m.axis = Vec3(0.3, 1.0, 0.2).normalized();
+  m.angle = 0.7;
+  m.center = Vec3(0.2, 0, 0);
+  b.operations.emplace_back(m);
+  s.base.kind = MeshRef::Kind::Inline;
+  s.base.mesh = std::make_shared<const TriangleMesh>(sphere);
+  s.frames = {a, b};
+  s.reindex();
+  s.resolve_meshes();
+  const Eigen::Affine3d M = m.transform(Vec3::Zero());
+  for (const char* method : {"semi-causal", "causal", "identity"}) {
+    PredictOptions o;
+    o.method = method;
+    const Hints h = predict(s, 1, o);
+    INFO(method);
+    REQUIRE(h.hints.size() == 4);
+    CHECK(h.matches.empty());
+    for (const StrokeHint& hint : h.hints) {
+      const Stroke* src = s.frames[0].strokes()[static_cast<std::size_t>(hint.source - 1)];
+      for (std::size_t i = 0; i < hint.samples.size(); ++i)
+        CHECK((hint.samples[i].p - M * src->samples[i].p).norm() <= 1e-3 * src->radius);
+    }
+  }
+}
+
+TEST_CASE("semi-causal: one-sample strokes, one brush type and degenerate meshes", "[predict]") {
+  SECTION("one-sample strokes") {
+    Session s = pair_session(syn::Motion::Rigid, 0.4, true);
+    for (Keyframe& f : s.frames)
+      for (Operation& op : f.operations)
+        if (auto* st = std::get_if<Stroke>(&op)) st->samples.resize(1);
+    s.reindex();
+    const Hints h = predict(s, 1);
+    for (const StrokeHint& hint : h.hints) {
+      REQUIRE(hint.samples.size() == 1);
+      CHECK(hint.samples[0].p.allFinite());
+    }
+  }
+  SECTION("one brush type") {
+    Session s = pair_session(syn::Motion::Bend, 0.4, true);
+    for (Keyframe& f : s.frames)
+      for (Operation& op : f.operations)
+        if (auto* st = std::get_if<Stroke>(&op)) {
+          st->brush = BrushType::Draw;
+          st->mode = StrokeMode::Surface;
+          for (Sample& x : st->samples) x.brush = BrushType::Draw;
+        }
+    s.reindex();
+    const Hints h = predict(s, 1);
+    CHECK(!h.matches.empty());
+    CHECK(h.matches.size() + h.hints.size() <= s.frames[0].strokes().size());
+    CHECK(h.hints.size() + 2 * s.frames[1].strokes().size() >= s.frames[0].strokes().size());
+  }
+  SECTION("empty and collapsed meshes") {
+    Session s = pair_session(syn::Motion::Bend, 0.4, true);
+    TriangleMesh flat = *s.frames[1].current_mesh;
+    for (Vec3& p : flat.positions) p = Vec3(p.x(), 0, 0);  // every triangle degenerate
+    s.frames[1].current_mesh = std::make_shared<const TriangleMesh>(flat);
+    Hints h = predict(s, 1);
+    for (const StrokeHint& hint : h.hints)
+      for (const Sample& x : hint.samples) CHECK(x.p.allFinite());
+    s.frames[1].current_mesh = std::make_shared<const TriangleMesh>();
+    s.frames[0].current_mesh = std::make_shared<const TriangleMesh>();
+    h = predict(s, 1);
+    for (const StrokeHint& hint : h.hints)
+      for (const Sample& x : hint.samples) CHECK(x.p.allFinite());
+  }
+}
+
+TEST_CASE("F(k)'s own shape helps the prediction, and a bare F(k) changes nothing", "[predict]") {
+  // Few strokes brushed: the registration of F(k-1)'s surface onto F(k)'s
+  // carries the motion where the user has not brushed yet.
+  for (syn::Motion motion : {syn::Motion::Bend, syn::Motion::Growth}) {
+    const Session s = pair_session(motion, 0.2, true);
+    BrushPredictorOptions with, without;
+    without.use_target_shape = false;
+    BrushPredictor pw(with), po(without);
+    pw.set_source(s.frames[0]);
+    po.set_source(s.frames[0]);
+    const double e_with = mean_error(s, pw.predict(s.frames[1]), motion);
+    const double e_without = mean_error(s, po.predict(s.frames[1]), motion);
+    INFO(syn::to_string(motion) << ": with " << e_with << ", without " << e_without);
+    CHECK(e_with < e_without);
+  }
+  // Bare F(k): the option has nothing to use, the hints are the same.
+  const Session bare = pair_session(syn::Motion::Bend, 0.4, false);
+  BrushPredictorOptions with, without;
+  without.use_target_shape = false;
+  BrushPredictor pw(with), po(without);
+  pw.set_source(bare.frames[0]);
+  po.set_source(bare.frames[0]);
+  const Hints a = pw.predict(bare.frames[1]), b = po.predict(bare.frames[1]);
+  REQUIRE(a.hints.size() == b.hints.size());
+  for (std::size_t k = 0; k < a.hints.size(); ++k)
+    for (std::size_t i = 0; i < a.hints[k].samples.size(); ++i) CHECK(a.hints[k].samples[i].p == b.hints[k].samples[i].p);
+}
