@@ -1,0 +1,412 @@
+#include "autosculpt/autocomplete/edit_propagation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include <Eigen/SVD>
+
+#include "autocomplete/polyline_frame.h"
+#include "autocomplete/surface_cache.h"
+#include "autocomplete/surface_placement.h"
+#include "autosculpt/autocomplete/workflow_clone.h"
+#include "autosculpt/core/error.h"
+
+namespace autosculpt {
+
+namespace {
+
+void require_position(const Session& session, int pos, const char* what) {
+  if (pos < 0 || pos >= static_cast<int>(session.frames.size()))
+    throw Error(std::string(what) + ": frame position " + std::to_string(pos) + " is not in the session (it has " +
+                std::to_string(session.frames.size()) + " frames)");
+}
+
+bool contains(const std::vector<StrokeId>& v, StrokeId id) { return std::find(v.begin(), v.end(), id) != v.end(); }
+
+void require_ids(const Keyframe& f, const std::vector<StrokeId>& ids) {
+  const std::vector<const Stroke*> strokes = f.strokes();
+  for (StrokeId id : ids)
+    if (std::none_of(strokes.begin(), strokes.end(), [&](const Stroke* s) { return s->id == id; }))
+      throw Error("propagation: stroke " + std::to_string(id) + " is not in frame " + std::to_string(f.index));
+}
+
+
+const Stroke* find_stroke(const Keyframe& f, StrokeId id) {
+  for (const Stroke* s : f.strokes())
+    if (s->id == id) return s;
+  return nullptr;
+}
+
+// The similarity (rotation, uniform scale, translation) best mapping a to b
+// in the weighted least-squares sense (Umeyama's method with weights). False
+// when the points do not fix a rotation (fewer than three non-collinear ones).
+bool fit_similarity(const std::vector<Vec3>& a, const std::vector<Vec3>& b, const std::vector<double>& w,
+                    Eigen::Affine3d* out) {
+  double W = 0;
+  Vec3 ca = Vec3::Zero(), cb = Vec3::Zero();
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    W += w[i];
+    ca += w[i] * a[i];
+    cb += w[i] * b[i];
+  }
+  if (!(W > 0)) return false;
+  ca /= W;
+  cb /= W;
+  Mat3 H = Mat3::Zero();
+  double var = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    H += w[i] * (a[i] - ca) * (b[i] - cb).transpose();
+    var += w[i] * (a[i] - ca).squaredNorm();
+  }
+  if (!(var > 0)) return false;
+  const Eigen::JacobiSVD<Mat3> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const Vec3 sv = svd.singularValues();
+  if (!(sv[1] > 1e-9 * sv[0])) return false;
+  Mat3 D = Mat3::Identity();
+  if ((svd.matrixV() * svd.matrixU().transpose()).determinant() < 0) D(2, 2) = -1;
+  const Mat3 R = svd.matrixV() * D * svd.matrixU().transpose();
+  const double scale = (sv.asDiagonal() * D).trace() / var;
+  if (!(scale > 0) || !std::isfinite(scale)) return false;
+  out->linear() = scale * R;
+  out->translation() = cb - scale * R * ca;
+  return out->matrix().allFinite();
+}
+
+// Point pairs (source frame -> target frame) from the matched strokes: the
+// samples of the source stroke paired with the points of the target stroke
+// at the same normalised arc length, in the brushing direction that agrees
+// better with a global fit of all pairs.
+struct Pairs {
+  std::vector<Vec3> src, dst;
+  std::vector<int> group;      // the matched stroke each pair comes from
+  std::vector<double> radius;  // that source stroke's brush radius
+};
+
+// Leaves out the matched strokes the others contradict (a wrong match, or a
+// stroke re-brushed differently): each stroke's pairs are predicted by the
+// moving-least-squares fit of the other strokes' pairs, at three of its
+// samples; the stroke missed worst is dropped while its mean miss exceeds
+// both twice its radius and three times the median miss, and the misses are
+// measured again without it (one wrong match skews its neighbours' misses).
+Pairs consistent_pairs(const Pairs& p, int groups) {
+  std::vector<std::vector<std::size_t>> members(static_cast<std::size_t>(groups));
+  for (std::size_t k = 0; k < p.src.size(); ++k) members[static_cast<std::size_t>(p.group[k])].push_back(k);
+  std::vector<char> active(static_cast<std::size_t>(groups), 1);
+  std::vector<double> w(p.src.size());
+  for (int left = groups; left > 3; --left) {
+    std::vector<double> miss(static_cast<std::size_t>(groups), 0.0), misses;
+    for (int g = 0; g < groups; ++g) {
+      const auto& m = members[static_cast<std::size_t>(g)];
+      if (m.empty() || !active[static_cast<std::size_t>(g)]) continue;
+      const std::size_t probes[] = {m.front(), m[m.size() / 2], m.back()};
+      double sum = 0;
+      int n = 0;
+      for (std::size_t k : probes) {
+        for (std::size_t i = 0; i < p.src.size(); ++i)
+          w[i] = p.group[i] == g || !active[static_cast<std::size_t>(p.group[i])]
+                     ? 0.0
+                     : 1.0 / ((p.src[i] - p.src[k]).squaredNorm() + p.radius[k] * p.radius[k]);
+        Eigen::Affine3d t;
+        if (!fit_similarity(p.src, p.dst, w, &t)) continue;
+        sum += (t * p.src[k] - p.dst[k]).norm();
+        ++n;
+      }
+      miss[static_cast<std::size_t>(g)] = n ? sum / n : 0.0;
+      misses.push_back(miss[static_cast<std::size_t>(g)]);
+    }
+    if (misses.empty()) break;
+    std::nth_element(misses.begin(), misses.begin() + static_cast<std::ptrdiff_t>(misses.size() / 2), misses.end());
+    const double median = misses[misses.size() / 2];
+    int worst = -1;
+    for (int g = 0; g < groups; ++g) {
+      if (!active[static_cast<std::size_t>(g)] || members[static_cast<std::size_t>(g)].empty()) continue;
+      const double r = p.radius[members[static_cast<std::size_t>(g)].front()];
+      const double m = miss[static_cast<std::size_t>(g)];
+      if (m > 2 * r && m > 3 * median && (worst < 0 || m > miss[static_cast<std::size_t>(worst)])) worst = g;
+    }
+    if (worst < 0) break;
+    active[static_cast<std::size_t>(worst)] = 0;
+  }
+  Pairs out;
+  for (std::size_t k = 0; k < p.src.size(); ++k) {
+    if (!active[static_cast<std::size_t>(p.group[k])]) continue;
+    out.src.push_back(p.src[k]);
+    out.dst.push_back(p.dst[k]);
+    out.group.push_back(p.group[k]);
+    out.radius.push_back(p.radius[k]);
+  }
+  return out;
+}
+
+Pairs matched_pairs(const Keyframe& src, const Keyframe& dst, const std::vector<StrokeMatch>& matches) {
+  struct Candidate {
+    std::vector<Vec3> a, fwd, rev;
+    double radius = 0;
+  };
+  std::vector<Candidate> cands;
+  for (const StrokeMatch& m : matches) {
+    const Stroke* ss = find_stroke(src, m.source);
+    const Stroke* ts = find_stroke(dst, m.stroke);
+    if (!ss || !ts || ss->samples.empty() || ts->samples.empty()) continue;
+    std::vector<Vec3> tp;
+    for (const Sample& x : ts->samples)
+      if (x.p.allFinite()) tp.push_back(x.p);
+    const detail::PolylineFrame line(tp, std::vector<Vec3>(tp.size(), Vec3::Zero()));
+    Candidate c;
+    c.radius = ss->radius;
+    double arc = 0;
+    const double ls = ss->arc_length();
+    for (std::size_t i = 0; i < ss->samples.size(); ++i) {
+      const Vec3& p = ss->samples[i].p;
+      if (i > 0) arc += (p - ss->samples[i - 1].p).norm();
+      if (!p.allFinite()) continue;
+      Vec3 f = ts->centroid(), r = f;
+      if (line.valid() && ls > 0) {
+        const double tau = std::clamp(arc / ls, 0.0, 1.0);
+        line.frame_at(tau * line.length(), &f);
+        line.frame_at((1 - tau) * line.length(), &r);
+      }
+      c.a.push_back(p);
+      c.fwd.push_back(f);
+      c.rev.push_back(r);
+    }
+    if (!c.a.empty()) cands.push_back(std::move(c));
+  }
+  Pairs out;
+  std::vector<Vec3> a, b;
+  for (const Candidate& c : cands) {
+    a.insert(a.end(), c.a.begin(), c.a.end());
+    b.insert(b.end(), c.fwd.begin(), c.fwd.end());
+  }
+  Eigen::Affine3d g = Eigen::Affine3d::Identity();
+  const bool fitted = fit_similarity(a, b, std::vector<double>(a.size(), 1.0), &g);
+  for (const Candidate& c : cands) {
+    double ef = 0, er = 0;
+    if (fitted)
+      for (std::size_t i = 0; i < c.a.size(); ++i) {
+        ef += (g * c.a[i] - c.fwd[i]).squaredNorm();
+        er += (g * c.a[i] - c.rev[i]).squaredNorm();
+      }
+    const std::vector<Vec3>& chosen = er < ef ? c.rev : c.fwd;
+    const int g = static_cast<int>(&c - cands.data());
+    out.src.insert(out.src.end(), c.a.begin(), c.a.end());
+    out.dst.insert(out.dst.end(), chosen.begin(), chosen.end());
+    out.group.insert(out.group.end(), c.a.size(), g);
+    out.radius.insert(out.radius.end(), c.a.size(), c.radius);
+  }
+  return consistent_pairs(out, static_cast<int>(cands.size()));
+}
+
+// The stroke moved by the moving-least-squares similarity of `pairs`; false
+// when a sample's fit is degenerate.
+bool deform_by_pairs(const Stroke& source, const Pairs& pairs, Stroke* out) {
+  *out = source;
+  std::vector<double> w(pairs.src.size());
+  double scale_sum = 0;
+  for (Sample& x : out->samples) {
+    if (!x.p.allFinite()) return false;
+    const double r = x.radius > 0 ? x.radius : source.radius;
+    for (std::size_t k = 0; k < pairs.src.size(); ++k) w[k] = 1.0 / ((pairs.src[k] - x.p).squaredNorm() + r * r);
+    Eigen::Affine3d t;
+    if (!fit_similarity(pairs.src, pairs.dst, w, &t)) return false;
+    const double k = std::cbrt(std::abs(t.linear().determinant()));
+    x.p = t * x.p;
+    const Vec3 n = t.linear() * x.n;
+    if (n.norm() > 0) x.n = n.normalized();
+    x.radius *= k;
+    scale_sum += k;
+  }
+  out->radius = source.radius * scale_sum / static_cast<double>(out->samples.size());
+  return true;
+}
+
+Suggestion propagate_one(const Session& session, int from, int to, const PropagationOptions& o,
+                         detail::SurfaceCache& surfaces) {
+  require_position(session, from, "propagation source");
+  require_position(session, to, "propagation target");
+  if (from == to) throw Error("propagation: the source and target frames are the same frame");
+  const Keyframe& src = session.frames[static_cast<std::size_t>(from)];
+  const Keyframe& dst = session.frames[static_cast<std::size_t>(to)];
+  require_ids(src, o.strokes);
+
+  BrushPredictor predictor(o.predictor);
+  predictor.set_source(src);
+  const Hints hints = predictor.predict(dst);
+  const SurfaceQuery* surface = o.place_on_surface ? surfaces.get(dst.current_mesh) : nullptr;
+  Pairs pairs;
+  if (o.deformation == PropagationOptions::Deformation::LocalSimilarity)
+    pairs = matched_pairs(src, dst, hints.matches);
+
+  const std::vector<const Stroke*> target_strokes = dst.strokes();
+  Suggestion out;
+  out.tool = Tool::Propagation;
+  out.frame = to;
+  for (const StrokeHint& h : hints.hints) {
+    if (!o.strokes.empty() && !contains(o.strokes, h.source)) continue;
+    const Stroke* source = find_stroke(src, h.source);
+    SuggestedStroke ss;
+    ss.stroke.id = 0;
+    ss.stroke.brush = h.brush;
+    ss.stroke.mode = h.mode;
+    ss.stroke.radius = h.radius;
+    ss.stroke.strength = h.strength;
+    ss.stroke.origin = Origin::Propagation;
+    ss.stroke.samples = h.samples;
+    Stroke local;
+    if (source && !pairs.src.empty() && deform_by_pairs(*source, pairs, &local)) {
+      ss.stroke.samples = local.samples;
+      ss.stroke.radius = local.radius;
+    }
+    if (source) {
+      ss.stroke.has_strength = source->has_strength;
+      // The predictor writes every field; keep what the source file gave.
+      for (std::size_t i = 0; i < ss.stroke.samples.size() && i < source->samples.size(); ++i) {
+        ss.stroke.samples[i].has_pressure = source->samples[i].has_pressure;
+        ss.stroke.samples[i].has_radius = true;
+        ss.stroke.samples[i].has_normal = true;
+      }
+    }
+    for (Sample& s : ss.stroke.samples) s.frame = dst.index;
+    if (!std::isfinite(ss.stroke.radius) || !(ss.stroke.radius > 0)) continue;
+    const double moved = detail::place_on_surface(ss.stroke, surface);
+    if (detail::overlaps_existing(ss.stroke, target_strokes)) continue;  // already brushed there
+    ss.confidence = std::clamp(h.confidence, 0.0, 1.0) * detail::placement_confidence(moved);
+    ss.provenance.tool = Tool::Propagation;
+    ss.provenance.source_frame = src.index;
+    ss.provenance.source_strokes = {h.source};
+    out.strokes.push_back(std::move(ss));
+  }
+  double sum = 0;
+  for (const SuggestedStroke& ss : out.strokes) sum += ss.confidence;
+  out.score = out.strokes.empty() ? 0.0 : sum / static_cast<double>(out.strokes.size());
+  return out;
+}
+
+double mean_distance_to(const detail::PolylineFrame& line, const Stroke& s) {
+  double d = 0;
+  int n = 0;
+  for (const Sample& smp : s.samples)
+    if (smp.p.allFinite()) {
+      d += line.distance(smp.p);
+      ++n;
+    }
+  return n ? d / n : std::numeric_limits<double>::infinity();
+}
+
+detail::PolylineFrame stroke_line(const Stroke& s) {
+  std::vector<Vec3> p, n;
+  for (const Sample& smp : s.samples) {
+    p.push_back(smp.p);
+    n.push_back(smp.n);
+  }
+  return detail::PolylineFrame(p, n);
+}
+
+Gesture stroke_gesture(const Stroke& s, int frame) {
+  Gesture g;
+  g.frame = frame;
+  for (const Sample& smp : s.samples)
+    if (smp.p.allFinite()) {
+      g.points.push_back(smp.p);
+      g.normals.push_back(smp.n.allFinite() && smp.n.norm() > 0 ? smp.n : Vec3::UnitZ());
+    }
+  g.radius = s.radius;
+  return g;
+}
+
+bool within_tolerance(double a, double b, double tol) {
+  if (!(a > 0) || !(b > 0)) return false;
+  const double r = a > b ? a / b : b / a;
+  return r <= 1.0 + tol;
+}
+
+}  // namespace
+
+Suggestion propagate_to_frame(const Session& session, int from, int to, const PropagationOptions& options) {
+  detail::SurfaceCache surfaces;
+  return propagate_one(session, from, to, options, surfaces);
+}
+
+std::vector<Suggestion> propagate_to_frames(const Session& session, int from, const std::vector<int>& to,
+                                            const PropagationOptions& options) {
+  detail::SurfaceCache surfaces;
+  std::vector<Suggestion> out;
+  out.reserve(to.size());
+  for (int t : to) out.push_back(propagate_one(session, from, t, options, surfaces));
+  return out;
+}
+
+Suggestion propagate_within_frame(const Session& session, int frame, const PropagationOptions& o) {
+  require_position(session, frame, "propagation");
+  const Keyframe& f = session.frames[static_cast<std::size_t>(frame)];
+  const std::vector<const Stroke*> strokes = f.strokes();
+  Suggestion out;
+  out.tool = Tool::Propagation;
+  out.frame = frame;
+  if (strokes.empty()) return out;
+  require_ids(f, o.strokes);
+
+  std::vector<StrokeId> details = o.strokes;
+  if (details.empty()) {
+    const BrushType b = strokes.back()->brush;
+    for (auto it = strokes.rbegin(); it != strokes.rend() && (*it)->brush == b; ++it) details.push_back((*it)->id);
+    std::reverse(details.begin(), details.end());
+  }
+  std::vector<const Stroke*> detail_strokes;
+  double detail_radius = 0;
+  for (const Stroke* s : strokes)
+    if (contains(details, s->id)) {
+      detail_strokes.push_back(s);
+      detail_radius = std::max(detail_radius, s->radius);
+    }
+
+  // The anchor: the stroke (not a detail) the details lie along.
+  const Stroke* anchor = nullptr;
+  double best = std::numeric_limits<double>::infinity();
+  for (const Stroke* s : strokes) {
+    if (contains(details, s->id)) continue;
+    const detail::PolylineFrame line = stroke_line(*s);
+    if (!line.valid()) continue;
+    double d = 0;
+    for (const Stroke* ds : detail_strokes) d += mean_distance_to(line, *ds);
+    d /= static_cast<double>(detail_strokes.size());
+    if (d <= o.anchor_distance_factor * (s->radius + detail_radius) && d < best) {
+      best = d;
+      anchor = s;
+    }
+  }
+  if (!anchor) return out;
+  const double anchor_length = anchor->arc_length();
+
+  CloneOptions co;
+  co.orientation = CloneOrientation::FollowGesture;
+  co.size = CloneSize::Keep;
+  co.place_on_surface = o.place_on_surface;
+  CloneTool clone(co);
+  clone.set_source(session, stroke_gesture(*anchor, frame), details);
+
+  for (const Stroke* s : strokes) {
+    if (s == anchor || contains(details, s->id)) continue;
+    if (s->brush != anchor->brush || s->mode != anchor->mode) continue;
+    if (!within_tolerance(s->arc_length(), anchor_length, o.similar_tolerance) ||
+        !within_tolerance(s->radius, anchor->radius, o.similar_tolerance))
+      continue;
+    if (!stroke_line(*s).valid()) continue;
+    const Suggestion& p = clone.set_target(session, stroke_gesture(*s, frame));
+    for (const SuggestedStroke& ss : p.strokes) {
+      if (detail::overlaps_existing(ss.stroke, strokes)) continue;
+      SuggestedStroke t = ss;
+      t.stroke.origin = Origin::Propagation;
+      t.provenance.tool = Tool::Propagation;
+      out.strokes.push_back(std::move(t));
+    }
+  }
+  double sum = 0;
+  for (const SuggestedStroke& ss : out.strokes) sum += ss.confidence;
+  out.score = out.strokes.empty() ? 0.0 : sum / static_cast<double>(out.strokes.size());
+  return out;
+}
+
+}  // namespace autosculpt
