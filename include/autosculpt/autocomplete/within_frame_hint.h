@@ -1,0 +1,70 @@
+#pragma once
+// Brush hint within a frame: the spatial-repetition hint of "Autocomplete 3D
+// Sculpting" (2018) that the paper relies on for patterns inside one frame
+// (a row of bumps, ribs, scales). The recent strokes of the last stroke's
+// brush are the elements of a pattern; each element gets a local frame on the
+// surface:
+//   origin o_k   the centroid of its samples,
+//   normal       the mean of its sample normals (the surface's where they are),
+//   tangent      its own brushing direction (first to last sample) when it is
+//                at least a brush radius long, otherwise the direction from the
+//                previous element (dabs, one-sample strokes);
+// and a context: where the previous element lies in this frame. The latest
+// element's context is matched against the earlier elements' contexts
+// (Gaussian of the difference, in units of the pattern's median spacing,
+// times a size similarity); the best match j says what came next there:
+// the step d = F_j^T (o_(j+1) - o_j) and the turn F_j^T F_(j+1). The hint is
+// element j+1's shape (samples in its frame) placed at o_n + F_n d, turned
+// likewise, snapped to the surface, so the pattern keeps its spacing and
+// orientation across a curved surface. With count > 1 the prediction is
+// repeated from the predicted element.
+//
+// No hint below min_elements elements or when the best context similarity
+// is under min_similarity (no repetition).
+#include <memory>
+
+#include "autosculpt/autocomplete/suggestion.h"
+#include "autosculpt/core/session.h"
+
+namespace autosculpt {
+
+struct WithinFrameHintOptions {
+  /// Elements of the pattern needed before a hint (two steps that agree).
+  int min_elements = 3;
+  /// Recent strokes of the brush considered.
+  int history = 12;
+  /// Width of the context Gaussian, in median element spacings.
+  double sigma = 0.25;
+  /// Minimum context similarity in [0, 1] for a hint.
+  double min_similarity = 0.5;
+  /// How many next strokes to predict.
+  int count = 1;
+  /// Snap the hints to the frame's surface.
+  bool place_on_surface = true;
+};
+
+/// Stateful: keeps the frame's surface query between updates (the hint is
+/// recomputed after each stroke; the AABB tree only when the mesh changes).
+class WithinFrameHint {
+public:
+  explicit WithinFrameHint(const WithinFrameHintOptions& options = {});
+  ~WithinFrameHint();
+  WithinFrameHint(WithinFrameHint&&) noexcept;
+  WithinFrameHint& operator=(WithinFrameHint&&) noexcept;
+
+  /// The hint for frames[frame] in its current state (Tool::BrushHintWithin;
+  /// empty when there is no repetition). Throws Error when the position is
+  /// not a frame of `session`.
+  const Suggestion& update(const Session& session, int frame);
+  const Suggestion& suggestion() const;
+  const WithinFrameHintOptions& options() const;
+
+private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// One-shot.
+Suggestion hint_within_frame(const Session& session, int frame, const WithinFrameHintOptions& options = {});
+
+}  // namespace autosculpt
