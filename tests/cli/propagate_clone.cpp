@@ -1,0 +1,194 @@
+// `autosculpt propagate` and `autosculpt clone`: outputs that validate and
+// record their origin, exit 2 with one line on bad input, outputs untouched.
+#include <catch2/catch.hpp>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <sys/wait.h>
+#include <unistd.h>
+#include <vector>
+
+#include "autosculpt/io/session_io.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Run {
+  int code = -1;
+  std::string out, err;
+};
+
+std::string scratch_dir() {
+  const char* t = std::getenv("AUTOSCULPT_TMP");
+  fs::path p = t ? fs::path(t) : fs::temp_directory_path() / "autosculpt-tests";
+  p /= "cli-ac-" + std::to_string(::getpid());
+  fs::create_directories(p);
+  return p.string();
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+std::string quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+Run run(const std::string& args) {
+  static int counter = 0;
+  const std::string base = scratch_dir() + "/run-" + std::to_string(++counter);
+  const std::string cmd = std::string(AUTOSCULPT_CLI) + " " + args + " >" + base + ".out 2>" + base + ".err </dev/null";
+  const int status = std::system(cmd.c_str());
+  Run r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  r.out = slurp(base + ".out");
+  r.err = slurp(base + ".err");
+  return r;
+}
+
+int lines(const std::string& s) {
+  int n = 0;
+  for (char c : s) n += c == '\n';
+  return n;
+}
+
+int count_origin(const autosculpt::Keyframe& f, autosculpt::Origin o) {
+  int n = 0;
+  for (const autosculpt::Stroke* s : f.strokes()) n += s->origin == o;
+  return n;
+}
+
+const std::string kDemo = std::string(AUTOSCULPT_SOURCE_DIR) + "/examples/sessions/demo.autosculpt.json";
+// A gesture along the demo's second clay row (z = 0.12) of frame 0, and one on the far side.
+const std::string kRow = "'0:0.99,0,0.12;0.92,0.38,0.12;0.70,0.70,0.12'";
+const std::string kFar = "'0:-0.99,0,0.12;-0.92,-0.38,0.12;-0.70,-0.70,0.12'";
+
+}  // namespace
+
+TEST_CASE("propagate and clone have --help", "[cli][autocomplete]") {
+  for (const char* cmd : {"propagate --help", "clone --help"}) {
+    const Run r = run(cmd);
+    INFO(cmd);
+    CHECK(r.code == 0);
+    CHECK(r.out.find("usage: autosculpt") != std::string::npos);
+  }
+  const Run main = run("--help");
+  CHECK(main.out.find("propagate") != std::string::npos);
+  CHECK(main.out.find("clone") != std::string::npos);
+}
+
+TEST_CASE("propagate writes a valid session with the strokes recorded as propagation", "[cli][autocomplete]") {
+  const std::string out = scratch_dir() + "/propagated.autosculpt.json";
+  fs::remove(out);
+  const Run r = run("propagate " + quote(kDemo) + " --from 0 --to 4 --quiet -o " + quote(out));
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+  CHECK(r.err.empty());
+  const Run v = run("validate " + quote(out));
+  INFO(v.err);
+  CHECK(v.code == 0);
+  const autosculpt::Session in = autosculpt::read_session(kDemo);
+  const autosculpt::Session s = autosculpt::read_session(out);
+  REQUIRE(s.frames.size() == 2);
+  // Frame 4 re-brushed strokes 1, 2 and 5 of frame 0: 3, 4 and 6 are propagated.
+  CHECK(count_origin(s.frames[1], autosculpt::Origin::Propagation) == 3);
+  CHECK(s.frames[1].strokes().size() == in.frames[1].strokes().size() + 3);
+  CHECK(count_origin(s.frames[0], autosculpt::Origin::Propagation) == 0);
+  CHECK(s.frames[0].strokes().size() == in.frames[0].strokes().size());
+  const Run info = run("info " + quote(out));
+  CHECK(info.out.find("propagation=3") != std::string::npos);
+
+  // Only the strokes asked for; with a progress line on stderr.
+  const Run one = run("propagate " + quote(kDemo) + " --from 0 --strokes 3 -o " + quote(out));
+  INFO(one.err);
+  REQUIRE(one.code == 0);
+  CHECK(one.err.find("autosculpt propagate: frame") != std::string::npos);
+  CHECK(count_origin(autosculpt::read_session(out).frames[1], autosculpt::Origin::Propagation) == 1);
+
+  // Within the frame only: a valid session, frame 4 untouched.
+  const Run w = run("propagate " + quote(kDemo) + " --from 0 --within --quiet -o " + quote(out));
+  INFO(w.err);
+  REQUIRE(w.code == 0);
+  CHECK(w.out.find("within the frame") != std::string::npos);
+  CHECK(run("validate " + quote(out)).code == 0);
+  CHECK(count_origin(autosculpt::read_session(out).frames[1], autosculpt::Origin::Propagation) == 0);
+}
+
+TEST_CASE("clone writes a valid session with the strokes recorded as clone", "[cli][autocomplete]") {
+  const std::string out = scratch_dir() + "/cloned.autosculpt.json";
+  fs::remove(out);
+  // A narrow gesture marks the one clay row it runs along.
+  const Run r = run("clone " + quote(kDemo) + " --source-gesture " + kRow + " --target-gesture " + kFar +
+                    " --radius 0.05 -o " + quote(out));
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+  CHECK(run("validate " + quote(out)).code == 0);
+  const autosculpt::Session s = autosculpt::read_session(out);
+  REQUIRE(count_origin(s.frames[0], autosculpt::Origin::Clone) == 1);
+  for (const autosculpt::Stroke* st : s.frames[0].strokes())
+    if (st->origin == autosculpt::Origin::Clone)
+      for (const autosculpt::Sample& x : st->samples) CHECK(x.p.x() < 0.0);  // on the far side
+  // The default gesture radius (two brush radii) marks the neighbouring rows
+  // too; the target may be another frame, given as a JSON file.
+  const std::string g = scratch_dir() + "/target.json";
+  { std::ofstream(g) << R"({"frame": 4, "points": [[-0.99, 0, 0.12], [-0.92, -0.38, 0.12], [-0.7, -0.7, 0.12]]})"; }
+  const Run r2 = run("clone " + quote(kDemo) + " --source-gesture " + kRow + " --target-gesture @" + quote(g) +
+                     " --orientation keep --size scale -o " + quote(out));
+  INFO(r2.err);
+  REQUIRE(r2.code == 0);
+  const autosculpt::Session s2 = autosculpt::read_session(out);
+  CHECK(count_origin(s2.frames[1], autosculpt::Origin::Clone) == 3);  // rows z = 0.36, 0.12, -0.13
+  CHECK(count_origin(s2.frames[0], autosculpt::Origin::Clone) == 0);
+}
+
+TEST_CASE("propagate and clone on bad input exit 2 with one line and leave the output alone", "[cli][autocomplete]") {
+  const std::string out = scratch_dir() + "/keep.autosculpt.json";
+  const std::string bad_json = scratch_dir() + "/bad.json";
+  { std::ofstream(bad_json) << "{ \"frame\": 0, \"points\": [[1, 2, "; }
+  const std::string one_point = scratch_dir() + "/one.json";
+  { std::ofstream(one_point) << R"({"frame": 0, "points": [[1, 0, 0]]})"; }
+  const std::string d = quote(kDemo);
+  for (const std::string& args : std::vector<std::string>{
+           "propagate " + d, "propagate " + d + " --from 9", "propagate " + d + " --from 0 --to 9",
+           "propagate " + d + " --from 0 --to 0", "propagate " + d + " --from 0 --to 4,x",
+           "propagate " + d + " --from 0 --to ''", "propagate " + d + " --from 0 --strokes 999",
+           "propagate " + d + " --from 0 --min-confidence 2", "propagate /nonexistent.autosculpt.json --from 0",
+           "propagate " + d + " --from zero", "clone " + d, "clone " + d + " --source-gesture " + kRow,
+           "clone " + d + " --source-gesture '0:1,0,0' --target-gesture " + kFar,
+           "clone " + d + " --source-gesture '0:' --target-gesture " + kFar,
+           "clone " + d + " --source-gesture '0:1,0,0;1,0,0' --target-gesture " + kFar,
+           "clone " + d + " --source-gesture '0:nan,0,0;1,0,0' --target-gesture " + kFar,
+           "clone " + d + " --source-gesture '0:1,0;1,0,0' --target-gesture " + kFar,
+           "clone " + d + " --source-gesture '7:1,0,0;0,1,0' --target-gesture " + kFar,
+           "clone " + d + " --source-gesture " + kRow + " --target-gesture '9:1,0,0;0,1,0'",
+           "clone " + d + " --source-gesture " + kRow + " --target-gesture " + kFar + " --orientation sideways",
+           "clone " + d + " --source-gesture " + kRow + " --target-gesture " + kFar + " --size huge",
+           "clone " + d + " --source-gesture " + kRow + " --target-gesture " + kFar + " --radius -1",
+           "clone " + d + " --source-gesture @/nonexistent.json --target-gesture " + kFar,
+           "clone " + d + " --source-gesture @" + quote(bad_json) + " --target-gesture " + kFar,
+           "clone " + d + " --source-gesture @" + quote(one_point) + " --target-gesture " + kFar,
+           // A gesture far from every stroke marks nothing.
+           "clone " + d + " --source-gesture '0:0,0,1;0,0.1,0.99' --target-gesture " + kFar + " --radius 0.01",
+           "clone /nonexistent.autosculpt.json --source-gesture " + kRow + " --target-gesture " + kFar}) {
+    { std::ofstream(out) << "previous contents\n"; }
+    const Run r = run(args + " -o " + quote(out));
+    INFO(args << " -> " << r.err);
+    CHECK(r.code == 2);
+    CHECK(lines(r.err) == 1);
+    CHECK(slurp(out) == "previous contents\n");
+  }
+  // Missing -o.
+  const Run r = run("propagate " + d + " --from 0");
+  CHECK(r.code == 2);
+  CHECK(lines(r.err) == 1);
+}
