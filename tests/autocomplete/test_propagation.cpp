@@ -25,7 +25,7 @@ struct Scene {
   std::vector<StrokeId> details;
 };
 
-Scene make_scene(const Vec3& axes, const std::function<Vec3(const Vec3&)>& move) {
+Scene make_scene(const Vec3& axes, const std::function<Vec3(const Vec3&)>& move, double scale = 1.0) {
   Scene sc;
   auto mesh = ellipsoid(axes);
   const SurfaceQuery q(*mesh);
@@ -42,13 +42,13 @@ Scene make_scene(const Vec3& axes, const std::function<Vec3(const Vec3&)>& move)
   StrokeId id = 1;
   for (int k = 0; k < 6; ++k) {
     auto at = [&](int i) { return on_ellipsoid(axes, -1.0 + 0.05 * k + 0.2 * i, lons[k]); };
-    f0.operations.emplace_back(surface_stroke(id, BrushType::Draw, kCoarse, 7 + k, at, q));
-    f1.operations.emplace_back(surface_stroke(100 + id, BrushType::Draw, kCoarse, 7 + k, [&](int i) { return move(at(i)); }, q1));
+    f0.operations.emplace_back(surface_stroke(id, BrushType::Draw, scale * kCoarse, 7 + k, at, q));
+    f1.operations.emplace_back(surface_stroke(100 + id, BrushType::Draw, scale * kCoarse, 7 + k, [&](int i) { return move(at(i)); }, q1));
     ++id;
   }
   for (int k = 0; k < 3; ++k) {
     sc.details.push_back(id);
-    f0.operations.emplace_back(surface_stroke(id++, BrushType::Clay, kFine, 4, [&](int i) {
+    f0.operations.emplace_back(surface_stroke(id++, BrushType::Clay, scale * kFine, 4, [&](int i) {
       return on_ellipsoid(axes, -0.4 + 0.1 * i, lons[k] + 0.15);
     }, q));
   }
@@ -66,13 +66,14 @@ const Stroke& stroke_by_id(const Keyframe& f, StrokeId id) {
 
 // The worst distance of a propagated stroke's samples to the details moved
 // by `move` (mapped sample by sample), in fine brush radii.
-double motion_error(const Scene& sc, const Suggestion& sg, const std::function<Vec3(const Vec3&)>& move) {
+double motion_error(const Scene& sc, const Suggestion& sg, const std::function<Vec3(const Vec3&)>& move,
+                    double scale = 1.0) {
   double worst = 0;
   for (const SuggestedStroke& ss : sg.strokes) {
     const Stroke& src = stroke_by_id(sc.session.frames[0], ss.provenance.source_strokes.at(0));
     REQUIRE(ss.stroke.samples.size() == src.samples.size());
     for (std::size_t i = 0; i < src.samples.size(); ++i)
-      worst = std::max(worst, (ss.stroke.samples[i].p - move(src.samples[i].p)).norm() / kFine);
+      worst = std::max(worst, (ss.stroke.samples[i].p - move(src.samples[i].p)).norm() / (scale * kFine));
   }
   return worst;
 }
@@ -129,6 +130,23 @@ TEST_CASE("propagation: details follow a non-rigid bend", "[autocomplete][propag
   const double errp = motion_error(sc, sp, move);
   INFO("bend, predictor deformation: worst sample error " << errp << " fine radii");
   CHECK(errp < 0.5);
+}
+
+TEST_CASE("propagation: scale-free", "[autocomplete][propagation]") {
+  // The bend scene at 1000 times the size: the same errors in brush radii,
+  // the same confidences.
+  auto bend = [](double k) {
+    return [k](const Vec3& p) {
+      return Vec3(k * synthetic::move_point(synthetic::Motion::Bend, 0.25, p / k + Vec3(0, 0, 2)));
+    };
+  };
+  const Scene a = make_scene(Vec3(0.8, 0.8, 1.8), bend(1.0));
+  const Scene b = make_scene(1000.0 * Vec3(0.8, 0.8, 1.8), bend(1000.0), 1000.0);
+  const Suggestion sa = propagate_to_frame(a.session, 0, 1), sb = propagate_to_frame(b.session, 0, 1);
+  REQUIRE(sa.strokes.size() == 3);
+  REQUIRE(sb.strokes.size() == 3);
+  CHECK(motion_error(b, sb, bend(1000.0), 1000.0) == Approx(motion_error(a, sa, bend(1.0))).epsilon(1e-3));
+  for (std::size_t k = 0; k < 3; ++k) CHECK(sb.strokes[k].confidence == Approx(sa.strokes[k].confidence).margin(1e-3));
 }
 
 TEST_CASE("propagation: only the strokes asked for, to several frames", "[autocomplete][propagation]") {

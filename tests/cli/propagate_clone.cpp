@@ -124,6 +124,23 @@ TEST_CASE("propagate writes a valid session with the strokes recorded as propaga
   CHECK(count_origin(autosculpt::read_session(out).frames[1], autosculpt::Origin::Propagation) == 0);
 }
 
+TEST_CASE("propagate into another folder inlines the mesh files it cannot reference", "[cli][autocomplete]") {
+  // The spec's example references body.obj and frame0.glb next to it.
+  const std::string spec = std::string(AUTOSCULPT_TEST_DATA_DIR) + "/sessions/spec_example/example.autosculpt.json";
+  const std::string out = scratch_dir() + "/spec-propagated.autosculpt.json";
+  const Run r = run("propagate " + quote(spec) + " --from 0 --within --quiet -o " + quote(out));
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+  CHECK(slurp(out).find("\"uri\"") == std::string::npos);
+  const Run v = run("validate " + quote(out));
+  INFO(v.err);
+  CHECK(v.code == 0);
+  const autosculpt::Session a = autosculpt::read_session(spec), b = autosculpt::read_session(out);
+  REQUIRE(b.frames.size() == a.frames.size());
+  REQUIRE(b.base_mesh());
+  CHECK(b.base_mesh()->positions == a.base_mesh()->positions);
+}
+
 TEST_CASE("clone writes a valid session with the strokes recorded as clone", "[cli][autocomplete]") {
   const std::string out = scratch_dir() + "/cloned.autosculpt.json";
   fs::remove(out);
