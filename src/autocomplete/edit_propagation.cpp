@@ -329,12 +329,42 @@ Suggestion propagate_to_frame(const Session& session, int from, int to, const Pr
   return propagate_one(session, from, to, options, surfaces);
 }
 
+int copied_ancestor(const Session& session, int pos, const std::vector<int>& candidates) {
+  require_position(session, pos, "propagation");
+  // Copies name earlier frames only, so the chain ends.
+  for (int p = pos; p >= 0;) {
+    const Keyframe& f = session.frames[static_cast<std::size_t>(p)];
+    if (f.start.kind != StartShape::Kind::Copy) return -1;
+    const int q = session.find_frame(f.start.copy_of);
+    if (q < 0 || q >= p) return -1;
+    if (std::find(candidates.begin(), candidates.end(), q) != candidates.end()) return q;
+    p = q;
+  }
+  return -1;
+}
+
 std::vector<Suggestion> propagate_to_frames(const Session& session, int from, const std::vector<int>& to,
                                             const PropagationOptions& options) {
   detail::SurfaceCache surfaces;
-  std::vector<Suggestion> out;
-  out.reserve(to.size());
-  for (int t : to) out.push_back(propagate_one(session, from, t, options, surfaces));
+  require_position(session, from, "propagation source");
+  std::vector<Suggestion> out(to.size());
+  // In timeline order (a copy names an earlier frame), collecting the frames
+  // that hold the strokes once done.
+  std::vector<std::size_t> order(to.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return to[a] < to[b]; });
+  std::vector<int> givers = {from};
+  for (std::size_t i : order) {
+    const int t = to[i];
+    require_position(session, t, "propagation target");
+    if (copied_ancestor(session, t, givers) >= 0 || copied_ancestor(session, from, {t}) >= 0) {
+      out[i].tool = Tool::Propagation;
+      out[i].frame = t;
+      continue;
+    }
+    out[i] = propagate_one(session, from, t, options, surfaces);
+    givers.push_back(t);
+  }
   return out;
 }
 

@@ -40,6 +40,9 @@ constexpr const char* kUsage =
     "  -o, --output FILE     the session written (atomically); mesh files are\n"
     "                        referenced when FILE is in SESSION's folder, inlined otherwise\n"
     "  --quiet               no progress line on stderr\n"
+    "A copy start is live: a target whose start copies FROM or another target\n"
+    "(directly or through a chain of copies) has the strokes through the copy, and\n"
+    "a target FROM copies would pass them on to FROM a second time; both are left alone.\n"
     "Prints one line per target frame: strokes propagated and their mean confidence.\n"
     "Exit status: 0 success, 2 bad input or usage (one line on stderr), 1 internal error.\n";
 
@@ -103,11 +106,28 @@ int run(const std::vector<std::string>& argv) {
 
   // Suggestions from the session as loaded, then applied: a target frame's
   // result never depends on the order the targets are processed in.
+  // Timeline order, so a frame that copies another target comes after it.
+  std::sort(targets.begin(), targets.end());
+  std::vector<int> givers = {from};  // the frames that hold the strokes
   std::vector<Suggestion> suggestions;
   const std::size_t total = targets.size() + (within ? 1 : 0);
   for (std::size_t i = 0; i < targets.size(); ++i) {
     cli::progress("propagate", "frame", i, total, quiet);
-    suggestions.push_back(propagate_to_frame(session, from, targets[i], opt));
+    const int t = targets[i];
+    const int index = session.frames[static_cast<std::size_t>(t)].index;
+    // A copy start is live: see propagate_to_frames().
+    if (const int a = copied_ancestor(session, t, givers); a >= 0) {
+      std::printf("frame %d: left alone: its start copies frame %d, which holds the strokes\n", index,
+                  session.frames[static_cast<std::size_t>(a)].index);
+      continue;
+    }
+    if (copied_ancestor(session, from, {t}) >= 0) {
+      std::printf("frame %d: left alone: frame %d's start copies it, so the strokes would reach frame %d twice\n",
+                  index, src.index, src.index);
+      continue;
+    }
+    suggestions.push_back(propagate_to_frame(session, from, t, opt));
+    givers.push_back(t);
   }
   if (within) {
     cli::progress("propagate", "frame", targets.size(), total, quiet);

@@ -162,6 +162,40 @@ TEST_CASE("propagation: only the strokes asked for, to several frames", "[autoco
   CHECK(propagate_to_frame(sc.session, 1, 0).strokes.empty());
 }
 
+TEST_CASE("propagation: frames that copy the source or a target are left alone", "[autocomplete][propagation]") {
+  // Frames 0 and 1 as before; frame 2 copies 1, frame 3 copies 2 (live
+  // copies: they have whatever 1 gets), frame 4 starts from its own mesh.
+  const Eigen::Affine3d t = rigid_motion();
+  Scene sc = make_scene(Vec3(0.9, 0.7, 1.4), [&](const Vec3& p) { return Vec3(t * p); });
+  Session& s = sc.session;
+  for (int k = 2; k <= 4; ++k) {
+    Keyframe f = s.frames[1];
+    f.index = k;
+    f.operations.clear();
+    if (k < 4) {
+      f.start.kind = StartShape::Kind::Copy;
+      f.start.copy_of = k - 1;
+    }
+    s.frames.push_back(f);
+  }
+  s.reindex();
+  CHECK(copied_ancestor(s, 3, {1}) == 1);
+  CHECK(copied_ancestor(s, 3, {0}) == -1);
+  CHECK(copied_ancestor(s, 4, {0, 1, 2, 3}) == -1);
+  const std::vector<Suggestion> v = propagate_to_frames(s, 0, {3, 2, 1, 4});
+  REQUIRE(v.size() == 4);
+  CHECK(v[0].frame == 3);
+  CHECK(v[0].empty());  // copies 2, which copies 1
+  CHECK(v[1].empty());  // copies 1
+  CHECK(v[2].strokes.size() == 3);
+  CHECK(v[3].strokes.size() == 9);  // no strokes of its own: everything frame 0 has
+  // From frame 2: frame 1 is what 2 copies (the strokes would reach 2
+  // twice), frame 3 copies 2; frame 0 receives them.
+  const std::vector<Suggestion> w = propagate_to_frames(s, 2, {0, 1, 3});
+  CHECK(w[1].empty());
+  CHECK(w[2].empty());
+}
+
 TEST_CASE("propagation: bad frames and ids are errors", "[autocomplete][propagation]") {
   const Scene sc = make_scene(Vec3(0.9, 0.7, 1.4), [](const Vec3& p) { return p; });
   CHECK_THROWS_AS(propagate_to_frame(sc.session, 0, 0), Error);

@@ -12,6 +12,8 @@
 #include <unistd.h>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "autosculpt/io/session_io.h"
 
 namespace fs = std::filesystem;
@@ -87,17 +89,28 @@ TEST_CASE("propagate and clone have --help", "[cli][autocomplete]") {
   CHECK(main.out.find("clone") != std::string::npos);
 }
 
+// The demo with frame 4 started from the base shape instead of a copy of
+// frame 0 (a copy is live: it would have frame 0's strokes already).
+std::string demo_without_copy() {
+  nlohmann::json j = nlohmann::json::parse(slurp(kDemo));
+  j["frames"][1]["start"] = "base";
+  const std::string path = scratch_dir() + "/demo-base.autosculpt.json";
+  std::ofstream(path) << j.dump(1);
+  return path;
+}
+
 TEST_CASE("propagate writes a valid session with the strokes recorded as propagation", "[cli][autocomplete]") {
   const std::string out = scratch_dir() + "/propagated.autosculpt.json";
   fs::remove(out);
-  const Run r = run("propagate " + quote(kDemo) + " --from 0 --to 4 --quiet -o " + quote(out));
+  const std::string demo = demo_without_copy();
+  const Run r = run("propagate " + quote(demo) + " --from 0 --to 4 --quiet -o " + quote(out));
   INFO(r.err);
   REQUIRE(r.code == 0);
   CHECK(r.err.empty());
   const Run v = run("validate " + quote(out));
   INFO(v.err);
   CHECK(v.code == 0);
-  const autosculpt::Session in = autosculpt::read_session(kDemo);
+  const autosculpt::Session in = autosculpt::read_session(demo);
   const autosculpt::Session s = autosculpt::read_session(out);
   REQUIRE(s.frames.size() == 2);
   // Frame 4 re-brushed strokes 1, 2 and 5 of frame 0: 3, 4 and 6 are propagated.
@@ -109,11 +122,18 @@ TEST_CASE("propagate writes a valid session with the strokes recorded as propaga
   CHECK(info.out.find("propagation=3") != std::string::npos);
 
   // Only the strokes asked for; with a progress line on stderr.
-  const Run one = run("propagate " + quote(kDemo) + " --from 0 --strokes 3 -o " + quote(out));
+  const Run one = run("propagate " + quote(demo) + " --from 0 --strokes 3 -o " + quote(out));
   INFO(one.err);
   REQUIRE(one.code == 0);
   CHECK(one.err.find("autosculpt propagate: frame") != std::string::npos);
   CHECK(count_origin(autosculpt::read_session(out).frames[1], autosculpt::Origin::Propagation) == 1);
+
+  // In the demo itself frame 4 copies frame 0: it is left alone.
+  const Run copy = run("propagate " + quote(kDemo) + " --from 0 --quiet -o " + quote(out));
+  INFO(copy.err);
+  REQUIRE(copy.code == 0);
+  CHECK(copy.out.find("frame 4: left alone") != std::string::npos);
+  CHECK(count_origin(autosculpt::read_session(out).frames[1], autosculpt::Origin::Propagation) == 0);
 
   // Within the frame only: a valid session, frame 4 untouched.
   const Run w = run("propagate " + quote(kDemo) + " --from 0 --within --quiet -o " + quote(out));

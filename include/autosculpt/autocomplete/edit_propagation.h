@@ -64,9 +64,19 @@ struct PropagationOptions {
 /// out: it is there already. Throws Error for positions out of range or from == to.
 Suggestion propagate_to_frame(const Session& session, int from, int to, const PropagationOptions& options = {});
 
-/// The same for several target frames (one suggestion each, in `to`'s order).
+/// The same for several target frames (one suggestion each, in `to`'s
+/// order). A `copy` start is live (the format's rule), so two kinds of
+/// target get an empty suggestion: one whose start copies, directly or
+/// through a chain of copies, the source frame or another target (the
+/// strokes reach it through the copy), and one the source frame copies (the
+/// strokes would reach the source a second time).
 std::vector<Suggestion> propagate_to_frames(const Session& session, int from, const std::vector<int>& to,
                                             const PropagationOptions& options = {});
+
+/// The position of the frame among `candidates` (positions) that frame `pos`
+/// copies its start shape from, directly or through a chain of copies; -1
+/// when none. E.g. to tell which frames inherit strokes added to another.
+int copied_ancestor(const Session& session, int pos, const std::vector<int>& candidates);
 
 /// Propagates details of frame `frame` to the similar regions of the same
 /// frame. Empty when the details lie along no stroke, or no other stroke is
