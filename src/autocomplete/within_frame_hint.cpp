@@ -150,7 +150,7 @@ const Suggestion& WithinFrameHint::update(const Session& session, int frame) {
   for (std::size_t k = 1; k < el.size(); ++k) steps.push_back((el[k].o - el[k - 1].o).norm());
   std::nth_element(steps.begin(), steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2), steps.end());
   const double h = steps[steps.size() / 2];
-  if (!(h > 0) || !std::isfinite(h)) return s.suggestion;
+  if (!(h > 0) || !std::isfinite(h) || h > s.opt.max_spacing * el.back().radius) return s.suggestion;
 
   const SurfaceQuery* surface = s.opt.place_on_surface ? s.surfaces.get(f.current_mesh) : nullptr;
   const double sigma2 = s.opt.sigma * s.opt.sigma;

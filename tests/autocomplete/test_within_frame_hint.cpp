@@ -70,6 +70,31 @@ TEST_CASE("within-frame hint: a row of bumps along a curved path is continued", 
   }
 }
 
+TEST_CASE("within-frame hint: a hand-brushed row (jittered) is still continued", "[autocomplete][within]") {
+  // Each bump off its place by up to 5% of the spacing, in random directions.
+  const Vec3 axes(1.0, 0.8, 0.7);
+  auto mesh = ellipsoid(axes);
+  const SurfaceQuery q(*mesh);
+  const double lat = 0.4, step = 0.25;
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int hinted = 0;
+  double worst = 0;
+  for (int trial = 0; trial < 10; ++trial) {
+    std::vector<Stroke> row;
+    for (int k = 0; k < 5; ++k) row.push_back(dab(k + 1, axes, q, lat + 0.05 * step * u(rng), k * step + 0.05 * step * u(rng)));
+    const Suggestion sg = hint_within_frame(one_frame(mesh, row), 0);
+    if (sg.strokes.empty()) continue;
+    ++hinted;
+    const double spacing = (row[4].samples[0].p - row[3].samples[0].p).norm();
+    const Vec3 expected = q.closest(on_ellipsoid(axes, lat, 5 * step)).point;
+    worst = std::max(worst, (sg.strokes[0].stroke.samples[0].p - expected).norm() / spacing);
+  }
+  INFO("hinted " << hinted << " of 10, worst error " << worst << " spacings");
+  CHECK(hinted >= 8);
+  CHECK(worst < 0.3);
+}
+
 TEST_CASE("within-frame hint: ribs keep their spacing and orientation across a sphere", "[autocomplete][within]") {
   const Vec3 axes(1.0, 1.0, 1.0);
   auto mesh = ellipsoid(axes);
@@ -122,16 +147,27 @@ TEST_CASE("within-frame hint: no hint without repetition", "[autocomplete][withi
   const Vec3 axes(1.0, 0.8, 0.7);
   auto mesh = ellipsoid(axes);
   const SurfaceQuery q(*mesh);
-  // Scattered dabs at random places: 20 random layouts, never a hint.
+  // Scattered dabs at random places: 200 random layouts, (almost) never a hint.
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> lat(-1.2, 1.2), lon(-3.1, 3.1);
   int hinted = 0;
-  for (int trial = 0; trial < 20; ++trial) {
+  for (int trial = 0; trial < 200; ++trial) {
     std::vector<Stroke> v;
     for (int k = 0; k < 4; ++k) v.push_back(dab(k + 1, axes, q, lat(rng), lon(rng)));
     hinted += !hint_within_frame(one_frame(mesh, v), 0).strokes.empty();
   }
-  CHECK(hinted == 0);
+  INFO("random layouts hinted: " << hinted << " of 200");
+  CHECK(hinted == 0);  // far apart: not one pattern
+  // Scattered within a patch a few spacings wide (where a row would be).
+  std::uniform_real_distribution<double> near(-0.25, 0.25);
+  int local = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    std::vector<Stroke> v;
+    for (int k = 0; k < 4; ++k) v.push_back(dab(k + 1, axes, q, 0.3 + near(rng), near(rng)));
+    local += !hint_within_frame(one_frame(mesh, v), 0).strokes.empty();
+  }
+  INFO("random local layouts hinted: " << local << " of 200");
+  CHECK(local <= 6);  // measured: 4 of 200 (by chance some do look like a row)
   // An accelerating row (steps 0.1, 0.3, 0.7) is not a repetition either.
   std::vector<Stroke> v = {dab(1, axes, q, 0.2, 0.0), dab(2, axes, q, 0.2, 0.1), dab(3, axes, q, 0.2, 0.4),
                            dab(4, axes, q, 0.2, 1.1)};

@@ -19,8 +19,9 @@
 // orientation across a curved surface. With count > 1 the prediction is
 // repeated from the predicted element.
 //
-// No hint below min_elements elements or when the best context similarity
-// is under min_similarity (no repetition).
+// No hint below min_elements elements, when the elements are more than
+// max_spacing brush radii apart, or when the best context similarity is
+// under min_similarity (no repetition).
 #include <memory>
 
 #include "autosculpt/autocomplete/suggestion.h"
@@ -34,9 +35,12 @@ struct WithinFrameHintOptions {
   /// Recent strokes of the brush considered.
   int history = 12;
   /// Width of the context Gaussian, in median element spacings.
-  double sigma = 0.25;
+  double sigma = 0.35;
   /// Minimum context similarity in [0, 1] for a hint.
   double min_similarity = 0.5;
+  /// Elements farther apart than this many brush radii (the pattern's median
+  /// step) are not read as one pattern: repeated details sit near each other.
+  double max_spacing = 12.0;
   /// How many next strokes to predict.
   int count = 1;
   /// Snap the hints to the frame's surface.
