@@ -49,6 +49,10 @@ void check_gesture(const Session& session, const Gesture& g, const std::string& 
       throw Error(what + ": normal " + std::to_string(i) + " is not a finite non-zero vector");
   if (!std::isfinite(g.radius)) throw Error(what + ": the radius is not finite");
   if (g.points.size() < 2) throw Error(what + ": needs at least two points, got " + std::to_string(g.points.size()));
+  Box3 box;
+  for (const Vec3& p : g.points) box.extend(p);
+  if (!std::isfinite(box.diagonal().squaredNorm()))
+    throw Error(what + ": its points are too far apart to measure (squared distances overflow)");
 }
 
 detail::PolylineFrame gesture_frame(const Gesture& g, const SurfaceQuery* surface, bool project, const std::string& what) {
@@ -201,6 +205,9 @@ void CloneTool::Impl::compute(const Session& session) {
       smp.has_normal = smp.has_pressure = smp.has_radius = true;
     }
     const double moved = opt.place_on_surface ? detail::place_on_surface(ss.stroke, surface) : 0.0;
+    for (const Sample& smp : ss.stroke.samples)
+      if (!smp.p.allFinite() || !smp.n.allFinite() || !std::isfinite(smp.radius))
+        throw Error("target gesture: the cloned strokes are not finite (a gesture too far out or too long)");
     ss.confidence = detail::placement_confidence(moved);
     ss.provenance.tool = Tool::Clone;
     ss.provenance.source_frame = source_index;

@@ -54,6 +54,13 @@ struct ParsedGesture {
   Gesture g;
 };
 
+std::string trimmed(const std::string& s) {
+  std::size_t a = 0, b = s.size();
+  while (a < b && std::isspace(static_cast<unsigned char>(s[a]))) ++a;
+  while (b > a && std::isspace(static_cast<unsigned char>(s[b - 1]))) --b;
+  return s.substr(a, b - a);
+}
+
 Vec3 parse_point(const std::string& s, const std::string& what) {
   Vec3 p;
   std::size_t at = 0;
@@ -61,7 +68,7 @@ Vec3 parse_point(const std::string& s, const std::string& what) {
     const std::size_t comma = s.find(',', at);
     if ((c < 2) == (comma == std::string::npos))
       throw cli::UsageError(what + ": '" + s + "' is not a point x,y,z");
-    p[c] = cli::parse_double(s.substr(at, c < 2 ? comma - at : std::string::npos), what);
+    p[c] = cli::parse_double(trimmed(s.substr(at, c < 2 ? comma - at : std::string::npos)), what);
     at = comma + 1;
   }
   return p;
@@ -113,7 +120,7 @@ ParsedGesture parse_gesture(const std::string& spec, const std::string& what) {
   const std::size_t colon = spec.find(':');
   if (colon == std::string::npos)
     throw cli::UsageError(what + ": expected FRAME:x,y,z;x,y,z;... or @FILE.json (see --help)");
-  out.frame = cli::parse_int(spec.substr(0, colon), what + " frame");
+  out.frame = cli::parse_int(trimmed(spec.substr(0, colon)), what + " frame");
   std::size_t at = colon + 1;
   while (at < spec.size()) {
     const std::size_t semi = spec.find(';', at);

@@ -144,7 +144,9 @@ SurfacePoint SurfaceQuery::closest(const Vec3& q) const {
                                                  s.mesh.positions[static_cast<std::size_t>(tr[1])],
                                                  s.mesh.positions[static_cast<std::size_t>(tr[2])], &bc);
         const double pd2 = (p - q).squaredNorm();
-        if (pd2 < best_d2 || (pd2 == best_d2 && t < best.triangle)) {
+        // best.triangle < 0: the first candidate is taken even when its
+        // squared distance overflows (a query far out), so one is always found.
+        if (best.triangle < 0 || pd2 < best_d2 || (pd2 == best_d2 && t < best.triangle)) {
           best_d2 = pd2;
           best.point = p;
           best.triangle = t;
@@ -156,6 +158,7 @@ SurfacePoint SurfaceQuery::closest(const Vec3& q) const {
       heap.push({s.nodes[static_cast<std::size_t>(n.right)].box.squaredExteriorDistance(q), n.right});
     }
   }
+  if (best.triangle < 0 || !best.point.allFinite()) return SurfacePoint{};
   const auto& tr = s.mesh.triangles[static_cast<std::size_t>(best.triangle)];
   Vec3 nrm = best.barycentric[0] * s.mesh.normals[static_cast<std::size_t>(tr[0])] +
              best.barycentric[1] * s.mesh.normals[static_cast<std::size_t>(tr[1])] +

@@ -214,6 +214,11 @@ TEST_CASE("clone: bad gestures are errors, an empty region is an empty clone", "
   } catch (const Error& e) {
     CHECK(std::string(e.what()).find("two points") != std::string::npos);
   }
+  // Coordinates whose squared distances overflow are errors, not crashes.
+  CHECK_THROWS_AS(tool.set_source(sc.session, gesture(0, {Vec3(1e308, 0, 0), Vec3(-1e308, 0, 0)})), Error);
+  tool.set_source(sc.session, gesture(0, sc.gesture));
+  CHECK_THROWS_AS(tool.set_target(sc.session, gesture(1, {Vec3(1e300, 0, 0), Vec3(1e300, 1e300, 0)})), Error);
+  CHECK(SurfaceQuery(*sc.session.frames[0].current_mesh).closest(Vec3(1e300, 1e300, 0)).point.allFinite());
   // Frame 1 has no strokes: nothing marked, nothing cloned.
   tool.set_source(sc.session, gesture(1, moved_points(sc.motion, sc.gesture)));
   CHECK(tool.marked().empty());

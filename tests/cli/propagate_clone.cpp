@@ -175,6 +175,11 @@ TEST_CASE("clone writes a valid session with the strokes recorded as clone", "[c
   for (const autosculpt::Stroke* st : s.frames[0].strokes())
     if (st->origin == autosculpt::Origin::Clone)
       for (const autosculpt::Sample& x : st->samples) CHECK(x.p.x() < 0.0);  // on the far side
+  // Spaces around the numbers are fine.
+  const Run sp = run("clone " + quote(kDemo) + " --source-gesture '0: 0.99, 0, 0.12 ; 0.92,0.38,0.12' --target-gesture " +
+                     kFar + " --radius 0.05 -o " + quote(out));
+  INFO(sp.err);
+  CHECK(sp.code == 0);
   // The default gesture radius (two brush radii) marks the neighbouring rows
   // too; the target may be another frame, given as a JSON file.
   const std::string g = scratch_dir() + "/target.json";
@@ -206,6 +211,9 @@ TEST_CASE("propagate and clone on bad input exit 2 with one line and leave the o
            "clone " + d + " --source-gesture '0:1,0,0;1,0,0' --target-gesture " + kFar,
            "clone " + d + " --source-gesture '0:nan,0,0;1,0,0' --target-gesture " + kFar,
            "clone " + d + " --source-gesture '0:1,0;1,0,0' --target-gesture " + kFar,
+           "clone " + d + " --source-gesture '0:1e308,0,0;-1e308,0,0' --target-gesture " + kFar,
+           "clone " + d + " --source-gesture " + kRow + " --target-gesture '0:1e308,0,0;-1e308,0,0'",
+           "clone " + d + " --source-gesture " + kRow + " --target-gesture '0:1e300,0,0;1e300,1e300,0'",
            "clone " + d + " --source-gesture '7:1,0,0;0,1,0' --target-gesture " + kFar,
            "clone " + d + " --source-gesture " + kRow + " --target-gesture '9:1,0,0;0,1,0'",
            "clone " + d + " --source-gesture " + kRow + " --target-gesture " + kFar + " --orientation sideways",

@@ -32,7 +32,8 @@ public:
   const TriangleMesh& mesh() const;
 
   /// The closest point of the surface to `q`. Non-finite q or an empty mesh
-  /// give triangle == -1.
+  /// give triangle == -1. A q so far out that squared distances overflow
+  /// (|q| ~ 1e154) gets a surface point, not necessarily the closest.
   SurfacePoint closest(const Vec3& q) const;
 
 private:
