@@ -2,6 +2,7 @@
 // record their origin, exit 2 with one line on bad input, outputs untouched.
 #include <catch2/catch.hpp>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -14,6 +15,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "autosculpt/io/hints_io.h"
 #include "autosculpt/io/session_io.h"
 
 namespace fs = std::filesystem;
@@ -78,7 +80,7 @@ const std::string kFar = "'0:-0.99,0,0.12;-0.92,-0.38,0.12;-0.70,-0.70,0.12'";
 }  // namespace
 
 TEST_CASE("propagate and clone have --help", "[cli][autocomplete]") {
-  for (const char* cmd : {"propagate --help", "clone --help"}) {
+  for (const char* cmd : {"propagate --help", "clone --help", "hint-within --help"}) {
     const Run r = run(cmd);
     INFO(cmd);
     CHECK(r.code == 0);
@@ -236,4 +238,44 @@ TEST_CASE("propagate and clone on bad input exit 2 with one line and leave the o
   const Run r = run("propagate " + d + " --from 0");
   CHECK(r.code == 2);
   CHECK(lines(r.err) == 1);
+}
+
+TEST_CASE("hint-within continues a row of dabs and writes a hints file", "[cli][autocomplete]") {
+  // Four clay dabs along latitude 0.3 of the default base sphere, 0.25 apart in longitude.
+  nlohmann::json ops = nlohmann::json::array();
+  for (int k = 0; k < 4; ++k) {
+    const double lon = 0.25 * k;
+    ops.push_back({{"type", "stroke"}, {"id", k + 1}, {"brush", "clay"}, {"mode", "surface"}, {"radius", 0.05},
+                   {"samples", {{{"p", {std::cos(0.3) * std::cos(lon), std::cos(0.3) * std::sin(lon), std::sin(0.3)}}}}}});
+  }
+  const nlohmann::json j = {{"format", "autosculpt.session"}, {"version", 1},
+                            {"frames", {{{"index", 3}, {"operations", ops}}}}};
+  const std::string session = scratch_dir() + "/row.autosculpt.json";
+  std::ofstream(session) << j.dump(1);
+  const std::string out = scratch_dir() + "/row.hints.json";
+  const Run r = run("hint-within " + quote(session) + " --frame 3 --output " + quote(out));
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+  const autosculpt::Hints h = autosculpt::read_hints(out);
+  CHECK(h.frame == 3);
+  CHECK(h.method == "within-frame");
+  REQUIRE(h.hints.size() == 1);
+  const autosculpt::Vec3 expected(std::cos(0.3) * std::cos(1.0), std::cos(0.3) * std::sin(1.0), std::sin(0.3));
+  const double spacing = 2 * std::cos(0.3) * std::sin(0.125);
+  REQUIRE(h.hints[0].samples.size() == 1);
+  CHECK((h.hints[0].samples[0].p - expected).norm() < 0.2 * spacing);
+  CHECK(h.hints[0].source == 4);
+
+  // The demo's last strokes are two drags: no pattern, no hints (standard output).
+  const Run none = run("hint-within " + quote(kDemo) + " --frame 0");
+  REQUIRE(none.code == 0);
+  CHECK(autosculpt::parse_hints(none.out, "stdout").hints.empty());
+  for (const std::string& args : std::vector<std::string>{"hint-within " + quote(kDemo) + " --frame 9", "hint-within " + quote(kDemo),
+                                  "hint-within " + quote(kDemo) + " --frame 0 --count 0",
+                                  "hint-within /nonexistent.autosculpt.json --frame 0"}) {
+    const Run b = run(args);
+    INFO(args << " -> " << b.err);
+    CHECK(b.code == 2);
+    CHECK(lines(b.err) == 1);
+  }
 }
