@@ -17,6 +17,7 @@ namespace {
 struct Element {
   Stroke stroke;       // the stroke (a copy: predicted elements have no Keyframe)
   StrokeId id = 0;     // 0 for predicted elements
+  StrokeId shape_of = 0;  // the user stroke whose shape it carries (itself for user strokes)
   Vec3 o = Vec3::Zero();
   Vec3 n = Vec3::UnitZ();
   bool own_direction = false;
@@ -31,6 +32,7 @@ Element make_element(const Stroke& s, const Element* previous) {
   Element e;
   e.stroke = s;
   e.id = s.id;
+  e.shape_of = s.id;
   e.radius = s.radius;
   e.length = s.arc_length();
   Vec3 nsum = Vec3::Zero();
@@ -208,10 +210,14 @@ const Suggestion& WithinFrameHint::update(const Session& session, int frame) {
     ss.confidence = std::clamp(best, 0.0, 1.0) * detail::placement_confidence(moved);
     ss.provenance.tool = Tool::BrushHintWithin;
     ss.provenance.source_frame = f.index;
-    for (StrokeId id : {next.id, cur.id})
-      if (id != 0) ss.provenance.source_strokes.push_back(id);
+    // Sources: the stroke whose shape is repeated, then the one it is placed from.
+    for (StrokeId id : {next.shape_of, cur.id})
+      if (id != 0 && std::find(ss.provenance.source_strokes.begin(), ss.provenance.source_strokes.end(), id) ==
+                         ss.provenance.source_strokes.end())
+        ss.provenance.source_strokes.push_back(id);
     Element predicted = make_element(ss.stroke, &cur);
     predicted.id = 0;
+    predicted.shape_of = next.shape_of;
     out.strokes.push_back(std::move(ss));
     el.push_back(std::move(predicted));
   }

@@ -120,6 +120,12 @@ TEST_CASE("within-frame hint: ribs keep their spacing and orientation across a s
     CHECK(dir.dot(edir) > 0.98);
   }
   CHECK(&tool.suggestion() == &sg);
+  // Each hint names the rib whose shape it repeats (a user stroke), first.
+  for (const SuggestedStroke& h : sg.strokes) {
+    REQUIRE_FALSE(h.provenance.source_strokes.empty());
+    CHECK(h.provenance.source_strokes[0] >= 1);
+    CHECK(h.provenance.source_strokes[0] <= 4);
+  }
 }
 
 TEST_CASE("within-frame hint: scale-free", "[autocomplete][within]") {
