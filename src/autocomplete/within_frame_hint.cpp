@@ -111,6 +111,9 @@ struct WithinFrameHint::Impl {
   WithinFrameHintOptions opt;
   detail::SurfaceCache surfaces;
   Suggestion suggestion;
+
+  // The hint whose first step follows the rank-th best matching context.
+  Suggestion compute(const Session& session, int frame, int rank);
 };
 
 WithinFrameHint::WithinFrameHint(const WithinFrameHintOptions& options) : impl_(std::make_unique<Impl>()) {
@@ -124,8 +127,8 @@ WithinFrameHint& WithinFrameHint::operator=(WithinFrameHint&&) noexcept = defaul
 const Suggestion& WithinFrameHint::suggestion() const { return impl_->suggestion; }
 const WithinFrameHintOptions& WithinFrameHint::options() const { return impl_->opt; }
 
-const Suggestion& WithinFrameHint::update(const Session& session, int frame) {
-  Impl& s = *impl_;
+Suggestion WithinFrameHint::Impl::compute(const Session& session, int frame, int rank) {
+  Impl& s = *this;
   if (frame < 0 || frame >= static_cast<int>(session.frames.size()))
     throw Error("brush hint: frame position " + std::to_string(frame) + " is not in the session (it has " +
                 std::to_string(session.frames.size()) + " frames)");
@@ -133,17 +136,16 @@ const Suggestion& WithinFrameHint::update(const Session& session, int frame) {
   Suggestion out;
   out.tool = Tool::BrushHintWithin;
   out.frame = frame;
-  s.suggestion = out;
 
   // The recent strokes of the last stroke's brush and mode, in brushing order.
   const std::vector<const Stroke*> all = f.strokes();
-  if (all.empty()) return s.suggestion;
+  if (all.empty()) return out;
   const Stroke& last = *all.back();
   std::vector<const Stroke*> seq;
   for (auto it = all.rbegin(); it != all.rend() && static_cast<int>(seq.size()) < std::max(1, s.opt.history); ++it)
     if ((*it)->brush == last.brush && (*it)->mode == last.mode && usable(**it)) seq.push_back(*it);
   std::reverse(seq.begin(), seq.end());
-  if (static_cast<int>(seq.size()) < std::max(3, s.opt.min_elements)) return s.suggestion;
+  if (static_cast<int>(seq.size()) < std::max(3, s.opt.min_elements)) return out;
 
   std::vector<Element> el;
   for (const Stroke* st : seq) el.push_back(make_element(*st, el.empty() ? nullptr : &el.back()));
@@ -152,7 +154,7 @@ const Suggestion& WithinFrameHint::update(const Session& session, int frame) {
   for (std::size_t k = 1; k < el.size(); ++k) steps.push_back((el[k].o - el[k - 1].o).norm());
   std::nth_element(steps.begin(), steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2), steps.end());
   const double h = steps[steps.size() / 2];
-  if (!(h > 0) || !std::isfinite(h) || h > s.opt.max_spacing * el.back().radius) return s.suggestion;
+  if (!(h > 0) || !std::isfinite(h) || h > s.opt.max_spacing * el.back().radius) return out;
 
   const SurfaceQuery* surface = s.opt.place_on_surface ? s.surfaces.get(f.current_mesh) : nullptr;
   const double sigma2 = s.opt.sigma * s.opt.sigma;
@@ -161,8 +163,7 @@ const Suggestion& WithinFrameHint::update(const Session& session, int frame) {
     const std::size_t n = el.size() - 1;  // the latest element
     if (!el[n].has_frame) break;
     const Context cn = context(el, n, h);
-    double best = 0;
-    std::size_t bj = 0;
+    std::vector<std::pair<double, std::size_t>> ranked;  // (similarity, j)
     for (std::size_t j = 1; j < n; ++j) {
       if (!el[j].has_frame || !el[j + 1].has_frame) continue;
       if (el[j].id == 0 && el[j + 1].id == 0) continue;  // learn only from what the user brushed
@@ -171,12 +172,17 @@ const Suggestion& WithinFrameHint::update(const Session& session, int frame) {
       // turn too, and a candidate must show both.
       if (n >= 3 && !cj.has_b) continue;
       const double sim = std::exp(-context_distance2(cj, cn) / sigma2) * size_similarity(el[j], el[n]);
-      if (sim > best) {
-        best = sim;
-        bj = j;
-      }
+      if (sim >= s.opt.min_similarity) ranked.emplace_back(sim, j);
     }
-    if (bj == 0 || best < s.opt.min_similarity) break;
+    // Best first (ties: the most recent j); the first step may take the
+    // rank-th candidate instead (alternatives), later steps the best.
+    std::sort(ranked.begin(), ranked.end(), [](const auto& x, const auto& y) {
+      return x.first != y.first ? x.first > y.first : x.second > y.second;
+    });
+    const std::size_t pick = c == 0 ? static_cast<std::size_t>(std::max(0, rank)) : 0;
+    if (pick >= ranked.size()) break;
+    const double best = ranked[pick].first;
+    const std::size_t bj = ranked[pick].second;
     const Element& ej = el[bj];
     const Element& next = el[bj + 1];
     const Element& cur = el[n];
@@ -224,8 +230,25 @@ const Suggestion& WithinFrameHint::update(const Session& session, int frame) {
   double sum = 0;
   for (const SuggestedStroke& ss : out.strokes) sum += ss.confidence;
   out.score = out.strokes.empty() ? 0.0 : sum / static_cast<double>(out.strokes.size());
-  s.suggestion = std::move(out);
-  return s.suggestion;
+  return out;
+}
+
+const Suggestion& WithinFrameHint::update(const Session& session, int frame) {
+  impl_->suggestion = impl_->compute(session, frame, 0);
+  return impl_->suggestion;
+}
+
+SuggestionSet WithinFrameHint::alternatives(const Session& session, int frame, int n) {
+  SuggestionSet set;
+  for (int r = 0; r < n; ++r) {
+    Suggestion a = impl_->compute(session, frame, r);
+    if (a.empty()) break;
+    set.alternatives.push_back(std::move(a));
+  }
+  // Ranked by score (the candidates' order already is, up to placement).
+  std::stable_sort(set.alternatives.begin(), set.alternatives.end(),
+                   [](const Suggestion& x, const Suggestion& y) { return x.score > y.score; });
+  return set;
 }
 
 Suggestion hint_within_frame(const Session& session, int frame, const WithinFrameHintOptions& options) {

@@ -210,3 +210,30 @@ TEST_CASE("within-frame hint: empty frames, no mesh, bad input", "[autocomplete]
   REQUIRE(sb.strokes.size() == 1);
   CHECK(sb.strokes[0].stroke.samples[0].p.allFinite());
 }
+
+TEST_CASE("within-frame hint: alternatives follow the other matching contexts", "[autocomplete][within]") {
+  const Vec3 axes(1.0, 0.8, 0.7);
+  auto mesh = ellipsoid(axes);
+  const SurfaceQuery q(*mesh);
+  WithinFrameHint tool;
+  // Five evenly spaced dabs: the contexts of dabs 3 and 4 both match dab 5's.
+  std::vector<Stroke> row;
+  for (int k = 0; k < 5; ++k) row.push_back(dab(k + 1, axes, q, 0.3, 0.25 * k));
+  const Session s = one_frame(mesh, row);
+  const SuggestionSet set = tool.alternatives(s, 0, 4);
+  REQUIRE(set.alternatives.size() == 2);
+  const Vec3 expected = q.closest(on_ellipsoid(axes, 0.3, 1.25)).point;
+  const double spacing = (row[1].samples[0].p - row[0].samples[0].p).norm();
+  for (const Suggestion& a : set.alternatives) {
+    REQUIRE(a.strokes.size() == 1);
+    CHECK((a.strokes[0].stroke.samples[0].p - expected).norm() < 0.15 * spacing);
+  }
+  CHECK(set.alternatives[0].score >= set.alternatives[1].score);
+  // Three dabs: one context to match; none without repetition.
+  row.resize(3);
+  CHECK(tool.alternatives(one_frame(mesh, row), 0, 4).alternatives.size() == 1);
+  const std::vector<Stroke> scattered = {dab(1, axes, q, 0.2, 0.0), dab(2, axes, q, 0.2, 0.1), dab(3, axes, q, 0.2, 0.4),
+                                         dab(4, axes, q, 0.2, 1.1)};
+  CHECK(tool.alternatives(one_frame(mesh, scattered), 0, 4).empty());
+  CHECK_THROWS_AS(tool.alternatives(s, 3, 2), Error);
+}

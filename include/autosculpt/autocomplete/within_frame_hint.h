@@ -9,10 +9,11 @@
 //   tangent      its own brushing direction (first to last sample) when it is
 //                at least a brush radius long, otherwise the direction from the
 //                previous element (dabs, one-sample strokes);
-// and a context: where the previous element lies in this frame. The latest
-// element's context is matched against the earlier elements' contexts
-// (Gaussian of the difference, in units of the pattern's median spacing,
-// times a size similarity); the best match j says what came next there:
+// and a context: where the two previous elements lie in this frame (in
+// units of the pattern's median spacing) and the previous element's own
+// direction. The latest element's context is matched against the earlier
+// elements' contexts (a Gaussian of width sigma of the difference, times a
+// similarity of radius and length); the best match j says what came next there:
 // the step d = F_j^T (o_(j+1) - o_j) and the turn F_j^T F_(j+1). The hint is
 // element j+1's shape (samples in its frame) placed at o_n + F_n d, turned
 // likewise, snapped to the surface, so the pattern keeps its spacing and
@@ -62,6 +63,12 @@ public:
   const Suggestion& update(const Session& session, int frame);
   const Suggestion& suggestion() const;
   const WithinFrameHintOptions& options() const;
+
+  /// Up to n alternatives, best first (not in the paper: its future work):
+  /// the k-th one's first step follows the k-th best matching context (e.g.
+  /// in a row that changed direction once, continuing either way). Fewer
+  /// when fewer contexts match; empty with no repetition. Throws as update().
+  SuggestionSet alternatives(const Session& session, int frame, int n);
 
 private:
   struct Impl;
