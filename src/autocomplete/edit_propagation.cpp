@@ -12,6 +12,7 @@
 #include "autocomplete/surface_placement.h"
 #include "autosculpt/autocomplete/workflow_clone.h"
 #include "autosculpt/core/error.h"
+#include "autosculpt/similarity/frame_matcher.h"
 
 namespace autosculpt {
 
@@ -200,17 +201,25 @@ Pairs matched_pairs(const Keyframe& src, const Keyframe& dst, const std::vector<
 }
 
 // The stroke moved by the moving-least-squares similarity of `pairs`; false
-// when a sample's fit is degenerate.
-bool deform_by_pairs(const Stroke& source, const Pairs& pairs, Stroke* out) {
+// when a sample's fit is degenerate. `residual` receives the mean over the
+// samples of the fit's weighted RMS residual, in brush radii: how far a
+// similarity is from explaining the correspondences around the stroke.
+bool deform_by_pairs(const Stroke& source, const Pairs& pairs, Stroke* out, double* residual) {
   *out = source;
   std::vector<double> w(pairs.src.size());
-  double scale_sum = 0;
+  double scale_sum = 0, res_sum = 0;
   for (Sample& x : out->samples) {
     if (!x.p.allFinite()) return false;
     const double r = x.radius > 0 ? x.radius : source.radius;
     for (std::size_t k = 0; k < pairs.src.size(); ++k) w[k] = 1.0 / ((pairs.src[k] - x.p).squaredNorm() + r * r);
     Eigen::Affine3d t;
     if (!fit_similarity(pairs.src, pairs.dst, w, &t)) return false;
+    double e = 0, W = 0;
+    for (std::size_t k = 0; k < pairs.src.size(); ++k) {
+      e += w[k] * (t * pairs.src[k] - pairs.dst[k]).squaredNorm();
+      W += w[k];
+    }
+    res_sum += std::sqrt(e / W) / r;
     const double k = std::cbrt(std::abs(t.linear().determinant()));
     x.p = t * x.p;
     const Vec3 n = t.linear() * x.n;
@@ -219,6 +228,7 @@ bool deform_by_pairs(const Stroke& source, const Pairs& pairs, Stroke* out) {
     scale_sum += k;
   }
   out->radius = source.radius * scale_sum / static_cast<double>(out->samples.size());
+  *residual = res_sum / static_cast<double>(out->samples.size());
   return true;
 }
 
@@ -231,51 +241,75 @@ Suggestion propagate_one(const Session& session, int from, int to, const Propaga
   const Keyframe& dst = session.frames[static_cast<std::size_t>(to)];
   require_ids(src, o.strokes);
 
-  BrushPredictor predictor(o.predictor);
-  predictor.set_source(src);
-  const Hints hints = predictor.predict(dst);
-  const SurfaceQuery* surface = o.place_on_surface ? surfaces.get(dst.current_mesh) : nullptr;
+  const bool local = o.deformation == PropagationOptions::Deformation::LocalSimilarity;
+  // The predictor runs only when its deformation is wanted (or needed as the
+  // fallback): the local similarity needs only its matching.
+  Hints hints;
+  bool predicted = false;
+  auto predictor_hints = [&]() -> const Hints& {
+    if (!predicted) {
+      BrushPredictor predictor(o.predictor);
+      predictor.set_source(src);
+      hints = predictor.predict(dst);
+      predicted = true;
+    }
+    return hints;
+  };
+  // The source strokes the target lacks, in operation order.
+  std::vector<StrokeId> lacking;
   Pairs pairs;
-  if (o.deformation == PropagationOptions::Deformation::LocalSimilarity)
-    pairs = matched_pairs(src, dst, hints.matches);
+  if (local) {
+    const MatchResult m = match_frames(src, dst, o.predictor.similarity);
+    std::vector<StrokeId> matched;
+    for (const StrokeCorrespondence& c : m.strokes) matched.push_back(c.source_id);
+    for (const Stroke* st : src.strokes())
+      if (!contains(matched, st->id)) lacking.push_back(st->id);
+    pairs = matched_pairs(src, dst, to_stroke_matches(m, /*primary_only=*/true));
+  } else {
+    for (const StrokeHint& h : predictor_hints().hints) lacking.push_back(h.source);
+  }
+  const SurfaceQuery* surface = o.place_on_surface ? surfaces.get(dst.current_mesh) : nullptr;
 
   const std::vector<const Stroke*> target_strokes = dst.strokes();
   Suggestion out;
   out.tool = Tool::Propagation;
   out.frame = to;
-  for (const StrokeHint& h : hints.hints) {
-    if (!o.strokes.empty() && !contains(o.strokes, h.source)) continue;
-    const Stroke* source = find_stroke(src, h.source);
+  for (StrokeId id : lacking) {
+    if (!o.strokes.empty() && !contains(o.strokes, id)) continue;
+    const Stroke* source = find_stroke(src, id);
+    if (!source) continue;
     SuggestedStroke ss;
-    ss.stroke.id = 0;
-    ss.stroke.brush = h.brush;
-    ss.stroke.mode = h.mode;
-    ss.stroke.radius = h.radius;
-    ss.stroke.strength = h.strength;
-    ss.stroke.origin = Origin::Propagation;
-    ss.stroke.samples = h.samples;
-    Stroke local;
-    if (source && !pairs.src.empty() && deform_by_pairs(*source, pairs, &local)) {
-      ss.stroke.samples = local.samples;
-      ss.stroke.radius = local.radius;
-    }
-    if (source) {
-      ss.stroke.has_strength = source->has_strength;
+    Stroke moved;
+    double residual = 0, confidence = 0;
+    if (local && !pairs.src.empty() && deform_by_pairs(*source, pairs, &moved, &residual)) {
+      ss.stroke = moved;
+      confidence = std::exp(-residual * residual);
+    } else {
+      const Hints& h = predictor_hints();
+      const auto it = std::find_if(h.hints.begin(), h.hints.end(), [&](const StrokeHint& x) { return x.source == id; });
+      if (it == h.hints.end()) continue;
+      ss.stroke = *source;
+      ss.stroke.radius = it->radius;
+      ss.stroke.samples = it->samples;
+      confidence = it->confidence;
       // The predictor writes every field; keep what the source file gave.
-      for (std::size_t i = 0; i < ss.stroke.samples.size() && i < source->samples.size(); ++i) {
+      for (std::size_t i = 0; i < ss.stroke.samples.size() && i < source->samples.size(); ++i)
         ss.stroke.samples[i].has_pressure = source->samples[i].has_pressure;
-        ss.stroke.samples[i].has_radius = true;
-        ss.stroke.samples[i].has_normal = true;
-      }
     }
-    for (Sample& s : ss.stroke.samples) s.frame = dst.index;
+    ss.stroke.id = 0;
+    ss.stroke.origin = Origin::Propagation;
+    ss.stroke.has_origin = true;
+    for (Sample& x : ss.stroke.samples) {
+      x.frame = dst.index;
+      x.has_radius = x.has_normal = true;
+    }
     if (!std::isfinite(ss.stroke.radius) || !(ss.stroke.radius > 0)) continue;
-    const double moved = detail::place_on_surface(ss.stroke, surface);
+    const double moved_by = detail::place_on_surface(ss.stroke, surface);
     if (detail::overlaps_existing(ss.stroke, target_strokes)) continue;  // already brushed there
-    ss.confidence = std::clamp(h.confidence, 0.0, 1.0) * detail::placement_confidence(moved);
+    ss.confidence = std::clamp(confidence, 0.0, 1.0) * detail::placement_confidence(moved_by);
     ss.provenance.tool = Tool::Propagation;
     ss.provenance.source_frame = src.index;
-    ss.provenance.source_strokes = {h.source};
+    ss.provenance.source_strokes = {id};
     out.strokes.push_back(std::move(ss));
   }
   double sum = 0;

@@ -96,9 +96,10 @@ TEST_CASE("propagation: details follow a rigid motion onto the other frame's sur
     CHECK(ss.provenance.source_frame == 0);
     CHECK(ss.stroke.origin == Origin::Propagation);
     CHECK(ss.stroke.brush == BrushType::Clay);
-    CHECK(ss.confidence >= 0.0);
+    // A similarity explains a rigid motion exactly: full confidence.
+    CHECK(ss.confidence > 0.99);
     CHECK(ss.confidence <= 1.0);
-    CHECK(ss.stroke.radius == Approx(kFine).epsilon(0.1));
+    CHECK(ss.stroke.radius == Approx(kFine).epsilon(1e-9));
   }
   CHECK(got == sc.details);
   const SurfaceQuery target(*sc.session.frames[1].current_mesh);
@@ -118,7 +119,12 @@ TEST_CASE("propagation: details follow a non-rigid bend", "[autocomplete][propag
   const Suggestion sg = propagate_to_frame(sc.session, 0, 1);
   REQUIRE(sg.strokes.size() == 3);
   const SurfaceQuery target(*sc.session.frames[1].current_mesh);
-  for (const SuggestedStroke& ss : sg.strokes) CHECK(max_surface_distance(ss.stroke, target) < 1e-9 * kFine);
+  for (const SuggestedStroke& ss : sg.strokes) {
+    CHECK(max_surface_distance(ss.stroke, target) < 1e-9 * kFine);
+    INFO("confidence " << ss.confidence);
+    CHECK(ss.confidence > 0.0);
+    CHECK(ss.confidence < 1.0);  // a bend is not a similarity
+  }
   const double err = motion_error(sc, sg, move);
   INFO("bend: worst sample error " << err << " fine radii");
   CHECK(err < 0.5);

@@ -15,7 +15,11 @@
 //    predictor's deformation graph (Eq. 2-12) instead; it is also the
 //    fallback when the matched strokes give fewer than three
 //    non-collinear points (e.g. the target frame has no strokes yet, and
-//    only its manipulations and surface say where things went);
+//    only its manipulations and surface say where things went). Confidence:
+//    exp(-e^2), e the fit's weighted RMS residual in brush radii (1 for a
+//    rigid motion, lower the less a similarity explains the motion around
+//    the stroke), or the predictor's confidence; times a factor that falls
+//    with how far the stroke had to move to reach the surface;
 //  - in the same frame, on the regions similar to the one it was brushed on:
 //    the stroke the details lie along (the anchor) is matched to the other
 //    strokes of its brush and size, and the details are cloned along each of
