@@ -123,7 +123,8 @@ int main(int argc, char** argv) {
   };
   const std::vector<syn::Motion> motions = {syn::Motion::Rigid, syn::Motion::Bend, syn::Motion::Twist,
                                             syn::Motion::Growth, syn::Motion::Wave};
-  const std::vector<std::string> methods = {"semi-causal", "causal", "identity", "rigid fit to truth (reference)"};
+  const std::vector<std::string> methods = {"semi-causal", "semi-causal --refine", "semi-causal interactive", "causal", "identity",
+                                            "rigid fit to truth (reference)"};
   const int seeds = quick ? 1 : 3;
 
   std::printf("Prediction accuracy: share of not-yet-brushed strokes whose hint lies within 2%% of the\n"
@@ -207,6 +208,13 @@ int main(int argc, char** argv) {
           }
           PredictOptions po;
           po.method = method;
+          if (method == "semi-causal --refine") {
+            po.method = "semi-causal";
+            po.refine = true;
+          } else if (method == "semi-causal interactive") {
+            po.method = "semi-causal";
+            po.interactive = true;
+          }
           const Hints h = predict(session, 1, po);
           std::map<StrokeId, const StrokeHint*> by_source;
           for (const StrokeHint& hint : h.hints) by_source[hint.source] = &hint;

@@ -55,8 +55,8 @@ struct Scene {
 
 Scene make_scene(int n) {
   // The default creature with one sample per radius holds about 300 samples;
-  // the count grows about as f^1.4 with the factor below (measured).
-  const double f = std::pow(std::max(1.0, n / 300.0), 1.0 / 1.4);
+  // the count grows about as f^1.87 with the factor below (measured).
+  const double f = std::pow(std::max(1.0, n / 300.0), 1.0 / 1.87);
   syn::CreatureOptions co;
   co.radius = 0.15 / f;
   co.spacing = 1.0;
@@ -107,6 +107,7 @@ BrushPredictorOptions reference_options() {
   BrushPredictorOptions o;
   o.graph.node_spacing_factor = 0.0;  // every sample a node
   o.graph.max_nodes = 0;
+  o.interactive_graph = o.graph;
   o.interactive_solve.reference = true;
   o.refine_solve.reference = true;
   return o;

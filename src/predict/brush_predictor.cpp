@@ -124,6 +124,16 @@ Eigen::Affine3d robust_similarity(const std::vector<Vec3>& src, const std::vecto
 
 }  // namespace
 
+BrushPredictorOptions one_shot_predictor_options() {
+  BrushPredictorOptions o;
+  o.interactive_graph = o.graph;
+  o.interactive_solve.max_outer_iterations = 8;
+  o.interactive_solve.lm_iterations = 4;
+  o.interactive_solve.max_fitness_per_node = 3.0;
+  o.interactive_backward_iterations = 4;
+  return o;
+}
+
 struct BrushPredictor::Impl {
   BrushPredictorOptions opt;
   PredictionTimings timings;
@@ -204,7 +214,7 @@ void BrushPredictor::set_source(const Keyframe& source) {
   if (s.source.current_mesh && !s.source.current_mesh->empty())
     s.src_surface = std::make_unique<SurfaceQuery>(*s.source.current_mesh);
   s.matcher.set_source(s.src_strokes);
-  s.forward.set_source(s.src_pts, s.opt.graph);
+  s.forward.set_source(s.src_pts, s.opt.refine ? s.opt.graph : s.opt.interactive_graph);
   s.forward_ready = false;
   s.tgt_mesh.reset();
   s.tgt_surface.reset();
@@ -316,7 +326,7 @@ Hints BrushPredictor::predict(const Keyframe& target) {
     DeformationSolver backward;
     std::vector<Vec3> cur_in_src;
     for (const Vec3& p : cur_pts) cur_in_src.push_back(inv * p);
-    backward.set_source(cur_in_src, s.opt.graph);
+    backward.set_source(cur_in_src, s.opt.refine ? s.opt.graph : s.opt.interactive_graph);
     auto icp = [&](const DeformationSolver& solver, std::vector<PointTarget>& targets) {
       bool changed = false;
       targets.clear();
@@ -331,7 +341,7 @@ Hints BrushPredictor::predict(const Keyframe& target) {
     std::vector<PointTarget> bt;
     icp(backward, bt);
     DeformationSolveOptions bo = s.opt.refine ? s.opt.refine_solve : s.opt.interactive_solve;
-    bo.max_outer_iterations = std::min(bo.max_outer_iterations, 4);
+    bo.max_outer_iterations = std::min(bo.max_outer_iterations, s.opt.refine ? 4 : s.opt.interactive_backward_iterations);
     backward.solve(bt, {}, bo, [&](const DeformationSolver& sv, std::vector<PointTarget>& tg) { return icp(sv, tg); });
     // Each current sample's closest source sample after the backward pass.
     for (std::size_t k = 0; k < cur_pts.size(); ++k) {

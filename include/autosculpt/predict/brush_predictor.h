@@ -33,24 +33,42 @@ namespace autosculpt {
 
 struct BrushPredictorOptions {
   SimilarityOptions similarity;     ///< Neighbourhood::Causal gives the "causal" method
+  /// The deformation graph of refine() / refine = true (the paper's set-up,
+  /// nodes a few sample spacings apart, up to 400).
   DeformationGraphOptions graph;
+  /// The graph of interactive updates: coarser, so that one LM iteration (a
+  /// sparse Cholesky of 12 unknowns per node) stays within the update budget.
+  DeformationGraphOptions interactive_graph = [] {
+    DeformationGraphOptions g;
+    g.max_nodes = 48;
+    return g;
+  }();
   /// Outer iterations per update: capped for interactive updates. refine() uses
   /// refine_solve (run to convergence).
   DeformationSolveOptions interactive_solve = [] {
     DeformationSolveOptions o;
-    o.max_outer_iterations = 8;
-    o.lm_iterations = 4;
+    o.max_outer_iterations = 3;
+    o.lm_iterations = 2;
+    o.max_fitness_per_node = 1.5;
     return o;
   }();
   DeformationSolveOptions refine_solve;
   bool refine = false;
-  /// Run the backward ICP pass (paper: yes).
+  /// Run the backward ICP pass (paper: yes), with at most this many outer
+  /// iterations in interactive updates (refine: up to 4).
   bool backward_pass = true;
+  int interactive_backward_iterations = 1;
   /// Use F(k)'s own shape, when it has one, as surface targets.
   bool use_target_shape = true;
 };
 
 /// Where the time of the last update went (milliseconds).
+/// Options for a one-shot prediction (predict(), `autosculpt predict`): the
+/// fine graph and a larger budget than interactive updates, since nobody is
+/// waiting stroke by stroke (measured: about 2x the hit rate of the
+/// interactive budget on non-rigid motion, at about 10x its time).
+BrushPredictorOptions one_shot_predictor_options();
+
 struct PredictionTimings {
   double matching = 0, backward = 0, forward = 0, output = 0, total = 0;
 };

@@ -26,6 +26,10 @@ struct PredictOptions {
   std::string method = "semi-causal";
   /// Run the optimisation to convergence instead of the capped interactive budget.
   bool refine = false;
+  /// Use the interactive budget (BrushPredictorOptions' defaults: a coarse
+  /// graph, a few iterations) instead of the one-shot one; what a viewer
+  /// recomputing after every stroke uses.
+  bool interactive = false;
 };
 
 /// The names `method` accepts, in the order `autosculpt predict --help` lists them.
