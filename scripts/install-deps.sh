@@ -14,7 +14,7 @@ packages=(
   # tests and benchmarks
   catch2 libbenchmark-dev
   # viewer (optional at build time; the build skips it when absent)
-  libglfw3-dev libimgui-dev libgl-dev
+  libglfw3-dev libimgui-dev libgl-dev libx11-dev libxi-dev
   xvfb xauth libgl1-mesa-dri
 )
 

@@ -1,0 +1,375 @@
+// Tests of autosculpt-viewer in a real X server (run under xvfb-run -a with
+// Mesa's llvmpipe): the pictures it draws, scripts, tablet events, bad input,
+// and recovery after kill -9. Each test runs the viewer binary as a user
+// would and checks pixels of its screenshots or the sessions it saves.
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <catch2/catch.hpp>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <stb/stb_image.h>
+#include <thread>
+
+#include "autosculpt/io/session_io.h"
+#include "journal.h"
+#include "viewer_test_util.h"
+
+using namespace autosculpt;
+using nlohmann::json;
+
+namespace {
+
+const std::string kDemo = std::string(AUTOSCULPT_SOURCE_DIR) + "/examples/sessions/demo.autosculpt.json";
+
+struct Image {
+  int w = 0, h = 0;
+  std::vector<unsigned char> px;  // RGB
+  const unsigned char* at(int x, int y) const { return &px[(static_cast<std::size_t>(y) * w + x) * 3]; }
+};
+
+Image load_png(const std::string& path) {
+  Image im;
+  int n = 0;
+  unsigned char* data = stbi_load(path.c_str(), &im.w, &im.h, &n, 3);
+  REQUIRE(data != nullptr);
+  im.px.assign(data, data + static_cast<std::size_t>(im.w) * im.h * 3);
+  stbi_image_free(data);
+  return im;
+}
+
+// The viewer's background colour (0.20, 0.21, 0.23) in 8 bits.
+bool background(const unsigned char* p) {
+  return std::abs(p[0] - 51) <= 3 && std::abs(p[1] - 54) <= 3 && std::abs(p[2] - 59) <= 3;
+}
+bool yellow(const unsigned char* p) { return p[0] > 110 && p[1] > 90 && p[2] < 0.6 * p[0] && p[0] - p[2] > 60; }
+bool greyish(const unsigned char* p) {
+  return std::abs(p[0] - p[1]) < 12 && std::abs(p[1] - p[2]) < 14 && !background(p);
+}
+
+std::string write_text(const std::string& path, const std::string& text) {
+  std::ofstream(path, std::ios::binary) << text;
+  return path;
+}
+
+std::string copy_demo(const std::string& dir) {
+  std::ifstream in(kDemo, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return write_text(dir + "/demo.autosculpt.json", ss.str());
+}
+
+// Runs the viewer with `args`; returns its exit code, stderr in *err.
+int run_viewer(const std::vector<std::string>& args, std::string* err = nullptr, const std::string& dir = "/tmp") {
+  const std::string log = dir + "/viewer-stderr.txt";
+  std::string cmd = std::string("'") + AUTOSCULPT_VIEWER + "'";
+  for (const auto& a : args) cmd += " '" + a + "'";
+  cmd += " 2>'" + log + "'";
+  const int status = std::system(cmd.c_str());
+  if (err) {
+    std::ifstream in(log);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    *err = ss.str();
+  }
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+json read_json(const std::string& path) {
+  std::ifstream in(path);
+  REQUIRE(in);
+  return json::parse(in);
+}
+
+// Fraction of the visible hinted samples (from dump_hints) whose pixel (or a
+// neighbour within 2 pixels) passes `test`.
+double fraction_at_hints(const Image& im, const json& dump, bool (*test)(const unsigned char*), int* count = nullptr) {
+  int visible = 0, hits = 0;
+  for (const auto& h : dump["hints"])
+    for (const auto& s : h["samples"]) {
+      if (!s["visible"].get<bool>()) continue;
+      const int x = static_cast<int>(s["screen"][0].get<double>()), y = static_cast<int>(s["screen"][1].get<double>());
+      if (x < 2 || y < 2 || x >= im.w - 2 || y >= im.h - 2) continue;
+      ++visible;
+      bool hit = false;
+      for (int dy = -2; dy <= 2 && !hit; ++dy)
+        for (int dx = -2; dx <= 2 && !hit; ++dx) hit = test(im.at(x + dx, y + dy));
+      hits += hit;
+    }
+  if (count) *count = visible;
+  return visible ? static_cast<double>(hits) / visible : 0.0;
+}
+
+}  // namespace
+
+TEST_CASE("the shape is drawn, centred and lit", "[shape]") {
+  const std::string dir = viewer_test::scratch_dir("shape");
+  const std::string session = copy_demo(dir);
+  const std::string png = dir + "/shape.png";
+  std::string err;
+  REQUIRE(run_viewer({session, "--screenshot", png, "--frames", "2", "--size", "400x300", "--hide-ui"}, &err, dir) == 0);
+  INFO(err);
+  const Image im = load_png(png);
+  REQUIRE(im.w == 400);
+  REQUIRE(im.h == 300);
+  // Corners are background, the centre is the shape.
+  CHECK(background(im.at(2, 2)));
+  CHECK(background(im.at(397, 297)));
+  CHECK_FALSE(background(im.at(200, 150)));
+  // The shape's pixels: a box around the centre filling a good part of the view.
+  int x0 = im.w, x1 = -1, y0 = im.h, y1 = -1, n = 0;
+  double sum = 0, sum2 = 0;
+  for (int y = 0; y < im.h; ++y)
+    for (int x = 0; x < im.w; ++x) {
+      const unsigned char* p = im.at(x, y);
+      if (background(p)) continue;
+      x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
+      const double l = 0.3 * p[0] + 0.6 * p[1] + 0.1 * p[2];
+      sum += l, sum2 += l * l, ++n;
+    }
+  REQUIRE(n > 0);
+  CHECK(y1 - y0 > 0.4 * im.h);
+  CHECK(y1 - y0 < im.h);
+  CHECK(std::abs((x0 + x1) / 2.0 - im.w / 2.0) < 0.15 * im.w);
+  CHECK(std::abs((y0 + y1) / 2.0 - im.h / 2.0) < 0.15 * im.h);
+  // Per-vertex-normal lighting: brightness varies over the shape.
+  const double mean = sum / n, sd = std::sqrt(std::max(sum2 / n - mean * mean, 0.0));
+  CHECK(sd > 8.0);
+  CHECK(mean > 60.0);
+}
+
+TEST_CASE("hints appear yellow where predicted after a scripted stroke; A turns them into geometry", "[hints]") {
+  const std::string dir = viewer_test::scratch_dir("hints");
+  const std::string session = copy_demo(dir);
+  // The demo's last frame (4) has 3 of frame 0's 6 strokes: the predictor hints the rest.
+  write_text(dir + "/hints.script",
+             "tool none\n"
+             "screenshot " + dir + "/none.png\n"
+             "tool across\n"
+             "brush smooth\n"
+             "radius 0.02\n"
+             "stroke screen 200 200, 215 202, 230 204, 245 206\n"
+             "wait_hints\n"
+             "dump_hints " + dir + "/hints.json\n"
+             "screenshot " + dir + "/hints.png\n"
+             "key a\n"
+             "wait_hints\n"
+             "dump_hints " + dir + "/after.json\n"
+             "screenshot " + dir + "/accepted.png\n"
+             "save " + dir + "/out.autosculpt.json\n");
+  std::string err;
+  REQUIRE(run_viewer({session, "--script", dir + "/hints.script", "--size", "480x360", "--hide-ui"}, &err, dir) == 0);
+  INFO(err);
+  const json hints = read_json(dir + "/hints.json");
+  REQUIRE(hints["hints"].size() > 0);
+  const Image none = load_png(dir + "/none.png"), shown = load_png(dir + "/hints.png"),
+              accepted = load_png(dir + "/accepted.png");
+  int visible = 0;
+  const double yellow_shown = fraction_at_hints(shown, hints, yellow, &visible);
+  const double yellow_before = fraction_at_hints(none, hints, yellow);
+  const double yellow_after = fraction_at_hints(accepted, hints, yellow);
+  INFO("visible hinted samples " << visible << ", yellow before " << yellow_before << ", shown " << yellow_shown
+                                 << ", after A " << yellow_after);
+  REQUIRE(visible >= 5);
+  CHECK(yellow_shown > 0.8);
+  CHECK(yellow_before < 0.05);
+  CHECK(yellow_after < 0.3);
+  // The hinted strokes are geometry now: pixels under them changed from the picture without hints.
+  double diff = 0;
+  int m = 0;
+  for (const auto& h : hints["hints"])
+    for (const auto& s : h["samples"]) {
+      if (!s["visible"].get<bool>()) continue;
+      const int x = static_cast<int>(s["screen"][0].get<double>()), y = static_cast<int>(s["screen"][1].get<double>());
+      for (int k = 0; k < 3; ++k) diff += std::abs(int(none.at(x, y)[k]) - int(accepted.at(x, y)[k]));
+      ++m;
+    }
+  CHECK(diff / std::max(m, 1) > 6.0);
+  // The saved session records them as hints, after the manual smoothing stroke.
+  const Session out = read_session(dir + "/out.autosculpt.json");
+  const auto strokes = out.frames.back().strokes();
+  int hinted = 0;
+  for (const Stroke* s : strokes) hinted += s->origin == Origin::Hint;
+  CHECK(hinted == static_cast<int>(hints["hints"].size()));
+  CHECK(strokes.size() == 3 + 1 + hints["hints"].size());
+  // The stroke went to the GPU as a partial update.
+  const json& gpu = hints["gpu"];
+  CHECK(gpu["last_partial_bytes"].get<double>() > 0);
+  CHECK(gpu["last_partial_bytes"].get<double>() < gpu["full_bytes"].get<double>());
+}
+
+TEST_CASE("onion skin shows the previous frame in grey when enabled", "[onion]") {
+  const std::string dir = viewer_test::scratch_dir("onion");
+  // Frame 4 is frame 0 moved to the right: its onion skin is where frame 0 was.
+  const std::string session = write_text(dir + "/moved.autosculpt.json", R"({
+  "format": "autosculpt.session", "version": 1,
+  "frames": [
+    {"index": 0, "start": "base", "operations": []},
+    {"index": 4, "start": {"copy": 0}, "operations": [
+      {"type": "manipulation", "id": 1, "op": "translate", "translation": [0, 1.5, 0]}]}
+  ]})");
+  write_text(dir + "/onion.script",
+             "tool none\n"
+             "camera zoom -3\n"
+             "screenshot " + dir + "/off.png\n"
+             "onion on\n"
+             "screenshot " + dir + "/on.png\n"
+             "onion off\n"
+             "screenshot " + dir + "/off-again.png\n");
+  std::string err;
+  REQUIRE(run_viewer({session, "--script", dir + "/onion.script", "--size", "400x300", "--hide-ui"}, &err, dir) == 0);
+  INFO(err);
+  const Image off = load_png(dir + "/off.png"), on = load_png(dir + "/on.png"), again = load_png(dir + "/off-again.png");
+  int ghost = 0, changed_back = 0;
+  for (int y = 0; y < off.h; ++y)
+    for (int x = 0; x < off.w; ++x) {
+      if (background(off.at(x, y)) && greyish(on.at(x, y))) ++ghost;
+      for (int k = 0; k < 3; ++k) changed_back += off.at(x, y)[k] != again.at(x, y)[k];
+    }
+  INFO("ghost pixels " << ghost);
+  CHECK(ghost > 2000);
+  CHECK(changed_back == 0);  // the toggle turns it off again
+}
+
+TEST_CASE("recorded pen events give the stroke its pressure; the mouse gives 1", "[tablet]") {
+  const std::string dir = viewer_test::scratch_dir("tablet");
+  const std::string session = copy_demo(dir);
+  write_text(dir + "/pen.script",
+             "tool none\n"
+             "brush draw\n"
+             "pen_axis 0 2048\n"
+             "pen down 200 150 512\n"
+             "pen move 210 152 1024\n"
+             "pen move 220 154 1536\n"
+             "pen move 230 156 2048\n"
+             "pen up 230 156\n"
+             "stroke screen 200 170, 210 172, 220 174\n"
+             "save " + dir + "/out.autosculpt.json\n");
+  std::string err;
+  REQUIRE(run_viewer({session, "--script", dir + "/pen.script", "--size", "400x300", "--hide-ui"}, &err, dir) == 0);
+  INFO(err);
+  const Session out = read_session(dir + "/out.autosculpt.json");
+  const auto strokes = out.frames.back().strokes();
+  REQUIRE(strokes.size() == 5);
+  const Stroke& pen = *strokes[3];
+  REQUIRE(pen.samples.size() >= 3);
+  CHECK(pen.samples.front().pressure == Approx(0.25));
+  CHECK(pen.samples.back().pressure == Approx(1.0));
+  for (std::size_t i = 1; i < pen.samples.size(); ++i) CHECK(pen.samples[i].pressure >= pen.samples[i - 1].pressure);
+  for (const Sample& s : strokes[4]->samples) CHECK(s.pressure == 1.0);
+}
+
+TEST_CASE("bad input: clear error, exit 2, nothing lost", "[bad_input]") {
+  const std::string dir = viewer_test::scratch_dir("bad_input");
+  std::string err;
+  CHECK(run_viewer({dir + "/missing.autosculpt.json", "--screenshot", dir + "/x.png"}, &err, dir) == 2);
+  CHECK(err.find("missing.autosculpt.json") != std::string::npos);
+  const std::string broken = write_text(dir + "/broken.autosculpt.json", "{\"format\": \"autosculpt.session\", ");
+  CHECK(run_viewer({broken, "--screenshot", dir + "/x.png"}, &err, dir) == 2);
+  CHECK(err.find("broken.autosculpt.json") != std::string::npos);
+  const std::string session = copy_demo(dir);
+  write_text(dir + "/bad.script", "brush clay\nstroke screen 1 2\n");
+  CHECK(run_viewer({session, "--script", dir + "/bad.script"}, &err, dir) == 2);
+  CHECK(err.find("bad.script:2:") != std::string::npos);
+  CHECK(run_viewer({session, "--frames", "zero"}, &err, dir) == 2);
+  CHECK(std::system(("test ! -e '" + dir + "/x.png'").c_str()) == 0);
+  // An action that fails mid-script: exit 2 naming the line; the strokes before it are in the journal.
+  write_text(dir + "/fails.script", "tool none\nstroke screen 180 150, 200 150, 220 150\nframe 99\n");
+  CHECK(run_viewer({session, "--script", dir + "/fails.script", "--size", "400x300", "--hide-ui"}, &err, dir) == 2);
+  CHECK(err.find("fails.script:3:") != std::string::npos);
+  const auto j = viewer::read_journal(viewer::journal_path(session));
+  REQUIRE(j);
+  CHECK(j->records.size() == 1);
+  // The next headless start refuses to run over an unrecovered journal.
+  CHECK(run_viewer({session, "--screenshot", dir + "/y.png"}, &err, dir) == 2);
+  CHECK(err.find("--recover") != std::string::npos);
+  CHECK(viewer::read_journal(viewer::journal_path(session))->records.size() == 1);
+}
+
+TEST_CASE("kill -9 mid-script: recovery restores every completed stroke", "[recovery]") {
+  const std::string dir = viewer_test::scratch_dir("recovery");
+  const std::string session = copy_demo(dir);
+  std::string script = "tool none\nbrush clay\nradius 0.04\n";
+  for (int i = 0; i < 12; ++i) {
+    const int y = 90 + 10 * i;
+    script += "stroke screen 170 " + std::to_string(y) + ", 190 " + std::to_string(y + 2) + ", 210 " +
+              std::to_string(y + 4) + ", 230 " + std::to_string(y + 6) + "\nsleep 150\n";
+  }
+  write_text(dir + "/long.script", script);
+  const std::string journal = viewer::journal_path(session);
+
+  const pid_t pid = fork();
+  REQUIRE(pid >= 0);
+  if (pid == 0) {
+    const std::string log = dir + "/killed-stderr.txt";
+    if (!freopen(log.c_str(), "w", stderr)) _exit(127);
+    execl(AUTOSCULPT_VIEWER, AUTOSCULPT_VIEWER, session.c_str(), "--script", (dir + "/long.script").c_str(), "--size",
+          "400x300", "--hide-ui", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // Wait for a few completed strokes, then kill without warning.
+  std::size_t seen = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  while (std::chrono::steady_clock::now() - t0 < std::chrono::seconds(120)) {
+    try {
+      auto j = viewer::read_journal(journal);
+      if (j) seen = j->records.size();
+    } catch (...) {
+    }
+    if (seen >= 4) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  kill(pid, SIGKILL);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  REQUIRE(WIFSIGNALED(status));
+  REQUIRE(seen >= 4);
+  const auto j = viewer::read_journal(journal);
+  REQUIRE(j);
+  const std::size_t completed = j->records.size();
+  CHECK(completed >= seen);
+  CHECK(completed < 12);  // killed mid-script
+
+  // Recover and save.
+  write_text(dir + "/save.script", "tool none\nsave\n");
+  std::string err;
+  REQUIRE(run_viewer({session, "--recover", "--script", dir + "/save.script", "--size", "400x300", "--hide-ui"}, &err,
+                     dir) == 0);
+  INFO(err);
+  CHECK(err.find("recovered " + std::to_string(completed) + " operations") != std::string::npos);
+  const Session rec = read_session(session);
+  const Session orig = read_session(kDemo);
+  const auto before = orig.frames.back().strokes();
+  const auto after = rec.frames.back().strokes();
+  REQUIRE(after.size() == before.size() + completed);
+  // Every recovered stroke is the one the journal recorded, sample for sample.
+  for (std::size_t i = 0; i < completed; ++i) {
+    const Stroke& want = std::get<Stroke>(*j->records[i].op);
+    const Stroke& got = *after[before.size() + i];
+    CHECK(got.id == want.id);
+    REQUIRE(got.samples.size() == want.samples.size());
+    for (std::size_t k = 0; k < got.samples.size(); ++k) CHECK(got.samples[k].p == want.samples[k].p);
+  }
+  // And they are the strokes an uninterrupted run makes: run the whole script on a fresh copy.
+  const std::string dir2 = viewer_test::scratch_dir("recovery-full");
+  const std::string session2 = copy_demo(dir2);
+  std::string full = script + "save " + dir2 + "/full.autosculpt.json\n";
+  for (std::size_t p = full.find("sleep 150\n"); p != std::string::npos; p = full.find("sleep 150\n")) full.erase(p, 10);
+  write_text(dir2 + "/full.script", full);
+  REQUIRE(run_viewer({session2, "--script", dir2 + "/full.script", "--size", "400x300", "--hide-ui"}, &err, dir2) == 0);
+  const Session whole = read_session(dir2 + "/full.autosculpt.json");
+  const auto all = whole.frames.back().strokes();
+  REQUIRE(all.size() == before.size() + 12);
+  for (std::size_t i = 0; i < completed; ++i) {
+    const Stroke& a = *all[before.size() + i];
+    const Stroke& b = *after[before.size() + i];
+    REQUIRE(a.samples.size() == b.samples.size());
+    for (std::size_t k = 0; k < a.samples.size(); ++k) CHECK(a.samples[k].p == b.samples[k].p);
+  }
+  // Saving removed the journal: nothing left to recover.
+  CHECK_FALSE(viewer::read_journal(journal));
+}

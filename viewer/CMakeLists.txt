@@ -1,0 +1,80 @@
+# autosculpt-viewer: GLFW + OpenGL 3.3 core + Dear ImGui over libautosculpt.
+# Skipped (with a message) when GLFW, Dear ImGui or OpenGL are missing; the
+# X11 XInput2 tablet module is built when libXi is found.
+find_package(glfw3 3.3 QUIET)
+find_package(OpenGL QUIET COMPONENTS OpenGL)
+find_package(PkgConfig QUIET)
+find_package(Threads REQUIRED)
+if(PkgConfig_FOUND)
+  pkg_check_modules(IMGUI QUIET IMPORTED_TARGET imgui)
+  pkg_check_modules(STB QUIET IMPORTED_TARGET stb)
+  pkg_check_modules(XI QUIET IMPORTED_TARGET xi x11)
+endif()
+if(NOT glfw3_FOUND OR NOT OPENGL_FOUND OR NOT IMGUI_FOUND OR NOT STB_FOUND)
+  message(STATUS "autosculpt-viewer: skipped (needs libglfw3-dev, libimgui-dev, libgl-dev, libstb-dev: scripts/install-deps.sh)")
+  return()
+endif()
+find_path(IMGUI_BACKENDS_DIR backends/imgui_impl_glfw.h HINTS ${IMGUI_INCLUDE_DIRS} REQUIRED)
+
+# The logic without a display: camera math, journal, scripts, pressure,
+# suggestions. Unit-tested by test_viewer.
+add_library(autosculpt_viewer_logic STATIC
+  camera.cpp journal.cpp script_player.cpp stroke_ribbons.cpp suggestion_actions.cpp
+  suggestion_worker.cpp tablet_input.cpp viewer_options.cpp)
+add_library(autosculpt::viewer ALIAS autosculpt_viewer_logic)
+target_include_directories(autosculpt_viewer_logic PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(autosculpt_viewer_logic
+  PUBLIC autosculpt Threads::Threads
+  PRIVATE nlohmann_json::nlohmann_json)
+target_compile_options(autosculpt_viewer_logic PRIVATE ${AUTOSCULPT_WARNINGS})
+
+add_executable(autosculpt-viewer
+  main.cpp app.cpp renderer.cpp mesh_buffers.cpp ui_panels.cpp tablet_xi2.cpp)
+set_target_properties(autosculpt-viewer PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+target_include_directories(autosculpt-viewer PRIVATE ${IMGUI_BACKENDS_DIR})
+target_link_libraries(autosculpt-viewer PRIVATE
+  autosculpt_viewer_logic glfw OpenGL::GL PkgConfig::IMGUI PkgConfig::STB
+  nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
+target_compile_options(autosculpt-viewer PRIVATE ${AUTOSCULPT_WARNINGS})
+if(XI_FOUND)
+  target_compile_definitions(autosculpt-viewer PRIVATE AUTOSCULPT_VIEWER_XI2)
+  target_link_libraries(autosculpt-viewer PRIVATE PkgConfig::XI)
+else()
+  message(STATUS "autosculpt-viewer: no libXi (libxi-dev): tablet pressure off, the mouse gives pressure 1")
+endif()
+install(TARGETS autosculpt-viewer RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+if(AUTOSCULPT_BUILD_TESTS)
+  set(_vt ${PROJECT_SOURCE_DIR}/tests/viewer)
+  # Without a display: the logic.
+  add_executable(test_viewer ${_vt}/camera.cpp ${_vt}/journal.cpp ${_vt}/script_player.cpp
+                 ${_vt}/tablet_input.cpp ${_vt}/suggestion_actions.cpp ${_vt}/viewer_options.cpp)
+  target_link_libraries(test_viewer PRIVATE autosculpt_viewer_logic autosculpt_test_main nlohmann_json::nlohmann_json)
+  target_compile_options(test_viewer PRIVATE ${AUTOSCULPT_WARNINGS})
+  target_compile_definitions(test_viewer PRIVATE AUTOSCULPT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  catch_discover_tests(test_viewer TEST_PREFIX "viewer: "
+    PROPERTIES ENVIRONMENT "AUTOSCULPT_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp")
+
+  # In a real X server (Xvfb, Mesa llvmpipe): pixels, scripts, kill -9 recovery.
+  add_executable(test_viewer_display ${_vt}/display.cpp)
+  target_link_libraries(test_viewer_display PRIVATE autosculpt autosculpt_viewer_logic autosculpt_test_main
+                        PkgConfig::STB nlohmann_json::nlohmann_json)
+  target_compile_options(test_viewer_display PRIVATE ${AUTOSCULPT_WARNINGS})
+  target_compile_definitions(test_viewer_display PRIVATE
+    AUTOSCULPT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    AUTOSCULPT_VIEWER="$<TARGET_FILE:autosculpt-viewer>")
+  add_dependencies(test_viewer_display autosculpt-viewer)
+  find_program(XVFB_RUN xvfb-run)
+  foreach(_case shape hints onion recovery bad_input tablet)
+    if(XVFB_RUN)
+      add_test(NAME "viewer display: ${_case}"
+        COMMAND ${XVFB_RUN} -a -s "-screen 0 1280x1024x24" $<TARGET_FILE:test_viewer_display> "[${_case}]")
+    else()
+      add_test(NAME "viewer display: ${_case}"
+        COMMAND ${CMAKE_COMMAND} -E echo "xvfb-run is missing: run scripts/install-deps.sh")
+      set_tests_properties("viewer display: ${_case}" PROPERTIES WILL_FAIL ON)
+    endif()
+    set_tests_properties("viewer display: ${_case}" PROPERTIES TIMEOUT 300
+      ENVIRONMENT "AUTOSCULPT_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp-display-${_case}")
+  endforeach()
+endif()

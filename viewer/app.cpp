@@ -1,0 +1,1106 @@
+#include "app.h"
+
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <thread>
+
+#include "gl.h"
+#define GLFW_INCLUDE_NONE
+#include <GLFW/glfw3.h>
+#ifdef AUTOSCULPT_VIEWER_XI2
+// From glfw3native.h, which would also pull in Xrandr's headers: the X11
+// Window (an XID) of a GLFW window.
+extern "C" unsigned long glfwGetX11Window(GLFWwindow* window);
+#endif
+#include <imgui.h>
+#include <backends/imgui_impl_glfw.h>
+#include <backends/imgui_impl_opengl3.h>
+#include <nlohmann/json.hpp>
+
+#include "autosculpt/core/error.h"
+#include "autosculpt/io/atomic_file.h"
+#include "autosculpt/io/session_io.h"
+#include "autosculpt/mesh/closest_point.h"
+#include "autosculpt/mesh/mesh_io.h"
+#include "autosculpt/sculpt/animation_export.h"
+#include "autosculpt/sculpt/replay.h"
+#include "suggestion_actions.h"
+#include "ui_panels.h"
+
+namespace autosculpt::viewer {
+
+namespace {
+
+bool file_exists(const std::string& p) {
+  struct stat st;
+  return ::stat(p.c_str(), &st) == 0;
+}
+
+std::string dir_of(const std::string& p) {
+  const std::size_t s = p.find_last_of('/');
+  return s == std::string::npos ? "." : p.substr(0, s);
+}
+
+App* app_of(GLFWwindow* w) { return static_cast<App*>(glfwGetWindowUserPointer(w)); }
+
+bool imgui_wants_mouse() { return ImGui::GetCurrentContext() && ImGui::GetIO().WantCaptureMouse; }
+bool imgui_wants_keyboard() { return ImGui::GetCurrentContext() && ImGui::GetIO().WantCaptureKeyboard; }
+
+double cursor_scale(GLFWwindow* w) {
+  int ww = 0, wh = 0, fw = 0, fh = 0;
+  glfwGetWindowSize(w, &ww, &wh);
+  glfwGetFramebufferSize(w, &fw, &fh);
+  return ww > 0 ? static_cast<double>(fw) / ww : 1.0;
+}
+
+}  // namespace
+
+std::string fingerprint(const std::string& bytes) {
+  uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : bytes) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%016llx-%zu", static_cast<unsigned long long>(h), bytes.size());
+  return buf;
+}
+
+bool parse_key_name(const std::string& name, int& key, int& mods) {
+  mods = 0;
+  std::string rest = name;
+  for (;;) {
+    const std::size_t plus = rest.find('+');
+    if (plus == std::string::npos || plus + 1 == rest.size()) break;
+    const std::string m = rest.substr(0, plus);
+    if (m == "ctrl") mods |= GLFW_MOD_CONTROL;
+    else if (m == "shift") mods |= GLFW_MOD_SHIFT;
+    else if (m == "alt") mods |= GLFW_MOD_ALT;
+    else return false;
+    rest = rest.substr(plus + 1);
+  }
+  if (rest.size() == 1 && rest[0] >= 'a' && rest[0] <= 'z') { key = GLFW_KEY_A + (rest[0] - 'a'); return true; }
+  if (rest.size() == 1 && rest[0] >= 'A' && rest[0] <= 'Z') { key = GLFW_KEY_A + (rest[0] - 'A'); return true; }
+  if (rest.size() == 1 && rest[0] >= '0' && rest[0] <= '9') { key = GLFW_KEY_0 + (rest[0] - '0'); return true; }
+  static const std::pair<const char*, int> named[] = {
+      {"tab", GLFW_KEY_TAB}, {"space", GLFW_KEY_SPACE}, {"left", GLFW_KEY_LEFT}, {"right", GLFW_KEY_RIGHT},
+      {"up", GLFW_KEY_UP}, {"down", GLFW_KEY_DOWN}, {"home", GLFW_KEY_HOME}, {"escape", GLFW_KEY_ESCAPE},
+      {"delete", GLFW_KEY_DELETE}};
+  for (const auto& [n, k] : named)
+    if (rest == n) { key = k; return true; }
+  return false;
+}
+
+App::App(ViewerOptions options) : opt_(std::move(options)) {}
+
+App::~App() {
+  worker_.reset();
+  shutdown_window();
+}
+
+// ====================================================================== loading and recovery
+
+void App::load() {
+  session_path_ = opt_.session;
+  if (!file_exists(session_path_)) throw Error(session_path_, "", "no such session file");
+  const std::string bytes = read_file_bytes(session_path_);
+  Session s = parse_session(bytes, session_path_, dir_of(session_path_));
+  doc_ = std::make_unique<SculptDocument>(std::move(s));
+  if (doc_->frame_count() > 0) doc_->set_current_frame(doc_->frame_count() - 1);
+  base_hash_ = fingerprint(bytes);
+  journal_.set_path(journal_path(session_path_));
+  journal_.set_base("session", base_hash_);
+
+  // An unfinished session?
+  std::optional<JournalContents> j = read_journal(journal_path(session_path_));
+  if (!j) return;
+  const std::string base_file = j->base == "autosave" ? autosave_path(session_path_) : session_path_;
+  if (!file_exists(base_file) || fingerprint(read_file_bytes(base_file)) != j->base_hash) {
+    recovery_text_ = "The journal " + journal_path(session_path_) + " was written for another version of " +
+                     base_file + " (its work was saved already, or the file changed); it cannot be replayed.";
+    recovery_ = std::move(j);
+    recovery_->records.clear();
+    recovery_->base = "stale";
+    return;
+  }
+  int strokes = 0;
+  for (const auto& r : j->records) strokes += r.type == JournalRecord::Type::Op;
+  recovery_text_ = "An unfinished session: " + std::to_string(j->records.size()) + " journal records (" +
+                   std::to_string(strokes) + " operations)" + (j->base == "autosave" ? " on top of the autosave" : "") +
+                   (j->bad_lines ? " and an incomplete last record" : "") + ". Recover them?";
+  if (j->base == "session" && j->records.empty()) {  // nothing to recover
+    journal_.remove("session", base_hash_);
+    return;
+  }
+  recovery_ = std::move(j);
+}
+
+void App::recover(bool yes) {
+  if (!recovery_) return;
+  JournalContents j = std::move(*recovery_);
+  recovery_.reset();
+  if (!yes || j.base == "stale") {
+    if (j.base == "stale") {
+      // Keep it aside rather than delete someone's work.
+      std::rename(journal_path(session_path_).c_str(), (journal_path(session_path_) + ".stale").c_str());
+    } else {
+      journal_.remove("session", base_hash_);
+      std::remove(autosave_path(session_path_).c_str());
+    }
+    status_ = "journal discarded";
+    return;
+  }
+  if (j.base == "autosave") {
+    const std::string bytes = read_file_bytes(autosave_path(session_path_));
+    doc_ = std::make_unique<SculptDocument>(parse_session(bytes, autosave_path(session_path_), dir_of(session_path_)));
+    base_hash_ = fingerprint(bytes);
+  }
+  replay_journal(*doc_, j);
+  // Keep appending to the same journal: it still describes everything since its base.
+  journal_.set_base(j.base, j.base_hash);
+  unsaved_ = true;
+  ++epoch_;
+  int ops = 0;
+  for (const auto& r : j.records) ops += r.type == JournalRecord::Type::Op;
+  status_ = "recovered " + std::to_string(ops) + " operations";
+  std::cerr << "autosculpt-viewer: " << status_ << " from " << journal_.path() << "\n";
+  frame_selected();
+  request_suggestions();
+}
+
+// ====================================================================== document changes
+
+void App::journal_append(const JournalRecord& r) {
+  if (recovery_) throw Error("recover or discard the unfinished session first");
+  journal_.append(r);
+  ++ops_since_autosave_;
+}
+
+void App::commit(std::vector<Operation> ops) {
+  if (ops.empty() || doc_->current_frame() < 0) return;
+  const int pos = doc_->current_frame();
+  const int index = doc_->session().frames[static_cast<std::size_t>(pos)].index;
+  int steps = 0;
+  try {
+    for (Operation& op : ops) {
+      const std::vector<StrokeId> ids = doc_->apply(op);  // throws before changing anything
+      if (!ids.empty()) std::visit([&](auto& o) { o.id = ids.front(); }, op);
+      ++steps;
+      JournalRecord r;
+      r.type = JournalRecord::Type::Op;
+      r.frame = index;
+      r.op = op;
+      journal_append(r);
+    }
+  } catch (...) {
+    if (steps) undo_groups_[index].push_back(steps);
+    throw;
+  }
+  undo_groups_[index].push_back(steps);
+  redo_groups_[index].clear();
+  unsaved_ = true;
+  request_suggestions();
+}
+
+void App::undo() {
+  if (doc_->current_frame() < 0) return;
+  const int index = doc_->session().frames[static_cast<std::size_t>(doc_->current_frame())].index;
+  auto& g = undo_groups_[index];
+  const int n = g.empty() ? 1 : g.back();
+  int done = 0;
+  for (int i = 0; i < n && doc_->undo(); ++i) {
+    journal_append(JournalRecord{JournalRecord::Type::Undo, index, std::nullopt, {}, -1, {}});
+    ++done;
+  }
+  if (!g.empty()) g.pop_back();
+  if (done) {
+    redo_groups_[index].push_back(done);
+    unsaved_ = true;
+    status_ = "undo";
+    request_suggestions();
+  }
+}
+
+void App::redo() {
+  if (doc_->current_frame() < 0) return;
+  const int index = doc_->session().frames[static_cast<std::size_t>(doc_->current_frame())].index;
+  auto& g = redo_groups_[index];
+  const int n = g.empty() ? 1 : g.back();
+  int done = 0;
+  for (int i = 0; i < n && doc_->redo(); ++i) {
+    journal_append(JournalRecord{JournalRecord::Type::Redo, index, std::nullopt, {}, -1, {}});
+    ++done;
+  }
+  if (!g.empty()) g.pop_back();
+  if (done) {
+    undo_groups_[index].push_back(done);
+    unsaved_ = true;
+    status_ = "redo";
+    request_suggestions();
+  }
+}
+
+void App::go_to_frame(int timeline_index) {
+  const int pos = doc_->session().find_frame(timeline_index);
+  if (pos < 0) throw Error("no frame with timeline index " + std::to_string(timeline_index));
+  if (pos == doc_->current_frame()) return;
+  doc_->set_current_frame(pos);
+  suggestions_ = SuggestionSet();
+  request_suggestions();
+}
+
+int App::next_free_index() const {
+  const auto& f = doc_->session().frames;
+  return f.empty() ? 0 : f.back().index + 4;
+}
+
+void App::add_frame(const std::string& start, int index, int source_index) {
+  JournalRecord r;
+  r.type = JournalRecord::Type::AddFrame;
+  r.frame = index;
+  r.start = start;
+  if (start == "base") {
+    doc_->add_frame_from_base(index);
+  } else if (start == "copy") {
+    if (source_index < 0) {
+      const int pos = doc_->current_frame();
+      if (pos < 0) throw Error("add_frame copy: no frame to copy");
+      source_index = doc_->session().frames[static_cast<std::size_t>(pos)].index;
+    }
+    doc_->add_frame_copy(index, source_index);
+    r.copy_of = source_index;
+  } else {
+    throw Error("add_frame " + start + ": the manipulation hint tool is not in this build");
+  }
+  journal_append(r);
+  ++epoch_;  // frame positions shifted
+  unsaved_ = true;
+  suggestions_ = SuggestionSet();
+  status_ = "added frame " + std::to_string(index);
+  request_suggestions();
+}
+
+void App::import_mesh(const std::string& path) {
+  TriangleMesh m = read_mesh(path);
+  const int index = next_free_index();
+  char abs[4096];
+  std::string full = path;
+  if (path[0] != '/' && ::getcwd(abs, sizeof abs)) full = std::string(abs) + "/" + path;
+  doc_->add_frame_from_mesh(index, m);
+  JournalRecord r;
+  r.type = JournalRecord::Type::AddFrame;
+  r.frame = index;
+  r.start = "mesh";
+  r.path = full;
+  journal_append(r);
+  ++epoch_;
+  unsaved_ = true;
+  frame_selected();
+  request_suggestions();
+}
+
+void App::save(const std::string& path) {
+  const std::string target = path.empty() ? session_path_ : path;
+  const std::string bytes = serialize_session(doc_->session());
+  write_file_atomically(target, bytes);
+  if (target == session_path_) {
+    base_hash_ = fingerprint(bytes);
+    journal_.remove("session", base_hash_);
+    std::remove(autosave_path(session_path_).c_str());
+    unsaved_ = false;
+    ops_since_autosave_ = 0;
+  }
+  status_ = "saved " + target;
+}
+
+void App::maybe_autosave(bool force) {
+  if (ops_since_autosave_ == 0) return;
+  const auto now = std::chrono::steady_clock::now();
+  if (!force && (opt_.autosave_seconds <= 0 ||
+                 std::chrono::duration<double>(now - last_autosave_).count() < opt_.autosave_seconds))
+    return;
+  const std::string bytes = serialize_session(doc_->session());
+  write_file_atomically(autosave_path(session_path_), bytes);
+  journal_.restart("autosave", fingerprint(bytes));
+  last_autosave_ = now;
+  ops_since_autosave_ = 0;
+  status_ = "autosaved";
+}
+
+void App::export_gltf(const std::string& path) {
+  AnimationExportOptions o;
+  o.frame_rate = timeline.fps;
+  write_animation_glb(doc_->session(), path, o);
+  status_ = "exported " + path;
+}
+
+// ====================================================================== suggestions
+
+void App::set_autocomplete(std::optional<Tool> tool) {
+  tools.autocomplete = tool;
+  suggestions_ = SuggestionSet();
+  request_suggestions();
+}
+
+void App::request_suggestions() {
+  ++generation_;
+  if (!worker_ || !tools.autocomplete || doc_->current_frame() < 0) {
+    suggestions_ = SuggestionSet();
+    suggestion_status_ = tools.autocomplete ? "" : "autocomplete off";
+    return;
+  }
+  SuggestionRequest r;
+  r.session = std::make_shared<const Session>(doc_->session());
+  r.frame_pos = doc_->current_frame();
+  r.tool = *tools.autocomplete;
+  r.method = opt_.method;
+  r.generation = generation_;
+  worker_->request(std::move(r));
+  suggestion_status_ = "computing...";
+}
+
+void App::poll_suggestions() {
+  if (!worker_) return;
+  std::optional<SuggestionResult> r = worker_->take();
+  if (!r || r->generation != generation_) return;  // stale: the document changed since
+  suggestions_ = std::move(r->suggestions);
+  selected_.assign(suggestions_.active() ? suggestions_.active()->strokes.size() : 0, false);
+  char buf[160];
+  if (!r->error.empty()) suggestion_status_ = r->error;
+  else if (suggestions_.empty()) suggestion_status_ = "no suggestion";
+  else {
+    std::snprintf(buf, sizeof buf, "%zu hinted strokes, alternative %zu of %zu (%.0f ms)",
+                  suggestions_.active()->strokes.size(), suggestions_.current + 1, suggestions_.alternatives.size(),
+                  r->elapsed_ms);
+    suggestion_status_ = buf;
+  }
+}
+
+void App::wait_hints() {
+  if (!worker_) return;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (;;) {
+    if (!worker_->busy()) {
+      poll_suggestions();
+      if (!worker_->busy()) break;
+    }
+    worker_->wait_idle(50);
+    draw_frame(true);  // keep rendering while waiting: the UI never freezes
+    if (std::chrono::steady_clock::now() - t0 > std::chrono::seconds(120))
+      throw Error("wait_hints: the suggestion worker did not finish in 120 s");
+  }
+  poll_suggestions();
+}
+
+void App::accept_all() {
+  const Suggestion* s = suggestions_.active();
+  if (!s || s->frame != doc_->current_frame()) return;
+  const Suggestion copy = *s;
+  suggestions_ = SuggestionSet();
+  accept_indices(copy, all_strokes(copy), true);
+  status_ = "accepted " + std::to_string(copy.strokes.size()) + " hinted strokes";
+}
+
+void App::accept_indices(const Suggestion& s, const std::vector<std::size_t>& indices, bool with_manipulations) {
+  const int index = doc_->session().frames[static_cast<std::size_t>(s.frame)].index;
+  int steps = 0;
+  try {
+    accept_suggestion(*doc_, s, indices, with_manipulations, [&](const Operation& op) {
+      JournalRecord r;
+      r.type = JournalRecord::Type::Op;
+      r.frame = index;
+      r.op = op;
+      journal_append(r);
+      ++steps;
+    });
+  } catch (...) {
+    if (steps) undo_groups_[index].push_back(steps);
+    throw;
+  }
+  if (steps) {
+    undo_groups_[index].push_back(steps);
+    redo_groups_[index].clear();
+    unsaved_ = true;
+  }
+  request_suggestions();
+}
+
+void App::next_alternative(bool forward) {
+  if (forward) suggestions_.next();
+  else suggestions_.previous();
+  selected_.assign(suggestions_.active() ? suggestions_.active()->strokes.size() : 0, false);
+  if (suggestions_.active())
+    suggestion_status_ = "alternative " + std::to_string(suggestions_.current % suggestions_.alternatives.size() + 1) +
+                         " of " + std::to_string(suggestions_.alternatives.size());
+}
+
+// ====================================================================== input
+
+Box3 App::shape_box() const {
+  if (doc_->current_frame() < 0) return Box3(Vec3(-1, -1, -1), Vec3(1, 1, 1));
+  return doc_->mesh().bounds();
+}
+
+double App::world_radius() const { return tools.radius * std::max(shape_box().diagonal().norm(), 1e-300); }
+
+void App::frame_selected() {
+  camera_.frame(shape_box(), static_cast<double>(std::max(width_, 1)) / std::max(height_, 1));
+}
+
+std::optional<Sample> App::surface_sample(double x, double y) const {
+  if (doc_->current_frame() < 0) return std::nullopt;
+  const Ray r = camera_.ray(x, y, width_, height_);
+  const SculptMesh& m = doc_->mesh();
+  const std::optional<RayHit> hit = m.pick(r.origin, r.direction);
+  if (!hit) return std::nullopt;
+  const auto tri = m.triangle(hit->triangle);
+  Vec3 n = Vec3::Zero();
+  for (int k = 0; k < 3; ++k) n += hit->barycentric[k] * m.normal(tri[static_cast<std::size_t>(k)]);
+  if (n.squaredNorm() == 0 || !n.allFinite()) n = -r.direction;
+  n.normalize();
+  if (n.dot(r.direction) > 0) n = -n;  // the side we see
+  Sample s;
+  s.p = hit->point;
+  s.n = n;
+  s.radius = world_radius();
+  s.pressure = tablet.pressure();
+  return s;
+}
+
+void App::pointer_down(double x, double y, int button, int mods) {
+  tablet.on_mouse_move(x, y);
+  gesture_ = Gesture();
+  gesture_.x0 = gesture_.lx = x;
+  gesture_.y0 = gesture_.ly = y;
+  const bool alt = mods & GLFW_MOD_ALT;
+  if (button == GLFW_MOUSE_BUTTON_MIDDLE || button == GLFW_MOUSE_BUTTON_RIGHT || (button == GLFW_MOUSE_BUTTON_LEFT && alt)) {
+    gesture_.kind = (mods & GLFW_MOD_SHIFT) ? Gesture::Kind::Pan : Gesture::Kind::Orbit;
+    return;
+  }
+  if (button != GLFW_MOUSE_BUTTON_LEFT || doc_->current_frame() < 0) return;
+  if (tools.pointer == PointerTool::Translate || tools.pointer == PointerTool::Rotate ||
+      tools.pointer == PointerTool::Scale) {
+    gesture_.kind = Gesture::Kind::Manipulate;
+    gesture_.anchor = doc_->mesh().centroid();
+    return;
+  }
+  std::optional<Sample> s = surface_sample(x, y);
+  if (!s) {  // off the shape: turn the view, as the sculpting tools of Blender do with a modifier
+    gesture_.kind = Gesture::Kind::Orbit;
+    return;
+  }
+  gesture_.kind = tools.pointer == PointerTool::Select ? Gesture::Kind::Select : Gesture::Kind::Stroke;
+  gesture_.anchor = s->p;
+  Stroke& st = gesture_.stroke;
+  st.brush = tools.pointer == PointerTool::Select ? BrushType::Draw : tools.brush;
+  st.mode = default_mode(st.brush);
+  st.radius = world_radius();
+  st.strength = tools.strength;
+  st.origin = Origin::Manual;
+  st.samples.push_back(*s);
+}
+
+void App::pointer_move(double x, double y) {
+  if (!tablet.tip_down()) tablet.on_mouse_move(x, y);
+  const double dx = x - gesture_.lx, dy = y - gesture_.ly;
+  gesture_.lx = x;
+  gesture_.ly = y;
+  switch (gesture_.kind) {
+    case Gesture::Kind::Orbit: camera_.orbit(dx, dy); break;
+    case Gesture::Kind::Pan: camera_.pan(dx, dy, height_); break;
+    case Gesture::Kind::Stroke:
+    case Gesture::Kind::Select: {
+      Stroke& st = gesture_.stroke;
+      std::optional<Sample> s;
+      if (gesture_.kind == Gesture::Kind::Stroke && is_freeform_brush(st.brush)) {
+        // Freeform: the stroke leaves the surface in the view plane through its first sample.
+        Sample f = st.samples.front();
+        f.p = camera_.unproject_on_plane(x, y, width_, height_, gesture_.anchor);
+        f.pressure = tablet.pressure();
+        s = f;
+      } else {
+        s = surface_sample(x, y);
+      }
+      if (!s) break;
+      if ((s->p - st.samples.back().p).norm() < 0.1 * st.radius) break;  // sample spacing
+      st.samples.push_back(*s);
+      if (gesture_.kind == Gesture::Kind::Select) update_selection_hover();
+      break;
+    }
+    default: break;
+  }
+}
+
+void App::update_selection_hover() {
+  const Suggestion* s = suggestions_.active();
+  if (!s) return;
+  selected_.assign(s->strokes.size(), false);
+  for (std::size_t i : strokes_under(*s, gesture_.stroke)) selected_[i] = true;
+}
+
+void App::pointer_up(double x, double y, int button) {
+  if (gesture_.kind == Gesture::Kind::None) return;
+  (void)button;
+  pointer_move(x, y);
+  finish_gesture(x, y);
+}
+
+void App::finish_gesture(double x, double y) {
+  Gesture g = std::move(gesture_);
+  gesture_ = Gesture();
+  switch (g.kind) {
+    case Gesture::Kind::Stroke: {
+      if (g.stroke.samples.size() < 2) return;
+      for (Sample& s : g.stroke.samples) s.pressure = std::clamp(s.pressure, 0.0, 1.0);
+      std::vector<Operation> ops{g.stroke};
+      for (uint8_t m = 1; m < 8; ++m)  // every combination of the mirror planes
+        if (tools.symmetry && (m & tools.symmetry) == m) ops.push_back(mirrored_stroke(g.stroke, m));
+      commit(std::move(ops));
+      status_ = std::string("stroke (") + std::string(to_string(g.stroke.brush)) + ", " +
+                std::to_string(g.stroke.samples.size()) + " samples)";
+      return;
+    }
+    case Gesture::Kind::Select: {
+      // The selection brush accepts the hinted strokes it passed over.
+      const Suggestion* s = suggestions_.active();
+      if (!s || s->frame != doc_->current_frame()) return;
+      const std::vector<std::size_t> picked = strokes_under(*s, g.stroke);
+      if (picked.empty()) return;
+      const Suggestion copy = *s;
+      suggestions_ = SuggestionSet();
+      accept_indices(copy, picked, false);
+      status_ = "accepted " + std::to_string(picked.size()) + " of " + std::to_string(copy.strokes.size()) +
+                " hinted strokes";
+      return;
+    }
+    case Gesture::Kind::Manipulate: {
+      Manipulation m;
+      if (tools.pointer == PointerTool::Translate) {
+        m.op = ManipulationOp::Translate;
+        m.translation = camera_.unproject_on_plane(x, y, width_, height_, g.anchor) -
+                        camera_.unproject_on_plane(g.x0, g.y0, width_, height_, g.anchor);
+        if (m.translation.squaredNorm() == 0) return;
+      } else if (tools.pointer == PointerTool::Rotate) {
+        m.op = ManipulationOp::Rotate;
+        m.axis = camera_.forward();
+        m.angle = (x - g.x0) / std::max(width_, 1) * 2.0 * 3.14159265358979;
+        if (m.angle == 0) return;
+      } else {
+        m.op = ManipulationOp::Scale;
+        m.factor = Vec3::Constant(std::exp(-(y - g.y0) / std::max(height_, 1) * 2.0));
+        if (m.factor.x() == 1.0) return;
+      }
+      commit({m});
+      status_ = std::string("manipulation ") + std::string(to_string(m.op));
+      return;
+    }
+    default: return;
+  }
+}
+
+void App::scroll(double dy) { camera_.zoom(dy); }
+
+void App::pen(const PenEvent& e) {
+  // The tablet drives the pointer too (a recorded pen gives the whole gesture).
+  if (e.kind == PenEvent::Kind::Up) {
+    // Finish with the pressure the tip had, then lift it.
+    if (tablet.tip_down()) pointer_up(e.x, e.y, GLFW_MOUSE_BUTTON_LEFT);
+    tablet.on_pen_event(e);
+    return;
+  }
+  const bool was_down = tablet.tip_down();
+  tablet.on_pen_event(e);
+  if (e.kind == PenEvent::Kind::Down && !was_down) pointer_down(e.x, e.y, GLFW_MOUSE_BUTTON_LEFT, 0);
+  else if (e.kind == PenEvent::Kind::Move && tablet.tip_down()) pointer_move(e.x, e.y);
+}
+
+void App::key(int k, int mods) {
+  const bool ctrl = mods & GLFW_MOD_CONTROL, shift = mods & GLFW_MOD_SHIFT;
+  switch (k) {
+    case GLFW_KEY_A: if (!ctrl) accept_all(); break;
+    case GLFW_KEY_Z: if (ctrl) { shift ? redo() : undo(); } break;
+    case GLFW_KEY_Y: if (ctrl) redo(); break;
+    case GLFW_KEY_S: if (ctrl) save(); break;
+    case GLFW_KEY_TAB: next_alternative(!shift); break;
+    case GLFW_KEY_F:
+    case GLFW_KEY_HOME: frame_selected(); break;
+    case GLFW_KEY_W: timeline.wireframe = !timeline.wireframe; break;
+    case GLFW_KEY_O: timeline.onion = !timeline.onion; break;
+    case GLFW_KEY_SPACE: timeline.playing = !timeline.playing; break;
+    case GLFW_KEY_ESCAPE: gesture_ = Gesture(); break;
+    case GLFW_KEY_LEFT:
+    case GLFW_KEY_RIGHT: {
+      const int pos = doc_->current_frame() + (k == GLFW_KEY_LEFT ? -1 : 1);
+      if (pos >= 0 && pos < doc_->frame_count()) go_to_frame(doc_->session().frames[static_cast<std::size_t>(pos)].index);
+      break;
+    }
+    default: break;
+  }
+}
+
+void App::tick_playback(double dt) {
+  if (!timeline.playing || doc_->frame_count() < 2) return;
+  const auto& f = doc_->session().frames;
+  const double span = f.back().index + 1;
+  timeline.play_time = std::fmod(timeline.play_time + dt * timeline.fps, span);
+  int pos = 0;
+  for (std::size_t i = 0; i < f.size(); ++i)
+    if (f[i].index <= timeline.play_time) pos = static_cast<int>(i);
+  if (pos != doc_->current_frame()) {
+    doc_->set_current_frame(pos);
+    suggestions_ = SuggestionSet();
+  }
+}
+
+bool App::interpolated_frame(int pos) const {
+  const Keyframe& f = doc_->session().frames[static_cast<std::size_t>(pos)];
+  if (f.operations.empty()) return false;
+  for (const Operation& op : f.operations) {
+    const Origin o = std::visit([](const auto& x) { return x.origin; }, op);
+    if (o != Origin::Interpolation) return false;
+  }
+  return true;
+}
+
+// ====================================================================== drawing
+
+const UploadStats* App::current_upload_stats() const {
+  auto it = buffers_.find(doc_->current_frame());
+  return it == buffers_.end() || !it->second.buffers ? nullptr : &it->second.buffers->stats();
+}
+
+void App::render_scene() {
+  renderer_->begin(width_, height_, camera_);
+  const int pos = doc_->current_frame();
+  if (pos < 0) return;
+  auto sync = [&](int p) -> MeshBuffers& {
+    FrameBuffers& fb = buffers_[p];
+    const SculptMesh* m = &doc_->mesh(p);
+    const bool full = fb.mesh != m || fb.epoch != epoch_ || !fb.buffers;
+    if (!fb.buffers) fb.buffers = std::make_unique<MeshBuffers>();
+    const DirtyRanges d = doc_->take_dirty(p);
+    if (full || !d.empty()) {
+      fb.buffers->sync(*m, d, full);
+      if (!fb.buffers->stats().full && fb.buffers->stats().ranges > 0) last_partial_ = fb.buffers->stats();
+    }
+    fb.mesh = m;
+    fb.epoch = epoch_;
+    return *fb.buffers;
+  };
+  MeshBuffers& cur = sync(pos);
+  renderer_->draw_shape(cur, interpolated_frame(pos) ? colors::kInterpolated : colors::kShape);
+  if (timeline.wireframe) renderer_->draw_wireframe(cur);
+  if (timeline.onion) {
+    for (int d = 1; d <= timeline.onion_count && pos - d >= 0; ++d) {
+      Rgba c = colors::kOnion;
+      c.a *= static_cast<float>(1.0 - 0.7 * (d - 1) / std::max(timeline.onion_count, 1));
+      renderer_->draw_ghost(sync(pos - d), c);
+    }
+  }
+  std::vector<RibbonVertex> ribbons;
+  const Vec3 view = camera_.forward();
+  if (const Suggestion* s = suggestions_.active(); s && s->frame == pos) {
+    for (std::size_t i = 0; i < s->strokes.size(); ++i) {
+      const Stroke& st = s->strokes[i].stroke;
+      const bool sel = i < selected_.size() && selected_[i];
+      Rgba c = s->tool == Tool::Clone ? colors::kCloneTarget : colors::kHint;
+      if (sel) c = colors::kSelectedHint;
+      append_ribbon(st.samples, st.radius, view, c, ribbons);
+      if (s->tool == Tool::Clone) {  // the gesture's source strokes in red
+        const int src = doc_->session().find_frame(s->strokes[i].provenance.source_frame);
+        if (src >= 0)
+          for (const Stroke* o : doc_->session().frames[static_cast<std::size_t>(src)].strokes())
+            for (StrokeId id : s->strokes[i].provenance.source_strokes)
+              if (o->id == id) append_ribbon(o->samples, o->radius, view, colors::kCloneSource, ribbons);
+      }
+    }
+  }
+  if (gesture_.kind == Gesture::Kind::Stroke || gesture_.kind == Gesture::Kind::Select)
+    append_ribbon(gesture_.stroke.samples, gesture_.stroke.radius, view, colors::kBrushing, ribbons, 0.25, 0.3);
+  renderer_->draw_ribbons(ribbons);
+}
+
+void App::draw_frame(bool offscreen) {
+  glfwPollEvents();
+  if (xi2_) xi2_->poll(tablet);
+  poll_suggestions();
+  glfwGetFramebufferSize(window_, &width_, &height_);
+  if (offscreen) {
+    offscreen_->ensure(width_, height_);
+    offscreen_->bind();
+  } else {
+    OffscreenTarget::bind_default();
+  }
+  render_scene();
+  if (imgui_) {
+    ImGui_ImplOpenGL3_NewFrame();
+    ImGui_ImplGlfw_NewFrame();
+    ImGui::NewFrame();
+    draw_ui(*this);
+    ImGui::Render();
+    ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+  }
+  if (!offscreen) glfwSwapBuffers(window_);
+  else glFinish();
+}
+
+void App::screenshot(const std::string& path) {
+  draw_frame(true);
+  write_png(path, width_, height_, Renderer::read_pixels(width_, height_));
+  std::cerr << "autosculpt-viewer: wrote " << path << " (" << width_ << "x" << height_ << ")\n";
+}
+
+void App::dump_hints(const std::string& path) {
+  using nlohmann::json;
+  json out;
+  out["width"] = width_;
+  out["height"] = height_;
+  json hints = json::array();
+  const int pos = doc_->current_frame();
+  if (const Suggestion* s = suggestions_.active(); s && s->frame == pos) {
+    const SculptMesh& m = doc_->mesh();
+    for (const SuggestedStroke& st : s->strokes) {
+      json h;
+      h["brush"] = std::string(to_string(st.stroke.brush));
+      json samples = json::array();
+      for (const Sample& p : st.stroke.samples) {
+        const double r = p.has_radius && p.radius > 0 ? p.radius : st.stroke.radius;
+        const Vec3 lifted = p.p + p.n * (0.3 * r);  // where the ribbon is drawn
+        Vec3 sc;
+        bool visible = camera_.project(lifted, width_, height_, sc) && sc.x() >= 0 && sc.y() >= 0 &&
+                       sc.x() < width_ && sc.y() < height_;
+        if (visible) {  // not hidden by the shape
+          const Vec3 eye = camera_.eye();
+          const Vec3 d = lifted - eye;
+          const auto hit = m.pick(eye, d.normalized(), d.norm());
+          if (hit && hit->t < d.norm() - 1e-3 * r) visible = false;
+        }
+        samples.push_back({{"world", {lifted.x(), lifted.y(), lifted.z()}}, {"screen", {sc.x(), sc.y()}},
+                           {"visible", visible}});
+      }
+      h["samples"] = samples;
+      hints.push_back(h);
+    }
+  }
+  out["hints"] = hints;
+  const UploadStats* u = current_upload_stats();
+  out["gpu"] = {{"last_partial_bytes", last_partial_.bytes}, {"last_partial_ranges", last_partial_.ranges},
+                {"total_bytes", u ? u->total_bytes : 0},
+                {"full_bytes", doc_->current_frame() >= 0
+                                   ? doc_->mesh().vertex_count() * 24 + doc_->mesh().triangle_count() * 12
+                                   : 0}};
+  out["frame"] = pos >= 0 ? doc_->session().frames[static_cast<std::size_t>(pos)].index : -1;
+  write_file_atomically(path, out.dump(1) + "\n");
+}
+
+// ====================================================================== window
+
+void App::init_window() {
+  glfwSetErrorCallback([](int code, const char* what) {
+    std::cerr << "autosculpt-viewer: GLFW error " << code << ": " << what << "\n";
+  });
+  if (!glfwInit())
+    throw Error("cannot open a display (is DISPLAY set? for a headless run use: xvfb-run -a autosculpt-viewer ...)");
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
+  glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
+  glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
+  glfwWindowHint(GLFW_VISIBLE, opt_.headless() ? GLFW_FALSE : GLFW_TRUE);
+  glfwWindowHint(GLFW_SAMPLES, opt_.headless() ? 0 : 4);
+  window_ = glfwCreateWindow(opt_.width, opt_.height, ("autosculpt viewer - " + session_path_).c_str(), nullptr, nullptr);
+  if (!window_) {
+    glfwTerminate();
+    throw Error("cannot create an OpenGL 3.3 core window (no GPU driver? install libgl1-mesa-dri)");
+  }
+  glfwMakeContextCurrent(window_);
+  glfwSwapInterval(1);
+  glfwSetWindowUserPointer(window_, this);
+  // Ours first: ImGui's backend chains to the callbacks installed before it.
+  glfwSetMouseButtonCallback(window_, [](GLFWwindow* w, int button, int action, int mods) {
+    if (action == GLFW_PRESS && imgui_wants_mouse()) return;  // a release always ends the gesture
+    double x, y;
+    glfwGetCursorPos(w, &x, &y);
+    const double s = cursor_scale(w);
+    try {
+      if (action == GLFW_PRESS) app_of(w)->pointer_down(x * s, y * s, button, mods);
+      else app_of(w)->pointer_up(x * s, y * s, button);
+    } catch (const std::exception& e) {
+      app_of(w)->status_ = e.what();
+    }
+  });
+  glfwSetCursorPosCallback(window_, [](GLFWwindow* w, double x, double y) {
+    const double s = cursor_scale(w);
+    app_of(w)->pointer_move(x * s, y * s);
+  });
+  glfwSetScrollCallback(window_, [](GLFWwindow* w, double, double dy) {
+    if (!imgui_wants_mouse()) app_of(w)->scroll(dy);
+  });
+  glfwSetKeyCallback(window_, [](GLFWwindow* w, int key, int, int action, int mods) {
+    if (action != GLFW_PRESS || imgui_wants_keyboard()) return;
+    try {
+      app_of(w)->key(key, mods);
+    } catch (const std::exception& e) {
+      app_of(w)->status_ = e.what();
+    }
+  });
+  glfwGetFramebufferSize(window_, &width_, &height_);
+  renderer_ = std::make_unique<Renderer>();
+  renderer_->init();
+  offscreen_ = std::make_unique<OffscreenTarget>();
+  if (!opt_.hide_ui) {
+    IMGUI_CHECKVERSION();
+    ImGui::CreateContext();
+    ImGui::GetIO().IniFilename = nullptr;  // no imgui.ini next to the user's files
+    ImGui::StyleColorsDark();
+    ImGui_ImplGlfw_InitForOpenGL(window_, true);
+    ImGui_ImplOpenGL3_Init("#version 330 core");
+    imgui_ = true;
+  }
+#ifdef AUTOSCULPT_VIEWER_XI2
+  if (!opt_.headless()) {
+    xi2_ = std::make_unique<Xi2Tablet>();
+    if (!xi2_->open(glfwGetX11Window(window_), tablet)) xi2_.reset();
+  }
+#endif
+}
+
+void App::shutdown_window() {
+  if (!window_) return;
+  if (imgui_) {
+    ImGui_ImplOpenGL3_Shutdown();
+    ImGui_ImplGlfw_Shutdown();
+    ImGui::DestroyContext();
+    imgui_ = false;
+  }
+  buffers_.clear();
+  renderer_.reset();
+  offscreen_.reset();
+  glfwDestroyWindow(window_);
+  glfwTerminate();
+  window_ = nullptr;
+}
+
+// ====================================================================== scripts
+
+void App::run_action(const ScriptAction& a) {
+  using V = ScriptAction::Verb;
+  switch (a.verb) {
+    case V::Brush:
+      if (a.word == "select") tools.pointer = PointerTool::Select;
+      else {
+        tools.pointer = PointerTool::Brush;
+        tools.brush = *parse_brush_type(a.word);
+      }
+      break;
+    case V::Radius: tools.radius = a.numbers[0]; break;
+    case V::Strength: tools.strength = a.numbers[0]; break;
+    case V::Symmetry:
+      tools.symmetry = 0;
+      for (char c : a.word) tools.symmetry |= c == 'x' ? 1 : c == 'y' ? 2 : c == 'z' ? 4 : 0;
+      break;
+    case V::PressureGamma: tablet.curve.gamma = a.numbers[0]; break;
+    case V::StrokeScreen: {
+      // Through the pointer handlers, as the window system would call them;
+      // points with a pressure come from a recorded pen.
+      const bool pen_stroke = a.points.front().z() >= 0;
+      if (pen_stroke) tablet.set_axis(-2, PressureAxis{0, 0.0, 1.0});
+      for (std::size_t i = 0; i < a.points.size(); ++i) {
+        const Vec3& p = a.points[i];
+        if (pen_stroke) {
+          PenEvent e;
+          e.kind = i == 0 ? PenEvent::Kind::Down : PenEvent::Kind::Move;
+          e.x = p.x();
+          e.y = p.y();
+          e.raw_pressure = std::max(p.z(), 0.0);
+          e.has_pressure = true;
+          e.device = -2;
+          pen(e);
+        } else if (i == 0) {
+          pointer_down(p.x(), p.y(), GLFW_MOUSE_BUTTON_LEFT, 0);
+        } else {
+          pointer_move(p.x(), p.y());
+        }
+      }
+      const Vec3& last = a.points.back();
+      if (pen_stroke) {
+        PenEvent e;
+        e.kind = PenEvent::Kind::Up;
+        e.x = last.x();
+        e.y = last.y();
+        e.device = -2;
+        pen(e);
+      } else {
+        pointer_up(last.x(), last.y(), GLFW_MOUSE_BUTTON_LEFT);
+      }
+      break;
+    }
+    case V::StrokeWorld: {
+      if (doc_->current_frame() < 0) throw Error("stroke world: no frame");
+      const SurfaceQuery q(doc_->mesh().to_triangle_mesh());
+      Stroke st;
+      st.brush = tools.brush;
+      st.mode = default_mode(st.brush);
+      st.radius = world_radius();
+      st.strength = tools.strength;
+      for (std::size_t i = 0; i < a.points.size(); ++i) {
+        const SurfacePoint sp = q.closest(a.points[i]);
+        Sample s;
+        const bool on_surface = st.mode == StrokeMode::Surface || i == 0;
+        s.p = on_surface ? sp.point : a.points[i];
+        s.n = sp.normal;
+        s.radius = st.radius;
+        s.pressure = 1.0;
+        st.samples.push_back(s);
+      }
+      gesture_ = Gesture();
+      gesture_.kind = tools.pointer == PointerTool::Select ? Gesture::Kind::Select : Gesture::Kind::Stroke;
+      gesture_.stroke = st;
+      finish_gesture(0, 0);
+      break;
+    }
+    case V::Mouse: {
+      const double x = a.numbers[0], y = a.numbers[1];
+      if (a.word == "down") pointer_down(x, y, GLFW_MOUSE_BUTTON_LEFT, 0);
+      else if (a.word == "move") pointer_move(x, y);
+      else pointer_up(x, y, GLFW_MOUSE_BUTTON_LEFT);
+      break;
+    }
+    case V::PenAxis: tablet.set_axis(1, PressureAxis{2, a.numbers[0], a.numbers[1]}); break;
+    case V::Pen: {
+      PenEvent e;
+      e.kind = a.word == "down" ? PenEvent::Kind::Down : a.word == "move" ? PenEvent::Kind::Move : PenEvent::Kind::Up;
+      e.x = a.numbers[0];
+      e.y = a.numbers[1];
+      // As the XInput2 module decodes them: valuators 0 and 1 are x and y, 2 the pressure.
+      const unsigned char mask[1] = {0x7};
+      const double values[3] = {e.x, e.y, a.numbers[2]};
+      e.has_pressure = valuator_value(mask, 1, values, 2, e.raw_pressure);
+      e.device = 1;
+      pen(e);
+      break;
+    }
+    case V::Key: {
+      int k = 0, m = 0;
+      if (!parse_key_name(a.word, k, m)) throw Error("unknown key '" + a.word + "'");
+      key(k, m);
+      break;
+    }
+    case V::Frame: go_to_frame(static_cast<int>(a.numbers[0])); break;
+    case V::AddFrame:
+      add_frame(a.word, static_cast<int>(a.numbers[0]), a.numbers.size() > 1 ? static_cast<int>(a.numbers[1]) : -1);
+      break;
+    case V::Play: timeline.playing = a.on; break;
+    case V::Fps: timeline.fps = a.numbers[0]; break;
+    case V::Inbetweens: timeline.inbetweens = static_cast<int>(a.numbers[0]); break;
+    case V::Onion: timeline.onion = a.on; break;
+    case V::OnionCount: timeline.onion_count = std::max(1, static_cast<int>(a.numbers[0])); break;
+    case V::Wireframe: timeline.wireframe = a.on; break;
+    case V::Camera:
+      if (a.word == "orbit") camera_.orbit(a.numbers[0], a.numbers[1]);
+      else if (a.word == "pan") camera_.pan(a.numbers[0], a.numbers[1], height_);
+      else if (a.word == "zoom") camera_.zoom(a.numbers[0]);
+      else frame_selected();
+      break;
+    case V::Tool: {
+      static const std::pair<const char*, Tool> names[] = {
+          {"across", Tool::BrushHintAcross}, {"within", Tool::BrushHintWithin}, {"manipulation", Tool::ManipulationHint},
+          {"propagation", Tool::Propagation}, {"clone", Tool::Clone}, {"interpolation", Tool::Interpolation}};
+      std::optional<Tool> t;
+      for (const auto& [n, v] : names)
+        if (a.word == n) t = v;
+      set_autocomplete(t);
+      break;
+    }
+    case V::WaitHints: wait_hints(); break;
+    case V::Sleep: {
+      const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(static_cast<int>(a.numbers[0]));
+      while (std::chrono::steady_clock::now() < until) {
+        draw_frame(true);
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      }
+      break;
+    }
+    case V::AcceptAll: accept_all(); break;
+    case V::NextAlternative: next_alternative(true); break;
+    case V::Undo: undo(); break;
+    case V::Redo: redo(); break;
+    case V::Save: save(a.word); break;
+    case V::Export: export_gltf(a.word); break;
+    case V::Import: import_mesh(a.word); break;
+    case V::Screenshot: screenshot(a.word); break;
+    case V::DumpHints: draw_frame(true); dump_hints(a.word); break;
+    case V::Quit: break;
+  }
+}
+
+void App::play_script() {
+  for (const ScriptAction& a : script_) {
+    if (a.verb == ScriptAction::Verb::Quit) return;
+    try {
+      run_action(a);
+    } catch (const Error& e) {
+      throw Error(opt_.script + ":" + std::to_string(a.line) + ": " + e.what());
+    }
+    draw_frame(true);
+  }
+}
+
+// ====================================================================== run
+
+int App::run() {
+  if (!opt_.script.empty()) script_ = read_script(opt_.script);  // bad lines fail before anything runs
+  load();
+  if (recovery_ && (opt_.headless() || opt_.hide_ui)) {
+    if (opt_.recover || opt_.discard_journal) recover(opt_.recover);
+    else
+      throw Error(recovery_text_ + " Pass --recover to replay it or --discard-journal to drop it.");
+  } else if (recovery_ && (opt_.recover || opt_.discard_journal)) {
+    recover(opt_.recover);
+  }
+  init_window();
+  worker_ = std::make_unique<SuggestionWorker>();
+  frame_selected();
+  last_autosave_ = std::chrono::steady_clock::now();
+  request_suggestions();
+
+  if (opt_.headless()) {
+    play_script();
+    if (!opt_.screenshot.empty()) {
+      if (opt_.script.empty()) wait_hints();  // a screenshot of a session shows its hints
+      for (int i = 0; i < opt_.frames; ++i) draw_frame(true);
+      screenshot(opt_.screenshot);
+    }
+    return 0;
+  }
+  auto last = std::chrono::steady_clock::now();
+  while (!glfwWindowShouldClose(window_)) {
+    const auto now = std::chrono::steady_clock::now();
+    tick_playback(std::chrono::duration<double>(now - last).count());
+    last = now;
+    try {
+      maybe_autosave();
+    } catch (const std::exception& e) {
+      status_ = std::string("autosave failed: ") + e.what();
+    }
+    draw_frame(false);
+  }
+  if (unsaved_) {
+    // Nothing is lost: the journal (and autosave) stay, and the next start offers them.
+    try {
+      maybe_autosave(true);
+    } catch (const std::exception& e) {
+      std::cerr << "autosculpt-viewer: autosave failed: " << e.what() << "\n";
+    }
+    std::cerr << "autosculpt-viewer: unsaved changes are in " << journal_.path()
+              << "; the next start offers to recover them\n";
+  }
+  return 0;
+}
+
+}  // namespace autosculpt::viewer

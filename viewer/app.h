@@ -1,0 +1,186 @@
+#pragma once
+// App: the viewer application. It owns the document being sculpted, the
+// journal, the camera and renderer, the suggestion worker and the tool
+// settings; turns pointer and key events (from GLFW, from the tablet module
+// or from a script) into library calls; and runs either interactively or
+// headless (a script, then a screenshot).
+//
+// Every path that changes the document goes through commit(), which applies
+// the operations, appends them to the journal (fsync) and asks the worker for
+// new suggestions; nothing else writes to the document.
+#include <chrono>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "autosculpt/autocomplete/suggestion.h"
+#include "autosculpt/sculpt/sculpt_document.h"
+#include "camera.h"
+#include "journal.h"
+#include "mesh_buffers.h"
+#include "renderer.h"
+#include "script_player.h"
+#include "suggestion_worker.h"
+#include "tablet_input.h"
+#include "tablet_xi2.h"
+#include "viewer_options.h"
+
+struct GLFWwindow;
+
+namespace autosculpt::viewer {
+
+/// What the left button does on the shape.
+enum class PointerTool { Brush, Select, Translate, Rotate, Scale };
+
+struct ToolSettings {
+  PointerTool pointer = PointerTool::Brush;
+  BrushType brush = BrushType::Clay;
+  double radius = 0.06;   ///< relative to the shape's bounding-box diagonal
+  double strength = 0.5;
+  uint8_t symmetry = 0;   ///< SymmetryAxis bits
+  std::optional<Tool> autocomplete = Tool::BrushHintAcross;  ///< one active at a time, or none
+};
+
+struct TimelineSettings {
+  bool playing = false;
+  double fps = 12.0;
+  int inbetweens = 3;     ///< for the interpolation tool
+  bool onion = false;
+  int onion_count = 1;
+  bool wireframe = false;
+  double play_time = 0.0;
+};
+
+class App {
+public:
+  explicit App(ViewerOptions options);
+  ~App();
+  /// Runs to the end; returns the exit code (0, or 2 for bad input).
+  int run();
+
+  // ---------------------------------------------------------------- state the UI shows
+  SculptDocument& doc() { return *doc_; }
+  ToolSettings tools;
+  TimelineSettings timeline;
+  TabletInput tablet;
+  const SuggestionSet& suggestions() const { return suggestions_; }
+  const std::string& status() const { return status_; }
+  const std::string& suggestion_status() const { return suggestion_status_; }
+  bool suggestions_busy() const { return worker_ && worker_->busy(); }
+  bool unsaved() const { return unsaved_; }
+  const std::string& session_path() const { return session_path_; }
+  const UploadStats* current_upload_stats() const;
+  bool recovery_pending() const { return recovery_.has_value(); }
+  const std::string& recovery_text() const { return recovery_text_; }
+  int tablets() const { return xi2_ ? xi2_->devices() : 0; }
+
+  // ---------------------------------------------------------------- actions (UI, keys, scripts)
+  void go_to_frame(int timeline_index);
+  void add_frame(const std::string& start, int index, int source_index);
+  void accept_all();
+  void next_alternative(bool forward = true);
+  void undo();
+  void redo();
+  void save(const std::string& path = {});
+  void export_gltf(const std::string& path);
+  void import_mesh(const std::string& path);
+  void frame_selected();
+  void set_autocomplete(std::optional<Tool> tool);
+  void recover(bool yes);
+  void request_suggestions();
+  int next_free_index() const;
+
+  // ---------------------------------------------------------------- input (framebuffer pixels)
+  void pointer_down(double x, double y, int button, int mods);
+  void pointer_move(double x, double y);
+  void pointer_up(double x, double y, int button);
+  void scroll(double dy);
+  void key(int key, int mods);
+  void pen(const PenEvent& e);
+
+private:
+  ViewerOptions opt_;
+  std::string session_path_;
+  std::unique_ptr<SculptDocument> doc_;
+  Journal journal_;
+  std::string base_hash_;  // fingerprint of the file the journal's records apply to
+  bool unsaved_ = false;
+  std::chrono::steady_clock::time_point last_autosave_;
+  int ops_since_autosave_ = 0;
+
+  GLFWwindow* window_ = nullptr;
+  bool imgui_ = false;
+  int width_ = 0, height_ = 0;
+  Camera camera_;
+  std::unique_ptr<Renderer> renderer_;
+  std::unique_ptr<OffscreenTarget> offscreen_;
+  struct FrameBuffers {
+    const SculptMesh* mesh = nullptr;
+    long epoch = -1;
+    std::unique_ptr<MeshBuffers> buffers;
+  };
+  std::map<int, FrameBuffers> buffers_;  // by frame position
+  long epoch_ = 0;                        // bumped when frame positions or meshes may change wholesale
+  UploadStats last_partial_;
+
+  std::unique_ptr<SuggestionWorker> worker_;
+  long generation_ = 0;
+  SuggestionSet suggestions_;
+  std::vector<bool> selected_;  // per stroke of the active suggestion (selection brush hover)
+  std::string suggestion_status_, status_;
+
+  std::unique_ptr<Xi2Tablet> xi2_;
+
+  // undo groups: viewer actions that made several document steps (symmetry, accept all)
+  std::map<int, std::vector<int>> undo_groups_, redo_groups_;  // by timeline index
+
+  // the gesture in progress
+  struct Gesture {
+    enum class Kind { None, Stroke, Select, Manipulate, Orbit, Pan } kind = Kind::None;
+    Stroke stroke;
+    Vec3 anchor = Vec3::Zero();
+    double x0 = 0, y0 = 0, lx = 0, ly = 0;
+  } gesture_;
+
+  std::optional<JournalContents> recovery_;
+  std::string recovery_text_;
+
+  // script playback
+  std::vector<ScriptAction> script_;
+
+  void load();
+  void init_window();
+  void shutdown_window();
+  void commit(std::vector<Operation> ops);
+  void accept_indices(const Suggestion& s, const std::vector<std::size_t>& indices, bool with_manipulations);
+  void journal_append(const JournalRecord& r);
+  void maybe_autosave(bool force = false);
+  double world_radius() const;
+  Box3 shape_box() const;
+  std::optional<Sample> surface_sample(double x, double y) const;
+  void finish_gesture(double x, double y);
+  void poll_suggestions();
+  void update_selection_hover();
+  void render(bool offscreen);
+  void render_scene();
+  void draw_frame(bool offscreen);
+  void screenshot(const std::string& path);
+  void dump_hints(const std::string& path);
+  void play_script();
+  void run_action(const ScriptAction& a);
+  void wait_hints();
+  void tick_playback(double dt);
+  bool interpolated_frame(int pos) const;
+  friend void draw_ui(App& app);
+};
+
+/// Stable fingerprint (FNV-1a, hex) of bytes, for the journal's base check.
+std::string fingerprint(const std::string& bytes);
+
+/// A GLFW key code and modifier bits from a script key name ("ctrl+shift+z",
+/// "a", "tab", "space", "left"); false for an unknown name.
+bool parse_key_name(const std::string& name, int& key, int& mods);
+
+}  // namespace autosculpt::viewer

@@ -1,0 +1,344 @@
+#include "journal.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "autosculpt/core/error.h"
+#include "autosculpt/io/atomic_file.h"
+#include "autosculpt/mesh/mesh_io.h"
+#include "autosculpt/sculpt/sculpt_document.h"
+
+namespace autosculpt::viewer {
+
+using nlohmann::json;
+
+namespace {
+
+json vec(const Vec3& v) { return json::array({v.x(), v.y(), v.z()}); }
+
+Vec3 to_vec(const json& j, const char* what) {
+  if (!j.is_array() || j.size() != 3) throw Error(std::string("journal: ") + what + " is not an array of 3 numbers");
+  Vec3 v;
+  for (int i = 0; i < 3; ++i) {
+    if (!j[static_cast<std::size_t>(i)].is_number()) throw Error(std::string("journal: ") + what + " is not numeric");
+    v[i] = j[static_cast<std::size_t>(i)].get<double>();
+  }
+  return v;
+}
+
+json encode_op(const Operation& op) {
+  json o;
+  if (const Stroke* s = std::get_if<Stroke>(&op)) {
+    o["type"] = "stroke";
+    o["id"] = s->id;
+    o["brush"] = std::string(to_string(s->brush));
+    o["mode"] = std::string(to_string(s->mode));
+    o["radius"] = s->radius;
+    o["strength"] = s->strength;
+    o["origin"] = std::string(to_string(s->origin));
+    o["has_strength"] = s->has_strength;
+    o["has_origin"] = s->has_origin;
+    json samples = json::array();
+    for (const Sample& p : s->samples) {
+      json j;
+      j["p"] = vec(p.p);
+      j["n"] = vec(p.n);
+      j["r"] = p.radius;
+      j["pr"] = p.pressure;
+      j["f"] = (p.has_normal ? 1 : 0) | (p.has_pressure ? 2 : 0) | (p.has_radius ? 4 : 0);
+      samples.push_back(std::move(j));
+    }
+    o["samples"] = std::move(samples);
+  } else {
+    const Manipulation& m = std::get<Manipulation>(op);
+    o["type"] = "manipulation";
+    o["id"] = m.id;
+    o["op"] = std::string(to_string(m.op));
+    o["translation"] = vec(m.translation);
+    o["axis"] = vec(m.axis);
+    o["angle"] = m.angle;
+    o["factor"] = vec(m.factor);
+    o["uniform_factor"] = m.uniform_factor;
+    if (m.center) o["center"] = vec(*m.center);
+    o["origin"] = std::string(to_string(m.origin));
+  }
+  return o;
+}
+
+template <class T>
+T field(const json& j, const char* key) {
+  auto it = j.find(key);
+  if (it == j.end()) throw Error(std::string("journal: missing field '") + key + "'");
+  try {
+    return it->get<T>();
+  } catch (const json::exception&) {
+    throw Error(std::string("journal: field '") + key + "' has the wrong type");
+  }
+}
+
+Operation decode_op(const json& o) {
+  const std::string type = field<std::string>(o, "type");
+  if (type == "stroke") {
+    Stroke s;
+    s.id = field<StrokeId>(o, "id");
+    auto b = parse_brush_type(field<std::string>(o, "brush"));
+    auto m = parse_stroke_mode(field<std::string>(o, "mode"));
+    auto g = parse_origin(field<std::string>(o, "origin"));
+    if (!b || !m || !g) throw Error("journal: unknown brush, mode or origin");
+    s.brush = *b;
+    s.mode = *m;
+    s.origin = *g;
+    s.radius = field<double>(o, "radius");
+    s.strength = field<double>(o, "strength");
+    s.has_strength = field<bool>(o, "has_strength");
+    s.has_origin = field<bool>(o, "has_origin");
+    const json& samples = o.at("samples");
+    if (!samples.is_array()) throw Error("journal: samples is not an array");
+    for (const json& j : samples) {
+      Sample p;
+      p.p = to_vec(j.at("p"), "p");
+      p.n = to_vec(j.at("n"), "n");
+      p.radius = field<double>(j, "r");
+      p.pressure = field<double>(j, "pr");
+      const int f = field<int>(j, "f");
+      p.has_normal = f & 1;
+      p.has_pressure = f & 2;
+      p.has_radius = f & 4;
+      p.brush = s.brush;
+      s.samples.push_back(p);
+    }
+    return s;
+  }
+  if (type == "manipulation") {
+    Manipulation m;
+    m.id = field<StrokeId>(o, "id");
+    auto op = parse_manipulation_op(field<std::string>(o, "op"));
+    auto g = parse_origin(field<std::string>(o, "origin"));
+    if (!op || !g) throw Error("journal: unknown manipulation op or origin");
+    m.op = *op;
+    m.origin = *g;
+    m.translation = to_vec(o.at("translation"), "translation");
+    m.axis = to_vec(o.at("axis"), "axis");
+    m.angle = field<double>(o, "angle");
+    m.factor = to_vec(o.at("factor"), "factor");
+    m.uniform_factor = field<bool>(o, "uniform_factor");
+    if (o.contains("center")) m.center = to_vec(o.at("center"), "center");
+    return m;
+  }
+  throw Error("journal: unknown operation type '" + type + "'");
+}
+
+const char* type_name(JournalRecord::Type t) {
+  switch (t) {
+    case JournalRecord::Type::Op: return "op";
+    case JournalRecord::Type::Undo: return "undo";
+    case JournalRecord::Type::Redo: return "redo";
+    case JournalRecord::Type::AddFrame: return "add_frame";
+  }
+  return "op";
+}
+
+std::string header_line(const std::string& base, const std::string& hash) {
+  json h;
+  h["journal"] = "autosculpt";
+  h["version"] = 1;
+  h["base"] = base;
+  h["base_hash"] = hash;
+  return h.dump() + "\n";
+}
+
+void write_all(int fd, const std::string& bytes, const std::string& path) {
+  std::size_t done = 0;
+  while (done < bytes.size()) {
+    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      throw Error(path, "", std::string("cannot write the journal: ") + std::strerror(errno));
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  if (::fsync(fd) != 0) throw Error(path, "", std::string("cannot flush the journal: ") + std::strerror(errno));
+}
+
+}  // namespace
+
+std::string journal_path(const std::string& session_path) { return session_path + ".journal"; }
+std::string autosave_path(const std::string& session_path) { return session_path + ".autosave.json"; }
+
+std::string encode_record(const JournalRecord& r) {
+  json j;
+  j["type"] = type_name(r.type);
+  j["frame"] = r.frame;
+  if (r.type == JournalRecord::Type::Op) {
+    if (!r.op) throw Error("journal: an op record without an operation");
+    j["op"] = encode_op(*r.op);
+  }
+  if (r.type == JournalRecord::Type::AddFrame) {
+    j["start"] = r.start;
+    if (r.start == "copy") j["copy_of"] = r.copy_of;
+    if (r.start == "mesh") j["path"] = r.path;
+  }
+  return j.dump();
+}
+
+JournalRecord decode_record(const std::string& line) {
+  json j;
+  try {
+    j = json::parse(line);
+  } catch (const json::exception& e) {
+    throw Error(std::string("journal: not JSON (") + e.what() + ")");
+  }
+  if (!j.is_object()) throw Error("journal: a record is not an object");
+  JournalRecord r;
+  const std::string type = field<std::string>(j, "type");
+  r.frame = field<int>(j, "frame");
+  try {
+    if (type == "op") {
+      r.type = JournalRecord::Type::Op;
+      r.op = decode_op(j.at("op"));
+    } else if (type == "undo") {
+      r.type = JournalRecord::Type::Undo;
+    } else if (type == "redo") {
+      r.type = JournalRecord::Type::Redo;
+    } else if (type == "add_frame") {
+      r.type = JournalRecord::Type::AddFrame;
+      r.start = field<std::string>(j, "start");
+      if (r.start == "copy") r.copy_of = field<int>(j, "copy_of");
+      else if (r.start == "mesh") r.path = field<std::string>(j, "path");
+      else if (r.start != "base") throw Error("journal: unknown frame start '" + r.start + "'");
+    } else {
+      throw Error("journal: unknown record type '" + type + "'");
+    }
+  } catch (const json::exception& e) {
+    throw Error(std::string("journal: bad record (") + e.what() + ")");
+  }
+  return r;
+}
+
+std::optional<JournalContents> read_journal(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return std::nullopt;
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  JournalContents c;
+  std::size_t pos = 0;
+  int line_no = 0;
+  bool header = false;
+  while (pos < bytes.size()) {
+    const std::size_t nl = bytes.find('\n', pos);
+    ++line_no;
+    if (nl == std::string::npos) {  // torn last write
+      c.bad_lines = 1;
+      c.problem = "line " + std::to_string(line_no) + " is incomplete (the write was interrupted)";
+      break;
+    }
+    const std::string line = bytes.substr(pos, nl - pos);
+    pos = nl + 1;
+    if (!header) {
+      json h;
+      try {
+        h = json::parse(line);
+      } catch (const json::exception&) {
+        throw Error(path, "line 1", "not an autosculpt journal");
+      }
+      if (!h.is_object() || h.value("journal", "") != "autosculpt" || h.value("version", 0) != 1)
+        throw Error(path, "line 1", "not an autosculpt journal (version 1)");
+      c.base = h.value("base", "session");
+      c.base_hash = h.value("base_hash", "");
+      if (c.base != "session" && c.base != "autosave") throw Error(path, "line 1", "unknown base '" + c.base + "'");
+      header = true;
+      continue;
+    }
+    try {
+      c.records.push_back(decode_record(line));
+    } catch (const Error& e) {
+      c.bad_lines = 1;
+      c.problem = "line " + std::to_string(line_no) + ": " + e.what();
+      break;
+    }
+  }
+  if (!header) throw Error(path, "line 1", "an empty journal (no header)");
+  return c;
+}
+
+void replay_journal(SculptDocument& doc, const JournalContents& journal) {
+  int line = 1;
+  for (const JournalRecord& r : journal.records) {
+    ++line;
+    try {
+      switch (r.type) {
+        case JournalRecord::Type::Op: {
+          const int pos = doc.session().find_frame(r.frame);
+          if (pos < 0) throw Error("no frame with index " + std::to_string(r.frame));
+          doc.set_current_frame(pos);
+          doc.apply(*r.op);
+          break;
+        }
+        case JournalRecord::Type::Undo:
+        case JournalRecord::Type::Redo: {
+          const int pos = doc.session().find_frame(r.frame);
+          if (pos < 0) throw Error("no frame with index " + std::to_string(r.frame));
+          doc.set_current_frame(pos);
+          const bool ok = r.type == JournalRecord::Type::Undo ? doc.undo() : doc.redo();
+          if (!ok) throw Error("nothing to undo or redo");
+          break;
+        }
+        case JournalRecord::Type::AddFrame:
+          if (r.start == "base") doc.add_frame_from_base(r.frame);
+          else if (r.start == "copy") doc.add_frame_copy(r.frame, r.copy_of);
+          else doc.add_frame_from_mesh(r.frame, read_mesh(r.path));
+          break;
+      }
+    } catch (const Error& e) {
+      throw Error("journal", "line " + std::to_string(line), e.what());
+    }
+  }
+}
+
+Journal::~Journal() { close(); }
+
+void Journal::close() {
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = -1;
+}
+
+void Journal::open_for_append() {
+  if (fd_ >= 0) return;
+  if (path_.empty()) throw Error("journal: no path");
+  const bool exists = ::access(path_.c_str(), F_OK) == 0;
+  if (!exists) write_file_atomically(path_, header_line(base_, hash_));
+  fd_ = ::open(path_.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC);
+  if (fd_ < 0) throw Error(path_, "", std::string("cannot open the journal: ") + std::strerror(errno));
+}
+
+void Journal::append(const JournalRecord& r) {
+  const std::string line = encode_record(r) + "\n";
+  open_for_append();
+  write_all(fd_, line, path_);
+  ++records_;
+}
+
+void Journal::set_base(const std::string& base, const std::string& hash) {
+  base_ = base;
+  hash_ = hash;
+}
+
+void Journal::restart(const std::string& base, const std::string& hash) {
+  close();
+  set_base(base, hash);
+  write_file_atomically(path_, header_line(base_, hash_));
+  records_ = 0;
+}
+
+void Journal::remove(const std::string& base, const std::string& hash) {
+  close();
+  ::unlink(path_.c_str());
+  set_base(base, hash);
+  records_ = 0;
+}
+
+}  // namespace autosculpt::viewer

@@ -1,0 +1,112 @@
+#pragma once
+// Journal: the append-only record of what was done to a session since it was
+// last saved, so that no completed stroke is lost to a crash or kill -9.
+//
+// The journal lives next to the session, at SESSION + ".journal" (e.g.
+// scene.autosculpt.json.journal). It is created at the first operation, and
+// holds one JSON object per line:
+//   {"journal":"autosculpt","version":1,"base":"session"|"autosave","base_hash":"..."}   (header)
+//   {"type":"op","frame":4,"op":{...stroke or manipulation...}}
+//   {"type":"undo","frame":4}   {"type":"redo","frame":4}
+//   {"type":"add_frame","start":"base"|"copy"|"mesh","index":8,"copy_of":4,"path":"..."}
+// Every record is written with one write() and fsync()ed before append()
+// returns, so after a crash every record that append() finished is on disk;
+// a torn last line (no newline, or not JSON) is ignored on reading.
+//
+// "base" names the file the records apply to: the session file, or the
+// autosave (SESSION + ".autosave.json"); base_hash is that file's fingerprint
+// when the journal was started, so a journal is never replayed onto a file
+// that already holds its records (a crash between saving and removing the
+// journal). An autosave restarts the journal on the autosave (atomically);
+// saving the session removes it.
+//
+// Operations are stored with every field the session format holds, with
+// numbers in shortest round-trip form, so recovery reproduces them bit for bit.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "autosculpt/core/keyframe.h"
+#include "autosculpt/mesh/triangle_mesh.h"
+
+namespace autosculpt {
+class SculptDocument;
+}
+
+namespace autosculpt::viewer {
+
+struct JournalRecord {
+  enum class Type { Op, Undo, Redo, AddFrame };
+  Type type = Type::Op;
+  int frame = -1;  ///< timeline index the record applies to (AddFrame: the new frame's index)
+  std::optional<Operation> op;
+  std::string start;  ///< AddFrame: "base", "copy" or "mesh"
+  int copy_of = -1;   ///< AddFrame copy: timeline index of the source frame
+  std::string path;   ///< AddFrame mesh: the mesh file imported
+};
+
+struct JournalContents {
+  std::string base = "session";  ///< "session" or "autosave"
+  std::string base_hash;         ///< fingerprint of the base file's bytes
+  std::vector<JournalRecord> records;
+  /// Lines that could not be read (a torn last line after a crash); reading
+  /// stops at the first.
+  int bad_lines = 0;
+  std::string problem;  ///< what was wrong with the first bad line
+};
+
+/// The journal and autosave paths of a session.
+std::string journal_path(const std::string& session_path);
+std::string autosave_path(const std::string& session_path);
+
+/// One record as its JSON line (without the newline) and back. parse throws
+/// Error naming the problem.
+std::string encode_record(const JournalRecord& r);
+JournalRecord decode_record(const std::string& line);
+
+/// Reads a journal. Throws Error when the file exists but its header is not a
+/// journal header; returns std::nullopt when there is no journal file.
+std::optional<JournalContents> read_journal(const std::string& path);
+
+/// Applies the records to `doc` in order, as the viewer did when it wrote them.
+/// Throws Error naming the record (1-based line) that cannot be applied.
+void replay_journal(SculptDocument& doc, const JournalContents& journal);
+
+class Journal {
+public:
+  Journal() = default;
+  explicit Journal(std::string path) : path_(std::move(path)) {}
+  ~Journal();
+  Journal(const Journal&) = delete;
+  Journal& operator=(const Journal&) = delete;
+
+  const std::string& path() const { return path_; }
+  /// Points the journal at another file (closing the current one).
+  void set_path(const std::string& path) {
+    close();
+    path_ = path;
+    records_ = 0;
+  }
+  /// The base a journal created by the next append() names (see restart()).
+  void set_base(const std::string& base, const std::string& hash);
+  /// Appends a record and fsyncs; creates the file (with the header) first if needed.
+  void append(const JournalRecord& r);
+  /// Starts over on `base` ("autosave" after an autosave) whose bytes have
+  /// fingerprint `hash`: the file is replaced atomically by a header-only journal.
+  void restart(const std::string& base, const std::string& hash);
+  /// Deletes the journal file (work saved, nothing to recover); the next
+  /// append() starts a journal on `base`/`hash`.
+  void remove(const std::string& base, const std::string& hash);
+  /// Records appended since the last restart.
+  int records() const { return records_; }
+
+private:
+  std::string path_;
+  std::string base_ = "session", hash_;
+  int fd_ = -1;
+  int records_ = 0;
+  void open_for_append();
+  void close();
+};
+
+}  // namespace autosculpt::viewer

@@ -1,0 +1,221 @@
+#include "script_player.h"
+
+#include <cmath>
+#include <cstdlib>
+#include <map>
+#include <sstream>
+
+#include "autosculpt/core/brush.h"
+#include "autosculpt/core/error.h"
+#include "autosculpt/io/atomic_file.h"
+
+namespace autosculpt::viewer {
+
+namespace {
+
+using Verb = ScriptAction::Verb;
+
+std::vector<std::string> split_words(const std::string& s) {
+  std::istringstream in(s);
+  std::vector<std::string> w;
+  std::string x;
+  while (in >> x) w.push_back(x);
+  return w;
+}
+
+struct LineParser {
+  std::string name;
+  int line;
+  [[noreturn]] void fail(const std::string& what) const {
+    throw Error(name + ":" + std::to_string(line) + ": " + what);
+  }
+  double number(const std::string& s) const {
+    char* end = nullptr;
+    const double v = std::strtod(s.c_str(), &end);
+    if (s.empty() || end != s.c_str() + s.size() || !std::isfinite(v)) fail("'" + s + "' is not a finite number");
+    return v;
+  }
+  void count(const std::vector<std::string>& w, std::size_t lo, std::size_t hi) const {
+    if (w.size() - 1 < lo || w.size() - 1 > hi) {
+      if (lo == hi) fail("'" + w[0] + "' takes " + std::to_string(lo) + " argument(s)");
+      fail("'" + w[0] + "' takes " + std::to_string(lo) + " to " + std::to_string(hi) + " arguments");
+    }
+  }
+  bool on_off(const std::string& s) const {
+    if (s == "on") return true;
+    if (s == "off") return false;
+    fail("expected on or off, got '" + s + "'");
+  }
+};
+
+}  // namespace
+
+std::vector<ScriptAction> parse_script(const std::string& text, const std::string& name) {
+  static const std::map<std::string, Verb> verbs = {
+      {"brush", Verb::Brush}, {"radius", Verb::Radius}, {"strength", Verb::Strength},
+      {"symmetry", Verb::Symmetry}, {"pressure_gamma", Verb::PressureGamma}, {"stroke", Verb::StrokeScreen},
+      {"mouse", Verb::Mouse}, {"pen_axis", Verb::PenAxis}, {"pen", Verb::Pen}, {"key", Verb::Key},
+      {"frame", Verb::Frame}, {"add_frame", Verb::AddFrame}, {"play", Verb::Play}, {"fps", Verb::Fps},
+      {"inbetweens", Verb::Inbetweens}, {"onion", Verb::Onion}, {"onion_count", Verb::OnionCount},
+      {"wireframe", Verb::Wireframe}, {"camera", Verb::Camera}, {"tool", Verb::Tool},
+      {"wait_hints", Verb::WaitHints}, {"sleep", Verb::Sleep}, {"accept_all", Verb::AcceptAll},
+      {"next_alternative", Verb::NextAlternative}, {"undo", Verb::Undo}, {"redo", Verb::Redo},
+      {"save", Verb::Save}, {"export", Verb::Export}, {"import", Verb::Import},
+      {"screenshot", Verb::Screenshot}, {"dump_hints", Verb::DumpHints}, {"quit", Verb::Quit}};
+  static const char* tools[] = {"across", "within", "manipulation", "propagation", "clone", "interpolation", "none"};
+
+  std::vector<ScriptAction> out;
+  std::istringstream in(text);
+  std::string raw;
+  int line_no = 0;
+  while (std::getline(in, raw)) {
+    ++line_no;
+    const std::size_t hash = raw.find('#');
+    if (hash != std::string::npos) raw.resize(hash);
+    if (!raw.empty() && raw.back() == '\r') raw.pop_back();
+    std::vector<std::string> w = split_words(raw);
+    if (w.empty()) continue;
+    LineParser p{name, line_no};
+    auto it = verbs.find(w[0]);
+    if (it == verbs.end()) p.fail("unknown action '" + w[0] + "'");
+    ScriptAction a;
+    a.verb = it->second;
+    a.line = line_no;
+    switch (a.verb) {
+      case Verb::Brush:
+        p.count(w, 1, 1);
+        if (w[1] != "select" && !parse_brush_type(w[1])) p.fail("unknown brush '" + w[1] + "'");
+        a.word = w[1];
+        break;
+      case Verb::Radius:
+      case Verb::Strength:
+      case Verb::PressureGamma:
+      case Verb::Fps:
+      case Verb::Sleep:
+      case Verb::Frame:
+      case Verb::Inbetweens:
+      case Verb::OnionCount: {
+        p.count(w, 1, 1);
+        const double v = p.number(w[1]);
+        const bool integral = a.verb == Verb::Frame || a.verb == Verb::Inbetweens || a.verb == Verb::OnionCount;
+        if (integral && v != std::floor(v)) p.fail("'" + w[0] + "' takes an integer");
+        if (a.verb == Verb::Radius && !(v > 0 && v <= 1)) p.fail("radius must be in (0, 1] (relative to the shape's size)");
+        if (a.verb == Verb::Strength && !(v >= 0 && v <= 1)) p.fail("strength must be in [0, 1]");
+        if ((a.verb == Verb::PressureGamma || a.verb == Verb::Fps) && !(v > 0)) p.fail("'" + w[0] + "' must be > 0");
+        if ((a.verb == Verb::Sleep || a.verb == Verb::Inbetweens || a.verb == Verb::OnionCount || a.verb == Verb::Frame) && v < 0)
+          p.fail("'" + w[0] + "' must be >= 0");
+        a.numbers.push_back(v);
+        break;
+      }
+      case Verb::Symmetry: {
+        p.count(w, 1, 1);
+        if (w[1] != "none")
+          for (char c : w[1])
+            if (c != 'x' && c != 'y' && c != 'z') p.fail("symmetry is none or a combination of x, y, z");
+        a.word = w[1];
+        break;
+      }
+      case Verb::StrokeScreen: {
+        if (w.size() < 2 || (w[1] != "screen" && w[1] != "world")) p.fail("expected 'stroke screen ...' or 'stroke world ...'");
+        const bool world = w[1] == "world";
+        a.verb = world ? Verb::StrokeWorld : Verb::StrokeScreen;
+        // The rest of the line, points separated by commas.
+        const std::size_t at = raw.find(w[1]) + w[1].size();
+        std::string rest = raw.substr(at);
+        std::istringstream pts(rest);
+        std::string chunk;
+        while (std::getline(pts, chunk, ',')) {
+          std::vector<std::string> n = split_words(chunk);
+          if (n.empty()) p.fail("an empty point in the stroke");
+          if (world ? n.size() != 3 : (n.size() < 2 || n.size() > 3))
+            p.fail(world ? "a world point has 3 numbers: X Y Z" : "a screen point is X Y or X Y PRESSURE");
+          Vec3 v(p.number(n[0]), p.number(n[1]), world ? p.number(n[2]) : (n.size() == 3 ? p.number(n[2]) : -1.0));
+          if (!world && n.size() == 3 && !(v.z() >= 0 && v.z() <= 1)) p.fail("pressure must be in [0, 1]");
+          a.points.push_back(v);
+        }
+        if (a.points.size() < 2) p.fail("a stroke needs at least two points");
+        break;
+      }
+      case Verb::Mouse:
+      case Verb::Pen: {
+        const bool pen = a.verb == Verb::Pen;
+        p.count(w, pen ? 3 : 3, pen ? 4 : 3);
+        if (w[1] != "down" && w[1] != "move" && w[1] != "up") p.fail("expected down, move or up");
+        a.word = w[1];
+        for (std::size_t i = 2; i < w.size(); ++i) a.numbers.push_back(p.number(w[i]));
+        if (pen && a.numbers.size() < 3) a.numbers.push_back(0.0);
+        break;
+      }
+      case Verb::PenAxis:
+        p.count(w, 2, 2);
+        a.numbers = {p.number(w[1]), p.number(w[2])};
+        if (!(a.numbers[1] > a.numbers[0])) p.fail("pen_axis needs MIN < MAX");
+        break;
+      case Verb::Key:
+        p.count(w, 1, 1);
+        a.word = w[1];
+        break;
+      case Verb::AddFrame:
+        p.count(w, 2, 3);
+        if (w[1] != "base" && w[1] != "copy" && w[1] != "manipulation") p.fail("add_frame takes base, copy or manipulation");
+        a.word = w[1];
+        for (std::size_t i = 2; i < w.size(); ++i) {
+          const double v = p.number(w[i]);
+          if (v != std::floor(v) || v < 0) p.fail("frame indices are integers >= 0");
+          a.numbers.push_back(v);
+        }
+        break;
+      case Verb::Play:
+      case Verb::Onion:
+      case Verb::Wireframe:
+        p.count(w, 1, 1);
+        a.on = p.on_off(w[1]);
+        break;
+      case Verb::Camera:
+        if (w.size() < 2) p.fail("camera takes orbit, pan, zoom or frame");
+        a.word = w[1];
+        if (w[1] == "orbit" || w[1] == "pan") {
+          p.count(w, 3, 3);
+          a.numbers = {p.number(w[2]), p.number(w[3])};
+        } else if (w[1] == "zoom") {
+          p.count(w, 2, 2);
+          a.numbers = {p.number(w[2])};
+        } else if (w[1] == "frame") {
+          p.count(w, 1, 1);
+        } else {
+          p.fail("camera takes orbit, pan, zoom or frame");
+        }
+        break;
+      case Verb::Tool: {
+        p.count(w, 1, 1);
+        bool known = false;
+        for (const char* t : tools) known |= w[1] == t;
+        if (!known) p.fail("unknown tool '" + w[1] + "'");
+        a.word = w[1];
+        break;
+      }
+      case Verb::Save:
+        p.count(w, 0, 1);
+        if (w.size() == 2) a.word = w[1];
+        break;
+      case Verb::Export:
+      case Verb::Import:
+      case Verb::Screenshot:
+      case Verb::DumpHints:
+        p.count(w, 1, 1);
+        a.word = w[1];
+        break;
+      default:
+        p.count(w, 0, 0);
+        break;
+    }
+    out.push_back(std::move(a));
+  }
+  return out;
+}
+
+std::vector<ScriptAction> read_script(const std::string& path) {
+  return parse_script(read_file_bytes(path), path);
+}
+
+}  // namespace autosculpt::viewer

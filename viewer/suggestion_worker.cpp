@@ -1,0 +1,108 @@
+#include "suggestion_worker.h"
+
+#include <chrono>
+#include <exception>
+
+#include "autosculpt/predict/predictor.h"
+#include "suggestion_actions.h"
+
+namespace autosculpt::viewer {
+
+SuggestionWorker::SuggestionWorker(Compute compute)
+    : compute_(compute ? std::move(compute) : Compute(&SuggestionWorker::predict_across)),
+      thread_([this] { run(); }) {}
+
+SuggestionWorker::~SuggestionWorker() {
+  {
+    std::lock_guard<std::mutex> l(mu_);
+    stop_ = true;
+  }
+  cv_.notify_all();
+  thread_.join();
+}
+
+void SuggestionWorker::request(SuggestionRequest r) {
+  {
+    std::lock_guard<std::mutex> l(mu_);
+    pending_ = std::move(r);
+  }
+  cv_.notify_all();
+}
+
+std::optional<SuggestionResult> SuggestionWorker::take() {
+  std::lock_guard<std::mutex> l(mu_);
+  std::optional<SuggestionResult> r = std::move(done_);
+  done_.reset();
+  return r;
+}
+
+bool SuggestionWorker::busy() const {
+  std::lock_guard<std::mutex> l(mu_);
+  return working_ || pending_.has_value();
+}
+
+bool SuggestionWorker::wait_idle(int timeout_ms) {
+  std::unique_lock<std::mutex> l(mu_);
+  return idle_cv_.wait_for(l, std::chrono::milliseconds(timeout_ms), [&] { return !working_ && !pending_; });
+}
+
+void SuggestionWorker::run() {
+  for (;;) {
+    SuggestionRequest r;
+    {
+      std::unique_lock<std::mutex> l(mu_);
+      cv_.wait(l, [&] { return stop_ || pending_.has_value(); });
+      if (stop_) return;
+      r = std::move(*pending_);
+      pending_.reset();
+      working_ = true;
+    }
+    SuggestionResult res;
+    try {
+      res = compute_(r);
+    } catch (const std::exception& e) {
+      res = SuggestionResult();
+      res.error = e.what();
+    }
+    res.generation = r.generation;
+    {
+      std::lock_guard<std::mutex> l(mu_);
+      done_ = std::move(res);
+      working_ = false;
+    }
+    idle_cv_.notify_all();
+  }
+}
+
+SuggestionResult SuggestionWorker::predict_across(const SuggestionRequest& r) {
+  SuggestionResult res;
+  if (!r.session || r.frame_pos < 0 || r.frame_pos >= static_cast<int>(r.session->frames.size())) {
+    res.error = "no frame to suggest for";
+    return res;
+  }
+  if (r.tool != Tool::BrushHintAcross) {
+    res.error = std::string(tool_name(r.tool)) + " is not in this build";
+    return res;
+  }
+  if (r.frame_pos == 0) {
+    res.error = "the first frame has no earlier frame to predict from";
+    return res;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  const int index = r.session->frames[static_cast<std::size_t>(r.frame_pos)].index;
+  PredictOptions o;
+  o.method = r.method;
+  Suggestion best = to_suggestion(predict(*r.session, index, o), r.frame_pos, r.tool);
+  best.score = 1.0;
+  if (!best.empty()) res.suggestions.alternatives.push_back(std::move(best));
+  if (r.method != "identity") {
+    o.method = "identity";
+    Suggestion alt = to_suggestion(predict(*r.session, index, o), r.frame_pos, r.tool);
+    alt.score = 0.5;
+    if (!alt.empty()) res.suggestions.alternatives.push_back(std::move(alt));
+  }
+  res.elapsed_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return res;
+}
+
+}  // namespace autosculpt::viewer

@@ -1,0 +1,123 @@
+#include "tablet_xi2.h"
+
+#ifdef AUTOSCULPT_VIEWER_XI2
+#include <X11/Xlib.h>
+#include <X11/extensions/XInput2.h>
+
+#include <cstring>
+#include <vector>
+#endif
+
+namespace autosculpt::viewer {
+
+#ifdef AUTOSCULPT_VIEWER_XI2
+
+struct Xi2Tablet::Impl {
+  Display* dpy = nullptr;
+  int opcode = 0;
+  std::vector<std::pair<int, PressureAxis>> tablets;  // device id, its pressure axis
+  ~Impl() {
+    if (dpy) XCloseDisplay(dpy);
+  }
+  const PressureAxis* axis(int device) const {
+    for (const auto& [d, a] : tablets)
+      if (d == device) return &a;
+    return nullptr;
+  }
+};
+
+Xi2Tablet::Xi2Tablet() : impl_(std::make_unique<Impl>()) {}
+Xi2Tablet::~Xi2Tablet() = default;
+bool Xi2Tablet::available() { return true; }
+int Xi2Tablet::devices() const { return static_cast<int>(impl_->tablets.size()); }
+
+bool Xi2Tablet::open(unsigned long window, TabletInput& input) {
+  Impl& m = *impl_;
+  m.dpy = XOpenDisplay(nullptr);
+  if (!m.dpy) return false;
+  int event = 0, error = 0;
+  if (!XQueryExtension(m.dpy, "XInputExtension", &m.opcode, &event, &error)) return false;
+  int major = 2, minor = 0;
+  if (XIQueryVersion(m.dpy, &major, &minor) != Success) return false;
+  const Atom pressure = XInternAtom(m.dpy, "Abs Pressure", True);
+  if (pressure == None) return false;
+  int n = 0;
+  XIDeviceInfo* info = XIQueryDevice(m.dpy, XIAllDevices, &n);
+  for (int i = 0; i < n; ++i) {
+    if (info[i].use != XISlavePointer) continue;
+    for (int c = 0; c < info[i].num_classes; ++c) {
+      if (info[i].classes[c]->type != XIValuatorClass) continue;
+      auto* v = reinterpret_cast<XIValuatorClassInfo*>(info[i].classes[c]);
+      if (v->label != pressure) continue;
+      PressureAxis a{v->number, v->min, v->max};
+      m.tablets.emplace_back(info[i].deviceid, a);
+      input.set_axis(info[i].deviceid, a);
+    }
+  }
+  XIFreeDeviceInfo(info);
+  if (m.tablets.empty()) return false;
+  // This connection's own event mask on the viewer's window: GLFW keeps its
+  // core events, we get the tablets' XI2 events.
+  std::vector<unsigned char> bits(XIMaskLen(XI_LASTEVENT), 0);
+  XISetMask(bits.data(), XI_Motion);
+  XISetMask(bits.data(), XI_ButtonPress);
+  XISetMask(bits.data(), XI_ButtonRelease);
+  std::vector<XIEventMask> masks;
+  for (const auto& t : m.tablets) {
+    XIEventMask em;
+    em.deviceid = t.first;
+    em.mask_len = static_cast<int>(bits.size());
+    em.mask = bits.data();
+    masks.push_back(em);
+  }
+  XISelectEvents(m.dpy, static_cast<Window>(window), masks.data(), static_cast<int>(masks.size()));
+  XFlush(m.dpy);
+  return true;
+}
+
+int Xi2Tablet::poll(TabletInput& input) {
+  Impl& m = *impl_;
+  if (!m.dpy) return 0;
+  int handled = 0;
+  while (XPending(m.dpy) > 0) {
+    XEvent ev;
+    XNextEvent(m.dpy, &ev);
+    XGenericEventCookie* cookie = &ev.xcookie;
+    if (cookie->type != GenericEvent || cookie->extension != m.opcode || !XGetEventData(m.dpy, cookie)) continue;
+    const int type = cookie->evtype;
+    if (type == XI_Motion || type == XI_ButtonPress || type == XI_ButtonRelease) {
+      const auto* d = static_cast<const XIDeviceEvent*>(cookie->data);
+      const PressureAxis* a = m.axis(d->sourceid);
+      if (!a) a = m.axis(d->deviceid);
+      PenEvent e;
+      e.kind = type == XI_Motion ? PenEvent::Kind::Move
+               : type == XI_ButtonPress ? PenEvent::Kind::Down : PenEvent::Kind::Up;
+      e.x = d->event_x;
+      e.y = d->event_y;
+      e.device = a ? (m.axis(d->sourceid) ? d->sourceid : d->deviceid) : d->sourceid;
+      if (a)
+        e.has_pressure = valuator_value(d->valuators.mask, d->valuators.mask_len, d->valuators.values, a->number,
+                                        e.raw_pressure);
+      if (type == XI_Motion || d->detail == 1) {
+        input.on_pen_event(e);
+        ++handled;
+      }
+    }
+    XFreeEventData(m.dpy, cookie);
+  }
+  return handled;
+}
+
+#else  // no libXi: the module is absent, the mouse gives pressure 1
+
+struct Xi2Tablet::Impl {};
+Xi2Tablet::Xi2Tablet() : impl_(std::make_unique<Impl>()) {}
+Xi2Tablet::~Xi2Tablet() = default;
+bool Xi2Tablet::available() { return false; }
+bool Xi2Tablet::open(unsigned long, TabletInput&) { return false; }
+int Xi2Tablet::poll(TabletInput&) { return 0; }
+int Xi2Tablet::devices() const { return 0; }
+
+#endif
+
+}  // namespace autosculpt::viewer

@@ -1,0 +1,263 @@
+#include "ui_panels.h"
+
+#include <imgui.h>
+
+#include <cstdio>
+#include <string>
+
+#include "app.h"
+#include "suggestion_actions.h"
+
+namespace autosculpt::viewer {
+
+namespace {
+
+struct PathDialog {
+  enum class Kind { None, SaveAs, Import, Export } kind = Kind::None;
+  char path[1024] = {};
+  std::string error;
+};
+PathDialog g_dialog;
+std::string g_error;  // the last failed action, shown in the timeline's status line
+
+// Runs a UI action; a failure (bad input) is shown, never thrown through ImGui's frame.
+template <class F>
+void act(F&& f) {
+  try {
+    f();
+    g_error.clear();
+  } catch (const std::exception& e) {
+    g_error = e.what();
+  }
+}
+
+void open_dialog(PathDialog::Kind k, const std::string& initial) {
+  g_dialog.kind = k;
+  std::snprintf(g_dialog.path, sizeof g_dialog.path, "%s", initial.c_str());
+  g_dialog.error.clear();
+}
+
+void disabled_note(const char* why) {
+  if (ImGui::IsItemHovered(ImGuiHoveredFlags_AllowWhenDisabled)) ImGui::SetTooltip("%s", why);
+}
+
+void menu_bar(App& app) {
+  if (!ImGui::BeginMainMenuBar()) return;
+  if (ImGui::BeginMenu("File")) {
+    if (ImGui::MenuItem("Save", "Ctrl+S")) act([&] { app.save(); });
+    if (ImGui::MenuItem("Save as...")) open_dialog(PathDialog::Kind::SaveAs, app.session_path());
+    if (ImGui::MenuItem("Import base mesh (OBJ, PLY, glTF)...")) open_dialog(PathDialog::Kind::Import, "");
+    if (ImGui::MenuItem("Export animation (glTF)...")) open_dialog(PathDialog::Kind::Export, app.session_path() + ".glb");
+    ImGui::EndMenu();
+  }
+  if (ImGui::BeginMenu("Edit")) {
+    if (ImGui::MenuItem("Undo", "Ctrl+Z", false, app.doc().can_undo())) act([&] { app.undo(); });
+    if (ImGui::MenuItem("Redo", "Ctrl+Shift+Z", false, app.doc().can_redo())) act([&] { app.redo(); });
+    ImGui::EndMenu();
+  }
+  if (ImGui::BeginMenu("View")) {
+    ImGui::MenuItem("Wireframe", "W", &app.timeline.wireframe);
+    ImGui::MenuItem("Onion skin", "O", &app.timeline.onion);
+    if (ImGui::MenuItem("Frame selected", "F")) act([&] { app.frame_selected(); });
+    ImGui::EndMenu();
+  }
+  ImGui::EndMainMenuBar();
+}
+
+void path_dialog(App& app) {
+  if (g_dialog.kind == PathDialog::Kind::None) return;
+  const char* title = g_dialog.kind == PathDialog::Kind::SaveAs ? "Save session as"
+                      : g_dialog.kind == PathDialog::Kind::Import ? "Import base mesh" : "Export glTF";
+  ImGui::OpenPopup(title);
+  if (ImGui::BeginPopupModal(title, nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
+    ImGui::InputText("path", g_dialog.path, sizeof g_dialog.path);
+    if (!g_dialog.error.empty()) ImGui::TextColored(ImVec4(1, 0.4f, 0.3f, 1), "%s", g_dialog.error.c_str());
+    if (ImGui::Button("OK")) {
+      try {
+        if (g_dialog.kind == PathDialog::Kind::SaveAs) app.save(g_dialog.path);
+        else if (g_dialog.kind == PathDialog::Kind::Import) app.import_mesh(g_dialog.path);
+        else app.export_gltf(g_dialog.path);
+        g_dialog.kind = PathDialog::Kind::None;
+        ImGui::CloseCurrentPopup();
+      } catch (const std::exception& e) {
+        g_dialog.error = e.what();
+      }
+    }
+    ImGui::SameLine();
+    if (ImGui::Button("Cancel")) {
+      g_dialog.kind = PathDialog::Kind::None;
+      ImGui::CloseCurrentPopup();
+    }
+    ImGui::EndPopup();
+  }
+}
+
+void tools_panel(App& app) {
+  ImGui::SetNextWindowPos(ImVec2(8, 28), ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowSize(ImVec2(250, 0), ImGuiCond_FirstUseEver);
+  ImGui::Begin("Tools");
+  ToolSettings& t = app.tools;
+  int pointer = static_cast<int>(t.pointer);
+  ImGui::TextUnformatted("Left button");
+  ImGui::RadioButton("brush", &pointer, 0); ImGui::SameLine();
+  ImGui::RadioButton("select hints", &pointer, 1);
+  ImGui::RadioButton("move", &pointer, 2); ImGui::SameLine();
+  ImGui::RadioButton("rotate", &pointer, 3); ImGui::SameLine();
+  ImGui::RadioButton("scale", &pointer, 4);
+  t.pointer = static_cast<PointerTool>(pointer);
+
+  if (ImGui::CollapsingHeader("Brush", ImGuiTreeNodeFlags_DefaultOpen)) {
+    if (ImGui::BeginCombo("brush", std::string(to_string(t.brush)).c_str())) {
+      for (int b = 0; b < kBrushTypeCount; ++b) {
+        const BrushType bt = static_cast<BrushType>(b);
+        if (ImGui::Selectable(std::string(to_string(bt)).c_str(), bt == t.brush)) t.brush = bt;
+      }
+      ImGui::EndCombo();
+    }
+    float radius = static_cast<float>(t.radius), strength = static_cast<float>(t.strength);
+    ImGui::SliderFloat("radius", &radius, 0.005f, 0.3f, "%.3f x size");
+    ImGui::SliderFloat("strength", &strength, 0.0f, 1.0f);
+    t.radius = radius;
+    t.strength = strength;
+    float gamma = static_cast<float>(app.tablet.curve.gamma), lo = static_cast<float>(app.tablet.curve.min_pressure);
+    ImGui::SliderFloat("pressure curve", &gamma, 0.2f, 4.0f, "gamma %.2f");
+    ImGui::SliderFloat("min pressure", &lo, 0.0f, 1.0f);
+    app.tablet.curve.gamma = gamma;
+    app.tablet.curve.min_pressure = lo;
+    ImGui::Text("pressure %.2f (%s%s)", app.tablet.pressure(), app.tablet.pen_active() ? "pen" : "mouse",
+                app.tablets() ? "" : ", no XInput2 tablet");
+    bool x = t.symmetry & 1, y = t.symmetry & 2, z = t.symmetry & 4;
+    ImGui::TextUnformatted("symmetry"); ImGui::SameLine();
+    ImGui::Checkbox("X", &x); ImGui::SameLine();
+    ImGui::Checkbox("Y", &y); ImGui::SameLine();
+    ImGui::Checkbox("Z", &z);
+    t.symmetry = static_cast<uint8_t>((x ? 1 : 0) | (y ? 2 : 0) | (z ? 4 : 0));
+    const DyntopoOptions& d = app.doc().options().dyntopo;
+    ImGui::BeginDisabled();
+    bool dyn = d.enabled;
+    float detail = static_cast<float>(d.detail);
+    ImGui::Checkbox("dynamic topology", &dyn);
+    ImGui::SliderFloat("detail", &detail, 0.05f, 1.0f, "%.2f x radius");
+    ImGui::EndDisabled();
+    disabled_note("The session format stores no engine settings: sessions replay with the defaults, so the viewer "
+                  "sculpts with them too.");
+  }
+
+  if (ImGui::CollapsingHeader("Autocomplete", ImGuiTreeNodeFlags_DefaultOpen)) {
+    static const std::pair<const char*, Tool> tools[] = {
+        {"brush hint across frames", Tool::BrushHintAcross}, {"brush hint within a frame", Tool::BrushHintWithin},
+        {"manipulation hint", Tool::ManipulationHint},      {"edit propagation", Tool::Propagation},
+        {"workflow clone", Tool::Clone},                     {"interpolation", Tool::Interpolation}};
+    if (ImGui::RadioButton("off", !t.autocomplete)) act([&] { app.set_autocomplete(std::nullopt); });
+    for (const auto& [name, tool] : tools) {
+      const bool available = tool == Tool::BrushHintAcross;
+      if (!available) ImGui::BeginDisabled();
+      if (ImGui::RadioButton(name, t.autocomplete == tool)) act([&] { app.set_autocomplete(tool); });
+      if (!available) {
+        ImGui::EndDisabled();
+        disabled_note("not in this build yet");
+      }
+    }
+    ImGui::TextWrapped("%s%s", app.suggestion_status().c_str(), app.suggestions_busy() ? " (working)" : "");
+    if (ImGui::Button("accept all (A)")) act([&] { app.accept_all(); });
+    ImGui::SameLine();
+    if (ImGui::Button("next alternative (Tab)")) act([&] { app.next_alternative(true); });
+    ImGui::TextWrapped("Brush on to ignore; the select-hints brush accepts the hints it passes over.");
+  }
+  ImGui::End();
+}
+
+void timeline_panel(App& app) {
+  const ImGuiIO& io = ImGui::GetIO();
+  ImGui::SetNextWindowPos(ImVec2(8, io.DisplaySize.y - 150), ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowSize(ImVec2(io.DisplaySize.x - 16, 118), ImGuiCond_FirstUseEver);
+  ImGui::Begin("Timeline");
+  const auto& frames = app.doc().session().frames;
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    if (i) ImGui::SameLine();
+    const bool current = static_cast<int>(i) == app.doc().current_frame();
+    bool interpolated = !frames[i].operations.empty();
+    for (const Operation& op : frames[i].operations)
+      interpolated &= std::visit([](const auto& o) { return o.origin == Origin::Interpolation; }, op);
+    if (current) ImGui::PushStyleColor(ImGuiCol_Button, ImVec4(0.85f, 0.55f, 0.1f, 1));
+    else if (interpolated) ImGui::PushStyleColor(ImGuiCol_Button, ImVec4(0.62f, 0.5f, 0.8f, 1));
+    const std::string label = std::to_string(frames[i].index);
+    if (ImGui::Button(label.c_str())) {
+      act([&] { app.go_to_frame(frames[i].index); });
+    }
+    if (current || interpolated) ImGui::PopStyleColor();
+  }
+  static int new_index = -1;
+  if (new_index < 0 || app.doc().session().find_frame(new_index) >= 0) new_index = app.next_free_index();
+  ImGui::SetNextItemWidth(90);
+  ImGui::InputInt("new frame index", &new_index);
+  ImGui::SameLine();
+  if (ImGui::Button("add from base")) {
+    act([&] { app.add_frame("base", new_index, -1); });
+  }
+  ImGui::SameLine();
+  if (ImGui::Button("add copy")) {
+    act([&] { app.add_frame("copy", new_index, -1); });
+  }
+  ImGui::SameLine();
+  ImGui::BeginDisabled();
+  ImGui::Button("add from manipulation hint");
+  ImGui::EndDisabled();
+  disabled_note("needs the manipulation hint tool (not in this build yet)");
+
+  ImGui::Checkbox("play", &app.timeline.playing);
+  ImGui::SameLine();
+  float fps = static_cast<float>(app.timeline.fps);
+  ImGui::SetNextItemWidth(120);
+  ImGui::SliderFloat("fps", &fps, 1.0f, 60.0f, "%.0f");
+  app.timeline.fps = fps;
+  ImGui::SameLine();
+  ImGui::SetNextItemWidth(120);
+  ImGui::SliderInt("in-betweens", &app.timeline.inbetweens, 0, 12);
+  disabled_note("interpolated frames between keyframes (used by the interpolation tool)");
+  ImGui::SameLine();
+  ImGui::Checkbox("onion skin", &app.timeline.onion);
+  ImGui::SameLine();
+  ImGui::SetNextItemWidth(90);
+  ImGui::SliderInt("frames", &app.timeline.onion_count, 1, 5);
+  ImGui::SameLine();
+  ImGui::Checkbox("wireframe", &app.timeline.wireframe);
+
+  const UploadStats* u = app.current_upload_stats();
+  if (!g_error.empty()) ImGui::TextColored(ImVec4(1, 0.4f, 0.3f, 1), "%s", g_error.c_str());
+  ImGui::Text("%s%s | GPU upload %zu bytes in %d ranges%s", app.unsaved() ? "* " : "", app.status().c_str(),
+              u ? u->bytes : 0, u ? u->ranges : 0, u && u->full ? " (full)" : "");
+  ImGui::End();
+}
+
+void recovery_dialog(App& app) {
+  if (!app.recovery_pending()) return;
+  ImGui::OpenPopup("Recover unfinished session");
+  if (ImGui::BeginPopupModal("Recover unfinished session", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
+    ImGui::PushTextWrapPos(480);
+    ImGui::TextUnformatted(app.recovery_text().c_str());
+    ImGui::PopTextWrapPos();
+    if (ImGui::Button("Recover")) {
+      act([&] { app.recover(true); });
+      ImGui::CloseCurrentPopup();
+    }
+    ImGui::SameLine();
+    if (ImGui::Button("Discard")) {
+      act([&] { app.recover(false); });
+      ImGui::CloseCurrentPopup();
+    }
+    ImGui::EndPopup();
+  }
+}
+
+}  // namespace
+
+void draw_ui(App& app) {
+  menu_bar(app);
+  tools_panel(app);
+  timeline_panel(app);
+  path_dialog(app);
+  recovery_dialog(app);
+}
+
+}  // namespace autosculpt::viewer
