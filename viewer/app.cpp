@@ -120,7 +120,7 @@ void App::load() {
   // An unfinished session?
   std::optional<JournalContents> j = read_journal(journal_path(session_path_));
   if (!j) return;
-  const std::string base_file = j->base == "autosave" ? autosave_path(session_path_) : session_path_;
+  const std::string base_file = base_path(session_path_, j->base);
   if (!file_exists(base_file) || fingerprint(read_file_bytes(base_file)) != j->base_hash) {
     recovery_text_ = "The journal " + journal_path(session_path_) + " was written for another version of " +
                      base_file + " (its work was saved already, or the file changed); it cannot be replayed.";
@@ -132,7 +132,7 @@ void App::load() {
   int strokes = 0;
   for (const auto& r : j->records) strokes += r.type == JournalRecord::Type::Op;
   recovery_text_ = "An unfinished session: " + std::to_string(j->records.size()) + " journal records (" +
-                   std::to_string(strokes) + " operations)" + (j->base == "autosave" ? " on top of the autosave" : "") +
+                   std::to_string(strokes) + " operations)" + (j->base != "session" ? " on top of the autosave " + j->base : "") +
                    (j->bad_lines ? " and an incomplete last record" : "") + ". Recover them?";
   if (j->base == "session" && j->records.empty()) {  // nothing to recover
     journal_.remove("session", base_hash_);
@@ -151,15 +151,19 @@ void App::recover(bool yes) {
       std::rename(journal_path(session_path_).c_str(), (journal_path(session_path_) + ".stale").c_str());
     } else {
       journal_.remove("session", base_hash_);
-      std::remove(autosave_path(session_path_).c_str());
+      if (j.base != "session") std::remove(base_path(session_path_, j.base).c_str());
     }
     status_ = "journal discarded";
     return;
   }
-  if (j.base == "autosave") {
-    const std::string bytes = read_file_bytes(autosave_path(session_path_));
-    doc_ = std::make_unique<SculptDocument>(parse_session(bytes, autosave_path(session_path_), dir_of(session_path_)));
+  if (j.base != "session") {
+    const std::string path = base_path(session_path_, j.base);
+    const std::string bytes = read_file_bytes(path);
+    doc_ = std::make_unique<SculptDocument>(parse_session(bytes, path, dir_of(session_path_)));
+    if (doc_->frame_count() > 0) doc_->set_current_frame(doc_->frame_count() - 1);
     base_hash_ = fingerprint(bytes);
+    current_autosave_ = path;
+    autosave_seq_ = std::atoi(j.base.substr(j.base.rfind(".autosave-") + 10).c_str());
   }
   replay_journal(*doc_, j);
   // Keep appending to the same journal: it still describes everything since its base.
@@ -312,7 +316,8 @@ void App::save(const std::string& path) {
   if (target == session_path_) {
     base_hash_ = fingerprint(bytes);
     journal_.remove("session", base_hash_);
-    std::remove(autosave_path(session_path_).c_str());
+    if (!current_autosave_.empty()) std::remove(current_autosave_.c_str());
+    current_autosave_.clear();
     unsaved_ = false;
     ops_since_autosave_ = 0;
   }
@@ -325,9 +330,14 @@ void App::maybe_autosave(bool force) {
   if (!force && (opt_.autosave_seconds <= 0 ||
                  std::chrono::duration<double>(now - last_autosave_).count() < opt_.autosave_seconds))
     return;
+  // New file, then the journal on it, then the old file goes: a crash at any
+  // point leaves a journal whose base exists and matches it.
   const std::string bytes = serialize_session(doc_->session());
-  write_file_atomically(autosave_path(session_path_), bytes);
-  journal_.restart("autosave", fingerprint(bytes));
+  const std::string path = autosave_path(session_path_, ++autosave_seq_);
+  write_file_atomically(path, bytes);
+  journal_.restart(path.substr(path.find_last_of('/') + 1), fingerprint(bytes));
+  if (!current_autosave_.empty()) std::remove(current_autosave_.c_str());
+  current_autosave_ = path;
   last_autosave_ = now;
   ops_since_autosave_ = 0;
   status_ = "autosaved";
@@ -475,6 +485,8 @@ std::optional<Sample> App::surface_sample(double x, double y) const {
 
 void App::pointer_down(double x, double y, int button, int mods) {
   tablet.on_mouse_move(x, y);
+  x -= canvas_x_;
+  y -= canvas_y_;
   gesture_ = Gesture();
   gesture_.x0 = gesture_.lx = x;
   gesture_.y0 = gesture_.ly = y;
@@ -508,6 +520,8 @@ void App::pointer_down(double x, double y, int button, int mods) {
 
 void App::pointer_move(double x, double y) {
   if (!tablet.tip_down()) tablet.on_mouse_move(x, y);
+  x -= canvas_x_;
+  y -= canvas_y_;
   const double dx = x - gesture_.lx, dy = y - gesture_.ly;
   gesture_.lx = x;
   gesture_.ly = y;
@@ -548,7 +562,7 @@ void App::pointer_up(double x, double y, int button) {
   if (gesture_.kind == Gesture::Kind::None) return;
   (void)button;
   pointer_move(x, y);
-  finish_gesture(x, y);
+  finish_gesture(x - canvas_x_, y - canvas_y_);
 }
 
 void App::finish_gesture(double x, double y) {
@@ -675,8 +689,18 @@ const UploadStats* App::current_upload_stats() const {
   return it == buffers_.end() || !it->second.buffers ? nullptr : &it->second.buffers->stats();
 }
 
+void App::update_canvas() {
+  glfwGetFramebufferSize(window_, &win_w_, &win_h_);
+  // The canvas is the part of the window the panels leave free.
+  const int left = imgui_ ? kCanvasLeft : 0, top = imgui_ ? kCanvasTop : 0, bottom = imgui_ ? kCanvasBottom : 0;
+  canvas_x_ = std::min(left, std::max(win_w_ - 64, 0));
+  canvas_y_ = std::min(top, std::max(win_h_ - 64, 0));
+  width_ = std::max(win_w_ - canvas_x_, 1);
+  height_ = std::max(win_h_ - canvas_y_ - std::min(bottom, std::max(win_h_ - canvas_y_ - 64, 0)), 1);
+}
+
 void App::render_scene() {
-  renderer_->begin(width_, height_, camera_);
+  renderer_->begin(canvas_x_, win_h_ - canvas_y_ - height_, width_, height_, win_w_, win_h_, camera_);
   const int pos = doc_->current_frame();
   if (pos < 0) return;
   auto sync = [&](int p) -> MeshBuffers& {
@@ -730,9 +754,9 @@ void App::draw_frame(bool offscreen) {
   glfwPollEvents();
   if (xi2_) xi2_->poll(tablet);
   poll_suggestions();
-  glfwGetFramebufferSize(window_, &width_, &height_);
+  update_canvas();
   if (offscreen) {
-    offscreen_->ensure(width_, height_);
+    offscreen_->ensure(win_w_, win_h_);
     offscreen_->bind();
   } else {
     OffscreenTarget::bind_default();
@@ -752,15 +776,15 @@ void App::draw_frame(bool offscreen) {
 
 void App::screenshot(const std::string& path) {
   draw_frame(true);
-  write_png(path, width_, height_, Renderer::read_pixels(width_, height_));
-  std::cerr << "autosculpt-viewer: wrote " << path << " (" << width_ << "x" << height_ << ")\n";
+  write_png(path, win_w_, win_h_, Renderer::read_pixels(win_w_, win_h_));
+  std::cerr << "autosculpt-viewer: wrote " << path << " (" << win_w_ << "x" << win_h_ << ")\n";
 }
 
 void App::dump_hints(const std::string& path) {
   using nlohmann::json;
   json out;
-  out["width"] = width_;
-  out["height"] = height_;
+  out["width"] = win_w_;
+  out["height"] = win_h_;
   json hints = json::array();
   const int pos = doc_->current_frame();
   if (const Suggestion* s = suggestions_.active(); s && s->frame == pos) {
@@ -781,7 +805,8 @@ void App::dump_hints(const std::string& path) {
           const auto hit = m.pick(eye, d.normalized(), d.norm());
           if (hit && hit->t < d.norm() - 1e-3 * r) visible = false;
         }
-        samples.push_back({{"world", {lifted.x(), lifted.y(), lifted.z()}}, {"screen", {sc.x(), sc.y()}},
+        samples.push_back({{"world", {lifted.x(), lifted.y(), lifted.z()}},
+                           {"screen", {sc.x() + canvas_x_, sc.y() + canvas_y_}},
                            {"visible", visible}});
       }
       h["samples"] = samples;
@@ -849,7 +874,6 @@ void App::init_window() {
       app_of(w)->status_ = e.what();
     }
   });
-  glfwGetFramebufferSize(window_, &width_, &height_);
   renderer_ = std::make_unique<Renderer>();
   renderer_->init();
   offscreen_ = std::make_unique<OffscreenTarget>();
@@ -862,6 +886,7 @@ void App::init_window() {
     ImGui_ImplOpenGL3_Init("#version 330 core");
     imgui_ = true;
   }
+  update_canvas();
 #ifdef AUTOSCULPT_VIEWER_XI2
   if (!opt_.headless()) {
     xi2_ = std::make_unique<Xi2Tablet>();
@@ -1047,6 +1072,7 @@ void App::play_script() {
     } catch (const Error& e) {
       throw Error(opt_.script + ":" + std::to_string(a.line) + ": " + e.what());
     }
+    maybe_autosave();
     draw_frame(true);
   }
 }

@@ -109,10 +109,15 @@ private:
   bool unsaved_ = false;
   std::chrono::steady_clock::time_point last_autosave_;
   int ops_since_autosave_ = 0;
+  int autosave_seq_ = 0;
+  std::string current_autosave_;  // the autosave the journal is based on (empty: the session)
 
   GLFWwindow* window_ = nullptr;
   bool imgui_ = false;
-  int width_ = 0, height_ = 0;
+  int win_w_ = 0, win_h_ = 0;         // framebuffer
+  int canvas_x_ = 0, canvas_y_ = 0;   // canvas top-left in the framebuffer (pixels, y down)
+  int width_ = 1, height_ = 1;        // canvas size
+  static constexpr int kCanvasLeft = 306, kCanvasTop = 22, kCanvasBottom = 144;  // the panels' places (ui_panels.cpp)
   Camera camera_;
   std::unique_ptr<Renderer> renderer_;
   std::unique_ptr<OffscreenTarget> offscreen_;
@@ -165,6 +170,7 @@ private:
   void update_selection_hover();
   void render(bool offscreen);
   void render_scene();
+  void update_canvas();
   void draw_frame(bool offscreen);
   void screenshot(const std::string& path);
   void dump_hints(const std::string& path);

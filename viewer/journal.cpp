@@ -168,7 +168,29 @@ void write_all(int fd, const std::string& bytes, const std::string& path) {
 }  // namespace
 
 std::string journal_path(const std::string& session_path) { return session_path + ".journal"; }
-std::string autosave_path(const std::string& session_path) { return session_path + ".autosave.json"; }
+std::string autosave_path(const std::string& session_path, int n) {
+  return session_path + ".autosave-" + std::to_string(n) + ".json";
+}
+
+std::string base_path(const std::string& session_path, const std::string& base) {
+  if (base == "session") return session_path;
+  const std::size_t slash = session_path.find_last_of('/');
+  return (slash == std::string::npos ? std::string() : session_path.substr(0, slash + 1)) + base;
+}
+
+namespace {
+// "session", or NAME.autosave-N.json without any folder.
+bool valid_base(const std::string& b) {
+  if (b == "session") return true;
+  const std::size_t at = b.rfind(".autosave-");
+  if (b.find('/') != std::string::npos || at == std::string::npos || at == 0) return false;
+  const std::string tail = b.substr(at + 10);
+  if (tail.size() < 6 || tail.compare(tail.size() - 5, 5, ".json") != 0) return false;
+  for (std::size_t i = 0; i + 5 < tail.size(); ++i)
+    if (tail[i] < '0' || tail[i] > '9') return false;
+  return true;
+}
+}  // namespace
 
 std::string encode_record(const JournalRecord& r) {
   json j;
@@ -249,7 +271,7 @@ std::optional<JournalContents> read_journal(const std::string& path) {
         throw Error(path, "line 1", "not an autosculpt journal (version 1)");
       c.base = h.value("base", "session");
       c.base_hash = h.value("base_hash", "");
-      if (c.base != "session" && c.base != "autosave") throw Error(path, "line 1", "unknown base '" + c.base + "'");
+      if (!valid_base(c.base)) throw Error(path, "line 1", "unknown base '" + c.base + "'");
       header = true;
       continue;
     }

@@ -5,7 +5,7 @@
 // The journal lives next to the session, at SESSION + ".journal" (e.g.
 // scene.autosculpt.json.journal). It is created at the first operation, and
 // holds one JSON object per line:
-//   {"journal":"autosculpt","version":1,"base":"session"|"autosave","base_hash":"..."}   (header)
+//   {"journal":"autosculpt","version":1,"base":"session"|AUTOSAVE,"base_hash":"..."}   (header)
 //   {"type":"op","frame":4,"op":{...stroke or manipulation...}}
 //   {"type":"undo","frame":4}   {"type":"redo","frame":4}
 //   {"type":"add_frame","start":"base"|"copy"|"mesh","index":8,"copy_of":4,"path":"..."}
@@ -13,12 +13,14 @@
 // returns, so after a crash every record that append() finished is on disk;
 // a torn last line (no newline, or not JSON) is ignored on reading.
 //
-// "base" names the file the records apply to: the session file, or the
-// autosave (SESSION + ".autosave.json"); base_hash is that file's fingerprint
-// when the journal was started, so a journal is never replayed onto a file
-// that already holds its records (a crash between saving and removing the
-// journal). An autosave restarts the journal on the autosave (atomically);
-// saving the session removes it.
+// "base" names the file the records apply to: "session" (the session file) or
+// the name of an autosave next to it (SESSION + ".autosave-N.json"); base_hash
+// is that file's fingerprint when the journal was started, so a journal is
+// never replayed onto a file that already holds its records (a crash between
+// saving and removing the journal makes it stale, and the session has it all).
+// An autosave writes a new autosave-(N+1), then restarts the journal on it
+// (atomically), then deletes autosave-N: a crash at any point leaves a
+// journal whose base exists and matches. Saving the session removes both.
 //
 // Operations are stored with every field the session format holds, with
 // numbers in shortest round-trip form, so recovery reproduces them bit for bit.
@@ -46,7 +48,7 @@ struct JournalRecord {
 };
 
 struct JournalContents {
-  std::string base = "session";  ///< "session" or "autosave"
+  std::string base = "session";  ///< "session" or an autosave's file name
   std::string base_hash;         ///< fingerprint of the base file's bytes
   std::vector<JournalRecord> records;
   /// Lines that could not be read (a torn last line after a crash); reading
@@ -55,9 +57,11 @@ struct JournalContents {
   std::string problem;  ///< what was wrong with the first bad line
 };
 
-/// The journal and autosave paths of a session.
+/// The journal of a session, its n-th autosave, and the file a journal's
+/// `base` names (in the session's folder).
 std::string journal_path(const std::string& session_path);
-std::string autosave_path(const std::string& session_path);
+std::string autosave_path(const std::string& session_path, int n);
+std::string base_path(const std::string& session_path, const std::string& base);
 
 /// One record as its JSON line (without the newline) and back. parse throws
 /// Error naming the problem.

@@ -151,8 +151,8 @@ void Renderer::init() {
   glBindVertexArray(0);
 }
 
-void Renderer::begin(int width, int height, const Camera& camera) {
-  glViewport(0, 0, width, height);
+void Renderer::begin(int x, int y, int width, int height, int fb_width, int fb_height, const Camera& camera) {
+  glViewport(0, 0, fb_width, fb_height);
   const double aspect = static_cast<double>(width) / std::max(height, 1);
   to_float(camera.projection(aspect) * camera.view(), mvp_);
   to_float(camera.view(), view_);
@@ -161,6 +161,7 @@ void Renderer::begin(int width, int height, const Camera& camera) {
   glClearDepth(1.0);
   glDepthMask(GL_TRUE);
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  glViewport(x, y, width, height);
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_LEQUAL);
   glDisable(GL_BLEND);

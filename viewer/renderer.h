@@ -36,8 +36,10 @@ public:
   /// Compiles the shaders; throws Error with the driver's log on failure.
   void init();
 
-  /// Sets the viewport and matrices and clears to the background colour.
-  void begin(int width, int height, const Camera& camera);
+  /// Clears the framebuffer (fb_width x fb_height) to the background colour,
+  /// then sets the viewport (x, y from the bottom-left, width x height) and
+  /// the camera's matrices for it.
+  void begin(int x, int y, int width, int height, int fb_width, int fb_height, const Camera& camera);
   /// An opaque lit shape.
   void draw_shape(const MeshBuffers& mesh, const Rgba& color);
   /// The shape's edges over it.

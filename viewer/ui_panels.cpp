@@ -18,6 +18,7 @@ struct PathDialog {
   std::string error;
 };
 PathDialog g_dialog;
+constexpr float kTimelineHeight = 128.0f;
 std::string g_error;  // the last failed action, shown in the timeline's status line
 
 // Runs a UI action; a failure (bad input) is shown, never thrown through ImGui's frame.
@@ -93,8 +94,9 @@ void path_dialog(App& app) {
 }
 
 void tools_panel(App& app) {
+  const ImGuiIO& io = ImGui::GetIO();
   ImGui::SetNextWindowPos(ImVec2(8, 28), ImGuiCond_FirstUseEver);
-  ImGui::SetNextWindowSize(ImVec2(250, 0), ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowSize(ImVec2(290, io.DisplaySize.y - 28 - kTimelineHeight - 16), ImGuiCond_FirstUseEver);
   ImGui::Begin("Tools");
   ToolSettings& t = app.tools;
   int pointer = static_cast<int>(t.pointer);
@@ -169,8 +171,8 @@ void tools_panel(App& app) {
 
 void timeline_panel(App& app) {
   const ImGuiIO& io = ImGui::GetIO();
-  ImGui::SetNextWindowPos(ImVec2(8, io.DisplaySize.y - 150), ImGuiCond_FirstUseEver);
-  ImGui::SetNextWindowSize(ImVec2(io.DisplaySize.x - 16, 118), ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowPos(ImVec2(8, io.DisplaySize.y - kTimelineHeight - 8), ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowSize(ImVec2(io.DisplaySize.x - 16, kTimelineHeight), ImGuiCond_FirstUseEver);
   ImGui::Begin("Timeline");
   const auto& frames = app.doc().session().frames;
   for (std::size_t i = 0; i < frames.size(); ++i) {

@@ -291,7 +291,10 @@ TEST_CASE("bad input: clear error, exit 2, nothing lost", "[bad_input]") {
 }
 
 TEST_CASE("kill -9 mid-script: recovery restores every completed stroke", "[recovery]") {
-  const std::string dir = viewer_test::scratch_dir("recovery");
+  // Without autosave (all in the journal), and with autosaves that restart the
+  // journal on the autosave every few strokes.
+  const bool autosave = GENERATE(false, true);
+  const std::string dir = viewer_test::scratch_dir(autosave ? "recovery-autosave" : "recovery");
   const std::string session = copy_demo(dir);
   std::string script = "tool none\nbrush clay\nradius 0.04\n";
   for (int i = 0; i < 12; ++i) {
@@ -308,29 +311,41 @@ TEST_CASE("kill -9 mid-script: recovery restores every completed stroke", "[reco
     const std::string log = dir + "/killed-stderr.txt";
     if (!freopen(log.c_str(), "w", stderr)) _exit(127);
     execl(AUTOSCULPT_VIEWER, AUTOSCULPT_VIEWER, session.c_str(), "--script", (dir + "/long.script").c_str(), "--size",
-          "400x300", "--hide-ui", static_cast<char*>(nullptr));
+          "400x300", "--hide-ui", "--autosave", autosave ? "0.25" : "0", static_cast<char*>(nullptr));
     _exit(127);
   }
+  // Completed strokes on disk: those in the journal's base file beyond the
+  // original session's, plus the journal's records.
+  const std::size_t original = read_session(kDemo).frames.back().strokes().size();
+  auto completed_on_disk = [&]() -> std::size_t {
+    try {
+      const auto j = viewer::read_journal(journal);
+      if (!j) return 0;
+      std::size_t n = j->records.size();
+      if (j->base != "session")
+        n += read_session(viewer::base_path(session, j->base)).frames.back().strokes().size() - original;
+      return n;
+    } catch (...) {
+      return 0;  // caught between two atomic renames: look again
+    }
+  };
   // Wait for a few completed strokes, then kill without warning.
   std::size_t seen = 0;
   const auto t0 = std::chrono::steady_clock::now();
   while (std::chrono::steady_clock::now() - t0 < std::chrono::seconds(120)) {
-    try {
-      auto j = viewer::read_journal(journal);
-      if (j) seen = j->records.size();
-    } catch (...) {
-    }
-    if (seen >= 4) break;
+    seen = std::max(seen, completed_on_disk());
+    if (seen >= 5) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   kill(pid, SIGKILL);
   int status = 0;
   waitpid(pid, &status, 0);
   REQUIRE(WIFSIGNALED(status));
-  REQUIRE(seen >= 4);
+  REQUIRE(seen >= 5);
   const auto j = viewer::read_journal(journal);
   REQUIRE(j);
-  const std::size_t completed = j->records.size();
+  CHECK((j->base != "session") == autosave);
+  const std::size_t completed = completed_on_disk();
   CHECK(completed >= seen);
   CHECK(completed < 12);  // killed mid-script
 
@@ -340,22 +355,23 @@ TEST_CASE("kill -9 mid-script: recovery restores every completed stroke", "[reco
   REQUIRE(run_viewer({session, "--recover", "--script", dir + "/save.script", "--size", "400x300", "--hide-ui"}, &err,
                      dir) == 0);
   INFO(err);
-  CHECK(err.find("recovered " + std::to_string(completed) + " operations") != std::string::npos);
+  CHECK(err.find("recovered " + std::to_string(j->records.size()) + " operations") != std::string::npos);
   const Session rec = read_session(session);
   const Session orig = read_session(kDemo);
   const auto before = orig.frames.back().strokes();
   const auto after = rec.frames.back().strokes();
   REQUIRE(after.size() == before.size() + completed);
-  // Every recovered stroke is the one the journal recorded, sample for sample.
-  for (std::size_t i = 0; i < completed; ++i) {
+  // The journal's strokes are the last ones, sample for sample.
+  const std::size_t from_journal = j->records.size();
+  for (std::size_t i = 0; i < from_journal; ++i) {
     const Stroke& want = std::get<Stroke>(*j->records[i].op);
-    const Stroke& got = *after[before.size() + i];
+    const Stroke& got = *after[after.size() - from_journal + i];
     CHECK(got.id == want.id);
     REQUIRE(got.samples.size() == want.samples.size());
     for (std::size_t k = 0; k < got.samples.size(); ++k) CHECK(got.samples[k].p == want.samples[k].p);
   }
   // And they are the strokes an uninterrupted run makes: run the whole script on a fresh copy.
-  const std::string dir2 = viewer_test::scratch_dir("recovery-full");
+  const std::string dir2 = viewer_test::scratch_dir(autosave ? "recovery-full-autosave" : "recovery-full");
   const std::string session2 = copy_demo(dir2);
   std::string full = script + "save " + dir2 + "/full.autosculpt.json\n";
   for (std::size_t p = full.find("sleep 150\n"); p != std::string::npos; p = full.find("sleep 150\n")) full.erase(p, 10);
@@ -370,6 +386,7 @@ TEST_CASE("kill -9 mid-script: recovery restores every completed stroke", "[reco
     REQUIRE(a.samples.size() == b.samples.size());
     for (std::size_t k = 0; k < a.samples.size(); ++k) CHECK(a.samples[k].p == b.samples[k].p);
   }
-  // Saving removed the journal: nothing left to recover.
+  // Saving removed the journal and the autosave: nothing left to recover.
   CHECK_FALSE(viewer::read_journal(journal));
+  CHECK(std::system(("ls '" + dir + "' | grep -q autosave-").c_str()) != 0);
 }

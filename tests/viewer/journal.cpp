@@ -128,10 +128,16 @@ TEST_CASE("restart and remove", "[journal]") {
   Journal j(jpath);
   JournalRecord r{JournalRecord::Type::Undo, 0, std::nullopt, {}, -1, {}};
   j.append(r);
-  j.restart("autosave", "abc");
+  j.restart("s.autosculpt.json.autosave-3.json", "abc");
   auto c = read_journal(jpath);
   REQUIRE(c);
-  CHECK(c->base == "autosave");
+  CHECK(c->base == "s.autosculpt.json.autosave-3.json");
+  CHECK(base_path("/a/b/s.autosculpt.json", c->base) == "/a/b/s.autosculpt.json.autosave-3.json");
+  CHECK(base_path("/a/b/s.autosculpt.json", "session") == "/a/b/s.autosculpt.json");
+  // A base that would leave the folder is refused.
+  j.restart("../x.autosave-1.json", "abc");
+  CHECK_THROWS_AS(read_journal(jpath), Error);
+  j.restart("s.autosculpt.json.autosave-3.json", "abc");
   CHECK(c->base_hash == "abc");
   CHECK(c->records.empty());
   j.append(r);
