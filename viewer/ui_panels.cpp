@@ -98,6 +98,7 @@ void tools_panel(App& app) {
   ImGui::SetNextWindowPos(ImVec2(8, 28), ImGuiCond_FirstUseEver);
   ImGui::SetNextWindowSize(ImVec2(290, io.DisplaySize.y - 28 - kTimelineHeight - 16), ImGuiCond_FirstUseEver);
   ImGui::Begin("Tools");
+  ImGui::PushItemWidth(150);
   ToolSettings& t = app.tools;
   int pointer = static_cast<int>(t.pointer);
   ImGui::TextUnformatted("Left button");
@@ -126,8 +127,8 @@ void tools_panel(App& app) {
     ImGui::SliderFloat("min pressure", &lo, 0.0f, 1.0f);
     app.tablet.curve.gamma = gamma;
     app.tablet.curve.min_pressure = lo;
-    ImGui::Text("pressure %.2f (%s%s)", app.tablet.pressure(), app.tablet.pen_active() ? "pen" : "mouse",
-                app.tablets() ? "" : ", no XInput2 tablet");
+    ImGui::Text("pressure %.2f (%s)", app.tablet.pressure(),
+                app.tablet.pen_active() ? "pen" : app.tablets() ? "mouse; tablet found" : "mouse; no tablet");
     bool x = t.symmetry & 1, y = t.symmetry & 2, z = t.symmetry & 4;
     ImGui::TextUnformatted("symmetry"); ImGui::SameLine();
     ImGui::Checkbox("X", &x); ImGui::SameLine();
@@ -166,6 +167,7 @@ void tools_panel(App& app) {
     if (ImGui::Button("next alternative (Tab)")) act([&] { app.next_alternative(true); });
     ImGui::TextWrapped("Brush on to ignore; the select-hints brush accepts the hints it passes over.");
   }
+  ImGui::PopItemWidth();
   ImGui::End();
 }
 
