@@ -235,7 +235,8 @@ void App::redo() {
   if (doc_->current_frame() < 0) return;
   const int index = doc_->session().frames[static_cast<std::size_t>(doc_->current_frame())].index;
   auto& g = redo_groups_[index];
-  const int n = g.empty() ? 1 : g.back();
+  if (g.empty()) return;  // only what this viewer undid (never a preview segment)
+  const int n = g.back();
   int done = 0;
   for (int i = 0; i < n && doc_->redo(); ++i) {
     journal_append(JournalRecord{JournalRecord::Type::Redo, index, std::nullopt, {}, -1, {}});
@@ -484,6 +485,7 @@ std::optional<Sample> App::surface_sample(double x, double y) const {
 }
 
 void App::pointer_down(double x, double y, int button, int mods) {
+  if (gesture_.kind != Gesture::Kind::None) finish_gesture(gesture_.lx, gesture_.ly);  // a missed release
   tablet.on_mouse_move(x, y);
   x -= canvas_x_;
   y -= canvas_y_;
@@ -545,10 +547,39 @@ void App::pointer_move(double x, double y) {
       if ((s->p - st.samples.back().p).norm() < 0.1 * st.radius) break;  // sample spacing
       st.samples.push_back(*s);
       if (gesture_.kind == Gesture::Kind::Select) update_selection_hover();
+      else preview_segment();
       break;
     }
     default: break;
   }
+}
+
+// Live feedback while brushing: the newest segment is applied to the document
+// at once (a step of its own, not journalled). When the button is released
+// these steps are undone and the whole stroke is applied as one operation, so
+// the recorded stroke, the journal and a replay all see exactly one stroke.
+void App::preview_segment() {
+  const Stroke& st = gesture_.stroke;
+  if (st.samples.size() < 2) return;
+  Stroke seg = st;
+  seg.id = 0;
+  seg.samples.assign(st.samples.end() - 2, st.samples.end());
+  if (st.brush == BrushType::Grab) return;  // grab moves by first-to-last: shown on release
+  try {
+    doc_->apply(seg);
+    ++gesture_.preview_steps;
+  } catch (const Error&) {
+    // A segment the engine refuses changes nothing; the whole stroke decides on release.
+  }
+}
+
+void App::cancel_preview() {
+  if (gesture_.preview_steps == 0) return;
+  for (int i = 0; i < gesture_.preview_steps; ++i) doc_->undo();
+  gesture_.preview_steps = 0;
+  // The document's redo list now holds the preview segments: never redo them.
+  if (doc_->current_frame() >= 0)
+    redo_groups_[doc_->session().frames[static_cast<std::size_t>(doc_->current_frame())].index].clear();
 }
 
 void App::update_selection_hover() {
@@ -566,6 +597,7 @@ void App::pointer_up(double x, double y, int button) {
 }
 
 void App::finish_gesture(double x, double y) {
+  cancel_preview();
   Gesture g = std::move(gesture_);
   gesture_ = Gesture();
   switch (g.kind) {
@@ -635,6 +667,8 @@ void App::pen(const PenEvent& e) {
 }
 
 void App::key(int k, int mods) {
+  // A key during a drag ends the drag first (as a release), so nothing acts on a half-made stroke.
+  if (gesture_.kind != Gesture::Kind::None) finish_gesture(gesture_.lx, gesture_.ly);
   const bool ctrl = mods & GLFW_MOD_CONTROL, shift = mods & GLFW_MOD_SHIFT;
   switch (k) {
     case GLFW_KEY_A: if (!ctrl) accept_all(); break;
@@ -647,7 +681,7 @@ void App::key(int k, int mods) {
     case GLFW_KEY_W: timeline.wireframe = !timeline.wireframe; break;
     case GLFW_KEY_O: timeline.onion = !timeline.onion; break;
     case GLFW_KEY_SPACE: timeline.playing = !timeline.playing; break;
-    case GLFW_KEY_ESCAPE: gesture_ = Gesture(); break;
+    case GLFW_KEY_ESCAPE: break;  // ends the gesture (above)
     case GLFW_KEY_LEFT:
     case GLFW_KEY_RIGHT: {
       const int pos = doc_->current_frame() + (k == GLFW_KEY_LEFT ? -1 : 1);
@@ -659,7 +693,7 @@ void App::key(int k, int mods) {
 }
 
 void App::tick_playback(double dt) {
-  if (!timeline.playing || doc_->frame_count() < 2) return;
+  if (!timeline.playing || doc_->frame_count() < 2 || gesture_.kind != Gesture::Kind::None) return;
   const auto& f = doc_->session().frames;
   const double span = f.back().index + 1;
   timeline.play_time = std::fmod(timeline.play_time + dt * timeline.fps, span);
@@ -915,6 +949,10 @@ void App::shutdown_window() {
 
 void App::run_action(const ScriptAction& a) {
   using V = ScriptAction::Verb;
+  // Anything but pointer, pen, camera and waiting ends a drag the script left open.
+  if (gesture_.kind != Gesture::Kind::None && a.verb != V::Mouse && a.verb != V::Pen && a.verb != V::Camera &&
+      a.verb != V::Sleep && a.verb != V::PenAxis)
+    finish_gesture(gesture_.lx, gesture_.ly);
   switch (a.verb) {
     case V::Brush:
       if (a.word == "select") tools.pointer = PointerTool::Select;

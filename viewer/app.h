@@ -147,7 +147,10 @@ private:
     Stroke stroke;
     Vec3 anchor = Vec3::Zero();
     double x0 = 0, y0 = 0, lx = 0, ly = 0;
+    int preview_steps = 0;  // document steps applied as live feedback, undone at the end
   } gesture_;
+  void preview_segment();
+  void cancel_preview();
 
   std::optional<JournalContents> recovery_;
   std::string recovery_text_;
