@@ -190,6 +190,7 @@ void App::commit(std::vector<Operation> ops) {
   if (ops.empty() || doc_->current_frame() < 0) return;
   const int pos = doc_->current_frame();
   const int index = doc_->session().frames[static_cast<std::size_t>(pos)].index;
+  const auto t0 = std::chrono::steady_clock::now();
   int steps = 0;
   try {
     for (Operation& op : ops) {
@@ -209,6 +210,7 @@ void App::commit(std::vector<Operation> ops) {
   undo_groups_[index].push_back(steps);
   redo_groups_[index].clear();
   unsaved_ = true;
+  last_commit_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   request_suggestions();
 }
 
@@ -381,6 +383,7 @@ void App::poll_suggestions() {
   std::optional<SuggestionResult> r = worker_->take();
   if (!r || r->generation != generation_) return;  // stale: the document changed since
   suggestions_ = std::move(r->suggestions);
+  last_suggestion_ms_ = r->elapsed_ms;
   selected_.assign(suggestions_.active() ? suggestions_.active()->strokes.size() : 0, false);
   char buf[160];
   if (!r->error.empty()) suggestion_status_ = r->error;
@@ -785,6 +788,7 @@ void App::render_scene() {
 }
 
 void App::draw_frame(bool offscreen) {
+  const auto t0 = std::chrono::steady_clock::now();
   glfwPollEvents();
   if (xi2_) xi2_->poll(tablet);
   poll_suggestions();
@@ -806,6 +810,7 @@ void App::draw_frame(bool offscreen) {
   }
   if (!offscreen) glfwSwapBuffers(window_);
   else glFinish();
+  last_frame_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
 void App::screenshot(const std::string& path) {
@@ -854,6 +859,9 @@ void App::dump_hints(const std::string& path) {
                 {"full_bytes", doc_->current_frame() >= 0
                                    ? doc_->mesh().vertex_count() * 24 + doc_->mesh().triangle_count() * 12
                                    : 0}};
+  out["timing_ms"] = {{"last_frame", last_frame_ms_}, {"last_commit", last_commit_ms_},
+                      {"last_suggestion", last_suggestion_ms_}};
+  out["triangles"] = pos >= 0 ? doc_->mesh().triangle_count() : 0;
   out["frame"] = pos >= 0 ? doc_->session().frames[static_cast<std::size_t>(pos)].index : -1;
   write_file_atomically(path, out.dump(1) + "\n");
 }

@@ -129,6 +129,7 @@ private:
   std::map<int, FrameBuffers> buffers_;  // by frame position
   long epoch_ = 0;                        // bumped when frame positions or meshes may change wholesale
   UploadStats last_partial_;
+  double last_frame_ms_ = 0, last_commit_ms_ = 0, last_suggestion_ms_ = 0;  // measured, for dump_hints
 
   std::unique_ptr<SuggestionWorker> worker_;
   long generation_ = 0;
