@@ -48,7 +48,8 @@ if(AUTOSCULPT_BUILD_TESTS)
   set(_vt ${PROJECT_SOURCE_DIR}/tests/viewer)
   # Without a display: the logic.
   add_executable(test_viewer ${_vt}/camera.cpp ${_vt}/journal.cpp ${_vt}/script_player.cpp
-                 ${_vt}/tablet_input.cpp ${_vt}/suggestion_actions.cpp ${_vt}/viewer_options.cpp)
+                 ${_vt}/tablet_input.cpp ${_vt}/suggestion_actions.cpp ${_vt}/suggestion_worker.cpp
+                 ${_vt}/viewer_options.cpp)
   target_link_libraries(test_viewer PRIVATE autosculpt_viewer_logic autosculpt_test_main nlohmann_json::nlohmann_json)
   target_compile_options(test_viewer PRIVATE ${AUTOSCULPT_WARNINGS})
   target_compile_definitions(test_viewer PRIVATE AUTOSCULPT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

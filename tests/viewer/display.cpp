@@ -155,6 +155,9 @@ TEST_CASE("hints appear yellow where predicted after a scripted stroke; A turns 
              "stroke screen 200 200, 215 202, 230 204, 245 206\n"
              "wait_hints\n"
              "dump_hints " + dir + "/hints.json\n"
+             "key tab\n"
+             "dump_hints " + dir + "/alternative.json\n"
+             "key shift+tab\n"
              "screenshot " + dir + "/hints.png\n"
              "key a\n"
              "wait_hints\n"
@@ -166,6 +169,10 @@ TEST_CASE("hints appear yellow where predicted after a scripted stroke; A turns 
   INFO(err);
   const json hints = read_json(dir + "/hints.json");
   REQUIRE(hints["hints"].size() > 0);
+  // Tab cycles to another alternative (the baseline): other hinted samples.
+  const json alternative = read_json(dir + "/alternative.json");
+  REQUIRE(alternative["hints"].size() > 0);
+  CHECK(alternative["hints"] != hints["hints"]);
   const Image none = load_png(dir + "/none.png"), shown = load_png(dir + "/hints.png"),
               accepted = load_png(dir + "/accepted.png");
   int visible = 0;
