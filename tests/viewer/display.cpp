@@ -209,6 +209,79 @@ TEST_CASE("hints appear yellow where predicted after a scripted stroke; A turns 
   CHECK(gpu["last_partial_bytes"].get<double>() < gpu["full_bytes"].get<double>());
 }
 
+TEST_CASE("the selection brush accepts only the hints it passes over; undo and redo take whole steps", "[select]") {
+  const std::string dir = viewer_test::scratch_dir("select");
+  const std::string session = copy_demo(dir);
+  std::string err;
+  // First the hints and where they are on screen.
+  write_text(dir + "/look.script", "wait_hints\ndump_hints " + dir + "/hints.json\n");
+  REQUIRE(run_viewer({session, "--script", dir + "/look.script", "--size", "480x360", "--hide-ui"}, &err, dir) == 0);
+  const json hints = read_json(dir + "/hints.json");
+  REQUIRE(hints["hints"].size() >= 2);
+  // A selection stroke along the visible samples of the first hint only.
+  std::string path;
+  for (const auto& s : hints["hints"][0]["samples"]) {
+    if (!s["visible"].get<bool>()) continue;
+    path += (path.empty() ? "" : ", ") + std::to_string(s["screen"][0].get<double>()) + " " +
+            std::to_string(s["screen"][1].get<double>());
+  }
+  REQUIRE(path.find(',') != std::string::npos);
+  write_text(dir + "/select.script",
+             "wait_hints\nbrush select\nradius 0.01\nstroke screen " + path + "\n"
+             "save " + dir + "/selected.autosculpt.json\n"
+             "key ctrl+z\nsave " + dir + "/undone.autosculpt.json\n"
+             "key ctrl+shift+z\nsave " + dir + "/redone.autosculpt.json\n"
+             "wait_hints\nkey a\nsave " + dir + "/all.autosculpt.json\n"
+             "key ctrl+z\nsave " + dir + "/all-undone.autosculpt.json\n");
+  REQUIRE(run_viewer({session, "--script", dir + "/select.script", "--size", "480x360", "--hide-ui"}, &err, dir) == 0);
+  INFO(err);
+  auto hinted = [](const std::string& path) {
+    int n = 0;
+    for (const Stroke* s : read_session(path).frames.back().strokes()) n += s->origin == Origin::Hint;
+    return n;
+  };
+  const int selected = hinted(dir + "/selected.autosculpt.json");
+  CHECK(selected >= 1);
+  CHECK(selected < static_cast<int>(hints["hints"].size()));
+  CHECK(hinted(dir + "/undone.autosculpt.json") == 0);
+  CHECK(hinted(dir + "/redone.autosculpt.json") == selected);
+  const int all = hinted(dir + "/all.autosculpt.json");
+  CHECK(all > selected);
+  CHECK(hinted(dir + "/all-undone.autosculpt.json") == selected);  // accept-all is one step
+}
+
+TEST_CASE("frames, import and glTF export from a script", "[files]") {
+  const std::string dir = viewer_test::scratch_dir("files");
+  const std::string session = copy_demo(dir);
+  write_text(dir + "/tri.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 2 3 4\nf 3 1 4\n");
+  write_text(dir + "/files.script",
+             "tool none\n"
+             "add_frame copy 8\n"
+             "add_frame base 12\n"
+             "frame 0\n"
+             "frame 8\n"
+             "import " + dir + "/tri.obj\n"
+             "export " + dir + "/anim.glb\n"
+             "save\n");
+  std::string err;
+  REQUIRE(run_viewer({session, "--script", dir + "/files.script", "--size", "320x240", "--hide-ui"}, &err, dir) == 0);
+  INFO(err);
+  const Session s = read_session(session);
+  REQUIRE(s.frames.size() == 5);
+  CHECK(s.frames[2].index == 8);
+  CHECK(s.frames[2].start.kind == StartShape::Kind::Copy);
+  CHECK(s.frames[2].start.copy_of == 4);
+  CHECK(s.frames[3].start.kind == StartShape::Kind::Base);
+  CHECK(s.frames[4].start.kind == StartShape::Kind::Mesh);
+  CHECK(s.frames[4].start_mesh->triangle_count() == 4);
+  std::ifstream glb(dir + "/anim.glb", std::ios::binary);
+  char magic[4] = {};
+  glb.read(magic, 4);
+  CHECK(std::string(magic, 4) == "glTF");
+  // Saved: no journal left.
+  CHECK_FALSE(viewer::read_journal(viewer::journal_path(session)));
+}
+
 TEST_CASE("onion skin shows the previous frame in grey when enabled", "[onion]") {
   const std::string dir = viewer_test::scratch_dir("onion");
   // Frame 4 is frame 0 moved to the right: its onion skin is where frame 0 was.
@@ -217,16 +290,22 @@ TEST_CASE("onion skin shows the previous frame in grey when enabled", "[onion]")
   "frames": [
     {"index": 0, "start": "base", "operations": []},
     {"index": 4, "start": {"copy": 0}, "operations": [
-      {"type": "manipulation", "id": 1, "op": "translate", "translation": [0, 1.5, 0]}]}
+      {"type": "manipulation", "id": 1, "op": "translate", "translation": [0, 1.5, 0]}]},
+    {"index": 8, "start": {"copy": 4}, "operations": [
+      {"type": "stroke", "id": 2, "brush": "smooth", "mode": "surface", "radius": 0.05, "origin": "interpolation",
+       "samples": [{"p": [1, 1.5, 0], "n": [1, 0, 0]}, {"p": [0.995, 1.5, 0.1], "n": [1, 0, 0]}]}]}
   ]})");
   write_text(dir + "/onion.script",
              "tool none\n"
+             "frame 4\n"
              "camera zoom -3\n"
              "screenshot " + dir + "/off.png\n"
              "onion on\n"
              "screenshot " + dir + "/on.png\n"
              "onion off\n"
-             "screenshot " + dir + "/off-again.png\n");
+             "screenshot " + dir + "/off-again.png\n"
+             "frame 8\n"
+             "screenshot " + dir + "/interpolated.png\n");
   std::string err;
   REQUIRE(run_viewer({session, "--script", dir + "/onion.script", "--size", "400x300", "--hide-ui"}, &err, dir) == 0);
   INFO(err);
@@ -240,6 +319,21 @@ TEST_CASE("onion skin shows the previous frame in grey when enabled", "[onion]")
   INFO("ghost pixels " << ghost);
   CHECK(ghost > 2000);
   CHECK(changed_back == 0);  // the toggle turns it off again
+  // A frame made by interpolation (all its operations have that origin) is light purple.
+  const Image interp = load_png(dir + "/interpolated.png");
+  auto purple_share = [](const Image& im) {
+    int shape = 0, purple = 0;
+    for (int y = 0; y < im.h; ++y)
+      for (int x = 0; x < im.w; ++x) {
+        const unsigned char* p = im.at(x, y);
+        if (background(p)) continue;
+        ++shape;
+        purple += p[2] > p[1] + 15 && p[0] > p[1] + 5;
+      }
+    return shape ? static_cast<double>(purple) / shape : 0.0;
+  };
+  CHECK(purple_share(interp) > 0.8);
+  CHECK(purple_share(off) < 0.05);
 }
 
 TEST_CASE("recorded pen events give the stroke its pressure; the mouse gives 1", "[tablet]") {
