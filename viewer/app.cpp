@@ -141,6 +141,32 @@ void App::load() {
   recovery_ = std::move(j);
 }
 
+void App::open_session(const std::string& path) {
+  if (recovery_) throw Error("recover or discard the unfinished session first");
+  if (gesture_.kind != Gesture::Kind::None) finish_gesture(gesture_.lx, gesture_.ly);
+  // Check the file before letting go of the open one (a bad file changes nothing).
+  const std::string bytes = read_file_bytes(path);
+  parse_session(bytes, path, dir_of(path));
+  const bool had_unsaved = unsaved_;
+  const std::string previous = session_path_;
+  opt_.session = path;
+  load();
+  buffers_.clear();
+  ++epoch_;
+  undo_groups_.clear();
+  redo_groups_.clear();
+  suggestions_ = SuggestionSet();
+  selected_.clear();
+  autosave_seq_ = 0;
+  current_autosave_.clear();
+  unsaved_ = false;
+  ops_since_autosave_ = 0;
+  frame_selected();
+  request_suggestions();
+  status_ = "opened " + path +
+            (had_unsaved ? " (the unsaved work on " + previous + " stays in its journal: reopen it to recover)" : "");
+}
+
 void App::recover(bool yes) {
   if (!recovery_) return;
   JournalContents j = std::move(*recovery_);
@@ -1103,6 +1129,7 @@ void App::run_action(const ScriptAction& a) {
     case V::Redo: redo(); break;
     case V::Save: save(a.word); break;
     case V::Export: export_gltf(a.word); break;
+    case V::Open: open_session(a.word); break;
     case V::Import: import_mesh(a.word); break;
     case V::Screenshot: screenshot(a.word); break;
     case V::DumpHints: draw_frame(true); dump_hints(a.word); break;

@@ -84,6 +84,8 @@ public:
   void undo();
   void redo();
   void save(const std::string& path = {});
+  /// Opens another session (its unfinished journal, if any, is offered for recovery).
+  void open_session(const std::string& path);
   void export_gltf(const std::string& path);
   void import_mesh(const std::string& path);
   void frame_selected();

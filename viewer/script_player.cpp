@@ -60,7 +60,7 @@ std::vector<ScriptAction> parse_script(const std::string& text, const std::strin
       {"wireframe", Verb::Wireframe}, {"camera", Verb::Camera}, {"tool", Verb::Tool},
       {"wait_hints", Verb::WaitHints}, {"sleep", Verb::Sleep}, {"accept_all", Verb::AcceptAll},
       {"next_alternative", Verb::NextAlternative}, {"undo", Verb::Undo}, {"redo", Verb::Redo},
-      {"save", Verb::Save}, {"export", Verb::Export}, {"import", Verb::Import},
+      {"save", Verb::Save}, {"export", Verb::Export}, {"open", Verb::Open}, {"import", Verb::Import},
       {"screenshot", Verb::Screenshot}, {"dump_hints", Verb::DumpHints}, {"quit", Verb::Quit}};
   static const char* tools[] = {"across", "within", "manipulation", "propagation", "clone", "interpolation", "none"};
 
@@ -199,6 +199,7 @@ std::vector<ScriptAction> parse_script(const std::string& text, const std::strin
         if (w.size() == 2) a.word = w[1];
         break;
       case Verb::Export:
+      case Verb::Open:
       case Verb::Import:
       case Verb::Screenshot:
       case Verb::DumpHints:

@@ -22,7 +22,7 @@
 //   wait_hints                  wait until the suggestion worker is idle and its result shown
 //   sleep MS                    wait (while rendering)
 //   accept_all | next_alternative | undo | redo
-//   save [FILE] | export FILE.glb | import FILE
+//   save [FILE] | open FILE | export FILE.glb | import FILE
 //   screenshot FILE             write the current view as PNG
 //   dump_hints FILE             write the hinted samples' screen positions as JSON (tests)
 //   quit
@@ -42,7 +42,7 @@ struct ScriptAction {
     StrokeScreen, StrokeWorld, Mouse, PenAxis, Pen, Key,
     Frame, AddFrame, Play, Fps, Inbetweens, Onion, OnionCount, Wireframe,
     Camera, Tool, WaitHints, Sleep, AcceptAll, NextAlternative, Undo, Redo,
-    Save, Export, Import, Screenshot, DumpHints, Quit
+    Save, Open, Export, Import, Screenshot, DumpHints, Quit
   };
   Verb verb = Verb::Quit;
   int line = 0;

@@ -13,7 +13,7 @@ namespace autosculpt::viewer {
 namespace {
 
 struct PathDialog {
-  enum class Kind { None, SaveAs, Import, Export } kind = Kind::None;
+  enum class Kind { None, Open, SaveAs, Import, Export } kind = Kind::None;
   char path[1024] = {};
   std::string error;
 };
@@ -45,6 +45,7 @@ void disabled_note(const char* why) {
 void menu_bar(App& app) {
   if (!ImGui::BeginMainMenuBar()) return;
   if (ImGui::BeginMenu("File")) {
+    if (ImGui::MenuItem("Open...")) open_dialog(PathDialog::Kind::Open, app.session_path());
     if (ImGui::MenuItem("Save", "Ctrl+S")) act([&] { app.save(); });
     if (ImGui::MenuItem("Save as...")) open_dialog(PathDialog::Kind::SaveAs, app.session_path());
     if (ImGui::MenuItem("Import base mesh (OBJ, PLY, glTF)...")) open_dialog(PathDialog::Kind::Import, "");
@@ -67,7 +68,8 @@ void menu_bar(App& app) {
 
 void path_dialog(App& app) {
   if (g_dialog.kind == PathDialog::Kind::None) return;
-  const char* title = g_dialog.kind == PathDialog::Kind::SaveAs ? "Save session as"
+  const char* title = g_dialog.kind == PathDialog::Kind::Open     ? "Open session"
+                      : g_dialog.kind == PathDialog::Kind::SaveAs ? "Save session as"
                       : g_dialog.kind == PathDialog::Kind::Import ? "Import base mesh" : "Export glTF";
   ImGui::OpenPopup(title);
   if (ImGui::BeginPopupModal(title, nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
@@ -75,7 +77,8 @@ void path_dialog(App& app) {
     if (!g_dialog.error.empty()) ImGui::TextColored(ImVec4(1, 0.4f, 0.3f, 1), "%s", g_dialog.error.c_str());
     if (ImGui::Button("OK")) {
       try {
-        if (g_dialog.kind == PathDialog::Kind::SaveAs) app.save(g_dialog.path);
+        if (g_dialog.kind == PathDialog::Kind::Open) app.open_session(g_dialog.path);
+        else if (g_dialog.kind == PathDialog::Kind::SaveAs) app.save(g_dialog.path);
         else if (g_dialog.kind == PathDialog::Kind::Import) app.import_mesh(g_dialog.path);
         else app.export_gltf(g_dialog.path);
         g_dialog.kind = PathDialog::Kind::None;

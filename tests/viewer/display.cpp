@@ -56,12 +56,14 @@ std::string write_text(const std::string& path, const std::string& text) {
   return path;
 }
 
-std::string copy_demo(const std::string& dir) {
-  std::ifstream in(kDemo, std::ios::binary);
+std::string read_session_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
   std::stringstream ss;
   ss << in.rdbuf();
-  return write_text(dir + "/demo.autosculpt.json", ss.str());
+  return ss.str();
 }
+
+std::string copy_demo(const std::string& dir) { return write_text(dir + "/demo.autosculpt.json", read_session_text(kDemo)); }
 
 // Runs the viewer with `args`; returns its exit code, stderr in *err.
 int run_viewer(const std::vector<std::string>& args, std::string* err = nullptr, const std::string& dir = "/tmp") {
@@ -262,7 +264,11 @@ TEST_CASE("frames, import and glTF export from a script", "[files]") {
              "frame 8\n"
              "import " + dir + "/tri.obj\n"
              "export " + dir + "/anim.glb\n"
+             "save\n"
+             "open " + dir + "/second.autosculpt.json\n"
+             "add_frame base 20\n"
              "save\n");
+  write_text(dir + "/second.autosculpt.json", read_session_text(kDemo));
   std::string err;
   REQUIRE(run_viewer({session, "--script", dir + "/files.script", "--size", "320x240", "--hide-ui"}, &err, dir) == 0);
   INFO(err);
@@ -280,6 +286,8 @@ TEST_CASE("frames, import and glTF export from a script", "[files]") {
   CHECK(std::string(magic, 4) == "glTF");
   // Saved: no journal left.
   CHECK_FALSE(viewer::read_journal(viewer::journal_path(session)));
+  // The second session was opened in the same run and got its own frame.
+  CHECK(read_session(dir + "/second.autosculpt.json").frames.size() == 3);
 }
 
 TEST_CASE("onion skin shows the previous frame in grey when enabled", "[onion]") {

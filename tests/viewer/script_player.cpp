@@ -34,9 +34,9 @@ TEST_CASE("a script with every action parses", "[script]") {
       "play on\nfps 24\ninbetweens 3\nonion on\nonion_count 2\nwireframe off\n"
       "camera orbit 10 -5\ncamera pan 1 2\ncamera zoom 1.5\ncamera frame\n"
       "tool across\ntool none\nwait_hints\nsleep 10\naccept_all\nnext_alternative\nundo\nredo\n"
-      "save\nsave out.json\nexport a.glb\nimport m.obj\nscreenshot s.png\ndump_hints h.json\nquit\n";
+      "save\nsave out.json\nopen other.json\nexport a.glb\nimport m.obj\nscreenshot s.png\ndump_hints h.json\nquit\n";
   const std::vector<ScriptAction> a = parse_script(text, "t.script");
-  REQUIRE(a.size() == 43);
+  REQUIRE(a.size() == 44);
   CHECK(a[0].verb == V::Brush);
   CHECK(a[0].line == 2);
   CHECK(a[6].verb == V::StrokeScreen);
