@@ -290,6 +290,57 @@ TEST_CASE("frames, import and glTF export from a script", "[files]") {
   CHECK(read_session(dir + "/second.autosculpt.json").frames.size() == 3);
 }
 
+TEST_CASE("scale-free: a scene 1000 times larger looks the same and gets strokes 1000 times larger", "[scale]") {
+  const std::string dir = viewer_test::scratch_dir("scale");
+  std::string err;
+  std::vector<double> radius;
+  std::vector<Image> pictures;
+  for (double scale : {1.0, 1000.0}) {
+    // A lumpy sphere (not symmetric, so the picture depends on the camera).
+    std::ostringstream obj;
+    const int n = 24;
+    obj.precision(17);
+    for (int i = 0; i <= n; ++i)
+      for (int j = 0; j < n; ++j) {
+        const double th = 3.14159265358979 * i / n, ph = 2 * 3.14159265358979 * j / n;
+        const double r = scale * (1.0 + 0.15 * std::sin(3 * ph) * std::sin(th));
+        obj << "v " << r * std::sin(th) * std::cos(ph) << " " << 0.7 * r * std::sin(th) * std::sin(ph) << " "
+            << r * std::cos(th) << "\n";
+      }
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) {
+        const int a = i * n + j + 1, b = (i + 1) * n + j + 1, c = (i + 1) * n + (j + 1) % n + 1, d = i * n + (j + 1) % n + 1;
+        obj << "f " << a << " " << b << " " << c << "\nf " << a << " " << c << " " << d << "\n";
+      }
+    const std::string tag = scale == 1.0 ? "small" : "large";
+    write_text(dir + "/" + tag + ".obj", obj.str());
+    const std::string session = write_text(dir + "/" + tag + ".autosculpt.json",
+        R"({"format": "autosculpt.session", "version": 1, "meshes": {"body": {"uri": ")" + tag +
+        R"(.obj"}}, "base": "body", "frames": [{"index": 0, "start": "base", "operations": []}]})");
+    write_text(dir + "/" + tag + ".script", "tool none\nscreenshot " + dir + "/" + tag + ".png\n"
+               "brush draw\nradius 0.05\nstroke screen 180 150, 200 150, 220 150\nsave\n");
+    REQUIRE(run_viewer({session, "--script", dir + "/" + tag + ".script", "--size", "400x300", "--hide-ui"}, &err,
+                       dir) == 0);
+    INFO(err);
+    const Session s = read_session(session);
+    REQUIRE(s.frames[0].strokes().size() == 1);
+    radius.push_back(s.frames[0].strokes()[0]->radius);
+    pictures.push_back(load_png(dir + "/" + tag + ".png"));
+  }
+  CHECK(radius[1] / radius[0] == Approx(1000.0).epsilon(1e-6));
+  int differ = 0, shape = 0;
+  for (int y = 0; y < pictures[0].h; ++y)
+    for (int x = 0; x < pictures[0].w; ++x) {
+      const unsigned char *a = pictures[0].at(x, y), *b = pictures[1].at(x, y);
+      shape += !background(a);
+      bool d = false;
+      for (int k = 0; k < 3; ++k) d |= std::abs(a[k] - b[k]) > 8;
+      differ += d;
+    }
+  CHECK(shape > 5000);
+  CHECK(differ < 0.01 * shape);
+}
+
 TEST_CASE("onion skin shows the previous frame in grey when enabled", "[onion]") {
   const std::string dir = viewer_test::scratch_dir("onion");
   // Frame 4 is frame 0 moved to the right: its onion skin is where frame 0 was.
