@@ -995,6 +995,10 @@ void App::run_action(const ScriptAction& a) {
         tools.brush = *parse_brush_type(a.word);
       }
       break;
+    case V::Manipulate:
+      tools.pointer = a.word == "translate" ? PointerTool::Translate
+                      : a.word == "rotate"  ? PointerTool::Rotate : PointerTool::Scale;
+      break;
     case V::Radius: tools.radius = a.numbers[0]; break;
     case V::Strength: tools.strength = a.numbers[0]; break;
     case V::Symmetry:

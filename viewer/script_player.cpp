@@ -52,7 +52,7 @@ struct LineParser {
 
 std::vector<ScriptAction> parse_script(const std::string& text, const std::string& name) {
   static const std::map<std::string, Verb> verbs = {
-      {"brush", Verb::Brush}, {"radius", Verb::Radius}, {"strength", Verb::Strength},
+      {"brush", Verb::Brush}, {"manipulate", Verb::Manipulate}, {"radius", Verb::Radius}, {"strength", Verb::Strength},
       {"symmetry", Verb::Symmetry}, {"pressure_gamma", Verb::PressureGamma}, {"stroke", Verb::StrokeScreen},
       {"mouse", Verb::Mouse}, {"pen_axis", Verb::PenAxis}, {"pen", Verb::Pen}, {"key", Verb::Key},
       {"frame", Verb::Frame}, {"add_frame", Verb::AddFrame}, {"play", Verb::Play}, {"fps", Verb::Fps},
@@ -85,6 +85,11 @@ std::vector<ScriptAction> parse_script(const std::string& text, const std::strin
       case Verb::Brush:
         p.count(w, 1, 1);
         if (w[1] != "select" && !parse_brush_type(w[1])) p.fail("unknown brush '" + w[1] + "'");
+        a.word = w[1];
+        break;
+      case Verb::Manipulate:
+        p.count(w, 1, 1);
+        if (w[1] != "translate" && w[1] != "rotate" && w[1] != "scale") p.fail("manipulate takes translate, rotate or scale");
         a.word = w[1];
         break;
       case Verb::Radius:

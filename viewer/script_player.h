@@ -3,6 +3,7 @@
 // driven without a person (tests, demos, screenshots). `#` starts a comment.
 //
 //   brush NAME                  draw clay crease smooth flatten inflate drag grab snake_hook select
+//   manipulate translate|rotate|scale   the left button drags the whole shape (until the next brush)
 //   radius R                    brush radius relative to the shape's bounding-box diagonal
 //   strength S                  [0, 1]
 //   symmetry none|x|y|z|xy|...  mirror planes
@@ -38,7 +39,7 @@ namespace autosculpt::viewer {
 
 struct ScriptAction {
   enum class Verb {
-    Brush, Radius, Strength, Symmetry, PressureGamma,
+    Brush, Manipulate, Radius, Strength, Symmetry, PressureGamma,
     StrokeScreen, StrokeWorld, Mouse, PenAxis, Pen, Key,
     Frame, AddFrame, Play, Fps, Inbetweens, Onion, OnionCount, Wireframe,
     Camera, Tool, WaitHints, Sleep, AcceptAll, NextAlternative, Undo, Redo,

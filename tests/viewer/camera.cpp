@@ -59,7 +59,7 @@ TEST_CASE("ray inverts project", "[camera]") {
   CHECK(d.dot(r.direction) > 0);
 }
 
-TEST_CASE("orbit turns about the target at constant distance; pitch stays short of the pole", "[camera]") {
+TEST_CASE("orbit turns about the target at constant distance and pitch stays short of the pole", "[camera]") {
   Camera cam;
   cam.frame(box_of(1.0, Vec3(1, 2, 3)), 1.0);
   const Vec3 t = cam.target;

@@ -144,7 +144,7 @@ TEST_CASE("the shape is drawn, centred and lit", "[shape]") {
   CHECK(mean > 60.0);
 }
 
-TEST_CASE("hints appear yellow where predicted after a scripted stroke; A turns them into geometry", "[hints]") {
+TEST_CASE("hints appear yellow where predicted after a scripted stroke and A turns them into geometry", "[hints]") {
   const std::string dir = viewer_test::scratch_dir("hints");
   const std::string session = copy_demo(dir);
   // The demo's last frame (4) has 3 of frame 0's 6 strokes: the predictor hints the rest.
@@ -211,7 +211,7 @@ TEST_CASE("hints appear yellow where predicted after a scripted stroke; A turns 
   CHECK(gpu["last_partial_bytes"].get<double>() < gpu["full_bytes"].get<double>());
 }
 
-TEST_CASE("the selection brush accepts only the hints it passes over; undo and redo take whole steps", "[select]") {
+TEST_CASE("the selection brush accepts only the hints it passes over and undo and redo take whole steps", "[select]") {
   const std::string dir = viewer_test::scratch_dir("select");
   const std::string session = copy_demo(dir);
   std::string err;
@@ -262,6 +262,10 @@ TEST_CASE("frames, import and glTF export from a script", "[files]") {
              "add_frame base 12\n"
              "frame 0\n"
              "frame 8\n"
+             "manipulate translate\n"
+             "mouse down 160 120\nmouse move 200 120\nmouse up 240 120\n"
+             "manipulate scale\n"
+             "mouse down 160 120\nmouse up 160 100\n"
              "import " + dir + "/tri.obj\n"
              "export " + dir + "/anim.glb\n"
              "save\n"
@@ -277,6 +281,14 @@ TEST_CASE("frames, import and glTF export from a script", "[files]") {
   CHECK(s.frames[2].index == 8);
   CHECK(s.frames[2].start.kind == StartShape::Kind::Copy);
   CHECK(s.frames[2].start.copy_of == 4);
+  // The drags made a translation (sideways on screen: along the camera's right) and a scale up.
+  const auto manips = s.frames[2].manipulations();
+  REQUIRE(manips.size() == 2);
+  CHECK(manips[0]->op == ManipulationOp::Translate);
+  CHECK(manips[0]->translation.norm() > 0.1);
+  CHECK(std::abs(manips[0]->translation.z()) < 1e-9);  // the view's right vector is horizontal
+  CHECK(manips[1]->op == ManipulationOp::Scale);
+  CHECK(manips[1]->factor.x() > 1.0);
   CHECK(s.frames[3].start.kind == StartShape::Kind::Base);
   CHECK(s.frames[4].start.kind == StartShape::Kind::Mesh);
   CHECK(s.frames[4].start_mesh->triangle_count() == 4);
@@ -395,7 +407,7 @@ TEST_CASE("onion skin shows the previous frame in grey when enabled", "[onion]")
   CHECK(purple_share(off) < 0.05);
 }
 
-TEST_CASE("recorded pen events give the stroke its pressure; the mouse gives 1", "[tablet]") {
+TEST_CASE("recorded pen events give the stroke its pressure and the mouse gives 1", "[tablet]") {
   const std::string dir = viewer_test::scratch_dir("tablet");
   const std::string session = copy_demo(dir);
   write_text(dir + "/pen.script",

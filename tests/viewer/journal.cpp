@@ -69,7 +69,7 @@ TEST_CASE("bad records are errors", "[journal]") {
   CHECK_THROWS_AS(decode_record(R"({"type":"add_frame","frame":0,"start":"moon"})"), Error);
 }
 
-TEST_CASE("a journal replayed onto its base reproduces the document; a torn last line is ignored", "[journal]") {
+TEST_CASE("a journal replayed onto its base reproduces the document and a torn last line is ignored", "[journal]") {
   const std::string dir = viewer_test::scratch_dir("journal_replay");
   const std::string jpath = dir + "/s.autosculpt.json.journal";
   SculptDocument doc{Session()};

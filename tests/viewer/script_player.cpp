@@ -15,6 +15,7 @@ TEST_CASE("a script with every action parses", "[script]") {
       "# a comment\n"
       "brush clay\n"
       "brush select\n"
+      "manipulate rotate\n"
       "radius 0.05\n"
       "strength 0.7\n"
       "symmetry xz\n"
@@ -36,23 +37,23 @@ TEST_CASE("a script with every action parses", "[script]") {
       "tool across\ntool none\nwait_hints\nsleep 10\naccept_all\nnext_alternative\nundo\nredo\n"
       "save\nsave out.json\nopen other.json\nexport a.glb\nimport m.obj\nscreenshot s.png\ndump_hints h.json\nquit\n";
   const std::vector<ScriptAction> a = parse_script(text, "t.script");
-  REQUIRE(a.size() == 44);
+  REQUIRE(a.size() == 45);
   CHECK(a[0].verb == V::Brush);
   CHECK(a[0].line == 2);
-  CHECK(a[6].verb == V::StrokeScreen);
-  REQUIRE(a[6].points.size() == 3);
-  CHECK(a[6].points[0].z() == -1.0);  // no pressure given
-  CHECK(a[6].points[1].z() == 0.5);
-  CHECK(a[6].points[2].x() == 50);
-  CHECK(a[7].verb == V::StrokeWorld);
-  CHECK(a[7].points[1] == Vec3(0.1, 0, 1));
-  CHECK(a[12].verb == V::Pen);
-  CHECK(a[12].numbers == std::vector<double>{5, 6, 100});
-  CHECK(a[13].numbers.size() == 3);  // pen up: pressure 0
-  CHECK(a[16].word == "copy");
-  CHECK(a[16].numbers == std::vector<double>{8, 4});
-  CHECK(a[18].on);
-  CHECK(a[18].verb == V::Play);
+  CHECK(a[7].verb == V::StrokeScreen);
+  REQUIRE(a[7].points.size() == 3);
+  CHECK(a[7].points[0].z() == -1.0);  // no pressure given
+  CHECK(a[7].points[1].z() == 0.5);
+  CHECK(a[7].points[2].x() == 50);
+  CHECK(a[8].verb == V::StrokeWorld);
+  CHECK(a[8].points[1] == Vec3(0.1, 0, 1));
+  CHECK(a[13].verb == V::Pen);
+  CHECK(a[13].numbers == std::vector<double>{5, 6, 100});
+  CHECK(a[14].numbers.size() == 3);  // pen up: pressure 0
+  CHECK(a[17].word == "copy");
+  CHECK(a[17].numbers == std::vector<double>{8, 4});
+  CHECK(a[19].on);
+  CHECK(a[19].verb == V::Play);
   CHECK(a.back().verb == V::Quit);
 }
 
@@ -60,6 +61,7 @@ TEST_CASE("bad lines are errors naming file and line", "[script]") {
   const std::pair<const char*, const char*> bad[] = {
       {"teleport 1 2", "unknown action"},
       {"brush hammer", "unknown brush"},
+      {"manipulate twist", "translate, rotate or scale"},
       {"radius 0", "radius"},
       {"radius 2", "radius"},
       {"radius abc", "not a finite number"},

@@ -47,7 +47,7 @@ TEST_CASE("pressure is normalised over the axis and shaped by the curve", "[tabl
   }
 }
 
-TEST_CASE("a recorded pen stroke gives its pressures; the mouse gives 1", "[tablet]") {
+TEST_CASE("a recorded pen stroke gives its pressures and the mouse gives 1", "[tablet]") {
   // A recording as the XInput2 module sees it: kind x y raw-pressure.
   const char* recording =
       "down 100 100 100\n"
