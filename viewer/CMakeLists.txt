@@ -28,20 +28,25 @@ target_link_libraries(autosculpt_viewer_logic
   PRIVATE nlohmann_json::nlohmann_json)
 target_compile_options(autosculpt_viewer_logic PRIVATE ${AUTOSCULPT_WARNINGS})
 
-add_executable(autosculpt-viewer
-  main.cpp app.cpp renderer.cpp mesh_buffers.cpp ui_panels.cpp tablet_xi2.cpp)
-set_target_properties(autosculpt-viewer PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
-target_include_directories(autosculpt-viewer PRIVATE ${IMGUI_BACKENDS_DIR})
-target_link_libraries(autosculpt-viewer PRIVATE
-  autosculpt_viewer_logic glfw OpenGL::GL PkgConfig::IMGUI PkgConfig::STB
-  nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
-target_compile_options(autosculpt-viewer PRIVATE ${AUTOSCULPT_WARNINGS})
+# The optional X11 XInput2 tablet module.
+add_library(autosculpt_viewer_tablet STATIC tablet_xi2.cpp)
+target_link_libraries(autosculpt_viewer_tablet PUBLIC autosculpt_viewer_logic)
+target_compile_options(autosculpt_viewer_tablet PRIVATE ${AUTOSCULPT_WARNINGS})
 if(XI_FOUND)
-  target_compile_definitions(autosculpt-viewer PRIVATE AUTOSCULPT_VIEWER_XI2)
-  target_link_libraries(autosculpt-viewer PRIVATE PkgConfig::XI)
+  target_compile_definitions(autosculpt_viewer_tablet PUBLIC AUTOSCULPT_VIEWER_XI2)
+  target_link_libraries(autosculpt_viewer_tablet PUBLIC PkgConfig::XI)
 else()
   message(STATUS "autosculpt-viewer: no libXi (libxi-dev): tablet pressure off, the mouse gives pressure 1")
 endif()
+
+add_executable(autosculpt-viewer
+  main.cpp app.cpp renderer.cpp mesh_buffers.cpp ui_panels.cpp)
+set_target_properties(autosculpt-viewer PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+target_include_directories(autosculpt-viewer PRIVATE ${IMGUI_BACKENDS_DIR})
+target_link_libraries(autosculpt-viewer PRIVATE
+  autosculpt_viewer_logic autosculpt_viewer_tablet glfw OpenGL::GL PkgConfig::IMGUI PkgConfig::STB
+  nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
+target_compile_options(autosculpt-viewer PRIVATE ${AUTOSCULPT_WARNINGS})
 install(TARGETS autosculpt-viewer RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 if(AUTOSCULPT_BUILD_TESTS)
@@ -58,7 +63,7 @@ if(AUTOSCULPT_BUILD_TESTS)
 
   # In a real X server (Xvfb, Mesa llvmpipe): pixels, scripts, kill -9 recovery.
   add_executable(test_viewer_display ${_vt}/display.cpp)
-  target_link_libraries(test_viewer_display PRIVATE autosculpt autosculpt_viewer_logic autosculpt_test_main
+  target_link_libraries(test_viewer_display PRIVATE autosculpt autosculpt_viewer_logic autosculpt_viewer_tablet autosculpt_test_main
                         PkgConfig::STB nlohmann_json::nlohmann_json)
   target_compile_options(test_viewer_display PRIVATE ${AUTOSCULPT_WARNINGS})
   target_compile_definitions(test_viewer_display PRIVATE

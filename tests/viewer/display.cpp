@@ -17,6 +17,10 @@
 
 #include "autosculpt/io/session_io.h"
 #include "journal.h"
+#include "tablet_xi2.h"
+#ifdef AUTOSCULPT_VIEWER_XI2
+#include <X11/Xlib.h>
+#endif
 #include "viewer_test_util.h"
 
 using namespace autosculpt;
@@ -434,6 +438,25 @@ TEST_CASE("recorded pen events give the stroke its pressure and the mouse gives 
   for (std::size_t i = 1; i < pen.samples.size(); ++i) CHECK(pen.samples[i].pressure >= pen.samples[i - 1].pressure);
   for (const Sample& s : strokes[4]->samples) CHECK(s.pressure == 1.0);
 }
+
+#ifdef AUTOSCULPT_VIEWER_XI2
+TEST_CASE("the XInput2 module opens on a real X server, finds no tablet on Xvfb and leaves the mouse at 1", "[tablet]") {
+  Display* d = XOpenDisplay(nullptr);
+  REQUIRE(d != nullptr);
+  const Window w = XCreateSimpleWindow(d, DefaultRootWindow(d), 0, 0, 16, 16, 0, 0, 0);
+  XMapWindow(d, w);
+  XFlush(d);
+  viewer::TabletInput in;
+  viewer::Xi2Tablet tablet;
+  CHECK(viewer::Xi2Tablet::available());
+  CHECK_FALSE(tablet.open(w, in));  // Xvfb's pointers have no pressure valuator
+  CHECK(tablet.devices() == 0);
+  CHECK(tablet.poll(in) == 0);
+  CHECK(in.pressure() == 1.0);
+  XDestroyWindow(d, w);
+  XCloseDisplay(d);
+}
+#endif
 
 TEST_CASE("bad input: clear error, exit 2, nothing lost", "[bad_input]") {
   const std::string dir = viewer_test::scratch_dir("bad_input");
