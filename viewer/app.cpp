@@ -213,6 +213,7 @@ void App::journal_append(const JournalRecord& r) {
 }
 
 void App::commit(std::vector<Operation> ops) {
+  if (recovery_) throw Error("recover or discard the unfinished session first");
   if (ops.empty() || doc_->current_frame() < 0) return;
   const int pos = doc_->current_frame();
   const int index = doc_->session().frames[static_cast<std::size_t>(pos)].index;
@@ -222,12 +223,17 @@ void App::commit(std::vector<Operation> ops) {
     for (Operation& op : ops) {
       const std::vector<StrokeId> ids = doc_->apply(op);  // throws before changing anything
       if (!ids.empty()) std::visit([&](auto& o) { o.id = ids.front(); }, op);
-      ++steps;
       JournalRecord r;
       r.type = JournalRecord::Type::Op;
       r.frame = index;
       r.op = op;
-      journal_append(r);
+      try {
+        journal_append(r);
+      } catch (...) {
+        doc_->undo();  // not on disk: not in the document either, so nothing diverges
+        throw;
+      }
+      ++steps;
     }
   } catch (...) {
     if (steps) undo_groups_[index].push_back(steps);
@@ -241,7 +247,7 @@ void App::commit(std::vector<Operation> ops) {
 }
 
 void App::undo() {
-  if (doc_->current_frame() < 0) return;
+  if (recovery_ || doc_->current_frame() < 0) return;
   const int index = doc_->session().frames[static_cast<std::size_t>(doc_->current_frame())].index;
   auto& g = undo_groups_[index];
   const int n = g.empty() ? 1 : g.back();
@@ -260,7 +266,7 @@ void App::undo() {
 }
 
 void App::redo() {
-  if (doc_->current_frame() < 0) return;
+  if (recovery_ || doc_->current_frame() < 0) return;
   const int index = doc_->session().frames[static_cast<std::size_t>(doc_->current_frame())].index;
   auto& g = redo_groups_[index];
   if (g.empty()) return;  // only what this viewer undid (never a preview segment)
@@ -294,6 +300,7 @@ int App::next_free_index() const {
 }
 
 void App::add_frame(const std::string& start, int index, int source_index) {
+  if (recovery_) throw Error("recover or discard the unfinished session first");
   JournalRecord r;
   r.type = JournalRecord::Type::AddFrame;
   r.frame = index;
@@ -320,6 +327,7 @@ void App::add_frame(const std::string& start, int index, int source_index) {
 }
 
 void App::import_mesh(const std::string& path) {
+  if (recovery_) throw Error("recover or discard the unfinished session first");
   TriangleMesh m = read_mesh(path);
   const int index = next_free_index();
   char abs[4096];
@@ -448,6 +456,7 @@ void App::accept_all() {
 }
 
 void App::accept_indices(const Suggestion& s, const std::vector<std::size_t>& indices, bool with_manipulations) {
+  if (recovery_) throw Error("recover or discard the unfinished session first");
   const int index = doc_->session().frames[static_cast<std::size_t>(s.frame)].index;
   int steps = 0;
   try {
@@ -456,7 +465,12 @@ void App::accept_indices(const Suggestion& s, const std::vector<std::size_t>& in
       r.type = JournalRecord::Type::Op;
       r.frame = index;
       r.op = op;
-      journal_append(r);
+      try {
+        journal_append(r);
+      } catch (...) {
+        doc_->undo();
+        throw;
+      }
       ++steps;
     });
   } catch (...) {
@@ -526,7 +540,7 @@ void App::pointer_down(double x, double y, int button, int mods) {
     gesture_.kind = (mods & GLFW_MOD_SHIFT) ? Gesture::Kind::Pan : Gesture::Kind::Orbit;
     return;
   }
-  if (button != GLFW_MOUSE_BUTTON_LEFT || doc_->current_frame() < 0) return;
+  if (button != GLFW_MOUSE_BUTTON_LEFT || doc_->current_frame() < 0 || recovery_) return;
   if (tools.pointer == PointerTool::Translate || tools.pointer == PointerTool::Rotate ||
       tools.pointer == PointerTool::Scale) {
     gesture_.kind = Gesture::Kind::Manipulate;
