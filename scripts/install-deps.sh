@@ -15,7 +15,7 @@ packages=(
   catch2 libbenchmark-dev
   # viewer (optional at build time; the build skips it when absent)
   libglfw3-dev libimgui-dev libgl-dev libx11-dev libxi-dev
-  xvfb xauth libgl1-mesa-dri
+  xvfb xauth libgl1-mesa-dri xdotool
 )
 
 missing=()

@@ -458,6 +458,68 @@ TEST_CASE("the XInput2 module opens on a real X server, finds no tablet on Xvfb 
 }
 #endif
 
+TEST_CASE("the interactive viewer takes real X input: a mouse drag sculpts, A accepts the hints", "[gui]") {
+  REQUIRE(std::system("command -v xdotool >/dev/null") == 0);  // scripts/install-deps.sh installs it
+  const std::string dir = viewer_test::scratch_dir("gui");
+  const std::string session = copy_demo(dir);
+  const std::string journal = viewer::journal_path(session);
+  const pid_t pid = fork();
+  REQUIRE(pid >= 0);
+  if (pid == 0) {
+    if (!freopen((dir + "/gui-stderr.txt").c_str(), "w", stderr)) _exit(127);
+    execl(AUTOSCULPT_VIEWER, AUTOSCULPT_VIEWER, session.c_str(), "--size", "800x600", "--autosave", "0",
+          static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  auto sh = [&](const std::string& cmd) { return std::system(cmd.c_str()); };
+  auto records = [&]() -> std::vector<viewer::JournalRecord> {
+    try {
+      auto j = viewer::read_journal(journal);
+      return j ? j->records : std::vector<viewer::JournalRecord>{};
+    } catch (...) {
+      return {};
+    }
+  };
+  auto wait_for = [&](std::size_t n) {
+    for (int i = 0; i < 500 && records().size() < n; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    return records().size();
+  };
+  const std::string wid = dir + "/window.txt";
+  const bool found = sh("timeout 20 xdotool search --sync --name 'autosculpt viewer' | head -1 > '" + wid + "'") == 0;
+  std::string w;
+  std::ifstream(wid) >> w;
+  if (!found || w.empty()) {
+    kill(pid, SIGKILL);
+    waitpid(pid, nullptr, 0);
+    FAIL("the viewer's window did not appear");
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(2500));  // hints computed meanwhile
+  // A drag over the shape (the canvas is right of the tools panel, above the timeline).
+  sh("xdotool windowfocus --sync " + w + " mousemove --window " + w + " 530 230");
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  sh("xdotool mousedown 1");
+  for (int x = 540; x <= 600; x += 10) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    sh("xdotool mousemove --window " + w + " " + std::to_string(x) + " 236");
+  }
+  sh("xdotool mouseup 1");
+  const std::size_t after_drag = wait_for(1);
+  std::this_thread::sleep_for(std::chrono::milliseconds(2500));  // new hints after the stroke
+  sh("xdotool key --window " + w + " a");
+  const std::size_t after_a = wait_for(after_drag + 1);
+  kill(pid, SIGKILL);
+  waitpid(pid, nullptr, 0);
+  const auto r = records();
+  REQUIRE(after_drag == 1);
+  REQUIRE(r.size() == after_a);
+  REQUIRE(r.size() >= 2);
+  const Stroke& manual = std::get<Stroke>(*r[0].op);
+  CHECK(manual.origin == Origin::Manual);
+  CHECK(manual.brush == BrushType::Clay);
+  CHECK(manual.samples.size() >= 3);
+  for (std::size_t i = 1; i < r.size(); ++i) CHECK(std::visit([](const auto& o) { return o.origin; }, *r[i].op) == Origin::Hint);
+}
+
 TEST_CASE("bad input: clear error, exit 2, nothing lost", "[bad_input]") {
   const std::string dir = viewer_test::scratch_dir("bad_input");
   std::string err;
