@@ -829,6 +829,9 @@ void App::render_scene() {
 
 void App::draw_frame(bool offscreen) {
   const auto t0 = std::chrono::steady_clock::now();
+  if (last_draw_.time_since_epoch().count() != 0)
+    tick_playback(std::chrono::duration<double>(t0 - last_draw_).count());
+  last_draw_ = t0;
   glfwPollEvents();
   if (xi2_) xi2_->poll(tablet);
   poll_suggestions();
@@ -1195,11 +1198,7 @@ int App::run() {
     }
     return 0;
   }
-  auto last = std::chrono::steady_clock::now();
   while (!glfwWindowShouldClose(window_)) {
-    const auto now = std::chrono::steady_clock::now();
-    tick_playback(std::chrono::duration<double>(now - last).count());
-    last = now;
     try {
       maybe_autosave();
     } catch (const std::exception& e) {

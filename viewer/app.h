@@ -131,6 +131,7 @@ private:
   std::map<int, FrameBuffers> buffers_;  // by frame position
   long epoch_ = 0;                        // bumped when frame positions or meshes may change wholesale
   UploadStats last_partial_;
+  std::chrono::steady_clock::time_point last_draw_{};  // playback advances by the time between frames
   double last_frame_ms_ = 0, last_commit_ms_ = 0, last_suggestion_ms_ = 0;  // measured, for dump_hints
 
   std::unique_ptr<SuggestionWorker> worker_;

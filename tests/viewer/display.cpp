@@ -11,6 +11,7 @@
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 #include <stb/stb_image.h>
 #include <thread>
@@ -380,7 +381,13 @@ TEST_CASE("onion skin shows the previous frame in grey when enabled", "[onion]")
              "onion off\n"
              "screenshot " + dir + "/off-again.png\n"
              "frame 8\n"
-             "screenshot " + dir + "/interpolated.png\n");
+             "screenshot " + dir + "/interpolated.png\n"
+             "fps 10\nplay on\n"
+             "dump_hints " + dir + "/play-0.json\nsleep 200\n"
+             "dump_hints " + dir + "/play-1.json\nsleep 200\n"
+             "dump_hints " + dir + "/play-2.json\nsleep 200\n"
+             "dump_hints " + dir + "/play-3.json\nsleep 200\n"
+             "dump_hints " + dir + "/play-4.json\nplay off\n");
   std::string err;
   REQUIRE(run_viewer({session, "--script", dir + "/onion.script", "--size", "400x300", "--hide-ui"}, &err, dir) == 0);
   INFO(err);
@@ -409,6 +416,10 @@ TEST_CASE("onion skin shows the previous frame in grey when enabled", "[onion]")
   };
   CHECK(purple_share(interp) > 0.8);
   CHECK(purple_share(off) < 0.05);
+  // Playing at 10 fps over timeline 0..8 shows more than one keyframe within a second.
+  std::set<int> shown;
+  for (int i = 0; i < 5; ++i) shown.insert(read_json(dir + "/play-" + std::to_string(i) + ".json")["frame"].get<int>());
+  CHECK(shown.size() >= 2);
 }
 
 TEST_CASE("recorded pen events give the stroke its pressure and the mouse gives 1", "[tablet]") {
