@@ -1002,7 +1002,7 @@ void App::run_action(const ScriptAction& a) {
   using V = ScriptAction::Verb;
   // Anything but pointer, pen, camera and waiting ends a drag the script left open.
   if (gesture_.kind != Gesture::Kind::None && a.verb != V::Mouse && a.verb != V::Pen && a.verb != V::Camera &&
-      a.verb != V::Sleep && a.verb != V::PenAxis)
+      a.verb != V::Sleep && a.verb != V::PenAxis && a.verb != V::Screenshot && a.verb != V::DumpHints)
     finish_gesture(gesture_.lx, gesture_.ly);
   switch (a.verb) {
     case V::Brush:

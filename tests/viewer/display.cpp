@@ -233,6 +233,28 @@ TEST_CASE("the selection brush accepts only the hints it passes over and undo an
             std::to_string(s["screen"][1].get<double>());
   }
   REQUIRE(path.find(',') != std::string::npos);
+  // While the selection brush is down over the first hint, that hint turns blue.
+  std::string drag;
+  {
+    std::istringstream pts(path);
+    std::string pt;
+    bool first = true;
+    while (std::getline(pts, pt, ',')) {
+      drag += std::string(first ? "mouse down " : "mouse move ") + pt + "\n";
+      first = false;
+    }
+  }
+  write_text(dir + "/hover.script", "wait_hints\nbrush select\nradius 0.01\n" + drag + "screenshot " + dir +
+                                        "/hover.png\n");
+  REQUIRE(run_viewer({session, "--script", dir + "/hover.script", "--size", "480x360", "--hide-ui"}, &err, dir) == 0);
+  {
+    const Image hover = load_png(dir + "/hover.png");
+    json first_hint = hints;
+    first_hint["hints"] = json::array({hints["hints"][0]});
+    auto blue = [](const unsigned char* p) { return p[2] > 140 && p[2] > p[0] + 50 && p[2] > p[1] + 20; };
+    CHECK(fraction_at_hints(hover, first_hint, blue) > 0.6);
+    CHECK(fraction_at_hints(hover, first_hint, yellow) < 0.4);
+  }
   write_text(dir + "/select.script",
              "wait_hints\nbrush select\nradius 0.01\nstroke screen " + path + "\n"
              "save " + dir + "/selected.autosculpt.json\n"
