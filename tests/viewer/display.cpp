@@ -537,9 +537,17 @@ TEST_CASE("the interactive viewer takes real X input: a mouse drag sculpts, A ac
   }
   sh("xdotool mouseup 1");
   const std::size_t after_drag = wait_for(1);
-  std::this_thread::sleep_for(std::chrono::milliseconds(2500));  // new hints after the stroke
-  sh("xdotool key --window " + w + " a");
-  const std::size_t after_a = wait_for(after_drag + 1);
+  // A accepts the hints once the worker has recomputed them after the stroke
+  // (before that there is nothing to accept and A does nothing): press until it takes.
+  std::size_t after_a = after_drag;
+  for (int attempt = 0; attempt < 12 && after_a == after_drag; ++attempt) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+    sh("xdotool key --window " + w + " a");
+    for (int i = 0; i < 50 && (after_a = records().size()) == after_drag; ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  after_a = records().size();
   kill(pid, SIGKILL);
   waitpid(pid, nullptr, 0);
   const auto r = records();
