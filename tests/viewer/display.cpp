@@ -574,6 +574,17 @@ TEST_CASE("bad input: clear error, exit 2, nothing lost", "[bad_input]") {
   CHECK(run_viewer({session, "--script", dir + "/bad.script"}, &err, dir) == 2);
   CHECK(err.find("bad.script:2:") != std::string::npos);
   CHECK(run_viewer({session, "--frames", "zero"}, &err, dir) == 2);
+  {  // No display at all: a clear message, exit 2.
+    const std::string cmd = std::string("env -u DISPLAY '") + AUTOSCULPT_VIEWER + "' '" + session + "' --screenshot '" +
+                            dir + "/x.png' 2>'" + dir + "/nodisplay.txt'";
+    const int status = std::system(cmd.c_str());
+    CHECK(WIFEXITED(status));
+    CHECK(WEXITSTATUS(status) == 2);
+    std::ifstream in(dir + "/nodisplay.txt");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    CHECK(ss.str().find("xvfb-run") != std::string::npos);
+  }
   CHECK(std::system(("test ! -e '" + dir + "/x.png'").c_str()) == 0);
   // An action that fails mid-script: exit 2 naming the line; the strokes before it are in the journal.
   write_text(dir + "/fails.script", "tool none\nstroke screen 180 150, 200 150, 220 150\nframe 99\n");
