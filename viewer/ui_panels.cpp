@@ -240,11 +240,16 @@ void timeline_panel(App& app) {
 void recovery_dialog(App& app) {
   if (!app.recovery_pending()) return;
   ImGui::OpenPopup("Recover unfinished session");
+  const ImGuiIO& io = ImGui::GetIO();
+  ImGui::SetNextWindowPos(ImVec2(io.DisplaySize.x * 0.5f, io.DisplaySize.y * 0.5f), ImGuiCond_Appearing,
+                          ImVec2(0.5f, 0.5f));
   if (ImGui::BeginPopupModal("Recover unfinished session", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
     ImGui::PushTextWrapPos(480);
     ImGui::TextUnformatted(app.recovery_text().c_str());
     ImGui::PopTextWrapPos();
-    if (ImGui::Button("Recover")) {
+    ImGui::TextDisabled("Enter: recover");
+    const bool enter = ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Enter), false);
+    if (ImGui::Button("Recover") || enter) {
       act([&] { app.recover(true); });
       ImGui::CloseCurrentPopup();
     }

@@ -561,6 +561,54 @@ TEST_CASE("the interactive viewer takes real X input: a mouse drag sculpts, A ac
   for (std::size_t i = 1; i < r.size(); ++i) CHECK(std::visit([](const auto& o) { return o.origin; }, *r[i].op) == Origin::Hint);
 }
 
+TEST_CASE("the interactive viewer offers recovery of an unfinished session; Enter recovers", "[gui]") {
+  REQUIRE(std::system("command -v xdotool >/dev/null") == 0);
+  const std::string dir = viewer_test::scratch_dir("gui-recover");
+  const std::string session = copy_demo(dir);
+  // An unfinished session: two strokes journalled, then the script fails.
+  write_text(dir + "/two.script", "tool none\nstroke screen 180 150, 200 150, 220 150\n"
+                                  "stroke screen 180 170, 200 170, 220 170\nframe 99\n");
+  std::string err;
+  REQUIRE(run_viewer({session, "--script", dir + "/two.script", "--size", "400x300", "--hide-ui"}, &err, dir) == 2);
+  REQUIRE(viewer::read_journal(viewer::journal_path(session))->records.size() == 2);
+  const std::string log = dir + "/gui-stderr.txt";
+  const pid_t pid = fork();
+  REQUIRE(pid >= 0);
+  if (pid == 0) {
+    if (!freopen(log.c_str(), "w", stderr)) _exit(127);
+    execl(AUTOSCULPT_VIEWER, AUTOSCULPT_VIEWER, session.c_str(), "--size", "800x600", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  const std::string wid = dir + "/window.txt";
+  const bool found =
+      std::system(("timeout 20 xdotool search --sync --name 'autosculpt viewer' | head -1 > '" + wid + "'").c_str()) == 0;
+  std::string w;
+  std::ifstream(wid) >> w;
+  auto stderr_text = [&] {
+    std::ifstream in(log);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  };
+  bool recovered = false;
+  for (int attempt = 0; found && !w.empty() && attempt < 10 && !recovered; ++attempt) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(700));
+    // Held for a few frames: ImGui 1.86 reads the key state once per frame.
+    std::system(("xdotool windowfocus --sync " + w + " keydown --window " + w + " Return sleep 0.15 keyup --window " + w +
+                 " Return").c_str());
+    for (int i = 0; i < 25 && !recovered; ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      recovered = stderr_text().find("recovered 2 operations") != std::string::npos;
+    }
+  }
+  kill(pid, SIGKILL);
+  waitpid(pid, nullptr, 0);
+  INFO(stderr_text());
+  CHECK(recovered);
+  // The journal is kept (now continued by the recovered session), still with both strokes.
+  CHECK(viewer::read_journal(viewer::journal_path(session))->records.size() == 2);
+}
+
 TEST_CASE("bad input: clear error, exit 2, nothing lost", "[bad_input]") {
   const std::string dir = viewer_test::scratch_dir("bad_input");
   std::string err;
