@@ -1,5 +1,6 @@
 #include "app.h"
 
+#include <dirent.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -45,6 +46,26 @@ bool file_exists(const std::string& p) {
 std::string dir_of(const std::string& p) {
   const std::size_t s = p.find_last_of('/');
   return s == std::string::npos ? "." : p.substr(0, s);
+}
+
+// Deletes every SESSION.autosave-N.json next to the session, and the temporary
+// files of interrupted autosave and journal writes (after a save or a discard
+// none is needed; a kill during an autosave can leave them behind).
+void remove_autosaves(const std::string& session_path) {
+  const std::string dir = dir_of(session_path);
+  const std::size_t slash = session_path.find_last_of('/');
+  const std::string base = slash == std::string::npos ? session_path : session_path.substr(slash + 1);
+  const std::string autosave = base + ".autosave-", journal_tmp = base + ".journal.tmp-";
+  DIR* d = ::opendir(dir.c_str());
+  if (!d) return;
+  std::vector<std::string> doomed;
+  while (dirent* e = ::readdir(d)) {
+    const std::string name = e->d_name;
+    if (name.compare(0, autosave.size(), autosave) == 0 || name.compare(0, journal_tmp.size(), journal_tmp) == 0)
+      doomed.push_back(dir + "/" + name);
+  }
+  ::closedir(d);
+  for (const std::string& p : doomed) std::remove(p.c_str());
 }
 
 App* app_of(GLFWwindow* w) { return static_cast<App*>(glfwGetWindowUserPointer(w)); }
@@ -177,7 +198,7 @@ void App::recover(bool yes) {
       std::rename(journal_path(session_path_).c_str(), (journal_path(session_path_) + ".stale").c_str());
     } else {
       journal_.remove("session", base_hash_);
-      if (j.base != "session") std::remove(base_path(session_path_, j.base).c_str());
+      remove_autosaves(session_path_);
     }
     status_ = "journal discarded";
     return;
@@ -353,7 +374,7 @@ void App::save(const std::string& path) {
   if (target == session_path_) {
     base_hash_ = fingerprint(bytes);
     journal_.remove("session", base_hash_);
-    if (!current_autosave_.empty()) std::remove(current_autosave_.c_str());
+    remove_autosaves(session_path_);
     current_autosave_.clear();
     unsaved_ = false;
     ops_since_autosave_ = 0;
