@@ -266,7 +266,8 @@ TEST_CASE("the selection brush accepts only the hints it passes over and undo an
   INFO(err);
   auto hinted = [](const std::string& path) {
     int n = 0;
-    for (const Stroke* s : read_session(path).frames.back().strokes()) n += s->origin == Origin::Hint;
+    const Session session = read_session(path);  // the strokes point into it
+    for (const Stroke* s : session.frames.back().strokes()) n += s->origin == Origin::Hint;
     return n;
   };
   const int selected = hinted(dir + "/selected.autosculpt.json");
@@ -457,7 +458,12 @@ TEST_CASE("recorded pen events give the stroke its pressure and the mouse gives 
              "pen move 230 156 2048\n"
              "pen up 230 156\n"
              "stroke screen 200 170, 210 172, 220 174\n"
-             "save " + dir + "/out.autosculpt.json\n");
+             "save " + dir + "/out.autosculpt.json\n"
+             "symmetry y\n"
+             "stroke screen 200 140, 210 142, 220 144\n"
+             "save " + dir + "/mirrored.autosculpt.json\n"
+             "undo\n"
+             "save " + dir + "/mirror-undone.autosculpt.json\n");
   std::string err;
   REQUIRE(run_viewer({session, "--script", dir + "/pen.script", "--size", "400x300", "--hide-ui"}, &err, dir) == 0);
   INFO(err);
@@ -470,6 +476,17 @@ TEST_CASE("recorded pen events give the stroke its pressure and the mouse gives 
   CHECK(pen.samples.back().pressure == Approx(1.0));
   for (std::size_t i = 1; i < pen.samples.size(); ++i) CHECK(pen.samples[i].pressure >= pen.samples[i - 1].pressure);
   for (const Sample& s : strokes[4]->samples) CHECK(s.pressure == 1.0);
+  // With Y symmetry a stroke is recorded with its mirror image, and one undo takes both.
+  const Session mirrored_session = read_session(dir + "/mirrored.autosculpt.json");
+  const auto mirrored = mirrored_session.frames.back().strokes();
+  REQUIRE(mirrored.size() == 7);
+  const Stroke &a = *mirrored[5], &b = *mirrored[6];
+  REQUIRE(a.samples.size() == b.samples.size());
+  for (std::size_t i = 0; i < a.samples.size(); ++i) {
+    CHECK(b.samples[i].p.y() == -a.samples[i].p.y());
+    CHECK(b.samples[i].p.x() == a.samples[i].p.x());
+  }
+  CHECK(read_session(dir + "/mirror-undone.autosculpt.json").frames.back().strokes().size() == 5);
 }
 
 #ifdef AUTOSCULPT_VIEWER_XI2
