@@ -1,0 +1,766 @@
+// Tests of autosculpt-viewer in a real X server (run under xvfb-run -a with
+// Mesa's llvmpipe): the pictures it draws, scripts, tablet events, bad input,
+// and recovery after kill -9. Each test runs the viewer binary as a user
+// would and checks pixels of its screenshots or the sessions it saves.
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <catch2/catch.hpp>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <stb/stb_image.h>
+#include <thread>
+
+#include "autosculpt/io/session_io.h"
+#include "journal.h"
+#include "tablet_xi2.h"
+#ifdef AUTOSCULPT_VIEWER_XI2
+#include <X11/Xlib.h>
+#endif
+#include "viewer_test_util.h"
+
+using namespace autosculpt;
+using nlohmann::json;
+
+namespace {
+
+const std::string kDemo = std::string(AUTOSCULPT_SOURCE_DIR) + "/examples/sessions/demo.autosculpt.json";
+
+struct Image {
+  int w = 0, h = 0;
+  std::vector<unsigned char> px;  // RGB
+  const unsigned char* at(int x, int y) const { return &px[(static_cast<std::size_t>(y) * w + x) * 3]; }
+};
+
+Image load_png(const std::string& path) {
+  Image im;
+  int n = 0;
+  unsigned char* data = stbi_load(path.c_str(), &im.w, &im.h, &n, 3);
+  REQUIRE(data != nullptr);
+  im.px.assign(data, data + static_cast<std::size_t>(im.w) * im.h * 3);
+  stbi_image_free(data);
+  return im;
+}
+
+// The viewer's background colour (0.20, 0.21, 0.23) in 8 bits.
+bool background(const unsigned char* p) {
+  return std::abs(p[0] - 51) <= 3 && std::abs(p[1] - 54) <= 3 && std::abs(p[2] - 59) <= 3;
+}
+bool yellow(const unsigned char* p) { return p[0] > 110 && p[1] > 90 && p[2] < 0.6 * p[0] && p[0] - p[2] > 60; }
+bool greyish(const unsigned char* p) {
+  return std::abs(p[0] - p[1]) < 12 && std::abs(p[1] - p[2]) < 14 && !background(p);
+}
+
+std::string write_text(const std::string& path, const std::string& text) {
+  std::ofstream(path, std::ios::binary) << text;
+  return path;
+}
+
+std::string read_session_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string copy_demo(const std::string& dir) { return write_text(dir + "/demo.autosculpt.json", read_session_text(kDemo)); }
+
+// Runs the viewer with `args`; returns its exit code, stderr in *err.
+int run_viewer(const std::vector<std::string>& args, std::string* err = nullptr, const std::string& dir = "/tmp") {
+  const std::string log = dir + "/viewer-stderr.txt";
+  std::string cmd = std::string("'") + AUTOSCULPT_VIEWER + "'";
+  for (const auto& a : args) cmd += " '" + a + "'";
+  cmd += " 2>'" + log + "'";
+  const int status = std::system(cmd.c_str());
+  if (err) {
+    std::ifstream in(log);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    *err = ss.str();
+  }
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+json read_json(const std::string& path) {
+  std::ifstream in(path);
+  REQUIRE(in);
+  return json::parse(in);
+}
+
+// Fraction of the visible hinted samples (from dump_hints) whose pixel (or a
+// neighbour within 2 pixels) passes `test`.
+double fraction_at_hints(const Image& im, const json& dump, bool (*test)(const unsigned char*), int* count = nullptr) {
+  int visible = 0, hits = 0;
+  for (const auto& h : dump["hints"])
+    for (const auto& s : h["samples"]) {
+      if (!s["visible"].get<bool>()) continue;
+      const int x = static_cast<int>(s["screen"][0].get<double>()), y = static_cast<int>(s["screen"][1].get<double>());
+      if (x < 2 || y < 2 || x >= im.w - 2 || y >= im.h - 2) continue;
+      ++visible;
+      bool hit = false;
+      for (int dy = -2; dy <= 2 && !hit; ++dy)
+        for (int dx = -2; dx <= 2 && !hit; ++dx) hit = test(im.at(x + dx, y + dy));
+      hits += hit;
+    }
+  if (count) *count = visible;
+  return visible ? static_cast<double>(hits) / visible : 0.0;
+}
+
+}  // namespace
+
+TEST_CASE("the shape is drawn, centred and lit", "[shape]") {
+  const std::string dir = viewer_test::scratch_dir("shape");
+  const std::string session = copy_demo(dir);
+  const std::string png = dir + "/shape.png";
+  std::string err;
+  REQUIRE(run_viewer({session, "--screenshot", png, "--frames", "2", "--size", "400x300", "--hide-ui"}, &err, dir) == 0);
+  INFO(err);
+  const Image im = load_png(png);
+  REQUIRE(im.w == 400);
+  REQUIRE(im.h == 300);
+  // Corners are background, the centre is the shape.
+  CHECK(background(im.at(2, 2)));
+  CHECK(background(im.at(397, 297)));
+  CHECK_FALSE(background(im.at(200, 150)));
+  // The shape's pixels: a box around the centre filling a good part of the view.
+  int x0 = im.w, x1 = -1, y0 = im.h, y1 = -1, n = 0;
+  double sum = 0, sum2 = 0;
+  for (int y = 0; y < im.h; ++y)
+    for (int x = 0; x < im.w; ++x) {
+      const unsigned char* p = im.at(x, y);
+      if (background(p)) continue;
+      x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
+      const double l = 0.3 * p[0] + 0.6 * p[1] + 0.1 * p[2];
+      sum += l, sum2 += l * l, ++n;
+    }
+  REQUIRE(n > 0);
+  CHECK(y1 - y0 > 0.4 * im.h);
+  CHECK(y1 - y0 < im.h);
+  CHECK(std::abs((x0 + x1) / 2.0 - im.w / 2.0) < 0.15 * im.w);
+  CHECK(std::abs((y0 + y1) / 2.0 - im.h / 2.0) < 0.15 * im.h);
+  // Per-vertex-normal lighting: brightness varies over the shape.
+  const double mean = sum / n, sd = std::sqrt(std::max(sum2 / n - mean * mean, 0.0));
+  CHECK(sd > 8.0);
+  CHECK(mean > 60.0);
+}
+
+TEST_CASE("hints appear yellow where predicted after a scripted stroke and A turns them into geometry", "[hints]") {
+  const std::string dir = viewer_test::scratch_dir("hints");
+  const std::string session = copy_demo(dir);
+  // The demo's last frame (4) has 3 of frame 0's 6 strokes: the predictor hints the rest.
+  write_text(dir + "/hints.script",
+             "tool none\n"
+             "screenshot " + dir + "/none.png\n"
+             "tool across\n"
+             "brush smooth\n"
+             "radius 0.02\n"
+             "stroke screen 200 200, 215 202, 230 204, 245 206\n"
+             "wait_hints\n"
+             "dump_hints " + dir + "/hints.json\n"
+             "key tab\n"
+             "dump_hints " + dir + "/alternative.json\n"
+             "key shift+tab\n"
+             "screenshot " + dir + "/hints.png\n"
+             "key a\n"
+             "wait_hints\n"
+             "dump_hints " + dir + "/after.json\n"
+             "screenshot " + dir + "/accepted.png\n"
+             "save " + dir + "/out.autosculpt.json\n");
+  std::string err;
+  REQUIRE(run_viewer({session, "--script", dir + "/hints.script", "--size", "480x360", "--hide-ui"}, &err, dir) == 0);
+  INFO(err);
+  const json hints = read_json(dir + "/hints.json");
+  REQUIRE(hints["hints"].size() > 0);
+  // Tab cycles to another alternative (the baseline): other hinted samples.
+  const json alternative = read_json(dir + "/alternative.json");
+  REQUIRE(alternative["hints"].size() > 0);
+  CHECK(alternative["hints"] != hints["hints"]);
+  const Image none = load_png(dir + "/none.png"), shown = load_png(dir + "/hints.png"),
+              accepted = load_png(dir + "/accepted.png");
+  int visible = 0;
+  const double yellow_shown = fraction_at_hints(shown, hints, yellow, &visible);
+  const double yellow_before = fraction_at_hints(none, hints, yellow);
+  const double yellow_after = fraction_at_hints(accepted, hints, yellow);
+  INFO("visible hinted samples " << visible << ", yellow before " << yellow_before << ", shown " << yellow_shown
+                                 << ", after A " << yellow_after);
+  REQUIRE(visible >= 5);
+  CHECK(yellow_shown > 0.8);
+  CHECK(yellow_before < 0.05);
+  CHECK(yellow_after < 0.3);
+  // The hinted strokes are geometry now: pixels under them changed from the picture without hints.
+  double diff = 0;
+  int m = 0;
+  for (const auto& h : hints["hints"])
+    for (const auto& s : h["samples"]) {
+      if (!s["visible"].get<bool>()) continue;
+      const int x = static_cast<int>(s["screen"][0].get<double>()), y = static_cast<int>(s["screen"][1].get<double>());
+      for (int k = 0; k < 3; ++k) diff += std::abs(int(none.at(x, y)[k]) - int(accepted.at(x, y)[k]));
+      ++m;
+    }
+  CHECK(diff / std::max(m, 1) > 6.0);
+  // The saved session records them as hints, after the manual smoothing stroke.
+  const Session out = read_session(dir + "/out.autosculpt.json");
+  const auto strokes = out.frames.back().strokes();
+  int hinted = 0;
+  for (const Stroke* s : strokes) hinted += s->origin == Origin::Hint;
+  CHECK(hinted == static_cast<int>(hints["hints"].size()));
+  CHECK(strokes.size() == 3 + 1 + hints["hints"].size());
+  // The stroke went to the GPU as a partial update.
+  const json& gpu = hints["gpu"];
+  CHECK(gpu["last_partial_bytes"].get<double>() > 0);
+  CHECK(gpu["last_partial_bytes"].get<double>() < gpu["full_bytes"].get<double>());
+}
+
+TEST_CASE("the selection brush accepts only the hints it passes over and undo and redo take whole steps", "[select]") {
+  const std::string dir = viewer_test::scratch_dir("select");
+  const std::string session = copy_demo(dir);
+  std::string err;
+  // First the hints and where they are on screen.
+  write_text(dir + "/look.script", "wait_hints\ndump_hints " + dir + "/hints.json\n");
+  REQUIRE(run_viewer({session, "--script", dir + "/look.script", "--size", "480x360", "--hide-ui"}, &err, dir) == 0);
+  const json hints = read_json(dir + "/hints.json");
+  REQUIRE(hints["hints"].size() >= 2);
+  // A selection stroke along the visible samples of the first hint only.
+  std::string path;
+  for (const auto& s : hints["hints"][0]["samples"]) {
+    if (!s["visible"].get<bool>()) continue;
+    path += (path.empty() ? "" : ", ") + std::to_string(s["screen"][0].get<double>()) + " " +
+            std::to_string(s["screen"][1].get<double>());
+  }
+  REQUIRE(path.find(',') != std::string::npos);
+  // While the selection brush is down over the first hint, that hint turns blue.
+  std::string drag;
+  {
+    std::istringstream pts(path);
+    std::string pt;
+    bool first = true;
+    while (std::getline(pts, pt, ',')) {
+      drag += std::string(first ? "mouse down " : "mouse move ") + pt + "\n";
+      first = false;
+    }
+  }
+  write_text(dir + "/hover.script", "wait_hints\nbrush select\nradius 0.01\n" + drag + "screenshot " + dir +
+                                        "/hover.png\n");
+  REQUIRE(run_viewer({session, "--script", dir + "/hover.script", "--size", "480x360", "--hide-ui"}, &err, dir) == 0);
+  {
+    const Image hover = load_png(dir + "/hover.png");
+    json first_hint = hints;
+    first_hint["hints"] = json::array({hints["hints"][0]});
+    auto blue = [](const unsigned char* p) { return p[2] > 140 && p[2] > p[0] + 50 && p[2] > p[1] + 20; };
+    CHECK(fraction_at_hints(hover, first_hint, blue) > 0.6);
+    CHECK(fraction_at_hints(hover, first_hint, yellow) < 0.4);
+  }
+  write_text(dir + "/select.script",
+             "wait_hints\nbrush select\nradius 0.01\nstroke screen " + path + "\n"
+             "save " + dir + "/selected.autosculpt.json\n"
+             "key ctrl+z\nsave " + dir + "/undone.autosculpt.json\n"
+             "key ctrl+shift+z\nsave " + dir + "/redone.autosculpt.json\n"
+             "wait_hints\nkey a\nsave " + dir + "/all.autosculpt.json\n"
+             "key ctrl+z\nsave " + dir + "/all-undone.autosculpt.json\n");
+  REQUIRE(run_viewer({session, "--script", dir + "/select.script", "--size", "480x360", "--hide-ui"}, &err, dir) == 0);
+  INFO(err);
+  auto hinted = [](const std::string& path) {
+    int n = 0;
+    const Session session = read_session(path);  // the strokes point into it
+    for (const Stroke* s : session.frames.back().strokes()) n += s->origin == Origin::Hint;
+    return n;
+  };
+  const int selected = hinted(dir + "/selected.autosculpt.json");
+  CHECK(selected >= 1);
+  CHECK(selected < static_cast<int>(hints["hints"].size()));
+  CHECK(hinted(dir + "/undone.autosculpt.json") == 0);
+  CHECK(hinted(dir + "/redone.autosculpt.json") == selected);
+  const int all = hinted(dir + "/all.autosculpt.json");
+  CHECK(all > selected);
+  CHECK(hinted(dir + "/all-undone.autosculpt.json") == selected);  // accept-all is one step
+}
+
+TEST_CASE("frames, import and glTF export from a script", "[files]") {
+  const std::string dir = viewer_test::scratch_dir("files");
+  const std::string session = copy_demo(dir);
+  write_text(dir + "/tri.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 2 3 4\nf 3 1 4\n");
+  write_text(dir + "/files.script",
+             "tool none\n"
+             "add_frame copy 8\n"
+             "add_frame base 12\n"
+             "frame 0\n"
+             "frame 8\n"
+             "manipulate translate\n"
+             "mouse down 160 120\nmouse move 200 120\nmouse up 240 120\n"
+             "manipulate scale\n"
+             "mouse down 160 120\nmouse up 160 100\n"
+             "import " + dir + "/tri.obj\n"
+             "export " + dir + "/anim.glb\n"
+             "save\n"
+             "open " + dir + "/second.autosculpt.json\n"
+             "add_frame base 20\n"
+             "save\n");
+  write_text(dir + "/second.autosculpt.json", read_session_text(kDemo));
+  std::string err;
+  REQUIRE(run_viewer({session, "--script", dir + "/files.script", "--size", "320x240", "--hide-ui"}, &err, dir) == 0);
+  INFO(err);
+  const Session s = read_session(session);
+  REQUIRE(s.frames.size() == 5);
+  CHECK(s.frames[2].index == 8);
+  CHECK(s.frames[2].start.kind == StartShape::Kind::Copy);
+  CHECK(s.frames[2].start.copy_of == 4);
+  // The drags made a translation (sideways on screen: along the camera's right) and a scale up.
+  const auto manips = s.frames[2].manipulations();
+  REQUIRE(manips.size() == 2);
+  CHECK(manips[0]->op == ManipulationOp::Translate);
+  CHECK(manips[0]->translation.norm() > 0.1);
+  CHECK(std::abs(manips[0]->translation.z()) < 1e-9);  // the view's right vector is horizontal
+  CHECK(manips[1]->op == ManipulationOp::Scale);
+  CHECK(manips[1]->factor.x() > 1.0);
+  CHECK(s.frames[3].start.kind == StartShape::Kind::Base);
+  CHECK(s.frames[4].start.kind == StartShape::Kind::Mesh);
+  CHECK(s.frames[4].start_mesh->triangle_count() == 4);
+  std::ifstream glb(dir + "/anim.glb", std::ios::binary);
+  char magic[4] = {};
+  glb.read(magic, 4);
+  CHECK(std::string(magic, 4) == "glTF");
+  // Saved: no journal left.
+  CHECK_FALSE(viewer::read_journal(viewer::journal_path(session)));
+  // The second session was opened in the same run and got its own frame.
+  CHECK(read_session(dir + "/second.autosculpt.json").frames.size() == 3);
+}
+
+TEST_CASE("scale-free: a scene 1000 times larger looks the same and gets strokes 1000 times larger", "[scale]") {
+  const std::string dir = viewer_test::scratch_dir("scale");
+  std::string err;
+  std::vector<double> radius;
+  std::vector<Image> pictures;
+  for (double scale : {1.0, 1000.0}) {
+    // A lumpy sphere (not symmetric, so the picture depends on the camera).
+    std::ostringstream obj;
+    const int n = 24;
+    obj.precision(17);
+    for (int i = 0; i <= n; ++i)
+      for (int j = 0; j < n; ++j) {
+        const double th = 3.14159265358979 * i / n, ph = 2 * 3.14159265358979 * j / n;
+        const double r = scale * (1.0 + 0.15 * std::sin(3 * ph) * std::sin(th));
+        obj << "v " << r * std::sin(th) * std::cos(ph) << " " << 0.7 * r * std::sin(th) * std::sin(ph) << " "
+            << r * std::cos(th) << "\n";
+      }
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) {
+        const int a = i * n + j + 1, b = (i + 1) * n + j + 1, c = (i + 1) * n + (j + 1) % n + 1, d = i * n + (j + 1) % n + 1;
+        obj << "f " << a << " " << b << " " << c << "\nf " << a << " " << c << " " << d << "\n";
+      }
+    const std::string tag = scale == 1.0 ? "small" : "large";
+    write_text(dir + "/" + tag + ".obj", obj.str());
+    const std::string session = write_text(dir + "/" + tag + ".autosculpt.json",
+        R"({"format": "autosculpt.session", "version": 1, "meshes": {"body": {"uri": ")" + tag +
+        R"(.obj"}}, "base": "body", "frames": [{"index": 0, "start": "base", "operations": []}]})");
+    write_text(dir + "/" + tag + ".script", "tool none\nscreenshot " + dir + "/" + tag + ".png\n"
+               "brush draw\nradius 0.05\nstroke screen 180 150, 200 150, 220 150\nsave\n");
+    REQUIRE(run_viewer({session, "--script", dir + "/" + tag + ".script", "--size", "400x300", "--hide-ui"}, &err,
+                       dir) == 0);
+    INFO(err);
+    const Session s = read_session(session);
+    REQUIRE(s.frames[0].strokes().size() == 1);
+    radius.push_back(s.frames[0].strokes()[0]->radius);
+    pictures.push_back(load_png(dir + "/" + tag + ".png"));
+  }
+  CHECK(radius[1] / radius[0] == Approx(1000.0).epsilon(1e-6));
+  int differ = 0, shape = 0;
+  for (int y = 0; y < pictures[0].h; ++y)
+    for (int x = 0; x < pictures[0].w; ++x) {
+      const unsigned char *a = pictures[0].at(x, y), *b = pictures[1].at(x, y);
+      shape += !background(a);
+      bool d = false;
+      for (int k = 0; k < 3; ++k) d |= std::abs(a[k] - b[k]) > 8;
+      differ += d;
+    }
+  CHECK(shape > 5000);
+  CHECK(differ < 0.01 * shape);
+}
+
+TEST_CASE("onion skin shows the previous frame in grey when enabled", "[onion]") {
+  const std::string dir = viewer_test::scratch_dir("onion");
+  // Frame 4 is frame 0 moved to the right: its onion skin is where frame 0 was.
+  const std::string session = write_text(dir + "/moved.autosculpt.json", R"({
+  "format": "autosculpt.session", "version": 1,
+  "frames": [
+    {"index": 0, "start": "base", "operations": []},
+    {"index": 4, "start": {"copy": 0}, "operations": [
+      {"type": "manipulation", "id": 1, "op": "translate", "translation": [0, 1.5, 0]}]},
+    {"index": 8, "start": {"copy": 4}, "operations": [
+      {"type": "stroke", "id": 2, "brush": "smooth", "mode": "surface", "radius": 0.05, "origin": "interpolation",
+       "samples": [{"p": [1, 1.5, 0], "n": [1, 0, 0]}, {"p": [0.995, 1.5, 0.1], "n": [1, 0, 0]}]}]}
+  ]})");
+  write_text(dir + "/onion.script",
+             "tool none\n"
+             "frame 4\n"
+             "camera zoom -3\n"
+             "screenshot " + dir + "/off.png\n"
+             "onion on\n"
+             "screenshot " + dir + "/on.png\n"
+             "onion off\n"
+             "screenshot " + dir + "/off-again.png\n"
+             "frame 8\n"
+             "screenshot " + dir + "/interpolated.png\n"
+             "fps 10\nplay on\n"
+             "dump_hints " + dir + "/play-0.json\nsleep 200\n"
+             "dump_hints " + dir + "/play-1.json\nsleep 200\n"
+             "dump_hints " + dir + "/play-2.json\nsleep 200\n"
+             "dump_hints " + dir + "/play-3.json\nsleep 200\n"
+             "dump_hints " + dir + "/play-4.json\nplay off\n");
+  std::string err;
+  REQUIRE(run_viewer({session, "--script", dir + "/onion.script", "--size", "400x300", "--hide-ui"}, &err, dir) == 0);
+  INFO(err);
+  const Image off = load_png(dir + "/off.png"), on = load_png(dir + "/on.png"), again = load_png(dir + "/off-again.png");
+  int ghost = 0, changed_back = 0;
+  for (int y = 0; y < off.h; ++y)
+    for (int x = 0; x < off.w; ++x) {
+      if (background(off.at(x, y)) && greyish(on.at(x, y))) ++ghost;
+      for (int k = 0; k < 3; ++k) changed_back += off.at(x, y)[k] != again.at(x, y)[k];
+    }
+  INFO("ghost pixels " << ghost);
+  CHECK(ghost > 2000);
+  CHECK(changed_back == 0);  // the toggle turns it off again
+  // A frame made by interpolation (all its operations have that origin) is light purple.
+  const Image interp = load_png(dir + "/interpolated.png");
+  auto purple_share = [](const Image& im) {
+    int shape = 0, purple = 0;
+    for (int y = 0; y < im.h; ++y)
+      for (int x = 0; x < im.w; ++x) {
+        const unsigned char* p = im.at(x, y);
+        if (background(p)) continue;
+        ++shape;
+        purple += p[2] > p[1] + 15 && p[0] > p[1] + 5;
+      }
+    return shape ? static_cast<double>(purple) / shape : 0.0;
+  };
+  CHECK(purple_share(interp) > 0.8);
+  CHECK(purple_share(off) < 0.05);
+  // Playing at 10 fps over timeline 0..8 shows more than one keyframe within a second.
+  std::set<int> shown;
+  for (int i = 0; i < 5; ++i) shown.insert(read_json(dir + "/play-" + std::to_string(i) + ".json")["frame"].get<int>());
+  CHECK(shown.size() >= 2);
+}
+
+TEST_CASE("recorded pen events give the stroke its pressure and the mouse gives 1", "[tablet]") {
+  const std::string dir = viewer_test::scratch_dir("tablet");
+  const std::string session = copy_demo(dir);
+  write_text(dir + "/pen.script",
+             "tool none\n"
+             "brush draw\n"
+             "pen_axis 0 2048\n"
+             "pen down 200 150 512\n"
+             "pen move 210 152 1024\n"
+             "pen move 220 154 1536\n"
+             "pen move 230 156 2048\n"
+             "pen up 230 156\n"
+             "stroke screen 200 170, 210 172, 220 174\n"
+             "save " + dir + "/out.autosculpt.json\n"
+             "symmetry y\n"
+             "stroke screen 200 140, 210 142, 220 144\n"
+             "save " + dir + "/mirrored.autosculpt.json\n"
+             "undo\n"
+             "save " + dir + "/mirror-undone.autosculpt.json\n");
+  std::string err;
+  REQUIRE(run_viewer({session, "--script", dir + "/pen.script", "--size", "400x300", "--hide-ui"}, &err, dir) == 0);
+  INFO(err);
+  const Session out = read_session(dir + "/out.autosculpt.json");
+  const auto strokes = out.frames.back().strokes();
+  REQUIRE(strokes.size() == 5);
+  const Stroke& pen = *strokes[3];
+  REQUIRE(pen.samples.size() >= 3);
+  CHECK(pen.samples.front().pressure == Approx(0.25));
+  CHECK(pen.samples.back().pressure == Approx(1.0));
+  for (std::size_t i = 1; i < pen.samples.size(); ++i) CHECK(pen.samples[i].pressure >= pen.samples[i - 1].pressure);
+  for (const Sample& s : strokes[4]->samples) CHECK(s.pressure == 1.0);
+  // With Y symmetry a stroke is recorded with its mirror image, and one undo takes both.
+  const Session mirrored_session = read_session(dir + "/mirrored.autosculpt.json");
+  const auto mirrored = mirrored_session.frames.back().strokes();
+  REQUIRE(mirrored.size() == 7);
+  const Stroke &a = *mirrored[5], &b = *mirrored[6];
+  REQUIRE(a.samples.size() == b.samples.size());
+  for (std::size_t i = 0; i < a.samples.size(); ++i) {
+    CHECK(b.samples[i].p.y() == -a.samples[i].p.y());
+    CHECK(b.samples[i].p.x() == a.samples[i].p.x());
+  }
+  CHECK(read_session(dir + "/mirror-undone.autosculpt.json").frames.back().strokes().size() == 5);
+}
+
+#ifdef AUTOSCULPT_VIEWER_XI2
+TEST_CASE("the XInput2 module opens on a real X server, finds no tablet on Xvfb and leaves the mouse at 1", "[tablet]") {
+  Display* d = XOpenDisplay(nullptr);
+  REQUIRE(d != nullptr);
+  const Window w = XCreateSimpleWindow(d, DefaultRootWindow(d), 0, 0, 16, 16, 0, 0, 0);
+  XMapWindow(d, w);
+  XFlush(d);
+  viewer::TabletInput in;
+  viewer::Xi2Tablet tablet;
+  CHECK(viewer::Xi2Tablet::available());
+  CHECK_FALSE(tablet.open(w, in));  // Xvfb's pointers have no pressure valuator
+  CHECK(tablet.devices() == 0);
+  CHECK(tablet.poll(in) == 0);
+  CHECK(in.pressure() == 1.0);
+  XDestroyWindow(d, w);
+  XCloseDisplay(d);
+}
+#endif
+
+TEST_CASE("the interactive viewer takes real X input: a mouse drag sculpts, A accepts the hints", "[gui]") {
+  REQUIRE(std::system("command -v xdotool >/dev/null") == 0);  // scripts/install-deps.sh installs it
+  const std::string dir = viewer_test::scratch_dir("gui");
+  const std::string session = copy_demo(dir);
+  const std::string journal = viewer::journal_path(session);
+  const pid_t pid = fork();
+  REQUIRE(pid >= 0);
+  if (pid == 0) {
+    if (!freopen((dir + "/gui-stderr.txt").c_str(), "w", stderr)) _exit(127);
+    execl(AUTOSCULPT_VIEWER, AUTOSCULPT_VIEWER, session.c_str(), "--size", "800x600", "--autosave", "0",
+          static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  auto sh = [&](const std::string& cmd) { return std::system(cmd.c_str()); };
+  auto records = [&]() -> std::vector<viewer::JournalRecord> {
+    try {
+      auto j = viewer::read_journal(journal);
+      return j ? j->records : std::vector<viewer::JournalRecord>{};
+    } catch (...) {
+      return {};
+    }
+  };
+  auto wait_for = [&](std::size_t n) {
+    for (int i = 0; i < 500 && records().size() < n; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    return records().size();
+  };
+  const std::string wid = dir + "/window.txt";
+  const bool found = sh("timeout 20 xdotool search --sync --name 'autosculpt viewer' | head -1 > '" + wid + "'") == 0;
+  std::string w;
+  std::ifstream(wid) >> w;
+  if (!found || w.empty()) {
+    kill(pid, SIGKILL);
+    waitpid(pid, nullptr, 0);
+    FAIL("the viewer's window did not appear");
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(2500));  // hints computed meanwhile
+  // A drag over the shape (the canvas is right of the tools panel, above the timeline).
+  sh("xdotool windowfocus --sync " + w + " mousemove --window " + w + " 530 230");
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  sh("xdotool mousedown 1");
+  for (int x = 540; x <= 600; x += 10) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    sh("xdotool mousemove --window " + w + " " + std::to_string(x) + " 236");
+  }
+  sh("xdotool mouseup 1");
+  const std::size_t after_drag = wait_for(1);
+  // A accepts the hints once the worker has recomputed them after the stroke
+  // (before that there is nothing to accept and A does nothing): press until it takes.
+  std::size_t after_a = after_drag;
+  for (int attempt = 0; attempt < 12 && after_a == after_drag; ++attempt) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+    sh("xdotool key --window " + w + " a");
+    for (int i = 0; i < 50 && (after_a = records().size()) == after_drag; ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  after_a = records().size();
+  kill(pid, SIGKILL);
+  waitpid(pid, nullptr, 0);
+  const auto r = records();
+  REQUIRE(after_drag == 1);
+  REQUIRE(r.size() == after_a);
+  REQUIRE(r.size() >= 2);
+  const Stroke& manual = std::get<Stroke>(*r[0].op);
+  CHECK(manual.origin == Origin::Manual);
+  CHECK(manual.brush == BrushType::Clay);
+  CHECK(manual.samples.size() >= 3);
+  for (std::size_t i = 1; i < r.size(); ++i) CHECK(std::visit([](const auto& o) { return o.origin; }, *r[i].op) == Origin::Hint);
+}
+
+TEST_CASE("the interactive viewer offers recovery of an unfinished session; Enter recovers", "[gui]") {
+  REQUIRE(std::system("command -v xdotool >/dev/null") == 0);
+  const std::string dir = viewer_test::scratch_dir("gui-recover");
+  const std::string session = copy_demo(dir);
+  // An unfinished session: two strokes journalled, then the script fails.
+  write_text(dir + "/two.script", "tool none\nstroke screen 180 150, 200 150, 220 150\n"
+                                  "stroke screen 180 170, 200 170, 220 170\nframe 99\n");
+  std::string err;
+  REQUIRE(run_viewer({session, "--script", dir + "/two.script", "--size", "400x300", "--hide-ui"}, &err, dir) == 2);
+  REQUIRE(viewer::read_journal(viewer::journal_path(session))->records.size() == 2);
+  const std::string log = dir + "/gui-stderr.txt";
+  const pid_t pid = fork();
+  REQUIRE(pid >= 0);
+  if (pid == 0) {
+    if (!freopen(log.c_str(), "w", stderr)) _exit(127);
+    execl(AUTOSCULPT_VIEWER, AUTOSCULPT_VIEWER, session.c_str(), "--size", "800x600", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  const std::string wid = dir + "/window.txt";
+  const bool found =
+      std::system(("timeout 20 xdotool search --sync --name 'autosculpt viewer' | head -1 > '" + wid + "'").c_str()) == 0;
+  std::string w;
+  std::ifstream(wid) >> w;
+  auto stderr_text = [&] {
+    std::ifstream in(log);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  };
+  bool recovered = false;
+  for (int attempt = 0; found && !w.empty() && attempt < 10 && !recovered; ++attempt) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(700));
+    // Held for a few frames: ImGui 1.86 reads the key state once per frame.
+    std::system(("xdotool windowfocus --sync " + w + " keydown --window " + w + " Return sleep 0.15 keyup --window " + w +
+                 " Return").c_str());
+    for (int i = 0; i < 25 && !recovered; ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      recovered = stderr_text().find("recovered 2 operations") != std::string::npos;
+    }
+  }
+  kill(pid, SIGKILL);
+  waitpid(pid, nullptr, 0);
+  INFO(stderr_text());
+  CHECK(recovered);
+  // The journal is kept (now continued by the recovered session), still with both strokes.
+  CHECK(viewer::read_journal(viewer::journal_path(session))->records.size() == 2);
+}
+
+TEST_CASE("bad input: clear error, exit 2, nothing lost", "[bad_input]") {
+  const std::string dir = viewer_test::scratch_dir("bad_input");
+  std::string err;
+  CHECK(run_viewer({dir + "/missing.autosculpt.json", "--screenshot", dir + "/x.png"}, &err, dir) == 2);
+  CHECK(err.find("missing.autosculpt.json") != std::string::npos);
+  const std::string broken = write_text(dir + "/broken.autosculpt.json", "{\"format\": \"autosculpt.session\", ");
+  CHECK(run_viewer({broken, "--screenshot", dir + "/x.png"}, &err, dir) == 2);
+  CHECK(err.find("broken.autosculpt.json") != std::string::npos);
+  const std::string session = copy_demo(dir);
+  write_text(dir + "/bad.script", "brush clay\nstroke screen 1 2\n");
+  CHECK(run_viewer({session, "--script", dir + "/bad.script"}, &err, dir) == 2);
+  CHECK(err.find("bad.script:2:") != std::string::npos);
+  CHECK(run_viewer({session, "--frames", "zero"}, &err, dir) == 2);
+  {  // No display at all: a clear message, exit 2.
+    const std::string cmd = std::string("env -u DISPLAY '") + AUTOSCULPT_VIEWER + "' '" + session + "' --screenshot '" +
+                            dir + "/x.png' 2>'" + dir + "/nodisplay.txt'";
+    const int status = std::system(cmd.c_str());
+    CHECK(WIFEXITED(status));
+    CHECK(WEXITSTATUS(status) == 2);
+    std::ifstream in(dir + "/nodisplay.txt");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    CHECK(ss.str().find("xvfb-run") != std::string::npos);
+  }
+  CHECK(std::system(("test ! -e '" + dir + "/x.png'").c_str()) == 0);
+  // An action that fails mid-script: exit 2 naming the line; the strokes before it are in the journal.
+  write_text(dir + "/fails.script", "tool none\nstroke screen 180 150, 200 150, 220 150\nframe 99\n");
+  CHECK(run_viewer({session, "--script", dir + "/fails.script", "--size", "400x300", "--hide-ui"}, &err, dir) == 2);
+  CHECK(err.find("fails.script:3:") != std::string::npos);
+  const auto j = viewer::read_journal(viewer::journal_path(session));
+  REQUIRE(j);
+  CHECK(j->records.size() == 1);
+  // The next headless start refuses to run over an unrecovered journal.
+  CHECK(run_viewer({session, "--screenshot", dir + "/y.png"}, &err, dir) == 2);
+  CHECK(err.find("--recover") != std::string::npos);
+  CHECK(viewer::read_journal(viewer::journal_path(session))->records.size() == 1);
+}
+
+TEST_CASE("kill -9 mid-script: recovery restores every completed stroke", "[recovery]") {
+  // Without autosave (all in the journal), and with autosaves that restart the
+  // journal on the autosave every few strokes.
+  const bool autosave = GENERATE(false, true);
+  const std::string dir = viewer_test::scratch_dir(autosave ? "recovery-autosave" : "recovery");
+  const std::string session = copy_demo(dir);
+  std::string script = "tool none\nbrush clay\nradius 0.04\n";
+  for (int i = 0; i < 12; ++i) {
+    const int y = 104 + 8 * i;
+    script += "stroke screen 170 " + std::to_string(y) + ", 190 " + std::to_string(y + 2) + ", 210 " +
+              std::to_string(y + 4) + ", 230 " + std::to_string(y + 6) + "\nsleep 150\n";
+  }
+  write_text(dir + "/long.script", script);
+  const std::string journal = viewer::journal_path(session);
+
+  const pid_t pid = fork();
+  REQUIRE(pid >= 0);
+  if (pid == 0) {
+    const std::string log = dir + "/killed-stderr.txt";
+    if (!freopen(log.c_str(), "w", stderr)) _exit(127);
+    execl(AUTOSCULPT_VIEWER, AUTOSCULPT_VIEWER, session.c_str(), "--script", (dir + "/long.script").c_str(), "--size",
+          "400x300", "--hide-ui", "--autosave", autosave ? "0.25" : "0", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // Completed strokes on disk: those in the journal's base file beyond the
+  // original session's, plus the journal's records.
+  const std::size_t original = read_session(kDemo).frames.back().strokes().size();
+  auto completed_on_disk = [&]() -> std::size_t {
+    try {
+      const auto j = viewer::read_journal(journal);
+      if (!j) return 0;
+      std::size_t n = j->records.size();
+      if (j->base != "session")
+        n += read_session(viewer::base_path(session, j->base)).frames.back().strokes().size() - original;
+      return n;
+    } catch (...) {
+      return 0;  // caught between two atomic renames: look again
+    }
+  };
+  // Wait for a few completed strokes, then kill without warning.
+  std::size_t seen = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  while (std::chrono::steady_clock::now() - t0 < std::chrono::seconds(120)) {
+    seen = std::max(seen, completed_on_disk());
+    if (seen >= 5) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  kill(pid, SIGKILL);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  REQUIRE(WIFSIGNALED(status));
+  REQUIRE(seen >= 5);
+  const auto j = viewer::read_journal(journal);
+  REQUIRE(j);
+  CHECK((j->base != "session") == autosave);
+  const std::size_t completed = completed_on_disk();
+  CHECK(completed >= seen);
+  CHECK(completed < 12);  // killed mid-script
+
+  // Recover and save.
+  write_text(dir + "/save.script", "tool none\nsave\n");
+  std::string err;
+  REQUIRE(run_viewer({session, "--recover", "--script", dir + "/save.script", "--size", "400x300", "--hide-ui"}, &err,
+                     dir) == 0);
+  INFO(err);
+  CHECK(err.find("recovered " + std::to_string(j->records.size()) + " operations") != std::string::npos);
+  const Session rec = read_session(session);
+  const Session orig = read_session(kDemo);
+  const auto before = orig.frames.back().strokes();
+  const auto after = rec.frames.back().strokes();
+  REQUIRE(after.size() == before.size() + completed);
+  // The journal's strokes are the last ones, sample for sample.
+  const std::size_t from_journal = j->records.size();
+  for (std::size_t i = 0; i < from_journal; ++i) {
+    const Stroke& want = std::get<Stroke>(*j->records[i].op);
+    const Stroke& got = *after[after.size() - from_journal + i];
+    CHECK(got.id == want.id);
+    REQUIRE(got.samples.size() == want.samples.size());
+    for (std::size_t k = 0; k < got.samples.size(); ++k) CHECK(got.samples[k].p == want.samples[k].p);
+  }
+  // And they are the strokes an uninterrupted run makes: run the whole script on a fresh copy.
+  const std::string dir2 = viewer_test::scratch_dir(autosave ? "recovery-full-autosave" : "recovery-full");
+  const std::string session2 = copy_demo(dir2);
+  std::string full = script + "save " + dir2 + "/full.autosculpt.json\n";
+  for (std::size_t p = full.find("sleep 150\n"); p != std::string::npos; p = full.find("sleep 150\n")) full.erase(p, 10);
+  write_text(dir2 + "/full.script", full);
+  REQUIRE(run_viewer({session2, "--script", dir2 + "/full.script", "--size", "400x300", "--hide-ui"}, &err, dir2) == 0);
+  const Session whole = read_session(dir2 + "/full.autosculpt.json");
+  const auto all = whole.frames.back().strokes();
+  REQUIRE(all.size() >= before.size() + completed);
+  for (std::size_t i = 0; i < completed; ++i) {
+    const Stroke& a = *all[before.size() + i];
+    const Stroke& b = *after[before.size() + i];
+    REQUIRE(a.samples.size() == b.samples.size());
+    for (std::size_t k = 0; k < a.samples.size(); ++k) CHECK(a.samples[k].p == b.samples[k].p);
+  }
+  // Saving removed the journal and the autosave: nothing left to recover.
+  CHECK_FALSE(viewer::read_journal(journal));
+  CHECK(std::system(("ls '" + dir + "' | grep -q autosave-").c_str()) != 0);
+}
