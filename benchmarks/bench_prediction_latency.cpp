@@ -21,7 +21,7 @@
 // configuration (every sample a graph node, the confidences as Ceres
 // parameters, Ceres' default solver options, automatic differentiation), run
 // in the same process so that the speed-up is a ratio. It replays only the
-// first few updates of the sequence (it is slow).
+// first three updates of the sequence, at 500 and 2,000 samples (it is slow).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -161,11 +161,11 @@ void run_updates(benchmark::State& state, const BrushPredictorOptions& options, 
 }
 
 void BM_Update(benchmark::State& state) { run_updates(state, BrushPredictorOptions{}, 1000); }
-void BM_Update_Reference(benchmark::State& state) { run_updates(state, reference_options(), 4); }
+void BM_Update_Reference(benchmark::State& state) { run_updates(state, reference_options(), 3); }
 
 }  // namespace
 
 BENCHMARK(BM_Update)->Arg(500)->Arg(2000)->Arg(5000)->UseManualTime()->Iterations(3)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_Update_Reference)->Arg(500)->Arg(2000)->Arg(5000)->UseManualTime()->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Update_Reference)->Arg(500)->Arg(2000)->UseManualTime()->Iterations(1)->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();

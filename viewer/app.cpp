@@ -650,7 +650,7 @@ void App::update_selection_hover() {
   const Suggestion* s = suggestions_.active();
   if (!s) return;
   selected_.assign(s->strokes.size(), false);
-  for (std::size_t i : strokes_under(*s, gesture_.stroke)) selected_[i] = true;
+  for (std::size_t i : select_by_stroke(*s, gesture_.stroke)) selected_[i] = true;
 }
 
 void App::pointer_up(double x, double y, int button) {
@@ -680,7 +680,7 @@ void App::finish_gesture(double x, double y) {
       // The selection brush accepts the hinted strokes it passed over.
       const Suggestion* s = suggestions_.active();
       if (!s || s->frame != doc_->current_frame()) return;
-      const std::vector<std::size_t> picked = strokes_under(*s, g.stroke);
+      const std::vector<std::size_t> picked = select_by_stroke(*s, g.stroke);
       if (picked.empty()) return;
       const Suggestion copy = *s;
       suggestions_ = SuggestionSet();

@@ -81,7 +81,7 @@ SuggestionResult SuggestionWorker::predict_across(const SuggestionRequest& r) {
     return res;
   }
   if (r.tool != Tool::BrushHintAcross) {
-    res.error = std::string(tool_name(r.tool)) + " is not in this build";
+    res.error = std::string(to_string(r.tool)) + " is not in this build";
     return res;
   }
   if (r.frame_pos == 0) {
@@ -92,12 +92,12 @@ SuggestionResult SuggestionWorker::predict_across(const SuggestionRequest& r) {
   const int index = r.session->frames[static_cast<std::size_t>(r.frame_pos)].index;
   PredictOptions o;
   o.method = r.method;
-  Suggestion best = to_suggestion(predict(*r.session, index, o), r.frame_pos, r.tool);
+  Suggestion best = suggestion_from_hints(predict(*r.session, index, o), r.frame_pos, r.tool);
   best.score = 1.0;
   if (!best.empty()) res.suggestions.alternatives.push_back(std::move(best));
   if (r.method != "identity") {
     o.method = "identity";
-    Suggestion alt = to_suggestion(predict(*r.session, index, o), r.frame_pos, r.tool);
+    Suggestion alt = suggestion_from_hints(predict(*r.session, index, o), r.frame_pos, r.tool);
     alt.score = 0.5;
     if (!alt.empty()) res.suggestions.alternatives.push_back(std::move(alt));
   }

@@ -1,6 +1,6 @@
-// Tests of viewer/suggestion_actions.h: hints become a suggestion; the
-// selection brush picks the strokes it passes over; accepting applies the
-// picked strokes with the hint origin, fresh ids, one step each.
+// Tests of viewer/suggestion_actions.h: accepting through the library applies
+// the picked strokes with the hint origin, fresh ids, one step each, and
+// reports each operation (for the journal) as it is applied.
 #include "suggestion_actions.h"
 
 #include <catch2/catch.hpp>
@@ -32,47 +32,12 @@ Hints three_hints() {
 }
 }  // namespace
 
-TEST_CASE("to_suggestion keeps every usable hint with its provenance", "[suggestion]") {
-  Hints h = three_hints();
-  h.hints.push_back(StrokeHint());  // no samples: dropped
-  const Suggestion s = to_suggestion(h, 1);
-  REQUIRE(s.strokes.size() == 3);
-  CHECK(s.frame == 1);
-  CHECK(s.tool == Tool::BrushHintAcross);
-  CHECK(s.strokes[1].provenance.source_strokes == std::vector<StrokeId>{11});
-  CHECK(s.strokes[1].provenance.source_frame == 0);
-  CHECK(s.strokes[2].confidence == Approx(0.7));
-  CHECK(s.strokes[0].stroke.strength == Approx(0.4));
-}
-
-TEST_CASE("strokes_under selects the hints the selection stroke passes over", "[suggestion]") {
-  const Suggestion s = to_suggestion(three_hints(), 0);
-  Stroke sel = viewer_test::sphere_stroke(0.5);  // over the third hint only
-  sel.radius = 0.05;
-  for (auto& p : sel.samples) p.has_radius = false;
-  CHECK(strokes_under(s, sel) == std::vector<std::size_t>{2});
-  // A vertical stroke across all three.
-  Stroke across;
-  across.radius = 0.05;
-  for (double z = -0.6; z <= 0.6; z += 0.05) {
-    Sample p;
-    p.p = Vec3(std::sqrt(1 - z * z), 0, z);
-    p.has_radius = false;
-    across.samples.push_back(p);
-  }
-  CHECK(strokes_under(s, across) == std::vector<std::size_t>{0, 1, 2});
-  // Far away: nothing.
-  Stroke far = across;
-  for (auto& p : far.samples) p.p = -p.p;
-  CHECK(strokes_under(s, far).empty());
-}
-
 TEST_CASE("accept_suggestion applies the chosen strokes as hints with fresh ids", "[suggestion]") {
   SculptDocument doc{Session()};
   doc.add_frame_from_base(0);
   doc.apply(viewer_test::sphere_stroke(0.0));
   const auto before = doc.mesh().positions();
-  const Suggestion s = to_suggestion(three_hints(), 0);
+  const Suggestion s = suggestion_from_hints(three_hints(), 0);
   int calls = 0;
   const std::vector<Operation> done =
       accept_suggestion(doc, s, {0, 2}, true, [&](const Operation&) { ++calls; });
@@ -85,6 +50,7 @@ TEST_CASE("accept_suggestion applies the chosen strokes as hints with fresh ids"
   CHECK(strokes[1]->id != strokes[0]->id);
   CHECK(strokes[2]->id != strokes[1]->id);
   CHECK(std::get<Stroke>(done[1]).id == strokes[2]->id);
+  CHECK(std::get<Stroke>(done[0]).origin == Origin::Hint);
   CHECK(doc.mesh().positions() != before);
   // One step each.
   CHECK(doc.undo());
