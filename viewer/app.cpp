@@ -328,7 +328,7 @@ void App::add_frame(const std::string& start, int index, int source_index) {
   r.start = start;
   if (start == "base") {
     doc_->add_frame_from_base(index);
-  } else if (start == "copy") {
+  } else if (start == "copy" || start == "manipulation") {
     if (source_index < 0) {
       const int pos = doc_->current_frame();
       if (pos < 0) throw Error("add_frame copy: no frame to copy");
@@ -337,9 +337,14 @@ void App::add_frame(const std::string& start, int index, int source_index) {
     doc_->add_frame_copy(index, source_index);
     r.copy_of = source_index;
   } else {
-    throw Error("add_frame " + start + ": the manipulation hint tool is not in this build");
+    throw Error("add_frame " + start + ": the start is base, copy or manipulation");
   }
+  r.start = start == "base" ? "base" : "copy";  // the hint's manipulations are journalled as operations
   journal_append(r);
+  if (start == "manipulation") {
+    doc_->set_current_frame(doc_->session().find_frame(index));
+    manipulation_pending_ = index;
+  }
   ++epoch_;  // frame positions shifted
   unsaved_ = true;
   suggestions_ = SuggestionSet();
@@ -418,6 +423,17 @@ void App::set_autocomplete(std::optional<Tool> tool) {
 
 void App::request_suggestions() {
   ++generation_;
+  if (worker_ && manipulation_pending_) {
+    SuggestionRequest r;
+    r.session = std::make_shared<const Session>(doc_->session());
+    r.frame_pos = doc_->session().find_frame(*manipulation_pending_);
+    r.tool = Tool::ManipulationHint;
+    r.generation = generation_;
+    worker_->request(std::move(r));
+    suggestion_status_ = "computing the manipulation hint...";
+    return;
+  }
+  manipulation_pending_.reset();
   if (!worker_ || !tools.autocomplete || doc_->current_frame() < 0) {
     suggestions_ = SuggestionSet();
     suggestion_status_ = tools.autocomplete ? "" : "autocomplete off";
@@ -437,6 +453,27 @@ void App::poll_suggestions() {
   if (!worker_) return;
   std::optional<SuggestionResult> r = worker_->take();
   if (!r || r->generation != generation_) return;  // stale: the document changed since
+  if (manipulation_pending_) {
+    const int index = *manipulation_pending_;
+    manipulation_pending_.reset();
+    const Suggestion* s = r->suggestions.active();
+    if (!s || s->manipulations.empty()) {
+      status_ = "added frame " + std::to_string(index) + " as a copy (" +
+                (r->error.empty() ? std::string("no manipulation hint") : r->error) + ")";
+      request_suggestions();
+    } else {
+      const Suggestion hint = *s;
+      try {
+        accept_indices(hint, {}, true);  // journals each manipulation; asks for the next suggestion
+      } catch (const std::exception& e) {
+        status_ = std::string("manipulation hint not applied: ") + e.what();
+        return;
+      }
+      status_ = "added frame " + std::to_string(index) + " from the manipulation hint (" +
+                std::to_string(hint.manipulations.size()) + " manipulations)";
+    }
+    return;
+  }
   suggestions_ = std::move(r->suggestions);
   last_suggestion_ms_ = r->elapsed_ms;
   selected_.assign(suggestions_.active() ? suggestions_.active()->strokes.size() : 0, false);
@@ -444,8 +481,9 @@ void App::poll_suggestions() {
   if (!r->error.empty()) suggestion_status_ = r->error;
   else if (suggestions_.empty()) suggestion_status_ = "no suggestion";
   else {
-    std::snprintf(buf, sizeof buf, "%zu hinted strokes, alternative %zu of %zu (%.0f ms)",
-                  suggestions_.active()->strokes.size(), suggestions_.current + 1, suggestions_.alternatives.size(),
+    std::snprintf(buf, sizeof buf, "%zu hinted strokes, %zu manipulations, alternative %zu of %zu (%.0f ms)",
+                  suggestions_.active()->strokes.size(), suggestions_.active()->manipulations.size(),
+                  suggestions_.current + 1, suggestions_.alternatives.size(),
                   r->elapsed_ms);
     suggestion_status_ = buf;
   }

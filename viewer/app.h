@@ -156,6 +156,10 @@ private:
   void preview_segment();
   void cancel_preview();
 
+  // Timeline index of a frame added "from the manipulation hint" whose hint
+  // the worker is computing; applied when the result arrives.
+  std::optional<int> manipulation_pending_;
+
   std::optional<JournalContents> recovery_;
   std::string recovery_text_;
 

@@ -3,13 +3,14 @@
 #include <chrono>
 #include <exception>
 
+#include "autosculpt/autocomplete/manipulation_hint.h"
 #include "autosculpt/predict/predictor.h"
 #include "suggestion_actions.h"
 
 namespace autosculpt::viewer {
 
 SuggestionWorker::SuggestionWorker(Compute compute)
-    : compute_(compute ? std::move(compute) : Compute(&SuggestionWorker::predict_across)),
+    : compute_(compute ? std::move(compute) : Compute(&SuggestionWorker::compute)),
       thread_([this] { run(); }) {}
 
 SuggestionWorker::~SuggestionWorker() {
@@ -103,6 +104,39 @@ SuggestionResult SuggestionWorker::predict_across(const SuggestionRequest& r) {
   }
   res.elapsed_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return res;
+}
+
+namespace {
+bool valid_frame(const SuggestionRequest& r) {
+  return r.session && r.frame_pos >= 0 && r.frame_pos < static_cast<int>(r.session->frames.size());
+}
+double ms_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+}  // namespace
+
+SuggestionResult SuggestionWorker::manipulation(const SuggestionRequest& r) {
+  SuggestionResult res;
+  if (!valid_frame(r)) {
+    res.error = "no frame to suggest for";
+    return res;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  Session s = *r.session;  // the hint needs resolved start meshes
+  s.resolve_meshes();
+  ManipulationHintResult h = manipulation_hint(s, r.frame_pos);
+  if (h.suggestion.empty())
+    res.error = h.frames_used < 2 ? "manipulation hint: needs two earlier frames" : "manipulation hint: nothing moves";
+  else res.suggestions.alternatives.push_back(std::move(h.suggestion));
+  res.elapsed_ms = ms_since(t0);
+  return res;
+}
+
+SuggestionResult SuggestionWorker::compute(const SuggestionRequest& r) {
+  switch (r.tool) {
+    case Tool::ManipulationHint: return manipulation(r);
+    default: return predict_across(r);
+  }
 }
 
 }  // namespace autosculpt::viewer

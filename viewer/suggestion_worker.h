@@ -35,7 +35,7 @@ struct SuggestionResult {
 
 class SuggestionWorker {
 public:
-  /// The function computing a request (the predictor by default; tests inject
+  /// The function computing a request (compute() by default; tests inject
   /// slow or failing ones).
   using Compute = std::function<SuggestionResult(const SuggestionRequest&)>;
   explicit SuggestionWorker(Compute compute = {});
@@ -56,6 +56,10 @@ public:
   /// request's frame from the frame before it, as the ranked alternatives
   /// `method` first, then the identity baseline (cheap) as an alternative.
   static SuggestionResult predict_across(const SuggestionRequest& r);
+  /// The manipulation hint (manipulation_hint.h) for the request's frame.
+  static SuggestionResult manipulation(const SuggestionRequest& r);
+  /// The request's tool: one of the above (the default computation).
+  static SuggestionResult compute(const SuggestionRequest& r);
 
 private:
   Compute compute_;

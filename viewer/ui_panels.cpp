@@ -156,7 +156,7 @@ void tools_panel(App& app) {
         {"workflow clone", Tool::Clone},                     {"interpolation", Tool::Interpolation}};
     if (ImGui::RadioButton("off", !t.autocomplete)) act([&] { app.set_autocomplete(std::nullopt); });
     for (const auto& [name, tool] : tools) {
-      const bool available = tool == Tool::BrushHintAcross;
+      const bool available = tool == Tool::BrushHintAcross || tool == Tool::ManipulationHint;
       if (!available) ImGui::BeginDisabled();
       if (ImGui::RadioButton(name, t.autocomplete == tool)) act([&] { app.set_autocomplete(tool); });
       if (!available) {
@@ -207,10 +207,9 @@ void timeline_panel(App& app) {
     act([&] { app.add_frame("copy", new_index, -1); });
   }
   ImGui::SameLine();
-  ImGui::BeginDisabled();
-  ImGui::Button("add from manipulation hint");
-  ImGui::EndDisabled();
-  disabled_note("needs the manipulation hint tool (not in this build yet)");
+  if (ImGui::Button("add from manipulation hint")) {
+    act([&] { app.add_frame("manipulation", new_index, -1); });
+  }
 
   ImGui::Checkbox("play", &app.timeline.playing);
   ImGui::SameLine();

@@ -330,6 +330,48 @@ TEST_CASE("frames, import and glTF export from a script", "[files]") {
   CHECK(read_session(dir + "/second.autosculpt.json").frames.size() == 3);
 }
 
+TEST_CASE("add frame from the manipulation hint repeats the frames' constant motion", "[manipulation]") {
+  const std::string dir = viewer_test::scratch_dir("manipulation");
+  const std::string session = copy_demo(dir);
+  // Frames 8 and 12 copy the frame before and move it by the same drag: a
+  // constant velocity, so the hint for frame 16 is that translation again.
+  const std::string drag = "manipulate translate\nmouse down 160 120\nmouse move 190 120\nmouse up 220 120\n";
+  write_text(dir + "/m.script", "tool none\nadd_frame copy 8\nframe 8\n" + drag + "add_frame copy 12\nframe 12\n" + drag +
+                                    "add_frame manipulation 16\nwait_hints\nsave\n");
+  std::string err;
+  REQUIRE(run_viewer({session, "--script", dir + "/m.script", "--size", "320x240", "--hide-ui"}, &err, dir) == 0);
+  INFO(err);
+  const Session s = read_session(session);
+  REQUIRE(s.frames.size() == 5);
+  REQUIRE(s.frames[3].manipulations().size() == 1);
+  const Vec3 step = s.frames[3].manipulations()[0]->translation;
+  REQUIRE(step.norm() > 0.05);
+  CHECK((s.frames[2].manipulations()[0]->translation - step).norm() < 1e-9 * step.norm() + 1e-12);
+  CHECK(s.frames[4].index == 16);
+  CHECK(s.frames[4].start.kind == StartShape::Kind::Copy);
+  CHECK(s.frames[4].start.copy_of == 12);
+  // The hint's motion, as manipulations with the hint origin; their composed
+  // map moves the frame's start by `step` (any pivot: a pure translation).
+  const auto manips = s.frames[4].manipulations();
+  REQUIRE_FALSE(manips.empty());
+  Eigen::Affine3d map = Eigen::Affine3d::Identity();
+  const auto& pts = s.frames[4].start_mesh->positions;
+  Vec3 c = Vec3::Zero(), lo = pts[0], hi = pts[0];
+  for (const Vec3& p : pts) {
+    c += p / static_cast<double>(pts.size());
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  const double size = (hi - lo).norm();
+  for (const Manipulation* m : manips) {
+    CHECK(m->origin == Origin::Hint);
+    map = m->transform(map * c) * map;
+  }
+  for (const Vec3& p : {c, Vec3(c + Vec3(size, 0, 0)), Vec3(c + Vec3(0, 0, size))})
+    CHECK((map * p - (p + step)).norm() < 1e-6 * size);
+  CHECK(s.frames[4].strokes().empty());
+}
+
 TEST_CASE("scale-free: a scene 1000 times larger looks the same and gets strokes 1000 times larger", "[scale]") {
   const std::string dir = viewer_test::scratch_dir("scale");
   std::string err;
