@@ -444,6 +444,7 @@ void App::request_suggestions() {
   r.frame_pos = doc_->current_frame();
   r.tool = *tools.autocomplete;
   r.method = opt_.method;
+  r.inbetweens = timeline.inbetweens;
   r.generation = generation_;
   worker_->request(std::move(r));
   suggestion_status_ = "computing...";
@@ -475,11 +476,20 @@ void App::poll_suggestions() {
     return;
   }
   suggestions_ = std::move(r->suggestions);
+  interpolation_ = std::move(r->interpolation);
+  interpolation_generation_ = r->generation;
   last_suggestion_ms_ = r->elapsed_ms;
   selected_.assign(suggestions_.active() ? suggestions_.active()->strokes.size() : 0, false);
   char buf[160];
   if (!r->error.empty()) suggestion_status_ = r->error;
-  else if (suggestions_.empty()) suggestion_status_ = "no suggestion";
+  else if (interpolation_) {
+    const auto& f = doc_->session().frames;
+    std::snprintf(buf, sizeof buf, "%zu in-betweens of frames %d and %d ready (%s workflow, %.0f ms): A adds them",
+                  interpolation_->frames.size(), f[static_cast<std::size_t>(interpolation_->pos_a)].index,
+                  f[static_cast<std::size_t>(interpolation_->pos_b)].index,
+                  std::string(to_string(interpolation_->method)).c_str(), r->elapsed_ms);
+    suggestion_status_ = buf;
+  } else if (suggestions_.empty()) suggestion_status_ = "no suggestion";
   else {
     std::snprintf(buf, sizeof buf, "%zu hinted strokes, %zu manipulations, alternative %zu of %zu (%.0f ms)",
                   suggestions_.active()->strokes.size(), suggestions_.active()->manipulations.size(),
@@ -505,7 +515,45 @@ void App::wait_hints() {
   poll_suggestions();
 }
 
+void App::accept_interpolation() {
+  const InterpolationSuggestion in = std::move(*interpolation_);
+  interpolation_.reset();
+  const Keyframe& a = doc_->session().frames[static_cast<std::size_t>(in.pos_a)];
+  const int ia = a.index, ib = doc_->session().frames[static_cast<std::size_t>(in.pos_b)].index;
+  // The in-betweens replay on A's shape (workflow) or on A's start (deformation).
+  std::string start = "copy";
+  int source = ia;
+  if (in.method == InterpolationMethod::Deformation) {
+    if (a.start.kind == StartShape::Kind::Base) start = "base";
+    else if (a.start.kind == StartShape::Kind::Copy) source = a.start.copy_of;
+    else throw Error("interpolation: frame " + std::to_string(ia) +
+                     " starts from an imported mesh; the viewer adds in-betweens only on base or copied starts");
+  }
+  const int n = static_cast<int>(in.frames.size());
+  for (int k = 0; k < n; ++k) {
+    const int index = ia + static_cast<int>(std::lround(static_cast<double>(k + 1) * (ib - ia) / (n + 1)));
+    add_frame(start, index, start == "copy" ? source : -1);
+    Suggestion one;  // one operation at a time: the replay's order mixes strokes and manipulations
+    one.tool = Tool::Interpolation;
+    one.frame = doc_->session().find_frame(index);
+    for (const Operation& op : in.frames[static_cast<std::size_t>(k)].operations) {
+      one.strokes.clear();
+      one.manipulations.clear();
+      if (const auto* st = std::get_if<Stroke>(&op)) one.strokes.push_back({*st, {Tool::Interpolation, in.pos_a, {}}, 1.0});
+      else one.manipulations.push_back({std::get<Manipulation>(op), {Tool::Interpolation, in.pos_a, {}}, 1.0});
+      accept_indices(one, one.strokes.empty() ? std::vector<std::size_t>{} : std::vector<std::size_t>{0}, true);
+    }
+  }
+  go_to_frame(ia);
+  status_ = "added " + std::to_string(n) + " interpolated frames between " + std::to_string(ia) + " and " +
+            std::to_string(ib);
+}
+
 void App::accept_all() {
+  if (interpolation_ && interpolation_generation_ == generation_) {
+    accept_interpolation();
+    return;
+  }
   const Suggestion* s = suggestions_.active();
   if (!s || s->frame != doc_->current_frame()) return;
   const Suggestion copy = *s;
@@ -955,6 +1003,7 @@ void App::dump_hints(const std::string& path) {
     }
   }
   out["hints"] = hints;
+  out["suggestion_status"] = suggestion_status_;  // what the autocomplete panel says
   const UploadStats* u = current_upload_stats();
   out["gpu"] = {{"last_partial_bytes", last_partial_.bytes}, {"last_partial_ranges", last_partial_.ranges},
                 {"total_bytes", u ? u->total_bytes : 0},
@@ -1174,7 +1223,10 @@ void App::run_action(const ScriptAction& a) {
       break;
     case V::Play: timeline.playing = a.on; break;
     case V::Fps: timeline.fps = a.numbers[0]; break;
-    case V::Inbetweens: timeline.inbetweens = static_cast<int>(a.numbers[0]); break;
+    case V::Inbetweens:
+      timeline.inbetweens = static_cast<int>(a.numbers[0]);
+      request_suggestions();
+      break;
     case V::Onion: timeline.onion = a.on; break;
     case V::OnionCount: timeline.onion_count = std::max(1, static_cast<int>(a.numbers[0])); break;
     case V::Wireframe: timeline.wireframe = a.on; break;

@@ -159,6 +159,10 @@ private:
   // Timeline index of a frame added "from the manipulation hint" whose hint
   // the worker is computing; applied when the result arrives.
   std::optional<int> manipulation_pending_;
+  // The interpolation tool's in-betweens, for document generation interpolation_generation_.
+  std::optional<InterpolationSuggestion> interpolation_;
+  long interpolation_generation_ = -1;
+  void accept_interpolation();
 
   std::optional<JournalContents> recovery_;
   std::string recovery_text_;

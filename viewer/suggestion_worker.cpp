@@ -132,9 +132,51 @@ SuggestionResult SuggestionWorker::manipulation(const SuggestionRequest& r) {
   return res;
 }
 
+SuggestionResult SuggestionWorker::interpolation(const SuggestionRequest& r) {
+  SuggestionResult res;
+  if (!valid_frame(r)) {
+    res.error = "no frame to suggest for";
+    return res;
+  }
+  const int n = static_cast<int>(r.session->frames.size());
+  if (n < 2) {
+    res.error = "interpolation: needs two keyframes";
+    return res;
+  }
+  if (r.inbetweens < 1) {
+    res.error = "interpolation: set the in-betweens slider to 1 or more";
+    return res;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  InterpolationSuggestion out;
+  out.pos_a = r.frame_pos + 1 < n ? r.frame_pos : r.frame_pos - 1;
+  out.pos_b = out.pos_a + 1;
+  const int ia = r.session->frames[static_cast<std::size_t>(out.pos_a)].index;
+  const int ib = r.session->frames[static_cast<std::size_t>(out.pos_b)].index;
+  if (ib - ia - 1 < r.inbetweens) {
+    res.error = "interpolation: frames " + std::to_string(ia) + " and " + std::to_string(ib) + " leave room for " +
+                std::to_string(ib - ia - 1) + " in-betweens on the timeline, not " + std::to_string(r.inbetweens);
+    return res;
+  }
+  Session s = *r.session;
+  s.resolve_meshes();
+  try {
+    const WorkflowInterpolator interp(s, out.pos_a, out.pos_b);
+    out.method = interp.method();
+    for (int k = 1; k <= r.inbetweens; ++k) out.frames.push_back(interp.at(static_cast<double>(k) / (r.inbetweens + 1)));
+  } catch (const std::exception& e) {
+    res.error = std::string("interpolation: ") + e.what();
+    return res;
+  }
+  res.interpolation = std::move(out);
+  res.elapsed_ms = ms_since(t0);
+  return res;
+}
+
 SuggestionResult SuggestionWorker::compute(const SuggestionRequest& r) {
   switch (r.tool) {
     case Tool::ManipulationHint: return manipulation(r);
+    case Tool::Interpolation: return interpolation(r);
     default: return predict_across(r);
   }
 }

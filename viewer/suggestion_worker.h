@@ -13,6 +13,7 @@
 #include <string>
 #include <thread>
 
+#include "autosculpt/autocomplete/interpolation.h"
 #include "autosculpt/autocomplete/suggestion.h"
 #include "autosculpt/core/session.h"
 
@@ -23,7 +24,15 @@ struct SuggestionRequest {
   int frame_pos = -1;                      ///< position in session->frames
   Tool tool = Tool::BrushHintAcross;
   std::string method = "semi-causal";
+  int inbetweens = 3;  ///< interpolation: how many in-betweens
   long generation = 0;
+};
+
+/// The interpolation tool's result: in-betweens of frames[pos_a] and frames[pos_b].
+struct InterpolationSuggestion {
+  int pos_a = -1, pos_b = -1;
+  InterpolationMethod method = InterpolationMethod::Auto;
+  std::vector<InBetween> frames;  ///< at t = k / (count + 1), k = 1..count
 };
 
 struct SuggestionResult {
@@ -31,6 +40,7 @@ struct SuggestionResult {
   SuggestionSet suggestions;  ///< empty when the tool has nothing to suggest
   std::string error;          ///< why there is no suggestion (empty when fine)
   double elapsed_ms = 0.0;
+  std::optional<InterpolationSuggestion> interpolation;  ///< the interpolation tool's in-betweens
 };
 
 class SuggestionWorker {
@@ -58,6 +68,9 @@ public:
   static SuggestionResult predict_across(const SuggestionRequest& r);
   /// The manipulation hint (manipulation_hint.h) for the request's frame.
   static SuggestionResult manipulation(const SuggestionRequest& r);
+  /// In-betweens (interpolation.h) of the request's frame and the next one
+  /// (the one before it when it is the last).
+  static SuggestionResult interpolation(const SuggestionRequest& r);
   /// The request's tool: one of the above (the default computation).
   static SuggestionResult compute(const SuggestionRequest& r);
 

@@ -156,7 +156,7 @@ void tools_panel(App& app) {
         {"workflow clone", Tool::Clone},                     {"interpolation", Tool::Interpolation}};
     if (ImGui::RadioButton("off", !t.autocomplete)) act([&] { app.set_autocomplete(std::nullopt); });
     for (const auto& [name, tool] : tools) {
-      const bool available = tool == Tool::BrushHintAcross || tool == Tool::ManipulationHint;
+      const bool available = tool == Tool::BrushHintAcross || tool == Tool::ManipulationHint || tool == Tool::Interpolation;
       if (!available) ImGui::BeginDisabled();
       if (ImGui::RadioButton(name, t.autocomplete == tool)) act([&] { app.set_autocomplete(tool); });
       if (!available) {
@@ -219,8 +219,8 @@ void timeline_panel(App& app) {
   app.timeline.fps = fps;
   ImGui::SameLine();
   ImGui::SetNextItemWidth(120);
-  ImGui::SliderInt("in-betweens", &app.timeline.inbetweens, 0, 12);
-  disabled_note("interpolated frames between keyframes (used by the interpolation tool)");
+  if (ImGui::SliderInt("in-betweens", &app.timeline.inbetweens, 0, 12)) act([&] { app.request_suggestions(); });
+  disabled_note("interpolated frames between this keyframe and the next (the interpolation tool; A adds them)");
   ImGui::SameLine();
   ImGui::Checkbox("onion skin", &app.timeline.onion);
   ImGui::SameLine();

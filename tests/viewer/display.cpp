@@ -372,6 +372,62 @@ TEST_CASE("add frame from the manipulation hint repeats the frames' constant mot
   CHECK(s.frames[4].strokes().empty());
 }
 
+// Light purple: blue highest, red above green by a margin (the shape's grey has them equal).
+bool purple(const unsigned char* p) { return p[2] > p[0] && p[0] > p[1] + 12 && p[2] > p[1] + 25; }
+
+TEST_CASE("the in-betweens slider gives that many light-purple interpolated frames; the panel says why when it cannot", "[interpolation]") {
+  const std::string dir = viewer_test::scratch_dir("interpolation");
+  const std::string session = copy_demo(dir);  // frames 0 (base) and 4 (a copy of 0 with strokes)
+  const Session before = read_session(session);
+  // Five in-betweens do not fit between 0 and 4: nothing is added, the dump says why.
+  write_text(dir + "/i.script", "tool interpolation\nframe 0\ninbetweens 5\nwait_hints\ndump_hints " + dir +
+                                    "/five.json\nkey a\nscreenshot " + dir + "/key0.png\ninbetweens 3\nwait_hints\n"
+                                    "key a\nframe 2\nscreenshot " + dir + "/mid.png\nsave\n");
+  std::string err;
+  REQUIRE(run_viewer({session, "--script", dir + "/i.script", "--size", "320x240", "--hide-ui"}, &err, dir) == 0);
+  INFO(err);
+  json five;
+  std::ifstream(dir + "/five.json") >> five;
+  CHECK(five["suggestion_status"].get<std::string>().find("room for 3") != std::string::npos);
+  const Session s = read_session(session);
+  REQUIRE(s.frames.size() == 5);
+  for (int k = 1; k <= 3; ++k) {
+    const Keyframe& f = s.frames[static_cast<std::size_t>(k)];
+    CHECK(f.index == k);
+    CHECK(f.start.kind == StartShape::Kind::Copy);
+    CHECK(f.start.copy_of == 0);
+    REQUIRE_FALSE(f.operations.empty());
+    for (const Operation& op : f.operations)
+      CHECK(std::visit([](const auto& o) { return o.origin; }, op) == Origin::Interpolation);
+  }
+  // The middle in-between did part of frame 4's work: its shape lies between frames 0 and 4.
+  const auto& p0 = s.frames[0].current_mesh->positions;
+  double d02 = 0, d04 = 0;
+  const auto& p2 = s.frames[2].current_mesh->positions;
+  const auto& p4 = s.frames[4].current_mesh->positions;
+  REQUIRE(p2.size() > 0);
+  for (const Vec3& p : p2) {
+    double a = 1e300, b = 1e300;
+    for (const Vec3& q : p0) a = std::min(a, (p - q).squaredNorm());
+    for (const Vec3& q : p4) b = std::min(b, (p - q).squaredNorm());
+    d02 = std::max(d02, std::sqrt(a));
+    d04 = std::max(d04, std::sqrt(b));
+  }
+  CHECK(d02 > 0);
+  CHECK(d04 > 0);
+  CHECK(s.frames[4].operations.size() == before.frames[1].operations.size());
+  // Drawn light purple, unlike the keyframe.
+  const Image mid = load_png(dir + "/mid.png"), key = load_png(dir + "/key0.png");
+  int pm = 0, pk = 0;
+  for (int y = 0; y < mid.h; ++y)
+    for (int x = 0; x < mid.w; ++x) {
+      pm += purple(mid.at(x, y));
+      pk += purple(key.at(x, y));
+    }
+  CHECK(pm > mid.w * mid.h / 50);
+  CHECK(pk < pm / 20);
+}
+
 TEST_CASE("scale-free: a scene 1000 times larger looks the same and gets strokes 1000 times larger", "[scale]") {
   const std::string dir = viewer_test::scratch_dir("scale");
   std::string err;
