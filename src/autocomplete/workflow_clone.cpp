@@ -135,26 +135,24 @@ void CloneTool::set_source(const Session& session, const Gesture& gesture, const
     if (explicit_strokes) {
       if (std::find(strokes.begin(), strokes.end(), st->id) == strokes.end()) continue;
     } else {
-    int inside = 0;
-    for (const Sample& smp : st->samples) {
-      const double r = smp.radius > 0 ? smp.radius : st->radius;
-      if (smp.p.allFinite() && g.distance(smp.p) <= radius + r) ++inside;
-    }
-    if (inside == 0 || inside < s.opt.min_inside_fraction * static_cast<double>(st->samples.size())) continue;
+      int inside = 0;
+      for (const Sample& smp : st->samples) {
+        const double r = smp.radius > 0 ? smp.radius : st->radius;
+        if (g.distance(smp.p) <= radius + r) ++inside;
+      }
+      if (inside == 0 || inside < s.opt.min_inside_fraction * static_cast<double>(st->samples.size())) continue;
     }
     Marked m;
     m.stroke = *st;
     for (const Sample& smp : st->samples) {
       SampleParam prm;
-      if (smp.p.allFinite()) {
-        Vec3 c;
-        const double u = g.closest(smp.p, &c);
-        const Mat3 F = g.frame_at(u, nullptr);
-        prm.t = u / g.length();
-        prm.world = smp.p - c;
-        prm.local = F.transpose() * prm.world;
-        prm.local_n = F.transpose() * smp.n;
-      }
+      Vec3 c;
+      const double u = g.closest(smp.p, &c);
+      const Mat3 F = g.frame_at(u, nullptr);
+      prm.t = u / g.length();
+      prm.world = smp.p - c;
+      prm.local = F.transpose() * prm.world;
+      prm.local_n = F.transpose() * smp.n;
       m.params.push_back(prm);
     }
     ids.push_back(st->id);
