@@ -4,6 +4,7 @@
 #include <exception>
 
 #include "autosculpt/autocomplete/manipulation_hint.h"
+#include "autosculpt/autocomplete/within_frame_hint.h"
 #include "autosculpt/predict/predictor.h"
 #include "suggestion_actions.h"
 
@@ -132,6 +133,24 @@ SuggestionResult SuggestionWorker::manipulation(const SuggestionRequest& r) {
   return res;
 }
 
+SuggestionResult SuggestionWorker::within_frame(const SuggestionRequest& r) {
+  SuggestionResult res;
+  if (!valid_frame(r)) {
+    res.error = "no frame to suggest for";
+    return res;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  Session s = *r.session;
+  s.resolve_meshes();
+  WithinFrameHint hint;
+  res.suggestions = hint.alternatives(s, r.frame_pos, 3);
+  if (res.suggestions.empty())
+    res.error = "brush hint within a frame: no repeated pattern yet (needs " +
+                std::to_string(hint.options().min_elements) + " similar strokes in a row)";
+  res.elapsed_ms = ms_since(t0);
+  return res;
+}
+
 SuggestionResult SuggestionWorker::interpolation(const SuggestionRequest& r) {
   SuggestionResult res;
   if (!valid_frame(r)) {
@@ -177,6 +196,7 @@ SuggestionResult SuggestionWorker::compute(const SuggestionRequest& r) {
   switch (r.tool) {
     case Tool::ManipulationHint: return manipulation(r);
     case Tool::Interpolation: return interpolation(r);
+    case Tool::BrushHintWithin: return within_frame(r);
     default: return predict_across(r);
   }
 }

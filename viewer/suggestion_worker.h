@@ -68,6 +68,8 @@ public:
   static SuggestionResult predict_across(const SuggestionRequest& r);
   /// The manipulation hint (manipulation_hint.h) for the request's frame.
   static SuggestionResult manipulation(const SuggestionRequest& r);
+  /// The brush hint within a frame (within_frame_hint.h), up to 3 alternatives.
+  static SuggestionResult within_frame(const SuggestionRequest& r);
   /// In-betweens (interpolation.h) of the request's frame and the next one
   /// (the one before it when it is the last).
   static SuggestionResult interpolation(const SuggestionRequest& r);

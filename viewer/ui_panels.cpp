@@ -156,7 +156,8 @@ void tools_panel(App& app) {
         {"workflow clone", Tool::Clone},                     {"interpolation", Tool::Interpolation}};
     if (ImGui::RadioButton("off", !t.autocomplete)) act([&] { app.set_autocomplete(std::nullopt); });
     for (const auto& [name, tool] : tools) {
-      const bool available = tool == Tool::BrushHintAcross || tool == Tool::ManipulationHint || tool == Tool::Interpolation;
+      const bool available = tool == Tool::BrushHintAcross || tool == Tool::BrushHintWithin || tool == Tool::ManipulationHint ||
+                             tool == Tool::Interpolation;
       if (!available) ImGui::BeginDisabled();
       if (ImGui::RadioButton(name, t.autocomplete == tool)) act([&] { app.set_autocomplete(tool); });
       if (!available) {

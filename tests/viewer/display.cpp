@@ -428,6 +428,50 @@ TEST_CASE("the in-betweens slider gives that many light-purple interpolated fram
   CHECK(pk < pm / 20);
 }
 
+TEST_CASE("the within-frame hint continues a row of strokes in yellow and A accepts it", "[within]") {
+  const std::string dir = viewer_test::scratch_dir("within");
+  const std::string session = copy_demo(dir);
+  // Four short strokes in a row around the sphere (equal steps in longitude,
+  // on the side the camera sees): a pattern to continue.
+  const double step = 0.15, phi0 = -0.45;
+  auto on_sphere = [](double phi, double z) {
+    const double r = std::sqrt(1 - z * z);
+    return std::to_string(r * std::cos(phi)) + " " + std::to_string(r * std::sin(phi)) + " " + std::to_string(z);
+  };
+  std::string row;
+  for (int k = 0; k < 4; ++k) {
+    const double phi = phi0 + step * k;
+    row += "stroke world " + on_sphere(phi, 0.25) + ", " + on_sphere(phi, 0.15) + ", " + on_sphere(phi, 0.05) + "\n";
+  }
+  write_text(dir + "/w.script", "tool within\nframe 0\nbrush draw\nradius 0.02\n" + row + "wait_hints\ndump_hints " + dir +
+                                    "/hints.json\nscreenshot " + dir + "/hints.png\ntool none\nscreenshot " + dir +
+                                    "/none.png\ntool within\nwait_hints\nkey a\nsave\n");
+  std::string err;
+  REQUIRE(run_viewer({session, "--script", dir + "/w.script", "--size", "480x360", "--hide-ui"}, &err, dir) == 0);
+  INFO(err);
+  const json hints = read_json(dir + "/hints.json");
+  INFO(hints["suggestion_status"]);
+  REQUIRE(hints["hints"].size() >= 1);
+  int visible = 0;
+  const double shown = fraction_at_hints(load_png(dir + "/hints.png"), hints, yellow, &visible);
+  const double none = fraction_at_hints(load_png(dir + "/none.png"), hints, yellow);
+  REQUIRE(visible >= 2);
+  CHECK(shown > 0.8);
+  CHECK(none < 0.05);
+  // The hint continues the row: about one step further in longitude.
+  Vec3 mean = Vec3::Zero();
+  for (const auto& s : hints["hints"][0]["samples"])
+    mean += Vec3(s["world"][0].get<double>(), s["world"][1].get<double>(), s["world"][2].get<double>());
+  const double phi = std::atan2(mean.y(), mean.x());
+  CHECK(std::abs(phi - (phi0 + 4 * step)) < 0.5 * step);
+  // A accepted it: frame 0 has the demo's strokes, the row, and hinted strokes.
+  const Session before = read_session(kDemo), s = read_session(session);
+  const auto strokes = s.frames[0].strokes();
+  REQUIRE(strokes.size() == before.frames[0].strokes().size() + 4 + hints["hints"].size());
+  CHECK(strokes.back()->origin == Origin::Hint);
+  CHECK(strokes[strokes.size() - hints["hints"].size() - 1]->origin == Origin::Manual);
+}
+
 TEST_CASE("scale-free: a scene 1000 times larger looks the same and gets strokes 1000 times larger", "[scale]") {
   const std::string dir = viewer_test::scratch_dir("scale");
   std::string err;
