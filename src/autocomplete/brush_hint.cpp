@@ -10,30 +10,7 @@
 
 namespace autosculpt {
 
-Keyframe source_for(const Keyframe& source, const Keyframe& target) {
-  const bool copies = target.start.kind == StartShape::Kind::Copy && target.start.copy_of == source.index;
-  if (copies || source.manipulations().empty()) return source;
-  const Eigen::Affine3d back = frame_manipulation_transform(source).inverse();
-  const Mat3 nmap = back.linear().inverse().transpose();
-  const double rs = std::cbrt(std::abs(back.linear().determinant()));
-  Keyframe out = source;
-  for (Stroke* st : out.strokes()) {
-    st->radius *= rs;
-    for (Sample& x : st->samples) {
-      x.p = back * x.p;
-      const Vec3 n = nmap * x.n;
-      if (n.norm() > 0) x.n = n.normalized();
-      x.radius *= rs;
-    }
-  }
-  if (source.current_mesh) {
-    auto m = std::make_shared<TriangleMesh>(*source.current_mesh);
-    for (Vec3& p : m->positions) p = back * p;
-    m->compute_vertex_normals();
-    out.current_mesh = m;
-  }
-  return out;
-}
+Keyframe source_for(const Keyframe& source, const Keyframe& target) { return source_as_seen_by(source, target); }
 
 struct BrushHintTool::Impl {
   BrushHintOptions options;

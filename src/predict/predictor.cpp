@@ -12,6 +12,32 @@ namespace autosculpt {
 
 std::vector<std::string> prediction_methods() { return {"semi-causal", "causal", "identity"}; }
 
+Keyframe source_as_seen_by(const Keyframe& source, const Keyframe& target) {
+  const bool copies = target.start.kind == StartShape::Kind::Copy && target.start.copy_of == source.index;
+  if (copies || source.manipulations().empty()) return source;
+  const Eigen::Affine3d back = frame_manipulation_transform(source).inverse();
+  if (!back.matrix().allFinite()) return source;
+  const Mat3 nmap = back.linear().inverse().transpose();
+  const double rs = std::cbrt(std::abs(back.linear().determinant()));
+  Keyframe out = source;
+  for (Stroke* st : out.strokes()) {
+    st->radius *= rs;
+    for (Sample& x : st->samples) {
+      x.p = back * x.p;
+      const Vec3 n = nmap * x.n;
+      if (n.norm() > 0) x.n = n.normalized();
+      x.radius *= rs;
+    }
+  }
+  if (source.current_mesh) {
+    auto m = std::make_shared<TriangleMesh>(*source.current_mesh);
+    for (Vec3& p : m->positions) p = back * p;
+    m->compute_vertex_normals();
+    out.current_mesh = m;
+  }
+  return out;
+}
+
 Eigen::Affine3d frame_manipulation_transform(const Keyframe& frame) {
   Eigen::Affine3d total = Eigen::Affine3d::Identity();
   Vec3 c = Vec3::Zero();
@@ -135,7 +161,7 @@ Hints predict(const Session& session, int frame, const PredictOptions& options) 
   if (src_pos < 0) throw Error("frame " + std::to_string(frame) + " has no earlier frame to predict from");
 
   const Keyframe& target = session.frames[static_cast<std::size_t>(pos)];
-  const Keyframe& source = session.frames[static_cast<std::size_t>(src_pos)];
+  const Keyframe source = source_as_seen_by(session.frames[static_cast<std::size_t>(src_pos)], target);
   Hints h;
   if (options.method == "identity") {
     h = predict_identity(target, source);

@@ -302,3 +302,60 @@ TEST_CASE("F(k)'s own shape helps the prediction, and a bare F(k) changes nothin
   for (std::size_t k = 0; k < a.hints.size(); ++k)
     for (std::size_t i = 0; i < a.hints[k].samples.size(); ++i) CHECK(a.hints[k].samples[i].p == b.hints[k].samples[i].p);
 }
+
+TEST_CASE("frames posed afresh from the base: hints carry the relative pose, not the whole pose", "[predict]") {
+  // F(k-1) and F(k) both start from the base; each holds its pose in its own
+  // rotation. F(k-1)'s strokes were brushed on its posed shape.
+  const TriangleMesh sphere = make_icosphere(3);
+  Session s;
+  s.base.kind = MeshRef::Kind::Inline;
+  s.base.mesh = std::make_shared<const TriangleMesh>(sphere);
+  auto rotation = [](StrokeId id, double angle) {
+    Manipulation m;
+    m.id = id;
+    m.op = ManipulationOp::Rotate;
+    m.axis = Vec3(0.2, 0.1, 1.0).normalized();
+    m.angle = angle;
+    m.center = Vec3::Zero();
+    return m;
+  };
+  Keyframe a, b;
+  a.index = 0;
+  b.index = 1;
+  const Manipulation ra = rotation(50, 0.4), rb = rotation(51, 0.9);
+  a.operations.emplace_back(ra);
+  const Eigen::Affine3d Ma = ra.transform(Vec3::Zero()), Mb = rb.transform(Vec3::Zero());
+  const SurfaceQuery body(sphere);
+  for (int k = 0; k < 3; ++k) {
+    Stroke st;
+    st.id = k + 1;
+    st.radius = 0.1;
+    for (int i = 0; i < 8; ++i) {
+      Sample x;
+      const double th = 0.3 * i + 2.0 * k, ph = 0.6 + 0.4 * k;
+      const Vec3 p = body.closest(Vec3(std::cos(th) * std::sin(ph), std::sin(th) * std::sin(ph), std::cos(ph))).point;
+      x.p = Ma * p;  // brushed on the posed shape
+      x.n = (Ma.linear() * p).normalized();
+      x.radius = 0.1;
+      st.samples.push_back(x);
+    }
+    a.operations.emplace_back(st);
+  }
+  b.operations.emplace_back(rb);
+  s.frames = {a, b};
+  s.reindex();
+  s.resolve_meshes();
+  const Eigen::Affine3d relative = Mb * Ma.inverse();
+  for (const char* method : {"semi-causal", "identity"}) {
+    PredictOptions o;
+    o.method = method;
+    const Hints h = predict(s, 1, o);
+    INFO(method);
+    REQUIRE(h.hints.size() == 3);
+    for (const StrokeHint& hint : h.hints) {
+      const Stroke* src = s.frames[0].strokes()[static_cast<std::size_t>(hint.source - 1)];
+      for (std::size_t i = 0; i < hint.samples.size(); ++i)
+        CHECK((hint.samples[i].p - relative * src->samples[i].p).norm() <= 1e-3 * src->radius);
+    }
+  }
+}

@@ -41,6 +41,17 @@ std::vector<std::string> prediction_methods();
 /// Hints::elapsed_ms is the wall time of the prediction itself.
 Hints predict(const Session& session, int frame, const PredictOptions& options = {});
 
+/// The source frame as the predictor should see it for `target`. The
+/// predictor carries F(k-1)'s strokes by F(k)'s manipulations, which is right
+/// when F(k) starts as a copy of F(k-1) (its manipulations are the motion
+/// since). A frame that starts afresh (base shape, explicit mesh) holds its
+/// whole pose in its manipulations, so F(k-1) is given in its own body frame:
+/// its strokes (positions, normals by the inverse transpose, radii by the cube
+/// root of |det|) and current mesh mapped by the inverse of its manipulations'
+/// composed map (its manipulations are assumed to come before its strokes).
+/// Otherwise `source` unchanged. predict() applies it.
+Keyframe source_as_seen_by(const Keyframe& source, const Keyframe& target);
+
 /// The composed affine map of the manipulations of `frame` (pivots defaulting
 /// to the centroid of the shape at the time of each manipulation, starting
 /// from the frame's start mesh).
