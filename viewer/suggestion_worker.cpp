@@ -3,6 +3,7 @@
 #include <chrono>
 #include <exception>
 
+#include "autosculpt/autocomplete/edit_propagation.h"
 #include "autosculpt/autocomplete/manipulation_hint.h"
 #include "autosculpt/autocomplete/within_frame_hint.h"
 #include "autosculpt/predict/predictor.h"
@@ -151,6 +152,32 @@ SuggestionResult SuggestionWorker::within_frame(const SuggestionRequest& r) {
   return res;
 }
 
+SuggestionResult SuggestionWorker::propagation(const SuggestionRequest& r) {
+  SuggestionResult res;
+  if (!valid_frame(r)) {
+    res.error = "no frame to suggest for";
+    return res;
+  }
+  if (r.frame_pos == 0) {
+    res.error = "edit propagation: the first frame has no earlier frame to propagate from";
+    return res;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  Session s = *r.session;
+  s.resolve_meshes();
+  const int from = r.frame_pos - 1;
+  if (copied_ancestor(s, r.frame_pos, {from}) == from) {
+    res.error = "edit propagation: this frame copies frame " +
+                std::to_string(s.frames[static_cast<std::size_t>(from)].index) + ", so its strokes are here already";
+    return res;
+  }
+  Suggestion p = propagate_to_frame(s, from, r.frame_pos);
+  if (p.empty()) res.error = "edit propagation: nothing to carry over";
+  else res.suggestions.alternatives.push_back(std::move(p));
+  res.elapsed_ms = ms_since(t0);
+  return res;
+}
+
 SuggestionResult SuggestionWorker::interpolation(const SuggestionRequest& r) {
   SuggestionResult res;
   if (!valid_frame(r)) {
@@ -197,6 +224,7 @@ SuggestionResult SuggestionWorker::compute(const SuggestionRequest& r) {
     case Tool::ManipulationHint: return manipulation(r);
     case Tool::Interpolation: return interpolation(r);
     case Tool::BrushHintWithin: return within_frame(r);
+    case Tool::Propagation: return propagation(r);
     default: return predict_across(r);
   }
 }

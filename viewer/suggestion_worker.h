@@ -70,6 +70,9 @@ public:
   static SuggestionResult manipulation(const SuggestionRequest& r);
   /// The brush hint within a frame (within_frame_hint.h), up to 3 alternatives.
   static SuggestionResult within_frame(const SuggestionRequest& r);
+  /// Edit propagation (edit_propagation.h): the previous keyframe's strokes
+  /// carried onto the request's frame.
+  static SuggestionResult propagation(const SuggestionRequest& r);
   /// In-betweens (interpolation.h) of the request's frame and the next one
   /// (the one before it when it is the last).
   static SuggestionResult interpolation(const SuggestionRequest& r);

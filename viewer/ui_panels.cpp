@@ -157,7 +157,7 @@ void tools_panel(App& app) {
     if (ImGui::RadioButton("off", !t.autocomplete)) act([&] { app.set_autocomplete(std::nullopt); });
     for (const auto& [name, tool] : tools) {
       const bool available = tool == Tool::BrushHintAcross || tool == Tool::BrushHintWithin || tool == Tool::ManipulationHint ||
-                             tool == Tool::Interpolation;
+                             tool == Tool::Interpolation || tool == Tool::Propagation;
       if (!available) ImGui::BeginDisabled();
       if (ImGui::RadioButton(name, t.autocomplete == tool)) act([&] { app.set_autocomplete(tool); });
       if (!available) {

@@ -472,6 +472,32 @@ TEST_CASE("the within-frame hint continues a row of strokes in yellow and A acce
   CHECK(strokes[strokes.size() - hints["hints"].size() - 1]->origin == Origin::Manual);
 }
 
+TEST_CASE("edit propagation carries the previous frame's strokes onto a frame that does not copy it", "[propagation]") {
+  const std::string dir = viewer_test::scratch_dir("propagation");
+  const std::string session = copy_demo(dir);  // frames 0 (base, 6 strokes) and 4 (a copy of 0)
+  write_text(dir + "/p.script", "tool propagation\nframe 4\nwait_hints\ndump_hints " + dir + "/copy.json\n"
+                                    "add_frame base 8\nframe 8\nwait_hints\ndump_hints " + dir + "/base.json\nscreenshot " +
+                                    dir + "/shown.png\nkey a\nsave\n");
+  std::string err;
+  REQUIRE(run_viewer({session, "--script", dir + "/p.script", "--size", "480x360", "--hide-ui"}, &err, dir) == 0);
+  INFO(err);
+  // Frame 4 copies frame 0: nothing to propagate, and the panel says why.
+  const json copy = read_json(dir + "/copy.json");
+  CHECK(copy["hints"].empty());
+  CHECK(copy["suggestion_status"].get<std::string>().find("copies frame 0") != std::string::npos);
+  // Frame 8 starts afresh: frame 4's strokes are suggested in yellow and A applies them with origin propagation.
+  const json base = read_json(dir + "/base.json");
+  INFO(base["suggestion_status"]);
+  REQUIRE(base["hints"].size() >= 1);
+  int visible = 0;
+  CHECK(fraction_at_hints(load_png(dir + "/shown.png"), base, yellow, &visible) > 0.8);
+  const Session s = read_session(session);
+  REQUIRE(s.frames.size() == 3);
+  const auto strokes = s.frames[2].strokes();
+  REQUIRE(strokes.size() == base["hints"].size());
+  for (const Stroke* st : strokes) CHECK(st->origin == Origin::Propagation);
+}
+
 TEST_CASE("scale-free: a scene 1000 times larger looks the same and gets strokes 1000 times larger", "[scale]") {
   const std::string dir = viewer_test::scratch_dir("scale");
   std::string err;
