@@ -147,27 +147,14 @@ int run(const std::vector<std::string>& argv_in) {
   std::printf("wrote %s (%zu shapes)\n", out.c_str(), shapes.size());
 
   if (!session_out.empty()) {
-    Session o = s;
-    for (std::size_t k = 0; k < results.size(); ++k) {
-      Keyframe f;
-      f.index = new_index[k];
-      if (w.method() == InterpolationMethod::Workflow) {
-        f.start.kind = StartShape::Kind::Copy;
-        f.start.copy_of = ia;
-      } else {
-        f.start = fa.start;
-      }
-      f.start.given = true;
-      StrokeId id = o.next_id();
-      for (Operation op : results[k].operations) {
-        std::visit([&](auto& x) { x.id = id++; }, op);
-        f.operations.push_back(std::move(op));
-      }
-      std::size_t at = 0;
-      while (at < o.frames.size() && o.frames[at].index < f.index) ++at;
-      o.frames.insert(o.frames.begin() + static_cast<std::ptrdiff_t>(at), std::move(f));
+    StartShape start = fa.start;
+    if (w.method() == InterpolationMethod::Workflow) {
+      start.kind = StartShape::Kind::Copy;
+      start.copy_of = ia;
     }
-    o.reindex();
+    std::vector<std::vector<Operation>> ops;
+    for (const InBetween& r : results) ops.push_back(r.operations);
+    const Session o = cli::with_generated_frames(s, new_index, ops, start);
     write_session(o, session_out);
     std::printf("wrote %s (%zu frames)\n", session_out.c_str(), o.frames.size());
   }

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
+#include <variant>
 
 #include "autosculpt/sculpt/animation_export.h"
 #include "cli/args.h"
@@ -68,6 +69,29 @@ void write_sequence_glb(const std::vector<TimedShape>& shapes, double fps, int s
   o.frame_rate = fps * subdivisions;
   autosculpt::write_animation_glb(s, out, o);
   if (!obj_dir.empty()) autosculpt::write_frame_objs(s, obj_dir);
+}
+
+autosculpt::Session with_generated_frames(const autosculpt::Session& session, const std::vector<int>& indices,
+                                          const std::vector<std::vector<autosculpt::Operation>>& operations,
+                                          const autosculpt::StartShape& start) {
+  using namespace autosculpt;
+  Session o = session;
+  for (std::size_t k = 0; k < indices.size() && k < operations.size(); ++k) {
+    Keyframe f;
+    f.index = indices[k];
+    f.start = start;
+    f.start.given = true;
+    StrokeId id = o.next_id();
+    for (Operation op : operations[k]) {
+      std::visit([&](auto& x) { x.id = id++; }, op);
+      f.operations.push_back(std::move(op));
+    }
+    std::size_t at = 0;
+    while (at < o.frames.size() && o.frames[at].index < f.index) ++at;
+    o.frames.insert(o.frames.begin() + static_cast<std::ptrdiff_t>(at), std::move(f));
+  }
+  o.reindex();
+  return o;
 }
 
 }  // namespace cli

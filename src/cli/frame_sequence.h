@@ -21,6 +21,13 @@ int frame_position(const autosculpt::Session& session, const std::string& text, 
 /// does not exist, so a bad output path fails before the work, not after.
 void require_output_folder(const std::string& path, const std::string& what);
 
+/// `session` with one new keyframe per entry of `indices` (timeline indices,
+/// free in the session), each starting as `start` and holding the matching
+/// operations under fresh ids, inserted in timeline order.
+autosculpt::Session with_generated_frames(const autosculpt::Session& session, const std::vector<int>& indices,
+                                          const std::vector<std::vector<autosculpt::Operation>>& operations,
+                                          const autosculpt::StartShape& start);
+
 /// A shape of the sequence at a timeline time (in timeline frames).
 struct TimedShape {
   double time = 0.0;
