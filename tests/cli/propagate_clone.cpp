@@ -2,6 +2,8 @@
 // record their origin, exit 2 with one line on bad input, outputs untouched.
 #include <catch2/catch.hpp>
 
+#include "cli_test_util.h"
+
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -22,49 +24,12 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct Run {
-  int code = -1;
-  std::string out, err;
-};
-
-std::string scratch_dir() {
-  const char* t = std::getenv("AUTOSCULPT_TMP");
-  fs::path p = t ? fs::path(t) : fs::temp_directory_path() / "autosculpt-tests";
-  p /= "cli-ac-" + std::to_string(::getpid());
-  fs::create_directories(p);
-  return p.string();
-}
-
-std::string slurp(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
-
-std::string quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-Run run(const std::string& args) {
-  static int counter = 0;
-  const std::string base = scratch_dir() + "/run-" + std::to_string(++counter);
-  const std::string cmd = std::string(AUTOSCULPT_CLI) + " " + args + " >" + base + ".out 2>" + base + ".err </dev/null";
-  const int status = std::system(cmd.c_str());
-  Run r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  r.out = slurp(base + ".out");
-  r.err = slurp(base + ".err");
-  return r;
-}
-
-int lines(const std::string& s) {
-  int n = 0;
-  for (char c : s) n += c == '\n';
-  return n;
-}
+using cli_test::lines;
+using cli_test::quote;
+using cli_test::run;
+using cli_test::Run;
+using cli_test::scratch_dir;
+using cli_test::slurp;
 
 int count_origin(const autosculpt::Keyframe& f, autosculpt::Origin o) {
   int n = 0;
