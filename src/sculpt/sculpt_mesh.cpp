@@ -35,8 +35,10 @@ double ray_box(const Box3& b, const Vec3& o, const Vec3& inv, double max_t) {
       continue;
     }
     if (a > c) std::swap(a, c);
-    t0 = std::max(t0, a);
-    t1 = std::min(t1, c);
+    // Widened by a few ulps so rounding never culls a box whose triangle the
+    // (exact-edged) triangle test would hit on the box's face.
+    t0 = std::max(t0, a * (a > 0 ? 1.0 - 1e-12 : 1.0 + 1e-12));
+    t1 = std::min(t1, c * (c > 0 ? 1.0 + 1e-12 : 1.0 - 1e-12));
     if (t0 > t1) return std::numeric_limits<double>::infinity();
   }
   return t0;
@@ -717,6 +719,18 @@ std::optional<RayHit> SculptMesh::pick(const Vec3& origin, const Vec3& direction
       direction.squaredNorm() == 0.0 || std::isnan(max_t))
     return std::nullopt;
   const Vec3 inv(1.0 / direction.x(), 1.0 / direction.y(), 1.0 / direction.z());
+  // Watertight ray-triangle test (after Woop, Benthin and Wald, "Watertight
+  // Ray/Triangle Intersection", JCGT 2013): the vertices are moved into a
+  // frame where the ray is the +z axis, and each edge's side is decided from
+  // those moved vertices alone. A shared edge gets the same value (negated)
+  // in both triangles, so a ray through an edge or a vertex of a closed mesh
+  // cannot slip between its triangles, as it can with Moller-Trumbore.
+  int kz = 0;
+  for (int k = 1; k < 3; ++k)
+    if (std::abs(direction[k]) > std::abs(direction[kz])) kz = k;
+  const int kx = (kz + 1) % 3, ky = (kz + 2) % 3;
+  const double sz = 1.0 / direction[kz];
+  const double sx = direction[kx] * sz, sy = direction[ky] * sz;
   RayHit best;
   double best_t = max_t;
   std::vector<std::pair<double, int>> stack;
@@ -734,27 +748,25 @@ std::optional<RayHit> SculptMesh::pick(const Vec3& origin, const Vec3& direction
       continue;
     }
     for (int t : nd.tris) {
-      // Moller-Trumbore, two-sided.
       const std::size_t c = 3 * z(t);
-      const Vec3& p0 = pos_[z(cv_[c])];
-      const Vec3 e1 = pos_[z(cv_[c + 1])] - p0, e2 = pos_[z(cv_[c + 2])] - p0;
-      const Vec3 pv = direction.cross(e2);
-      const double det = e1.dot(pv);
+      const Vec3 a = pos_[z(cv_[c])] - origin, b = pos_[z(cv_[c + 1])] - origin,
+                 d = pos_[z(cv_[c + 2])] - origin;
+      const double ax = a[kx] - sx * a[kz], ay = a[ky] - sy * a[kz];
+      const double bx = b[kx] - sx * b[kz], by = b[ky] - sy * b[kz];
+      const double dx = d[kx] - sx * d[kz], dy = d[ky] - sy * d[kz];
+      const double eu = dx * by - dy * bx;  // edge b-d: a's weight
+      const double ev = ax * dy - ay * dx;  // edge d-a: b's weight
+      const double ew = bx * ay - by * ax;  // edge a-b: d's weight
+      if ((eu < 0.0 || ev < 0.0 || ew < 0.0) && (eu > 0.0 || ev > 0.0 || ew > 0.0)) continue;
+      const double det = eu + ev + ew;
       if (det == 0.0 || !std::isfinite(det)) continue;
-      const double id = 1.0 / det;
-      const Vec3 tv = origin - p0;
-      const double u = tv.dot(pv) * id;
-      if (u < 0.0 || u > 1.0) continue;
-      const Vec3 qv = tv.cross(e1);
-      const double w = direction.dot(qv) * id;
-      if (w < 0.0 || u + w > 1.0) continue;
-      const double tt = e2.dot(qv) * id;
-      if (tt < 0.0 || tt > best_t) continue;
+      const double tt = (eu * a[kz] + ev * b[kz] + ew * d[kz]) * sz / det;
+      if (!(tt >= 0.0) || tt > best_t) continue;
       if (tt == best_t && best.triangle >= 0 && t > best.triangle) continue;
       best_t = tt;
       best.triangle = t;
       best.t = tt;
-      best.barycentric = Vec3(1.0 - u - w, u, w);
+      best.barycentric = Vec3(eu / det, ev / det, ew / det);
     }
   }
   if (best.triangle < 0) return std::nullopt;

@@ -237,3 +237,33 @@ TEST_CASE("sculpt mesh: memory stays under 150 bytes per triangle", "[sculpt_mes
   INFO("bytes per triangle " << per);
   CHECK(per < 150.0);
 }
+
+TEST_CASE("sculpt mesh: a ray into a closed mesh always hits it in any pose", "[sculpt_mesh]") {
+  // A watertight mesh has no gaps: a ray from outside through its centre must
+  // hit, also when it crosses an edge or a vertex exactly or an octree cell is
+  // flat. Rotated copies put triangles edge-on to the axes and the cells.
+  const TriangleMesh base = make_icosphere(3);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int misses = 0, rays = 0;
+  for (int pose = 0; pose < 24; ++pose) {
+    const double angle = pose == 0 ? 0.9 : 3.0 * u(rng);
+    const Vec3 axis = pose == 0 ? Vec3(0, 0, 1) : Vec3(u(rng), u(rng), u(rng)).normalized();
+    const Eigen::Matrix3d R = Eigen::AngleAxisd(angle, axis).toRotationMatrix();
+    TriangleMesh moved = base;
+    for (auto& p : moved.positions) p = R * p;
+    const SculptMesh m(moved);
+    const Vec3 c = m.centroid();
+    const double diag = m.bounds().diagonal().norm();
+    std::vector<Vec3> dirs = {(R * Vec3(1, 0, -0.1)).normalized()};
+    for (int v = 0; v < m.vertex_count(); v += 7) dirs.push_back((m.position(v) - c).normalized());
+    for (int i = 0; i < 40; ++i) dirs.push_back(Vec3(u(rng), u(rng), u(rng)).normalized());
+    for (const Vec3& d : dirs) {
+      ++rays;
+      if (!m.pick(c + 10.0 * diag * d, -d).has_value()) ++misses;
+      if (!m.pick(c, d).has_value()) ++misses;  // from inside
+    }
+  }
+  CHECK(rays > 1000);
+  CHECK(misses == 0);
+}
