@@ -271,6 +271,10 @@ void App::undo() {
   if (recovery_ || doc_->current_frame() < 0) return;
   const int index = doc_->session().frames[static_cast<std::size_t>(doc_->current_frame())].index;
   auto& g = undo_groups_[index];
+  if (!g.empty() && g.back() < 0) {
+    undo_redo_multi(index, true);
+    return;
+  }
   const int n = g.empty() ? 1 : g.back();
   int done = 0;
   for (int i = 0; i < n && doc_->undo(); ++i) {
@@ -291,6 +295,10 @@ void App::redo() {
   const int index = doc_->session().frames[static_cast<std::size_t>(doc_->current_frame())].index;
   auto& g = redo_groups_[index];
   if (g.empty()) return;  // only what this viewer undid (never a preview segment)
+  if (g.back() < 0) {
+    undo_redo_multi(index, false);
+    return;
+  }
   const int n = g.back();
   int done = 0;
   for (int i = 0; i < n && doc_->redo(); ++i) {
@@ -446,6 +454,21 @@ void App::request_suggestions() {
   r.method = opt_.method;
   r.inbetweens = timeline.inbetweens;
   r.generation = generation_;
+  if (r.tool == Tool::Clone) {
+    r.clone_source = clone_gesture_at(clone.source);
+    r.clone_target = r.clone_source ? clone_gesture_at(clone.target) : std::nullopt;
+    r.clone = clone.options;
+  }
+  if (r.tool == Tool::Propagation && push.push) {
+    r.push = true;
+    for (int index : push.frames) r.push_to.push_back(doc_->session().find_frame(index));
+    r.push_within = push.within;
+    if (push.last > 0) {
+      const auto own = doc_->session().frames[static_cast<std::size_t>(r.frame_pos)].strokes();
+      for (std::size_t i = own.size() > static_cast<std::size_t>(push.last) ? own.size() - push.last : 0; i < own.size(); ++i)
+        r.push_strokes.push_back(own[i]->id);
+    }
+  }
   worker_->request(std::move(r));
   suggestion_status_ = "computing...";
 }
@@ -480,6 +503,9 @@ void App::poll_suggestions() {
   interpolation_generation_ = r->generation;
   last_suggestion_ms_ = r->elapsed_ms;
   selected_.assign(suggestions_.active() ? suggestions_.active()->strokes.size() : 0, false);
+  clone_marked_ = std::move(r->clone_marked);
+  push_ = std::move(r->push);
+  push_generation_ = r->generation;
   char buf[160];
   if (!r->error.empty()) suggestion_status_ = r->error;
   else if (interpolation_) {
@@ -497,6 +523,7 @@ void App::poll_suggestions() {
                   r->elapsed_ms);
     suggestion_status_ = buf;
   }
+  if (r->error.empty() && !r->summary.empty()) suggestion_status_ = r->summary;
 }
 
 void App::wait_hints() {
@@ -554,10 +581,15 @@ void App::accept_all() {
     accept_interpolation();
     return;
   }
+  if (!push_.empty() && push_generation_ == generation_) {
+    accept_push();
+    return;
+  }
   const Suggestion* s = suggestions_.active();
   if (!s || s->frame != doc_->current_frame()) return;
   const Suggestion copy = *s;
   suggestions_ = SuggestionSet();
+  if (copy.tool == Tool::Clone) clone.target.reset();  // accepted: the next target gesture clones again
   accept_indices(copy, all_strokes(copy), true);
   status_ = "accepted " + std::to_string(copy.strokes.size()) + " hinted strokes";
 }
@@ -656,9 +688,12 @@ void App::pointer_down(double x, double y, int button, int mods) {
   }
   std::optional<Sample> s = surface_sample(x, y);
   if (!s) {  // off the shape: turn the view, as the sculpting tools of Blender do with a modifier
+    if (tools.autocomplete == Tool::Clone && tools.pointer == PointerTool::Brush)
+      status_ = "workflow clone: a gesture starts on the shape (this drag off it turns the view)";
     gesture_.kind = Gesture::Kind::Orbit;
     return;
   }
+  if (start_clone_gesture(*s, mods)) return;
   gesture_.kind = tools.pointer == PointerTool::Select ? Gesture::Kind::Select : Gesture::Kind::Stroke;
   gesture_.anchor = s->p;
   Stroke& st = gesture_.stroke;
@@ -681,7 +716,8 @@ void App::pointer_move(double x, double y) {
     case Gesture::Kind::Orbit: camera_.orbit(dx, dy); break;
     case Gesture::Kind::Pan: camera_.pan(dx, dy, height_); break;
     case Gesture::Kind::Stroke:
-    case Gesture::Kind::Select: {
+    case Gesture::Kind::Select:
+    case Gesture::Kind::CloneGesture: {
       Stroke& st = gesture_.stroke;
       std::optional<Sample> s;
       if (gesture_.kind == Gesture::Kind::Stroke && is_freeform_brush(st.brush)) {
@@ -697,7 +733,7 @@ void App::pointer_move(double x, double y) {
       if ((s->p - st.samples.back().p).norm() < 0.1 * st.radius) break;  // sample spacing
       st.samples.push_back(*s);
       if (gesture_.kind == Gesture::Kind::Select) update_selection_hover();
-      else preview_segment();
+      else if (gesture_.kind == Gesture::Kind::Stroke) preview_segment();
       break;
     }
     default: break;
@@ -770,11 +806,14 @@ void App::finish_gesture(double x, double y) {
       if (picked.empty()) return;
       const Suggestion copy = *s;
       suggestions_ = SuggestionSet();
+      if (copy.tool == Tool::Clone) clone.target.reset();
+      push_.clear();  // a part of the within-frame push accepted: the rest is recomputed
       accept_indices(copy, picked, false);
       status_ = "accepted " + std::to_string(picked.size()) + " of " + std::to_string(copy.strokes.size()) +
                 " hinted strokes";
       return;
     }
+    case Gesture::Kind::CloneGesture: finish_clone_gesture(g.stroke); return;
     case Gesture::Kind::Manipulate: {
       Manipulation m;
       if (tools.pointer == PointerTool::Translate) {
@@ -817,6 +856,15 @@ void App::pen(const PenEvent& e) {
 }
 
 void App::key(int k, int mods) {
+  if (k == GLFW_KEY_ESCAPE && gesture_.kind == Gesture::Kind::CloneGesture) {  // drops the gesture being drawn
+    gesture_ = Gesture();
+    status_ = "workflow clone: gesture dropped";
+    return;
+  }
+  if (k == GLFW_KEY_ESCAPE && gesture_.kind == Gesture::Kind::None && tools.autocomplete == Tool::Clone) {
+    clear_clone_gestures();
+    return;
+  }
   // A key during a drag ends the drag first (as a release), so nothing acts on a half-made stroke.
   if (gesture_.kind != Gesture::Kind::None) finish_gesture(gesture_.lx, gesture_.ly);
   const bool ctrl = mods & GLFW_MOD_CONTROL, shift = mods & GLFW_MOD_SHIFT;
@@ -931,6 +979,7 @@ void App::render_scene() {
   }
   if (gesture_.kind == Gesture::Kind::Stroke || gesture_.kind == Gesture::Kind::Select)
     append_ribbon(gesture_.stroke.samples, gesture_.stroke.radius, view, colors::kBrushing, ribbons, 0.25, 0.3);
+  append_clone_ribbons(ribbons);
   renderer_->draw_ribbons(ribbons);
 }
 
@@ -1004,6 +1053,27 @@ void App::dump_hints(const std::string& path) {
   }
   out["hints"] = hints;
   out["suggestion_status"] = suggestion_status_;  // what the autocomplete panel says
+  out["status"] = status_;
+  {  // the clone gestures drawn on this frame (screen positions, as the hints) and what a push would add
+    const int here = pos >= 0 ? doc_->session().frames[static_cast<std::size_t>(pos)].index : -1;
+    json gestures = json::object();
+    for (const auto& [name, g] : {std::pair<const char*, const std::optional<autosculpt::Gesture>*>{"source", &clone.source},
+                                  {"target", &clone.target}}) {
+      if (!*g || (*g)->frame != here) continue;
+      json pts = json::array();
+      for (const Vec3& p : (*g)->points) {
+        Vec3 sc;
+        const bool vis = camera_.project(p, width_, height_, sc);
+        pts.push_back({{"world", {p.x(), p.y(), p.z()}}, {"screen", {sc.x() + canvas_x_, sc.y() + canvas_y_}}, {"visible", vis}});
+      }
+      gestures[name] = pts;
+    }
+    out["clone_gestures"] = gestures;
+    out["clone_marked"] = clone_marked_.size();
+    json pushed = json::array();
+    for (const auto& [index, n] : pushed_counts()) pushed.push_back({{"frame", index}, {"strokes", n}});
+    out["push"] = pushed;
+  }
   const UploadStats* u = current_upload_stats();
   out["gpu"] = {{"last_partial_bytes", last_partial_.bytes}, {"last_partial_ranges", last_partial_.ranges},
                 {"total_bytes", u ? u->total_bytes : 0},
@@ -1266,6 +1336,9 @@ void App::run_action(const ScriptAction& a) {
     case V::Screenshot: screenshot(a.word); break;
     case V::DumpHints: draw_frame(true); dump_hints(a.word); break;
     case V::Quit: break;
+    case V::Gesture:
+    case V::Clone:
+    case V::Propagate: run_clone_action(a); break;
   }
 }
 
@@ -1328,6 +1401,264 @@ int App::run() {
               << "; the next start offers to recover them\n";
   }
   return 0;
+}
+
+// ====================================================================== workflow clone and edit propagation push
+
+std::optional<autosculpt::Gesture> App::clone_gesture_at(const std::optional<autosculpt::Gesture>& g) const {
+  if (!g) return std::nullopt;
+  autosculpt::Gesture out = *g;
+  out.frame = doc_->session().find_frame(g->frame);  // timeline index -> position
+  if (out.frame < 0) return std::nullopt;
+  return out;
+}
+
+void App::clear_clone_gestures() {
+  clone.source.reset();
+  clone.target.reset();
+  clone_marked_.clear();
+  suggestions_ = SuggestionSet();
+  status_ = "workflow clone: gestures cleared";
+  request_suggestions();
+}
+
+bool App::start_clone_gesture(const Sample& first, int mods) {
+  if (tools.autocomplete != Tool::Clone || tools.pointer != PointerTool::Brush) return false;
+  gesture_.kind = Gesture::Kind::CloneGesture;
+  gesture_.anchor = first.p;
+  // The first drag draws the source, later ones the target; shift+drag a new source.
+  clone_drawing_source_ = clone_role_override_ ? *clone_role_override_
+                                               : (mods & GLFW_MOD_SHIFT) || !clone_gesture_at(clone.source);
+  Stroke& st = gesture_.stroke;
+  st.brush = BrushType::Draw;
+  st.mode = StrokeMode::Surface;
+  st.radius = world_radius();
+  st.samples.push_back(first);
+  return true;
+}
+
+void App::finish_clone_gesture(const Stroke& drawn) {
+  set_clone_gesture(clone_drawing_source_, drawn.samples, drawn.radius);
+}
+
+void App::set_clone_gesture(bool source, const std::vector<Sample>& samples, double radius) {
+  const int pos = doc_->current_frame();
+  if (pos < 0) {
+    status_ = "workflow clone: no frame to draw the gesture on";
+    return;
+  }
+  double length = 0;
+  for (std::size_t i = 1; i < samples.size(); ++i) length += (samples[i].p - samples[i - 1].p).norm();
+  if (samples.size() < 2 || !(length > 0.5 * radius)) {
+    status_ = "workflow clone: the gesture is too short (drag along the surface, at least half a brush radius)";
+    return;
+  }
+  autosculpt::Gesture g;
+  g.frame = doc_->session().frames[static_cast<std::size_t>(pos)].index;
+  for (const Sample& s : samples) {
+    g.points.push_back(s.p);
+    g.normals.push_back(s.n);
+  }
+  g.radius = radius;
+  if (!source && !clone_gesture_at(clone.source)) source = true;  // nothing to clone yet: this is the source
+  if (source) {
+    clone.source = std::move(g);
+    clone.target.reset();
+    clone_marked_.clear();
+    status_ = "workflow clone: source gesture set on frame " + std::to_string(clone.source->frame);
+  } else {
+    clone.target = std::move(g);
+    status_ = "workflow clone: target gesture set on frame " + std::to_string(clone.target->frame);
+  }
+  suggestions_ = SuggestionSet();
+  request_suggestions();
+}
+
+void App::append_clone_ribbons(std::vector<RibbonVertex>& ribbons) const {
+  const int pos = doc_->current_frame();
+  if (tools.autocomplete != Tool::Clone || pos < 0) return;
+  const Keyframe& frame = doc_->session().frames[static_cast<std::size_t>(pos)];
+  const Vec3 view = camera_.forward();
+  auto draw = [&](const autosculpt::Gesture& g, const Rgba& c) {
+    std::vector<Sample> samples(g.points.size());
+    for (std::size_t i = 0; i < samples.size(); ++i) {
+      samples[i].p = g.points[i];
+      samples[i].n = i < g.normals.size() ? g.normals[i] : -view;
+    }
+    append_ribbon(samples, g.radius, view, c, ribbons, 0.3, 0.35);
+  };
+  if (clone.source && clone.source->frame == frame.index) {
+    draw(*clone.source, colors::kCloneSource);
+    for (const Stroke* o : frame.strokes())  // the strokes the source gesture marked
+      if (std::find(clone_marked_.begin(), clone_marked_.end(), o->id) != clone_marked_.end())
+        append_ribbon(o->samples, o->radius, view, colors::kCloneSource, ribbons, 0.25);
+  }
+  if (clone.target && clone.target->frame == frame.index) draw(*clone.target, colors::kCloneTarget);
+  if (gesture_.kind == Gesture::Kind::CloneGesture)  // the gesture being drawn
+    append_ribbon(gesture_.stroke.samples, gesture_.stroke.radius, view,
+                  clone_drawing_source_ ? colors::kCloneSource : colors::kCloneTarget, ribbons, 0.3, 0.35);
+}
+
+std::vector<std::pair<int, std::size_t>> App::pushed_counts() const {
+  std::vector<std::pair<int, std::size_t>> out;
+  if (push_generation_ != generation_) return out;
+  for (const Suggestion& s : push_)
+    if (s.frame >= 0 && s.frame < doc_->frame_count())
+      out.emplace_back(doc_->session().frames[static_cast<std::size_t>(s.frame)].index, s.strokes.size());
+  return out;
+}
+
+void App::accept_push() {
+  if (recovery_) throw Error("recover or discard the unfinished session first");
+  const std::vector<Suggestion> pushed = std::move(push_);
+  push_.clear();
+  suggestions_ = SuggestionSet();
+  const int home = doc_->current_frame();
+  const int home_index = doc_->session().frames[static_cast<std::size_t>(home)].index;
+  // Every frame that got strokes, and the frame pushed from: the group's marker
+  // sits on each, so undo on any of them takes the whole push back.
+  std::vector<std::pair<int, int>> group{{home_index, 0}};
+  std::size_t strokes = 0;
+  auto close = [&] {
+    doc_->set_current_frame(home);
+    const int id = next_multi_group_++;
+    multi_groups_[id] = group;
+    for (const auto& [index, steps] : group) {
+      (void)steps;
+      undo_groups_[index].push_back(-id);
+      redo_groups_[index].clear();
+    }
+    unsaved_ = true;
+  };
+  try {
+    for (const Suggestion& s : pushed) {
+      const int index = doc_->session().frames[static_cast<std::size_t>(s.frame)].index;
+      auto it = std::find_if(group.begin(), group.end(), [&](const auto& g) { return g.first == index; });
+      if (it == group.end()) it = group.insert(group.end(), {index, 0});
+      int& steps = it->second;
+      accept_suggestion(*doc_, s, all_strokes(s), false, [&](const Operation& op) {
+        JournalRecord r;
+        r.type = JournalRecord::Type::Op;
+        r.frame = index;
+        r.op = op;
+        try {
+          journal_append(r);
+        } catch (...) {
+          doc_->undo();
+          throw;
+        }
+        ++steps;
+      });
+      strokes += s.strokes.size();
+    }
+  } catch (...) {
+    close();
+    request_suggestions();
+    throw;
+  }
+  close();
+  status_ = "pushed " + std::to_string(strokes) + " strokes to " + std::to_string(pushed.size()) +
+            " frame(s) (one undo step)";
+  request_suggestions();
+}
+
+void App::undo_redo_multi(int index, bool undo) {
+  auto& stacks = undo ? undo_groups_ : redo_groups_;
+  auto& other = undo ? redo_groups_ : undo_groups_;
+  const int id = -stacks[index].back();
+  auto it = multi_groups_.find(id);
+  if (it == multi_groups_.end()) {
+    stacks[index].pop_back();
+    return;
+  }
+  // Only when the group is the newest step on every frame it touched.
+  for (const auto& [fi, steps] : it->second) {
+    (void)steps;
+    const auto& g = stacks[fi];
+    if (g.empty() || g.back() != -id || doc_->session().find_frame(fi) < 0) {
+      status_ = std::string(undo ? "undo" : "redo") + ": the push also changed frame " + std::to_string(fi) +
+                ", which has other changes since; " + (undo ? "undo" : "redo") + " them there first";
+      return;
+    }
+  }
+  const int home = doc_->current_frame();
+  std::vector<std::pair<int, int>> parts = it->second;
+  if (undo) std::reverse(parts.begin(), parts.end());
+  for (auto& [fi, steps] : parts) {
+    stacks[fi].pop_back();
+    doc_->set_current_frame(doc_->session().find_frame(fi));
+    int done = 0;
+    for (; done < steps && (undo ? doc_->undo() : doc_->redo()); ++done)
+      journal_append(JournalRecord{undo ? JournalRecord::Type::Undo : JournalRecord::Type::Redo, fi, std::nullopt, {}, -1, {}});
+    steps = done;
+    other[fi].push_back(-id);
+  }
+  if (undo) std::reverse(parts.begin(), parts.end());
+  it->second = parts;
+  doc_->set_current_frame(home);
+  unsaved_ = true;
+  status_ = std::string(undo ? "undo" : "redo") + " (the push to " + std::to_string(parts.size()) + " frames)";
+  request_suggestions();
+}
+
+void App::run_clone_action(const ScriptAction& a) {
+  using V = ScriptAction::Verb;
+  if (a.verb == V::Clone) {
+    if (a.word == "orientation follow") clone.options.orientation = CloneOrientation::FollowGesture;
+    else if (a.word == "orientation keep") clone.options.orientation = CloneOrientation::Keep;
+    else if (a.word == "size keep") clone.options.size = CloneSize::Keep;
+    else clone.options.size = CloneSize::ScaleWithLength;
+    request_suggestions();
+    return;
+  }
+  if (a.verb == V::Propagate) {
+    if (a.word == "pull") push.push = false;
+    else if (a.word == "last") push.last = static_cast<int>(a.numbers[0]);
+    else {
+      push.push = true;
+      push.within = a.on;
+      push.frames.clear();
+      for (double k : a.numbers) push.frames.push_back(static_cast<int>(k));
+    }
+    request_suggestions();
+    return;
+  }
+  // gesture
+  if (a.word == "clear") {
+    clear_clone_gestures();
+    return;
+  }
+  if (tools.autocomplete != Tool::Clone) throw Error("gesture: choose the clone tool first (tool clone)");
+  const bool source = a.word == "source";
+  if (!a.on) {  // through the pointer handlers, as a drag in the window
+    clone_role_override_ = source;
+    const PointerTool pointer = tools.pointer;
+    tools.pointer = PointerTool::Brush;
+    pointer_down(a.points[0].x(), a.points[0].y(), GLFW_MOUSE_BUTTON_LEFT, 0);
+    for (std::size_t i = 1; i < a.points.size(); ++i) pointer_move(a.points[i].x(), a.points[i].y());
+    pointer_up(a.points.back().x(), a.points.back().y(), GLFW_MOUSE_BUTTON_LEFT);
+    tools.pointer = pointer;
+    clone_role_override_.reset();
+    return;
+  }
+  if (doc_->current_frame() < 0) throw Error("gesture world: no frame");
+  const SurfaceQuery q(doc_->mesh().to_triangle_mesh());
+  const double radius = world_radius();
+  std::vector<Sample> samples;
+  for (const Vec3& p : a.points) {
+    const SurfacePoint sp = q.closest(p);
+    if ((sp.point - p).norm() > 5 * radius) {
+      status_ = "workflow clone: the gesture is off the surface (a point lies " + std::to_string((sp.point - p).norm()) +
+                " from it, more than 5 brush radii); not set";
+      return;
+    }
+    Sample s;
+    s.p = sp.point;
+    s.n = sp.normal;
+    s.radius = radius;
+    samples.push_back(s);
+  }
+  set_clone_gesture(source, samples, radius);
 }
 
 }  // namespace autosculpt::viewer

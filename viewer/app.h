@@ -43,6 +43,22 @@ struct ToolSettings {
   std::optional<Tool> autocomplete = Tool::BrushHintAcross;  ///< one active at a time, or none
 };
 
+/// The workflow clone's gestures as the user drew them (frames by timeline
+/// index, so adding frames does not move them) and the map's options.
+struct CloneGestures {
+  std::optional<autosculpt::Gesture> source, target;  ///< Gesture::frame holds a timeline index here
+  CloneOptions options;
+};
+
+/// Edit propagation: pull the previous keyframe's strokes (default) or push
+/// this frame's strokes to other frames and along similar strokes.
+struct PushSettings {
+  bool push = false;
+  std::vector<int> frames;  ///< timeline indices to push to
+  bool within = false;      ///< also along the similar strokes of this frame
+  int last = 0;             ///< push only the frame's last N strokes (0: the library's choice)
+};
+
 struct TimelineSettings {
   bool playing = false;
   double fps = 12.0;
@@ -93,6 +109,17 @@ public:
   void recover(bool yes);
   void request_suggestions();
   int next_free_index() const;
+
+  // ---------------------------------------------------------------- workflow clone and edit propagation push
+  CloneGestures clone;
+  PushSettings push;
+  /// Forgets both clone gestures (Escape, the panel's button, `gesture clear`).
+  void clear_clone_gestures();
+  /// Sets the source (or target) gesture from samples on the current frame's
+  /// surface; a bad gesture (too short) only sets a status message.
+  void set_clone_gesture(bool source, const std::vector<Sample>& samples, double radius);
+  /// Strokes of the pushed suggestions ready for each timeline index (for the panel).
+  std::vector<std::pair<int, std::size_t>> pushed_counts() const;
 
   // ---------------------------------------------------------------- input (framebuffer pixels)
   void pointer_down(double x, double y, int button, int mods);
@@ -147,7 +174,7 @@ private:
 
   // the gesture in progress
   struct Gesture {
-    enum class Kind { None, Stroke, Select, Manipulate, Orbit, Pan } kind = Kind::None;
+    enum class Kind { None, Stroke, Select, Manipulate, Orbit, Pan, CloneGesture } kind = Kind::None;
     Stroke stroke;
     Vec3 anchor = Vec3::Zero();
     double x0 = 0, y0 = 0, lx = 0, ly = 0;
@@ -163,6 +190,26 @@ private:
   std::optional<InterpolationSuggestion> interpolation_;
   long interpolation_generation_ = -1;
   void accept_interpolation();
+
+  // Workflow clone: the strokes the source gesture marked (from the worker),
+  // whether the gesture being drawn is a source, and a script's forced choice.
+  std::vector<StrokeId> clone_marked_;
+  bool clone_drawing_source_ = false;
+  std::optional<bool> clone_role_override_;
+  bool start_clone_gesture(const Sample& first, int mods);
+  void finish_clone_gesture(const Stroke& drawn);
+  void append_clone_ribbons(std::vector<RibbonVertex>& ribbons) const;
+  std::optional<autosculpt::Gesture> clone_gesture_at(const std::optional<autosculpt::Gesture>& g) const;
+  // Edit propagation push: the worker's per-frame suggestions for generation push_generation_.
+  std::vector<Suggestion> push_;
+  long push_generation_ = -1;
+  void accept_push();
+  // Undo groups over several frames (a push): a group entry -k in a frame's
+  // undo_groups_ / redo_groups_ stands for multi_groups_[k], (timeline index, steps) per frame.
+  std::map<int, std::vector<std::pair<int, int>>> multi_groups_;
+  int next_multi_group_ = 1;
+  void undo_redo_multi(int index, bool undo);
+  void run_clone_action(const ScriptAction& a);  // gesture, clone, propagate
 
   std::optional<JournalContents> recovery_;
   std::string recovery_text_;

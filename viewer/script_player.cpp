@@ -48,6 +48,52 @@ struct LineParser {
   }
 };
 
+// gesture / clone / propagate (the workflow clone's and edit propagation's actions).
+void parse_clone_or_push(const LineParser& p, const std::vector<std::string>& w, const std::string& raw, ScriptAction& a) {
+  if (a.verb == Verb::Gesture) {
+    if (w.size() == 2 && w[1] == "clear") {
+      a.word = "clear";
+      return;
+    }
+    if (w.size() < 3 || (w[1] != "source" && w[1] != "target") || (w[2] != "screen" && w[2] != "world"))
+      p.fail("expected 'gesture source|target screen|world POINTS' or 'gesture clear'");
+    a.word = w[1];
+    a.on = w[2] == "world";
+    const std::size_t at = raw.find(w[2], raw.find(w[1]) + w[1].size()) + w[2].size();
+    std::istringstream pts(raw.substr(at));
+    std::string chunk;
+    while (std::getline(pts, chunk, ',')) {
+      std::vector<std::string> n = split_words(chunk);
+      if (n.size() != (a.on ? 3u : 2u)) p.fail(a.on ? "a world point has 3 numbers: X Y Z" : "a screen point is X Y");
+      a.points.emplace_back(p.number(n[0]), p.number(n[1]), a.on ? p.number(n[2]) : -1.0);
+    }
+    if (a.points.size() < 2) p.fail("a gesture needs at least two points");
+    return;
+  }
+  if (a.verb == Verb::Clone) {
+    p.count(w, 2, 2);
+    if (!((w[1] == "orientation" && (w[2] == "follow" || w[2] == "keep")) ||
+          (w[1] == "size" && (w[2] == "keep" || w[2] == "scale"))))
+      p.fail("expected 'clone orientation follow|keep' or 'clone size keep|scale'");
+    a.word = w[1] + " " + w[2];
+    return;
+  }
+  if (w.size() < 2 || (w[1] != "pull" && w[1] != "push" && w[1] != "last"))
+    p.fail("expected 'propagate pull', 'propagate push [within] [K ...]' or 'propagate last N'");
+  a.word = w[1];
+  if (w[1] == "pull") p.count(w, 1, 1);
+  if (w[1] == "last") p.count(w, 2, 2);
+  for (std::size_t i = 2; i < w.size(); ++i) {
+    if (w[1] == "push" && w[i] == "within") {
+      a.on = true;
+      continue;
+    }
+    const double v = p.number(w[i]);
+    if (v != std::floor(v) || v < 0) p.fail(w[1] == "last" ? "'propagate last' takes an integer >= 0" : "frame indices are integers >= 0");
+    a.numbers.push_back(v);
+  }
+}
+
 }  // namespace
 
 std::vector<ScriptAction> parse_script(const std::string& text, const std::string& name) {
@@ -61,7 +107,8 @@ std::vector<ScriptAction> parse_script(const std::string& text, const std::strin
       {"wait_hints", Verb::WaitHints}, {"sleep", Verb::Sleep}, {"accept_all", Verb::AcceptAll},
       {"next_alternative", Verb::NextAlternative}, {"undo", Verb::Undo}, {"redo", Verb::Redo},
       {"save", Verb::Save}, {"export", Verb::Export}, {"open", Verb::Open}, {"import", Verb::Import},
-      {"screenshot", Verb::Screenshot}, {"dump_hints", Verb::DumpHints}, {"quit", Verb::Quit}};
+      {"screenshot", Verb::Screenshot}, {"dump_hints", Verb::DumpHints}, {"quit", Verb::Quit},
+      {"gesture", Verb::Gesture}, {"clone", Verb::Clone}, {"propagate", Verb::Propagate}};
   static const char* tools[] = {"across", "within", "manipulation", "propagation", "clone", "interpolation", "none"};
 
   std::vector<ScriptAction> out;
@@ -210,6 +257,11 @@ std::vector<ScriptAction> parse_script(const std::string& text, const std::strin
       case Verb::DumpHints:
         p.count(w, 1, 1);
         a.word = w[1];
+        break;
+      case Verb::Gesture:
+      case Verb::Clone:
+      case Verb::Propagate:
+        parse_clone_or_push(p, w, raw, a);
         break;
       default:
         p.count(w, 0, 0);

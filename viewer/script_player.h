@@ -20,6 +20,16 @@
 //   onion on|off   onion_count N   wireframe on|off
 //   camera orbit DX DY | camera pan DX DY | camera zoom STEPS | camera frame
 //   tool NAME                   across | within | manipulation | propagation | clone | interpolation | none
+//   gesture source|target screen X Y, X Y, ...   a workflow-clone gesture through window pixels
+//   gesture source|target world X Y Z, ...       or through scene points (snapped to the surface);
+//                               (with the clone tool, a plain stroke screen / mouse drag is a gesture
+//                               too: the first one the source, later ones targets)
+//   gesture clear               forget both gestures (as Escape)
+//   clone orientation follow|keep   clone size keep|scale   the clone's map options
+//   propagate pull              edit propagation pulls the previous keyframe's strokes (the default)
+//   propagate push [within] [K ...]   pushes this frame's strokes to the frames with timeline
+//                               indices K... and, with `within`, along its similar strokes
+//   propagate last N            push only the frame's last N strokes (0: the library's choice)
 //   wait_hints                  wait until the suggestion worker is idle and its result shown
 //   sleep MS                    wait (while rendering)
 //   accept_all | next_alternative | undo | redo
@@ -43,14 +53,15 @@ struct ScriptAction {
     StrokeScreen, StrokeWorld, Mouse, PenAxis, Pen, Key,
     Frame, AddFrame, Play, Fps, Inbetweens, Onion, OnionCount, Wireframe,
     Camera, Tool, WaitHints, Sleep, AcceptAll, NextAlternative, Undo, Redo,
-    Save, Open, Export, Import, Screenshot, DumpHints, Quit
+    Save, Open, Export, Import, Screenshot, DumpHints, Quit,
+    Gesture, Clone, Propagate
   };
   Verb verb = Verb::Quit;
   int line = 0;
   std::string word;                 ///< brush/tool/key/camera/mouse/pen/add_frame kind, file
   std::vector<double> numbers;      ///< scalars in order
   std::vector<Vec3> points;         ///< stroke points (screen: x, y, pressure or -1)
-  bool on = false;                  ///< play/onion/wireframe
+  bool on = false;                  ///< play/onion/wireframe; gesture: world points; propagate push: within
 };
 
 /// Parses a script; `name` is used in error messages. Throws Error.

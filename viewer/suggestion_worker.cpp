@@ -1,5 +1,6 @@
 #include "suggestion_worker.h"
 
+#include <algorithm>
 #include <chrono>
 #include <exception>
 
@@ -178,6 +179,118 @@ SuggestionResult SuggestionWorker::propagation(const SuggestionRequest& r) {
   return res;
 }
 
+SuggestionResult SuggestionWorker::propagation_push(const SuggestionRequest& r) {
+  SuggestionResult res;
+  if (!valid_frame(r)) {
+    res.error = "no frame to suggest for";
+    return res;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  const int n = static_cast<int>(r.session->frames.size());
+  std::vector<int> to;
+  for (int p : r.push_to)
+    if (p >= 0 && p < n && p != r.frame_pos && std::find(to.begin(), to.end(), p) == to.end()) to.push_back(p);
+  if (to.empty() && !r.push_within) {
+    res.error = "edit propagation (push): tick the frames to push this frame's strokes to, or 'within this frame'";
+    return res;
+  }
+  const auto& frames = r.session->frames;
+  const auto& own = frames[static_cast<std::size_t>(r.frame_pos)].strokes();
+  if (own.empty()) {
+    res.error = "edit propagation (push): this frame has no strokes to push";
+    return res;
+  }
+  Session s = *r.session;
+  s.resolve_meshes();
+  PropagationOptions o;
+  o.strokes = r.push_strokes;
+  std::string parts, skipped;
+  std::size_t total = 0;
+  if (!to.empty()) {
+    const std::vector<Suggestion> across = propagate_to_frames(s, r.frame_pos, to, o);
+    for (std::size_t i = 0; i < across.size() && i < to.size(); ++i) {
+      const std::string name = std::to_string(frames[static_cast<std::size_t>(to[i])].index);
+      if (across[i].strokes.empty()) {
+        const bool copies = copied_ancestor(s, to[i], {r.frame_pos}) == r.frame_pos ||
+                            copied_ancestor(s, r.frame_pos, {to[i]}) == to[i];
+        skipped += (skipped.empty() ? "" : ", ") + name + (copies ? " (copies or is copied by this frame)" : " (has them)");
+        continue;
+      }
+      total += across[i].strokes.size();
+      parts += (parts.empty() ? "" : ", ") + std::to_string(across[i].strokes.size()) + " to frame " + name;
+      res.push.push_back(across[i]);
+    }
+  }
+  if (r.push_within) {
+    Suggestion w = propagate_within_frame(s, r.frame_pos, o);
+    if (w.strokes.empty()) {
+      skipped += std::string(skipped.empty() ? "" : ", ") + "this frame (no similar strokes along the details)";
+    } else {
+      total += w.strokes.size();
+      parts += (parts.empty() ? "" : ", ") + std::to_string(w.strokes.size()) + " within this frame";
+      res.push.push_back(w);
+      res.suggestions.alternatives.push_back(std::move(w));  // shown in yellow here
+    }
+  }
+  if (res.push.empty()) {
+    res.error = "edit propagation (push): nothing to push" + (skipped.empty() ? std::string() : " to " + skipped);
+  } else {
+    res.summary = "push " + std::to_string(total) + " strokes: " + parts +
+                  (skipped.empty() ? std::string() : "; nothing to " + skipped) + ". A applies them all (one undo)";
+  }
+  res.elapsed_ms = ms_since(t0);
+  return res;
+}
+
+SuggestionResult SuggestionWorker::clone(const SuggestionRequest& r) {
+  SuggestionResult res;
+  if (!r.session) {
+    res.error = "no frame to suggest for";
+    return res;
+  }
+  if (!r.clone_source) {
+    res.error = "workflow clone: drag over the strokes to clone (the source gesture, red), then where they go (the "
+                "target gesture, green)";
+    return res;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  Session s = *r.session;
+  s.resolve_meshes();
+  CloneTool tool(r.clone);
+  try {
+    tool.set_source(s, *r.clone_source);
+  } catch (const std::exception& e) {
+    res.error = std::string("workflow clone: the source gesture: ") + e.what();
+    return res;
+  }
+  res.clone_marked = tool.marked();
+  if (res.clone_marked.empty()) {
+    res.error = "workflow clone: no strokes under the source gesture; draw it along the strokes to clone (shift+drag "
+                "draws a new source)";
+    return res;
+  }
+  const std::string marked = std::to_string(res.clone_marked.size()) + " strokes under the source gesture";
+  if (!r.clone_target) {
+    res.error = "workflow clone: " + marked + "; now drag the target gesture where they should go";
+    return res;
+  }
+  try {
+    const Suggestion& p = tool.set_target(s, *r.clone_target);
+    if (p.strokes.empty()) {
+      res.error = "workflow clone: " + marked + ", but none could be cloned onto the target gesture";
+      return res;
+    }
+    res.suggestions.alternatives.push_back(p);
+  } catch (const std::exception& e) {
+    res.error = std::string("workflow clone: the target gesture: ") + e.what();
+    return res;
+  }
+  res.summary = "workflow clone: " + std::to_string(res.suggestions.alternatives[0].strokes.size()) + " cloned from " +
+                marked + ". A accepts, the select brush accepts part, a new drag moves the target";
+  res.elapsed_ms = ms_since(t0);
+  return res;
+}
+
 SuggestionResult SuggestionWorker::interpolation(const SuggestionRequest& r) {
   SuggestionResult res;
   if (!valid_frame(r)) {
@@ -224,7 +337,8 @@ SuggestionResult SuggestionWorker::compute(const SuggestionRequest& r) {
     case Tool::ManipulationHint: return manipulation(r);
     case Tool::Interpolation: return interpolation(r);
     case Tool::BrushHintWithin: return within_frame(r);
-    case Tool::Propagation: return propagation(r);
+    case Tool::Propagation: return r.push ? propagation_push(r) : propagation(r);
+    case Tool::Clone: return clone(r);
     default: return predict_across(r);
   }
 }

@@ -15,6 +15,7 @@
 
 #include "autosculpt/autocomplete/interpolation.h"
 #include "autosculpt/autocomplete/suggestion.h"
+#include "autosculpt/autocomplete/workflow_clone.h"
 #include "autosculpt/core/session.h"
 
 namespace autosculpt::viewer {
@@ -26,6 +27,19 @@ struct SuggestionRequest {
   std::string method = "semi-causal";
   int inbetweens = 3;  ///< interpolation: how many in-betweens
   long generation = 0;
+
+  // The workflow clone: the gestures (Gesture::frame is a position in
+  // session->frames) and the map's options. No source: nothing to clone yet.
+  std::optional<Gesture> clone_source, clone_target;
+  CloneOptions clone;
+
+  // Edit propagation: push the request's frame's strokes (instead of pulling
+  // the previous keyframe's) to the frames at positions push_to and, when
+  // push_within, along the similar strokes of the frame itself.
+  bool push = false;
+  std::vector<int> push_to;
+  bool push_within = false;
+  std::vector<StrokeId> push_strokes;  ///< the strokes pushed (empty: the library's default choice)
 };
 
 /// The interpolation tool's result: in-betweens of frames[pos_a] and frames[pos_b].
@@ -41,6 +55,13 @@ struct SuggestionResult {
   std::string error;          ///< why there is no suggestion (empty when fine)
   double elapsed_ms = 0.0;
   std::optional<InterpolationSuggestion> interpolation;  ///< the interpolation tool's in-betweens
+  /// What the panel says when it is more than the counts (clone, push); empty: the default line.
+  std::string summary;
+  /// The workflow clone: the source strokes the source gesture marked.
+  std::vector<StrokeId> clone_marked;
+  /// Edit propagation push: one suggestion per frame that gets strokes (the
+  /// request's frame too, for the within-frame part), accepted together.
+  std::vector<Suggestion> push;
 };
 
 class SuggestionWorker {
@@ -73,6 +94,13 @@ public:
   /// Edit propagation (edit_propagation.h): the previous keyframe's strokes
   /// carried onto the request's frame.
   static SuggestionResult propagation(const SuggestionRequest& r);
+  /// Edit propagation push (edit_propagation.h): the request's frame's
+  /// strokes (push_strokes, or the library's default) onto the frames at
+  /// push_to and, when push_within, along the frame's similar strokes.
+  static SuggestionResult propagation_push(const SuggestionRequest& r);
+  /// The workflow clone (workflow_clone.h): the strokes under clone_source
+  /// mapped onto clone_target, through CloneTool (set_source, set_target).
+  static SuggestionResult clone(const SuggestionRequest& r);
   /// In-betweens (interpolation.h) of the request's frame and the next one
   /// (the one before it when it is the last).
   static SuggestionResult interpolation(const SuggestionRequest& r);

@@ -2,6 +2,7 @@
 
 #include <imgui.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <string>
 
@@ -96,6 +97,76 @@ void path_dialog(App& app) {
   }
 }
 
+// The workflow clone's and edit propagation's own settings, under the tool list.
+void clone_and_push_options(App& app) {
+  if (app.tools.autocomplete == Tool::Clone) {
+    ImGui::TextWrapped("Drag on the shape: the first drag is the source gesture (red) over the strokes to clone, "
+                       "each later drag a target gesture (green) where they go. Shift+drag: a new source. "
+                       "Escape clears. (The left button draws gestures while this tool is on.)");
+    CloneOptions& o = app.clone.options;
+    int orient = o.orientation == CloneOrientation::FollowGesture ? 0 : 1;
+    int size = o.size == CloneSize::Keep ? 0 : 1;
+    bool changed = false;
+    ImGui::TextUnformatted("orientation"); ImGui::SameLine();
+    changed |= ImGui::RadioButton("follow gesture", &orient, 0); ImGui::SameLine();
+    changed |= ImGui::RadioButton("keep##orient", &orient, 1);
+    ImGui::TextUnformatted("size"); ImGui::SameLine();
+    changed |= ImGui::RadioButton("keep##size", &size, 0); ImGui::SameLine();
+    changed |= ImGui::RadioButton("scale with length", &size, 1);
+    if (changed) {
+      o.orientation = orient == 0 ? CloneOrientation::FollowGesture : CloneOrientation::Keep;
+      o.size = size == 0 ? CloneSize::Keep : CloneSize::ScaleWithLength;
+      act([&] { app.request_suggestions(); });
+    }
+    ImGui::Text("source: %s   target: %s", app.clone.source ? ("frame " + std::to_string(app.clone.source->frame)).c_str() : "none",
+                app.clone.target ? ("frame " + std::to_string(app.clone.target->frame)).c_str() : "none");
+    if (ImGui::Button("clear gestures (Esc)")) act([&] { app.clear_clone_gestures(); });
+  }
+  if (app.tools.autocomplete == Tool::Propagation) {
+    PushSettings& p = app.push;
+    int mode = p.push ? 1 : 0;
+    bool changed = ImGui::RadioButton("pull the previous keyframe", &mode, 0);
+    ImGui::SameLine();
+    changed |= ImGui::RadioButton("push this frame", &mode, 1);
+    p.push = mode == 1;
+    if (p.push) {
+      ImGui::TextUnformatted("to frames");
+      const auto& frames = app.doc().session().frames;
+      const int here = app.doc().current_frame();
+      for (std::size_t i = 0; i < frames.size(); ++i) {
+        if (static_cast<int>(i) == here) continue;
+        const int index = frames[i].index;
+        auto it = std::find(p.frames.begin(), p.frames.end(), index);
+        bool on = it != p.frames.end();
+        ImGui::SameLine();
+        if (ImGui::Checkbox(("##push" + std::to_string(index)).c_str(), &on)) {
+          if (on) p.frames.push_back(index);
+          else p.frames.erase(it);
+          changed = true;
+        }
+        ImGui::SameLine(0, 2);
+        ImGui::Text("%d", index);
+      }
+      if (ImGui::Button("all")) {
+        p.frames.clear();
+        for (std::size_t i = 0; i < frames.size(); ++i)
+          if (static_cast<int>(i) != here) p.frames.push_back(frames[i].index);
+        changed = true;
+      }
+      ImGui::SameLine();
+      if (ImGui::Button("none")) {
+        p.frames.clear();
+        changed = true;
+      }
+      changed |= ImGui::Checkbox("within this frame (along similar strokes)", &p.within);
+      changed |= ImGui::SliderInt("last strokes", &p.last, 0, 20, p.last == 0 ? "auto" : "%d");
+      disabled_note("push only this frame's last N strokes; auto: those each frame lacks (within: the last brush's run)");
+      for (const auto& [index, n] : app.pushed_counts()) ImGui::BulletText("frame %d: %zu strokes", index, n);
+    }
+    if (changed) act([&] { app.request_suggestions(); });
+  }
+}
+
 void tools_panel(App& app) {
   const ImGuiIO& io = ImGui::GetIO();
   ImGui::SetNextWindowPos(ImVec2(8, 28), ImGuiCond_FirstUseEver);
@@ -157,7 +228,7 @@ void tools_panel(App& app) {
     if (ImGui::RadioButton("off", !t.autocomplete)) act([&] { app.set_autocomplete(std::nullopt); });
     for (const auto& [name, tool] : tools) {
       const bool available = tool == Tool::BrushHintAcross || tool == Tool::BrushHintWithin || tool == Tool::ManipulationHint ||
-                             tool == Tool::Interpolation || tool == Tool::Propagation;
+                             tool == Tool::Interpolation || tool == Tool::Propagation || tool == Tool::Clone;
       if (!available) ImGui::BeginDisabled();
       if (ImGui::RadioButton(name, t.autocomplete == tool)) act([&] { app.set_autocomplete(tool); });
       if (!available) {
@@ -165,6 +236,7 @@ void tools_panel(App& app) {
         disabled_note("not in this build yet");
       }
     }
+    clone_and_push_options(app);
     ImGui::TextWrapped("%s%s", app.suggestion_status().c_str(), app.suggestions_busy() ? " (working)" : "");
     if (ImGui::Button("accept all (A)")) act([&] { app.accept_all(); });
     ImGui::SameLine();

@@ -17,6 +17,7 @@
 #include <thread>
 
 #include "autosculpt/io/session_io.h"
+#include "autosculpt/sculpt/sculpt_document.h"
 #include "journal.h"
 #include "tablet_xi2.h"
 #ifdef AUTOSCULPT_VIEWER_XI2
@@ -931,4 +932,280 @@ TEST_CASE("kill -9 mid-script: recovery restores every completed stroke", "[reco
   // Saving removed the journal and the autosave: nothing left to recover.
   CHECK_FALSE(viewer::read_journal(journal));
   CHECK(std::system(("ls '" + dir + "' | grep -q autosave-").c_str()) != 0);
+}
+
+namespace {
+
+bool green(const unsigned char* p) { return p[1] > 110 && p[1] > p[0] + 40 && p[1] > p[2] + 40; }
+bool red(const unsigned char* p) { return p[0] > 130 && p[0] > p[1] + 60 && p[0] > p[2] + 60; }
+
+// A point of the unit sphere (the demo's base) at longitude phi and height z, as script text.
+std::string on_sphere(double phi, double z) {
+  const double r = std::sqrt(1 - z * z);
+  return std::to_string(r * std::cos(phi)) + " " + std::to_string(r * std::sin(phi)) + " " + std::to_string(z);
+}
+
+// A polyline along a parallel of the sphere, as "X Y Z, X Y Z, ...".
+std::string parallel(double phi0, double phi1, double z, int n = 8) {
+  std::string s;
+  for (int i = 0; i < n; ++i) s += (i ? ", " : "") + on_sphere(phi0 + (phi1 - phi0) * i / (n - 1), z);
+  return s;
+}
+
+// Four short strokes across the parallel z = 0.45 on the side the camera faces
+// (yaw 0.6, pitch 0.35: longitude 0.6, height 0.34), the clone's source strokes, as script lines.
+std::string row_of_strokes() {
+  std::string row;
+  for (int k = 0; k < 4; ++k) {
+    const double phi = 0.375 + 0.15 * k;
+    row += "stroke world " + on_sphere(phi, 0.55) + ", " + on_sphere(phi, 0.45) + ", " + on_sphere(phi, 0.35) + "\n";
+  }
+  return row;
+}
+
+double distance_to_polyline(const Vec3& p, const std::vector<Vec3>& line) {
+  double best = 1e300;
+  for (std::size_t i = 1; i < line.size(); ++i) {
+    const Vec3 a = line[i - 1], d = line[i] - a;
+    const double t = std::clamp((p - a).dot(d) / std::max(d.squaredNorm(), 1e-300), 0.0, 1.0);
+    best = std::min(best, (a + t * d - p).norm());
+  }
+  return best;
+}
+
+std::vector<Vec3> gesture_points(const json& dump, const char* which) {
+  std::vector<Vec3> out;
+  for (const auto& s : dump["clone_gestures"][which])
+    out.emplace_back(s["world"][0].get<double>(), s["world"][1].get<double>(), s["world"][2].get<double>());
+  return out;
+}
+
+// Fraction of the gesture's visible points whose pixel (or a neighbour within 2 pixels) passes `test`.
+double fraction_at_gesture(const Image& im, const json& dump, const char* which, bool (*test)(const unsigned char*)) {
+  json as_hints;
+  as_hints["hints"] = json::array({json{{"samples", dump["clone_gestures"][which]}}});
+  return fraction_at_hints(im, as_hints, test);
+}
+
+int count_origin(const Keyframe& f, Origin o) {
+  int n = 0;
+  for (const Stroke* s : f.strokes()) n += s->origin == o;
+  return n;
+}
+
+}  // namespace
+
+TEST_CASE("workflow clone: a source gesture over a row of strokes and a target gesture clone the row there; A accepts in one undo step", "[clone]") {
+  const std::string dir = viewer_test::scratch_dir("clone");
+  const std::string session = copy_demo(dir);
+  // A fresh frame 8 with a row of four strokes across the parallel z = 0.45;
+  // the source gesture runs along that parallel, the target along z = -0.05.
+  write_text(dir + "/c.script",
+             "add_frame base 8\nframe 8\ntool none\nbrush draw\nradius 0.02\n" + row_of_strokes() +
+                 "tool clone\n"
+                 "gesture source world " + parallel(0.25, 0.95, 0.45) + "\n"
+                 "wait_hints\ndump_hints " + dir + "/source.json\n"
+                 "gesture target world " + parallel(0.25, 0.95, -0.05) + "\n"
+                 "wait_hints\ndump_hints " + dir + "/hints.json\nscreenshot " + dir + "/shown.png\n"
+                 "tool none\nscreenshot " + dir + "/none.png\ntool clone\nwait_hints\n"
+                 "key a\nwait_hints\nsave " + dir + "/accepted.autosculpt.json\ndump_hints " + dir + "/after.json\n"
+                 "key ctrl+z\nsave " + dir + "/undone.autosculpt.json\n");
+  std::string err;
+  REQUIRE(run_viewer({session, "--script", dir + "/c.script", "--size", "480x360", "--hide-ui"}, &err, dir) == 0);
+  INFO(err);
+  // The source gesture alone marks the four strokes and asks for a target.
+  const json source = read_json(dir + "/source.json");
+  INFO(source["suggestion_status"]);
+  CHECK(source["clone_marked"].get<int>() == 4);
+  CHECK(source["hints"].empty());
+  CHECK(source["suggestion_status"].get<std::string>().find("target gesture") != std::string::npos);
+  // With the target: four clones, near the target gesture and far from the source.
+  const json hints = read_json(dir + "/hints.json");
+  INFO(hints["suggestion_status"]);
+  REQUIRE(hints["hints"].size() == 4);
+  const std::vector<Vec3> src = gesture_points(hints, "source"), dst = gesture_points(hints, "target");
+  REQUIRE(src.size() >= 2);
+  REQUIRE(dst.size() >= 2);
+  const double radius = 0.02 * 2 * std::sqrt(3.0);  // radius 0.02 of the unit sphere's box diagonal (about)
+  double worst_target = 0, nearest_source = 1e300;
+  Vec3 mean = Vec3::Zero();
+  int n = 0;
+  for (const auto& h : hints["hints"])
+    for (const auto& s : h["samples"]) {
+      const Vec3 p(s["world"][0].get<double>(), s["world"][1].get<double>(), s["world"][2].get<double>());
+      worst_target = std::max(worst_target, distance_to_polyline(p, dst));
+      nearest_source = std::min(nearest_source, distance_to_polyline(p, src));
+      mean += p;
+      ++n;
+    }
+  mean /= std::max(n, 1);
+  INFO("clone samples: farthest from the target gesture " << worst_target / radius << " radii, nearest to the source "
+                                                          << nearest_source / radius << " radii, mean z " << mean.z());
+  CHECK(worst_target < 3 * radius);
+  CHECK(nearest_source > 4 * radius);
+  CHECK(std::abs(mean.z() - (-0.05)) < 1.5 * radius);
+  // Drawn: the clones in green, the source gesture in red; neither without the tool.
+  const Image shown = load_png(dir + "/shown.png"), none = load_png(dir + "/none.png");
+  int visible = 0;
+  const double green_shown = fraction_at_hints(shown, hints, green, &visible);
+  const double red_shown = fraction_at_gesture(shown, hints, "source", red);
+  const double green_none = fraction_at_hints(none, hints, green), red_none = fraction_at_gesture(none, hints, "source", red);
+  INFO("visible clone samples " << visible << ": green " << green_shown << " (without the tool " << green_none
+                                << "); source gesture red " << red_shown << " (without " << red_none << ")");
+  REQUIRE(visible >= 5);
+  CHECK(green_shown > 0.8);
+  CHECK(green_none < 0.05);
+  CHECK(red_shown > 0.7);
+  CHECK(red_none < 0.05);
+  // A: the clones are strokes of frame 8 with origin clone; the target is used up, the source stays.
+  const Session accepted = read_session(dir + "/accepted.autosculpt.json");
+  const int f8 = accepted.find_frame(8);
+  REQUIRE(f8 >= 0);
+  CHECK(accepted.frames[f8].strokes().size() == 8);
+  CHECK(count_origin(accepted.frames[f8], Origin::Clone) == 4);
+  const json after = read_json(dir + "/after.json");
+  CHECK(after["hints"].empty());
+  CHECK(after["clone_gestures"].contains("source"));
+  CHECK(!after["clone_gestures"].contains("target"));
+  // One undo takes all four back.
+  const Session undone = read_session(dir + "/undone.autosculpt.json");
+  CHECK(undone.frames[undone.find_frame(8)].strokes().size() == 4);
+  CHECK(count_origin(undone.frames[undone.find_frame(8)], Origin::Clone) == 0);
+}
+
+TEST_CASE("workflow clone: a new target replaces the preview, the selection brush accepts part, bad gestures only say why", "[clone]") {
+  const std::string dir = viewer_test::scratch_dir("clone-more");
+  const std::string session = copy_demo(dir);
+  write_text(dir + "/c.script",
+             "add_frame base 8\nframe 8\ntool clone\nradius 0.02\n"
+             // Bad input first: nothing under the source, a gesture off the surface, a click.
+             "gesture source world " + parallel(0.25, 0.95, 0.45) + "\nwait_hints\ndump_hints " + dir + "/empty.json\n"
+             "gesture clear\ngesture source world 0 0 100, 0 1 100\ndump_hints " + dir + "/off.json\n"
+             "gesture source screen 5 5, 6 6\ndump_hints " + dir + "/offscreen.json\n"
+             "gesture source screen 240 180, 240 180\ndump_hints " + dir + "/click.json\n"
+             "gesture target world " + parallel(0.25, 0.95, -0.05) + "\nwait_hints\n"
+             "tool none\nbrush draw\n" + row_of_strokes() + "tool clone\n"
+             "gesture source world " + parallel(0.25, 0.95, 0.45) + "\n"
+             "gesture target world " + parallel(0.25, 0.95, -0.05) + "\nwait_hints\ndump_hints " + dir + "/first.json\n"
+             "gesture target world " + parallel(0.25, 0.95, 0.85) + "\nwait_hints\ndump_hints " + dir + "/second.json\n"
+             "clone size scale\ngesture target world " + parallel(0.6, 0.95, 0.85) + "\nwait_hints\ndump_hints " + dir + "/scaled.json\n"
+             "key escape\nwait_hints\ndump_hints " + dir + "/cleared.json\nsave\n");
+  std::string err;
+  REQUIRE(run_viewer({session, "--script", dir + "/c.script", "--size", "480x360", "--hide-ui"}, &err, dir) == 0);
+  INFO(err);
+  const json empty = read_json(dir + "/empty.json");
+  CHECK(empty["suggestion_status"].get<std::string>().find("no strokes under the source gesture") != std::string::npos);
+  CHECK(read_json(dir + "/off.json")["status"].get<std::string>().find("off the surface") != std::string::npos);
+  CHECK(read_json(dir + "/offscreen.json")["status"].get<std::string>().find("starts on the shape") != std::string::npos);
+  CHECK(read_json(dir + "/click.json")["status"].get<std::string>().find("too short") != std::string::npos);
+  auto mean_z = [](const json& d) {
+    double z = 0;
+    int n = 0;
+    for (const auto& h : d["hints"])
+      for (const auto& s : h["samples"]) {
+        z += s["world"][2].get<double>();
+        ++n;
+      }
+    return n ? z / n : 0.0;
+  };
+  const json first = read_json(dir + "/first.json"), second = read_json(dir + "/second.json"),
+             scaled = read_json(dir + "/scaled.json");
+  INFO(first["suggestion_status"] << " / " << second["suggestion_status"] << " / " << scaled["suggestion_status"]);
+  REQUIRE(first["hints"].size() == 4);
+  REQUIRE(second["hints"].size() == 4);
+  CHECK(mean_z(first) < 0.1);
+  CHECK(mean_z(second) > 0.7);  // replaced, not added
+  // Size scaled with the gesture's length: half as long a target, smaller clones.
+  REQUIRE(scaled["hints"].size() == 4);
+  auto extent = [](const json& d) {
+    Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
+    for (const auto& h : d["hints"])
+      for (const auto& s : h["samples"]) {
+        const Vec3 p(s["world"][0].get<double>(), s["world"][1].get<double>(), s["world"][2].get<double>());
+        lo = lo.cwiseMin(p);
+        hi = hi.cwiseMax(p);
+      }
+    return (hi - lo).norm();
+  };
+  CHECK(extent(scaled) < 0.75 * extent(second));
+  const json cleared = read_json(dir + "/cleared.json");
+  CHECK(cleared["hints"].empty());
+  CHECK(cleared["clone_gestures"].empty());
+  // The selection brush accepts part: along the first clone only (where it is on screen when frame 8 is the last frame).
+  const std::string gestures = "frame 8\ntool clone\nradius 0.02\ngesture source world " + parallel(0.25, 0.95, 0.45) +
+                               "\ngesture target world " + parallel(0.25, 0.95, -0.05) + "\nwait_hints\n";
+  write_text(dir + "/look.script", gestures + "dump_hints " + dir + "/look.json\n");
+  REQUIRE(run_viewer({session, "--script", dir + "/look.script", "--size", "480x360", "--hide-ui"}, &err, dir) == 0);
+  const json look = read_json(dir + "/look.json");
+  REQUIRE(look["hints"].size() == 4);
+  std::string path;
+  for (const auto& s : look["hints"][0]["samples"])
+    if (s["visible"].get<bool>())
+      path += (path.empty() ? "" : ", ") + std::to_string(s["screen"][0].get<double>()) + " " +
+              std::to_string(s["screen"][1].get<double>());
+  REQUIRE(path.find(',') != std::string::npos);
+  write_text(dir + "/s.script", gestures + "brush select\nradius 0.005\nstroke screen " + path + "\nsave\n");
+  const std::string saved = dir + "/demo.autosculpt.json";
+  REQUIRE(run_viewer({session, "--script", dir + "/s.script", "--size", "480x360", "--hide-ui"}, &err, dir) == 0);
+  const Session s = read_session(saved);
+  const int cloned = count_origin(s.frames[s.find_frame(8)], Origin::Clone);
+  CHECK(cloned >= 1);
+  CHECK(cloned < 4);
+}
+
+TEST_CASE("edit propagation push: the frame's new strokes go to two other frames, and one undo takes both back", "[push]") {
+  const std::string dir = viewer_test::scratch_dir("push");
+  const std::string session = copy_demo(dir);  // frames 0 (base) and 4 (a copy of 0, 3 strokes)
+  auto f = [](const std::string& path, int index, Origin o) {
+    const Session s = read_session(path);
+    return count_origin(s.frames[static_cast<std::size_t>(s.find_frame(index))], o);
+  };
+  write_text(dir + "/p.script",
+             "add_frame base 8\nadd_frame base 12\nframe 4\ntool propagation\n"
+             "propagate push\nwait_hints\ndump_hints " + dir + "/no-targets.json\n"
+             "propagate push 0\nwait_hints\ndump_hints " + dir + "/copied.json\n"
+             "propagate push 8 12\npropagate last 2\nbrush draw\nradius 0.02\n"
+             "stroke world " + on_sphere(-0.3, 0.5) + ", " + on_sphere(-0.1, 0.5) + ", " + on_sphere(0.1, 0.5) + "\n"
+             "stroke world " + on_sphere(-0.3, -0.5) + ", " + on_sphere(-0.1, -0.5) + ", " + on_sphere(0.1, -0.5) + "\n"
+             "wait_hints\ndump_hints " + dir + "/push.json\n"
+             "key a\nsave " + dir + "/pushed.autosculpt.json\n"
+             "key ctrl+z\nsave " + dir + "/undone.autosculpt.json\n"
+             "key ctrl+shift+z\nsave " + dir + "/redone.autosculpt.json\n"
+             "frame 12\nkey ctrl+z\nsave " + dir + "/undone-there.autosculpt.json\n");
+  std::string err;
+  REQUIRE(run_viewer({session, "--script", dir + "/p.script", "--size", "480x360", "--hide-ui"}, &err, dir) == 0);
+  INFO(err);
+  CHECK(read_json(dir + "/no-targets.json")["suggestion_status"].get<std::string>().find("tick the frames") != std::string::npos);
+  const json copied = read_json(dir + "/copied.json");
+  CHECK(copied["push"].empty());
+  CHECK(copied["suggestion_status"].get<std::string>().find("copies or is copied") != std::string::npos);
+  const json push = read_json(dir + "/push.json");
+  INFO(push["suggestion_status"]);
+  REQUIRE(push["push"].size() == 2);
+  CHECK(push["push"][0]["frame"] == 8);
+  CHECK(push["push"][0]["strokes"] == 2);
+  CHECK(push["push"][1]["frame"] == 12);
+  CHECK(push["push"][1]["strokes"] == 2);
+  const std::string pushed = dir + "/pushed.autosculpt.json";
+  CHECK(f(pushed, 8, Origin::Propagation) == 2);
+  CHECK(f(pushed, 12, Origin::Propagation) == 2);
+  CHECK(f(pushed, 4, Origin::Manual) == static_cast<int>(read_session(kDemo).frames[1].strokes().size()) + 2);
+  CHECK(read_session(pushed).frames[static_cast<std::size_t>(read_session(pushed).find_frame(8))].strokes().size() == 2);
+  // One undo on frame 4 removes the push from both frames; redo brings both back; undo on frame 12 takes the whole push.
+  CHECK(f(dir + "/undone.autosculpt.json", 8, Origin::Propagation) == 0);
+  CHECK(f(dir + "/undone.autosculpt.json", 12, Origin::Propagation) == 0);
+  CHECK(f(dir + "/undone.autosculpt.json", 4, Origin::Manual) == f(pushed, 4, Origin::Manual));  // its own strokes stay
+  CHECK(f(dir + "/redone.autosculpt.json", 8, Origin::Propagation) == 2);
+  CHECK(f(dir + "/redone.autosculpt.json", 12, Origin::Propagation) == 2);
+  CHECK(f(dir + "/undone-there.autosculpt.json", 8, Origin::Propagation) == 0);
+  CHECK(f(dir + "/undone-there.autosculpt.json", 12, Origin::Propagation) == 0);
+  // The journal saw every operation, undo and redo, each on its own frame: replaying it gives the last state.
+  const auto j = viewer::read_journal(viewer::journal_path(session));
+  REQUIRE(j);
+  SculptDocument replayed(read_session(session));
+  viewer::replay_journal(replayed, *j);
+  const Session last = read_session(dir + "/undone-there.autosculpt.json");
+  for (int index : {4, 8, 12})
+    CHECK(replayed.session().frames[static_cast<std::size_t>(replayed.session().find_frame(index))].strokes().size() ==
+          last.frames[static_cast<std::size_t>(last.find_frame(index))].strokes().size());
 }
