@@ -1209,3 +1209,48 @@ TEST_CASE("edit propagation push: the frame's new strokes go to two other frames
     CHECK(replayed.session().frames[static_cast<std::size_t>(replayed.session().find_frame(index))].strokes().size() ==
           last.frames[static_cast<std::size_t>(last.find_frame(index))].strokes().size());
 }
+
+TEST_CASE("edit propagation push within the frame: details beside one rib are suggested beside the similar ribs in yellow", "[push]") {
+  const std::string dir = viewer_test::scratch_dir("push-within");
+  const std::string session = copy_demo(dir);
+  auto meridian = [](double phi, double z0, double z1, int n) {
+    std::string s;
+    for (int i = 0; i < n; ++i) s += (i ? ", " : "") + on_sphere(phi, z0 + (z1 - z0) * i / (n - 1));
+    return s;
+  };
+  // Three equal ribs (draw) on the side the camera faces, then two short clay details beside the first.
+  std::string strokes = "brush draw\nradius 0.02\n";
+  for (double phi : {0.2, 0.6, 1.0}) strokes += "stroke world " + meridian(phi, -0.6, 0.6, 9) + "\n";
+  strokes += "brush clay\nradius 0.008\n";
+  for (double z : {-0.35, 0.1}) strokes += "stroke world " + meridian(0.32, z, z + 0.12, 3) + "\n";
+  write_text(dir + "/w.script", "add_frame base 8\nframe 8\ntool none\n" + strokes +
+                                    "tool propagation\npropagate push within\nwait_hints\ndump_hints " + dir +
+                                    "/hints.json\nscreenshot " + dir + "/shown.png\n"
+                                    "key a\nsave " + dir + "/accepted.autosculpt.json\nkey ctrl+z\nsave " + dir +
+                                    "/undone.autosculpt.json\n");
+  std::string err;
+  REQUIRE(run_viewer({session, "--script", dir + "/w.script", "--size", "480x360", "--hide-ui"}, &err, dir) == 0);
+  INFO(err);
+  const json hints = read_json(dir + "/hints.json");
+  INFO(hints["suggestion_status"]);
+  REQUIRE(hints["hints"].size() == 4);  // two details beside each of the other two ribs
+  REQUIRE(hints["push"].size() == 1);
+  CHECK(hints["push"][0]["frame"] == 8);
+  int visible = 0;
+  CHECK(fraction_at_hints(load_png(dir + "/shown.png"), hints, yellow, &visible) > 0.8);
+  CHECK(visible >= 4);
+  // Beside the ribs at longitudes 0.6 and 1.0 (the details' offset 0.12 from theirs), two each.
+  int beside[2] = {0, 0};
+  for (const auto& h : hints["hints"]) {
+    Vec3 m = Vec3::Zero();
+    for (const auto& s : h["samples"]) m += Vec3(s["world"][0].get<double>(), s["world"][1].get<double>(), s["world"][2].get<double>());
+    const double phi = std::atan2(m.y(), m.x());
+    for (int k = 0; k < 2; ++k) beside[k] += std::abs(phi - (0.6 + 0.4 * k + 0.12)) < 0.08;
+  }
+  CHECK(beside[0] == 2);
+  CHECK(beside[1] == 2);
+  const Session accepted = read_session(dir + "/accepted.autosculpt.json"), undone = read_session(dir + "/undone.autosculpt.json");
+  CHECK(count_origin(accepted.frames[accepted.find_frame(8)], Origin::Propagation) == 4);
+  CHECK(count_origin(undone.frames[undone.find_frame(8)], Origin::Propagation) == 0);
+  CHECK(undone.frames[undone.find_frame(8)].strokes().size() == 5);
+}

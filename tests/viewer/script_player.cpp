@@ -109,3 +109,60 @@ TEST_CASE("a missing script file is an error naming it", "[script]") {
     CHECK(std::string(e.what()).find("/nonexistent/dir/x.script") != std::string::npos);
   }
 }
+
+TEST_CASE("the workflow clone's and edit propagation's actions parse, and bad ones name the line", "[script]") {
+  const std::vector<ScriptAction> a = parse_script(
+      "gesture source screen 10 20, 30 40\n"
+      "gesture target world 0 0 1, 0.1 0 1, 0.2 0 1\n"
+      "gesture clear\n"
+      "clone orientation keep\nclone size scale\n"
+      "propagate pull\npropagate push within 8 12\npropagate push 4\npropagate last 3\n",
+      "c.script");
+  REQUIRE(a.size() == 9);
+  CHECK(a[0].verb == V::Gesture);
+  CHECK(a[0].word == "source");
+  CHECK_FALSE(a[0].on);
+  REQUIRE(a[0].points.size() == 2);
+  CHECK(a[0].points[1].x() == 30);
+  CHECK(a[1].word == "target");
+  CHECK(a[1].on);
+  CHECK(a[1].points[2] == Vec3(0.2, 0, 1));
+  CHECK(a[2].word == "clear");
+  CHECK(a[3].verb == V::Clone);
+  CHECK(a[3].word == "orientation keep");
+  CHECK(a[4].word == "size scale");
+  CHECK(a[5].verb == V::Propagate);
+  CHECK(a[5].word == "pull");
+  CHECK(a[6].word == "push");
+  CHECK(a[6].on);
+  CHECK(a[6].numbers == std::vector<double>{8, 12});
+  CHECK_FALSE(a[7].on);
+  CHECK(a[7].numbers == std::vector<double>{4});
+  CHECK(a[8].word == "last");
+  CHECK(a[8].numbers == std::vector<double>{3});
+  const std::pair<const char*, const char*> bad[] = {
+      {"gesture source screen 1 2", "at least two points"},
+      {"gesture source screen 1 2 3, 4 5", "screen point"},
+      {"gesture target world 1 2, 3 4", "world point"},
+      {"gesture middle screen 1 2, 3 4", "gesture source|target"},
+      {"gesture source sideways 1 2, 3 4", "gesture source|target"},
+      {"gesture", "gesture source|target"},
+      {"clone orientation sideways", "clone orientation"},
+      {"clone size", "argument"},
+      {"propagate", "propagate pull"},
+      {"propagate push 1.5", "integers"},
+      {"propagate last", "argument"},
+      {"propagate pull 3", "argument"},
+  };
+  for (const auto& [line, why] : bad) {
+    INFO(line);
+    try {
+      parse_script(std::string("tool clone\n\n") + line + "\n", "bad.script");
+      FAIL("parsed");
+    } catch (const Error& e) {
+      const std::string m = e.what();
+      CHECK(m.find("bad.script:3: ") == 0);
+      CHECK(m.find(why) != std::string::npos);
+    }
+  }
+}

@@ -78,3 +78,108 @@ TEST_CASE("the predictor hints the example session's last frame, with the baseli
   CHECK(none.suggestions.empty());
   CHECK_FALSE(none.error.empty());
 }
+
+namespace {
+
+std::shared_ptr<Session> demo_session() {
+  return std::make_shared<Session>(
+      read_session(std::string(AUTOSCULPT_SOURCE_DIR) + "/examples/sessions/demo.autosculpt.json"));
+}
+
+// A gesture through the samples of `s` turned by `angle` about +Z (the demo's base is a sphere about the origin).
+Gesture gesture_along(const Stroke& s, int frame, double angle) {
+  Gesture g;
+  g.frame = frame;
+  const Eigen::AngleAxisd turn(angle, Vec3::UnitZ());
+  for (const Sample& x : s.samples) g.points.push_back(turn * x.p);
+  g.radius = s.radius;
+  return g;
+}
+
+}  // namespace
+
+TEST_CASE("the workflow clone on the worker: marks the strokes under the source, clones them onto the target, says what is missing", "[worker][clone]") {
+  auto s = demo_session();
+  const Stroke& along = *s->frames[0].strokes().front();
+  SuggestionRequest r;
+  r.session = s;
+  r.frame_pos = 0;
+  r.tool = Tool::Clone;
+  // No gesture yet.
+  SuggestionResult res = SuggestionWorker::compute(r);
+  CHECK(res.suggestions.empty());
+  CHECK(res.error.find("source gesture") != std::string::npos);
+  // A source gesture along a stroke marks it and asks for the target.
+  r.clone_source = gesture_along(along, 0, 0.0);
+  res = SuggestionWorker::compute(r);
+  CHECK(res.suggestions.empty());
+  REQUIRE_FALSE(res.clone_marked.empty());
+  CHECK(std::find(res.clone_marked.begin(), res.clone_marked.end(), along.id) != res.clone_marked.end());
+  CHECK(res.error.find("now drag the target gesture") != std::string::npos);
+  // With the target (the same gesture turned half a radian): one clone per marked stroke, in the target's frame, near it.
+  r.clone_target = gesture_along(along, 1, 0.5);
+  res = SuggestionWorker::compute(r);
+  INFO(res.error);
+  CHECK(res.error.empty());
+  REQUIRE(res.suggestions.alternatives.size() == 1);
+  const Suggestion& c = res.suggestions.alternatives[0];
+  CHECK(c.tool == Tool::Clone);
+  CHECK(c.frame == 1);
+  CHECK(c.strokes.size() == res.clone_marked.size());
+  CHECK(res.summary.find("cloned") != std::string::npos);
+  bool near = false;
+  for (const SuggestedStroke& st : c.strokes)
+    for (const Sample& x : st.stroke.samples)
+      for (const Vec3& p : r.clone_target->points) near |= (x.p - p).norm() < 2 * along.radius;
+  CHECK(near);
+  // Bad gestures: a message, never a throw.
+  r.clone_target.reset();
+  r.clone_source = gesture_along(along, 0, 3.14159);  // the far side: no stroke of frame 0 there
+  r.clone_source->radius = 0.01;
+  res = SuggestionWorker::compute(r);
+  CHECK(res.error.find("no strokes under the source gesture") != std::string::npos);
+  r.clone_source->points.resize(1);
+  res = SuggestionWorker::compute(r);
+  CHECK(res.error.find("workflow clone: the source gesture: ") == 0);
+  r.clone_source = gesture_along(along, 7, 0.0);  // no such frame
+  res = SuggestionWorker::compute(r);
+  CHECK(res.error.find("workflow clone: the source gesture: ") == 0);
+}
+
+TEST_CASE("edit propagation push on the worker: chosen frames get the strokes, copies are skipped with a reason", "[worker][push]") {
+  auto s = demo_session();  // frames 0 (base) and 4 (a copy of 0)
+  Keyframe k8;
+  k8.index = 8;
+  s->frames.push_back(k8);  // a fresh frame from the base
+  SuggestionRequest r;
+  r.session = s;
+  r.frame_pos = 1;
+  r.tool = Tool::Propagation;
+  r.push = true;
+  SuggestionResult res = SuggestionWorker::compute(r);
+  CHECK(res.push.empty());
+  CHECK(res.error.find("tick the frames") != std::string::npos);
+  // Frame 0 is copied by frame 4: skipped; frame 8 gets the last stroke of frame 4.
+  r.push_to = {0, 2, 1, 2, 9};  // the frame itself, repeats and positions out of range are ignored
+  r.push_strokes = {s->frames[1].strokes().back()->id};
+  res = SuggestionWorker::compute(r);
+  INFO(res.error << res.summary);
+  REQUIRE(res.push.size() == 1);
+  CHECK(res.push[0].frame == 2);
+  CHECK(res.push[0].tool == Tool::Propagation);
+  CHECK(res.push[0].strokes.size() == 1);
+  CHECK(res.summary.find("1 to frame 8") != std::string::npos);
+  CHECK(res.summary.find("copies or is copied") != std::string::npos);
+  CHECK(res.suggestions.empty());  // nothing within the frame asked for
+  // The default choice: every stroke frame 8 lacks.
+  r.push_strokes.clear();
+  res = SuggestionWorker::compute(r);
+  REQUIRE(res.push.size() == 1);
+  CHECK(res.push[0].strokes.size() == s->frames[1].strokes().size());
+  // Pulling is still the default of the tool.
+  r.push = false;
+  r.frame_pos = 2;
+  res = SuggestionWorker::compute(r);
+  CHECK(res.push.empty());
+  CHECK_FALSE(res.suggestions.empty());
+}
