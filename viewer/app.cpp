@@ -176,6 +176,7 @@ void App::open_session(const std::string& path) {
   ++epoch_;
   undo_groups_.clear();
   redo_groups_.clear();
+  forget_clone_and_push();
   suggestions_ = SuggestionSet();
   selected_.clear();
   autosave_seq_ = 0;
@@ -592,6 +593,7 @@ void App::accept_all() {
   if (copy.tool == Tool::Clone) clone.target.reset();  // accepted: the next target gesture clones again
   accept_indices(copy, all_strokes(copy), true);
   status_ = "accepted " + std::to_string(copy.strokes.size()) + " hinted strokes";
+  if (copy.tool == Tool::Clone) status_ += " (cloned); drag another target gesture to clone again, Escape clears";
 }
 
 void App::accept_indices(const Suggestion& s, const std::vector<std::size_t>& indices, bool with_manipulations) {
@@ -1411,6 +1413,15 @@ std::optional<autosculpt::Gesture> App::clone_gesture_at(const std::optional<aut
   out.frame = doc_->session().find_frame(g->frame);  // timeline index -> position
   if (out.frame < 0) return std::nullopt;
   return out;
+}
+
+void App::forget_clone_and_push() {  // another session: its frames are not the ones the gestures were drawn on
+  clone.source.reset();
+  clone.target.reset();
+  clone_marked_.clear();
+  push_.clear();
+  push.frames.clear();
+  multi_groups_.clear();
 }
 
 void App::clear_clone_gestures() {

@@ -210,6 +210,7 @@ private:
   int next_multi_group_ = 1;
   void undo_redo_multi(int index, bool undo);
   void run_clone_action(const ScriptAction& a);  // gesture, clone, propagate
+  void forget_clone_and_push();
 
   std::optional<JournalContents> recovery_;
   std::string recovery_text_;

@@ -272,6 +272,7 @@ SuggestionResult SuggestionWorker::clone(const SuggestionRequest& r) {
   const std::string marked = std::to_string(res.clone_marked.size()) + " strokes under the source gesture";
   if (!r.clone_target) {
     res.error = "workflow clone: " + marked + "; now drag the target gesture where they should go";
+    res.elapsed_ms = ms_since(t0);
     return res;
   }
   try {

@@ -125,9 +125,9 @@ void clone_and_push_options(App& app) {
   if (app.tools.autocomplete == Tool::Propagation) {
     PushSettings& p = app.push;
     int mode = p.push ? 1 : 0;
-    bool changed = ImGui::RadioButton("pull the previous keyframe", &mode, 0);
+    bool changed = ImGui::RadioButton("pull previous frame", &mode, 0);
     ImGui::SameLine();
-    changed |= ImGui::RadioButton("push this frame", &mode, 1);
+    changed |= ImGui::RadioButton("push", &mode, 1);
     p.push = mode == 1;
     if (p.push) {
       ImGui::TextUnformatted("to frames");
@@ -158,7 +158,8 @@ void clone_and_push_options(App& app) {
         p.frames.clear();
         changed = true;
       }
-      changed |= ImGui::Checkbox("within this frame (along similar strokes)", &p.within);
+      changed |= ImGui::Checkbox("within this frame", &p.within);
+      disabled_note("also along the strokes similar to the one the new details lie along");
       changed |= ImGui::SliderInt("last strokes", &p.last, 0, 20, p.last == 0 ? "auto" : "%d");
       disabled_note("push only this frame's last N strokes; auto: those each frame lacks (within: the last brush's run)");
       for (const auto& [index, n] : app.pushed_counts()) ImGui::BulletText("frame %d: %zu strokes", index, n);

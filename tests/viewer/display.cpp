@@ -1151,6 +1151,34 @@ TEST_CASE("workflow clone: a new target replaces the preview, the selection brus
   const int cloned = count_origin(s.frames[s.find_frame(8)], Origin::Clone);
   CHECK(cloned >= 1);
   CHECK(cloned < 4);
+  // Plain mouse drags (the window system's path) with the clone tool: the first
+  // is the source, drawn red while it is made; the second the target.
+  auto drag = [&](const char* which, bool screenshot_midway) {
+    std::string out;
+    const auto& pts = look["clone_gestures"][which];
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      out += std::string(i == 0 ? "mouse down " : "mouse move ") + std::to_string(pts[i]["screen"][0].get<double>()) + " " +
+             std::to_string(pts[i]["screen"][1].get<double>()) + "\n";
+      if (screenshot_midway && i + 1 == pts.size()) out += "screenshot " + dir + "/midway.png\n";
+    }
+    const auto& last = pts[pts.size() - 1];
+    return out + "mouse up " + std::to_string(last["screen"][0].get<double>()) + " " +
+           std::to_string(last["screen"][1].get<double>()) + "\n";
+  };
+  write_text(dir + "/m.script", "frame 8\ntool clone\nradius 0.02\n" + drag("source", true) + "wait_hints\ndump_hints " + dir +
+                                    "/mouse-source.json\n" + drag("target", false) + "wait_hints\ndump_hints " + dir +
+                                    "/mouse.json\n");
+  REQUIRE(run_viewer({session, "--script", dir + "/m.script", "--size", "480x360", "--hide-ui"}, &err, dir) == 0);
+  INFO(err);
+  const json ms = read_json(dir + "/mouse-source.json"), mt = read_json(dir + "/mouse.json");
+  INFO(ms["suggestion_status"] << " / " << mt["suggestion_status"]);
+  CHECK(fraction_at_gesture(load_png(dir + "/midway.png"), look, "source", red) > 0.7);
+  CHECK(ms["clone_marked"].get<int>() >= 3);
+  CHECK(ms["clone_gestures"].contains("source"));
+  CHECK(!ms["clone_gestures"].contains("target"));
+  CHECK(mt["clone_gestures"].contains("target"));
+  CHECK(mt["hints"].size() == ms["clone_marked"].get<std::size_t>());
+  CHECK(mean_z(mt) < 0.1);
 }
 
 TEST_CASE("edit propagation push: the frame's new strokes go to two other frames, and one undo takes both back", "[push]") {
