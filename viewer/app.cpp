@@ -967,7 +967,7 @@ void App::render_scene() {
     for (std::size_t i = 0; i < s->strokes.size(); ++i) {
       const Stroke& st = s->strokes[i].stroke;
       const bool sel = i < selected_.size() && selected_[i];
-      Rgba c = s->tool == Tool::Clone ? colors::kCloneTarget : colors::kHint;
+      Rgba c = colors::kHint;  // the clone's preview too (the paper's Fig. 7): green and red are its gestures
       if (sel) c = colors::kSelectedHint;
       append_ribbon(st.samples, st.radius, view, c, ribbons);
       if (s->tool == Tool::Clone) {  // the gesture's source strokes in red

@@ -1044,19 +1044,25 @@ TEST_CASE("workflow clone: a source gesture over a row of strokes and a target g
   CHECK(worst_target < 3 * radius);
   CHECK(nearest_source > 4 * radius);
   CHECK(std::abs(mean.z() - (-0.05)) < 1.5 * radius);
-  // Drawn: the clones in green, the source gesture in red; neither without the tool.
+  // Drawn (the paper's Fig. 7): the clones' preview in yellow, the source gesture in red, the target in green;
+  // none of it without the tool.
   const Image shown = load_png(dir + "/shown.png"), none = load_png(dir + "/none.png");
   int visible = 0;
-  const double green_shown = fraction_at_hints(shown, hints, green, &visible);
+  const double yellow_shown = fraction_at_hints(shown, hints, yellow, &visible);
   const double red_shown = fraction_at_gesture(shown, hints, "source", red);
-  const double green_none = fraction_at_hints(none, hints, green), red_none = fraction_at_gesture(none, hints, "source", red);
-  INFO("visible clone samples " << visible << ": green " << green_shown << " (without the tool " << green_none
-                                << "); source gesture red " << red_shown << " (without " << red_none << ")");
+  const double green_shown = fraction_at_gesture(shown, hints, "target", green);
+  const double yellow_none = fraction_at_hints(none, hints, yellow), red_none = fraction_at_gesture(none, hints, "source", red),
+               green_none = fraction_at_gesture(none, hints, "target", green);
+  INFO("visible clone samples " << visible << ": yellow " << yellow_shown << " (without the tool " << yellow_none
+                                << "); source gesture red " << red_shown << " (without " << red_none
+                                << "); target gesture green " << green_shown << " (without " << green_none << ")");
   REQUIRE(visible >= 5);
-  CHECK(green_shown > 0.8);
-  CHECK(green_none < 0.05);
+  CHECK(yellow_shown > 0.8);
+  CHECK(yellow_none < 0.05);
   CHECK(red_shown > 0.7);
   CHECK(red_none < 0.05);
+  CHECK(green_shown > 0.7);
+  CHECK(green_none < 0.05);
   // A: the clones are strokes of frame 8 with origin clone; the target is used up, the source stays.
   const Session accepted = read_session(dir + "/accepted.autosculpt.json");
   const int f8 = accepted.find_frame(8);
@@ -1172,7 +1178,7 @@ TEST_CASE("workflow clone: a new target replaces the preview, the selection brus
   INFO(err);
   const json ms = read_json(dir + "/mouse-source.json"), mt = read_json(dir + "/mouse.json");
   INFO(ms["suggestion_status"] << " / " << mt["suggestion_status"]);
-  CHECK(fraction_at_gesture(load_png(dir + "/midway.png"), look, "source", red) > 0.7);
+  CHECK(fraction_at_gesture(load_png(dir + "/midway.png"), look, "source", red) > 0.7);  // drawn as it is made
   CHECK(ms["clone_marked"].get<int>() >= 3);
   CHECK(ms["clone_gestures"].contains("source"));
   CHECK(!ms["clone_gestures"].contains("target"));
@@ -1281,4 +1287,29 @@ TEST_CASE("edit propagation push within the frame: details beside one rib are su
   CHECK(count_origin(accepted.frames[accepted.find_frame(8)], Origin::Propagation) == 4);
   CHECK(count_origin(undone.frames[undone.find_frame(8)], Origin::Propagation) == 0);
   CHECK(undone.frames[undone.find_frame(8)].strokes().size() == 5);
+}
+
+TEST_CASE("workflow clone to another frame: the source drawn on one frame, the target on another (the paper's Fig. 7d)", "[clone]") {
+  const std::string dir = viewer_test::scratch_dir("clone-frames");
+  const std::string session = copy_demo(dir);
+  write_text(dir + "/c.script",
+             "add_frame base 8\nadd_frame base 12\nframe 8\ntool none\nbrush draw\nradius 0.02\n" + row_of_strokes() +
+                 "tool clone\ngesture source world " + parallel(0.25, 0.95, 0.45) + "\n"
+                 "frame 12\ngesture target world " + parallel(0.25, 0.95, -0.05) + "\n"
+                 "wait_hints\ndump_hints " + dir + "/target.json\nkey a\nwait_hints\nframe 8\nwait_hints\ndump_hints " + dir +
+                 "/source.json\nsave\n");
+  std::string err;
+  REQUIRE(run_viewer({session, "--script", dir + "/c.script", "--size", "480x360", "--hide-ui"}, &err, dir) == 0);
+  INFO(err);
+  const json target = read_json(dir + "/target.json"), source = read_json(dir + "/source.json");
+  INFO(target["suggestion_status"]);
+  CHECK(target["frame"] == 12);
+  CHECK(target["hints"].size() == 4);
+  CHECK(target["clone_gestures"].contains("target"));
+  CHECK(!target["clone_gestures"].contains("source"));  // drawn on frame 8, shown there
+  CHECK(source["clone_gestures"].contains("source"));
+  const Session s = read_session(session);
+  CHECK(count_origin(s.frames[s.find_frame(12)], Origin::Clone) == 4);
+  CHECK(s.frames[s.find_frame(12)].strokes().size() == 4);
+  CHECK(s.frames[s.find_frame(8)].strokes().size() == 4);
 }
