@@ -582,8 +582,9 @@ void App::accept_all() {
     accept_interpolation();
     return;
   }
-  if (!push_.empty() && push_generation_ == generation_) {
-    accept_push();
+  if (!push_.empty() && tools.autocomplete == Tool::Propagation && push.push) {
+    if (push_generation_ == generation_) accept_push();
+    else status_ = "edit propagation: the push is being recomputed for the last change; A again when it is shown";
     return;
   }
   const Suggestion* s = suggestions_.active();
