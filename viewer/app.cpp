@@ -1643,6 +1643,10 @@ void App::run_clone_action(const ScriptAction& a) {
   if (tools.autocomplete != Tool::Clone) throw Error("gesture: choose the clone tool first (tool clone)");
   const bool source = a.word == "source";
   if (!a.on) {  // through the pointer handlers, as a drag in the window
+    if (!surface_sample(a.points[0].x() - canvas_x_, a.points[0].y() - canvas_y_)) {  // (a drag would turn the view)
+      status_ = "workflow clone: a gesture starts on the shape; the gesture's first point is off it, not set";
+      return;
+    }
     clone_role_override_ = source;
     const PointerTool pointer = tools.pointer;
     tools.pointer = PointerTool::Brush;

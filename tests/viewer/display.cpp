@@ -1103,6 +1103,7 @@ TEST_CASE("workflow clone: a new target replaces the preview, the selection brus
   CHECK(empty["suggestion_status"].get<std::string>().find("no strokes under the source gesture") != std::string::npos);
   CHECK(read_json(dir + "/off.json")["status"].get<std::string>().find("off the surface") != std::string::npos);
   CHECK(read_json(dir + "/offscreen.json")["status"].get<std::string>().find("starts on the shape") != std::string::npos);
+  CHECK(read_json(dir + "/offscreen.json")["clone_gestures"].empty());
   CHECK(read_json(dir + "/click.json")["status"].get<std::string>().find("too short") != std::string::npos);
   auto mean_z = [](const json& d) {
     double z = 0;
