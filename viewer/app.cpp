@@ -272,7 +272,7 @@ void App::undo() {
   if (recovery_ || doc_->current_frame() < 0) return;
   const int index = doc_->session().frames[static_cast<std::size_t>(doc_->current_frame())].index;
   auto& g = undo_groups_[index];
-  if (!g.empty() && g.back() < 0) {
+  if (!g.empty() && g.back() >= kMultiFrameGroup) {
     undo_redo_multi(index, true);
     return;
   }
@@ -296,7 +296,7 @@ void App::redo() {
   const int index = doc_->session().frames[static_cast<std::size_t>(doc_->current_frame())].index;
   auto& g = redo_groups_[index];
   if (g.empty()) return;  // only what this viewer undid (never a preview segment)
-  if (g.back() < 0) {
+  if (g.back() >= kMultiFrameGroup) {
     undo_redo_multi(index, false);
     return;
   }
@@ -1537,7 +1537,7 @@ void App::accept_push() {
     multi_groups_[id] = group;
     for (const auto& [index, steps] : group) {
       (void)steps;
-      undo_groups_[index].push_back(-id);
+      undo_groups_[index].push_back(kMultiFrameGroup + id);
       redo_groups_[index].clear();
     }
     unsaved_ = true;
@@ -1577,7 +1577,7 @@ void App::accept_push() {
 void App::undo_redo_multi(int index, bool undo) {
   auto& stacks = undo ? undo_groups_ : redo_groups_;
   auto& other = undo ? redo_groups_ : undo_groups_;
-  const int id = -stacks[index].back();
+  const int id = stacks[index].back() - kMultiFrameGroup;
   auto it = multi_groups_.find(id);
   if (it == multi_groups_.end()) {
     stacks[index].pop_back();
@@ -1587,7 +1587,7 @@ void App::undo_redo_multi(int index, bool undo) {
   for (const auto& [fi, steps] : it->second) {
     (void)steps;
     const auto& g = stacks[fi];
-    if (g.empty() || g.back() != -id || doc_->session().find_frame(fi) < 0) {
+    if (g.empty() || g.back() != kMultiFrameGroup + id || doc_->session().find_frame(fi) < 0) {
       status_ = std::string(undo ? "undo" : "redo") + ": the push also changed frame " + std::to_string(fi) +
                 ", which has other changes since; " + (undo ? "undo" : "redo") + " them there first";
       return;
@@ -1603,7 +1603,7 @@ void App::undo_redo_multi(int index, bool undo) {
     for (; done < steps && (undo ? doc_->undo() : doc_->redo()); ++done)
       journal_append(JournalRecord{undo ? JournalRecord::Type::Undo : JournalRecord::Type::Redo, fi, std::nullopt, {}, -1, {}});
     steps = done;
-    other[fi].push_back(-id);
+    other[fi].push_back(kMultiFrameGroup + id);
   }
   if (undo) std::reverse(parts.begin(), parts.end());
   it->second = parts;

@@ -204,8 +204,11 @@ private:
   std::vector<Suggestion> push_;
   long push_generation_ = -1;
   void accept_push();
-  // Undo groups over several frames (a push): a group entry -k in a frame's
-  // undo_groups_ / redo_groups_ stands for multi_groups_[k], (timeline index, steps) per frame.
+  // Undo groups over several frames (a push): an entry kMultiFrameGroup + k in
+  // a frame's undo_groups_ / redo_groups_ (far above any step count) stands for
+  // multi_groups_[k], (timeline index, steps) per frame; it sits on every frame
+  // the push touched, so undo on any of them takes the whole push back.
+  static constexpr int kMultiFrameGroup = 1 << 24;
   std::map<int, std::vector<std::pair<int, int>>> multi_groups_;
   int next_multi_group_ = 1;
   void undo_redo_multi(int index, bool undo);

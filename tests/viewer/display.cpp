@@ -1206,7 +1206,12 @@ TEST_CASE("edit propagation push: the frame's new strokes go to two other frames
              "key a\nsave " + dir + "/pushed.autosculpt.json\n"
              "key ctrl+z\nsave " + dir + "/undone.autosculpt.json\n"
              "key ctrl+shift+z\nsave " + dir + "/redone.autosculpt.json\n"
-             "frame 12\nkey ctrl+z\nsave " + dir + "/undone-there.autosculpt.json\n");
+             "frame 12\nkey ctrl+z\nsave " + dir + "/undone-there.autosculpt.json\n"
+             // Redone, then frame 8 gets a stroke of its own: undo of the push on frame 4 is refused (it
+             // would take frame 8's newer stroke instead) until that stroke is undone there.
+             "key ctrl+shift+z\nframe 8\nstroke world " + on_sphere(0.6, 0.2) + ", " + on_sphere(0.7, 0.2) + "\n"
+             "frame 4\nkey ctrl+z\ndump_hints " + dir + "/refused.json\nsave " + dir + "/refused.autosculpt.json\n"
+             "frame 8\nkey ctrl+z\nframe 4\nkey ctrl+z\nsave " + dir + "/finally.autosculpt.json\n");
   std::string err;
   REQUIRE(run_viewer({session, "--script", dir + "/p.script", "--size", "480x360", "--hide-ui"}, &err, dir) == 0);
   INFO(err);
@@ -1234,12 +1239,19 @@ TEST_CASE("edit propagation push: the frame's new strokes go to two other frames
   CHECK(f(dir + "/redone.autosculpt.json", 12, Origin::Propagation) == 2);
   CHECK(f(dir + "/undone-there.autosculpt.json", 8, Origin::Propagation) == 0);
   CHECK(f(dir + "/undone-there.autosculpt.json", 12, Origin::Propagation) == 0);
+  CHECK(read_json(dir + "/refused.json")["status"].get<std::string>().find("other changes since") != std::string::npos);
+  CHECK(f(dir + "/refused.autosculpt.json", 8, Origin::Propagation) == 2);
+  CHECK(f(dir + "/refused.autosculpt.json", 8, Origin::Manual) == 1);
+  CHECK(f(dir + "/refused.autosculpt.json", 12, Origin::Propagation) == 2);
+  CHECK(f(dir + "/finally.autosculpt.json", 8, Origin::Propagation) == 0);
+  CHECK(f(dir + "/finally.autosculpt.json", 8, Origin::Manual) == 0);
+  CHECK(f(dir + "/finally.autosculpt.json", 12, Origin::Propagation) == 0);
   // The journal saw every operation, undo and redo, each on its own frame: replaying it gives the last state.
   const auto j = viewer::read_journal(viewer::journal_path(session));
   REQUIRE(j);
   SculptDocument replayed(read_session(session));
   viewer::replay_journal(replayed, *j);
-  const Session last = read_session(dir + "/undone-there.autosculpt.json");
+  const Session last = read_session(dir + "/finally.autosculpt.json");
   for (int index : {4, 8, 12})
     CHECK(replayed.session().frames[static_cast<std::size_t>(replayed.session().find_frame(index))].strokes().size() ==
           last.frames[static_cast<std::size_t>(last.find_frame(index))].strokes().size());
