@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 
 #include "autosculpt/core/error.h"
 #include "autosculpt/io/atomic_file.h"
@@ -10,6 +11,94 @@
 namespace autosculpt {
 
 namespace mesh_detail {
+
+namespace {
+
+using Vec2 = Eigen::Vector2d;
+
+double cross2(const Vec2& a, const Vec2& b, const Vec2& c) {
+  return (b - a).x() * (c - b).y() - (b - a).y() * (c - b).x();
+}
+
+// Ear-clips the polygon `c` (n corners) into `out` (n - 2 triangles). Returns
+// false, leaving `out` unspecified, when the fan should be kept: the polygon is
+// convex, has no usable plane, or no ear can be found (self-intersecting).
+bool ear_clip(const std::vector<Vec3>& pos, const int32_t* c, std::size_t n,
+              std::vector<std::array<int32_t, 3>>& out) {
+  // Newell's normal: robust for non-planar and concave polygons.
+  Vec3 normal = Vec3::Zero();
+  Box3 box;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3& a = pos[static_cast<std::size_t>(c[i])];
+    const Vec3& b = pos[static_cast<std::size_t>(c[(i + 1) % n])];
+    normal += Vec3((a.y() - b.y()) * (a.z() + b.z()), (a.z() - b.z()) * (a.x() + b.x()),
+                   (a.x() - b.x()) * (a.y() + b.y()));
+    box.extend(a);
+  }
+  const double scale2 = box.diagonal().squaredNorm();
+  const double len = normal.norm();
+  if (!(len > 1e-12 * scale2) || !std::isfinite(len)) return false;
+  normal /= len;
+  // A basis (u, v) of the polygon's plane with u x v = normal: the polygon
+  // winds counter-clockwise in it.
+  const Vec3 helper = std::abs(normal.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY();
+  const Vec3 u = normal.cross(helper).normalized();
+  const Vec3 v = normal.cross(u);
+  std::vector<Vec2> p(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3& q = pos[static_cast<std::size_t>(c[i])];
+    p[i] = Vec2(q.dot(u), q.dot(v));
+  }
+  const double eps = 1e-12 * scale2;
+  bool convex = true;
+  for (std::size_t i = 0; i < n && convex; ++i)
+    if (cross2(p[(i + n - 1) % n], p[i], p[(i + 1) % n]) < -eps) convex = false;
+  if (convex) return false;
+
+  std::vector<std::size_t> ring(n);
+  for (std::size_t i = 0; i < n; ++i) ring[i] = i;
+  out.clear();
+  auto inside = [&](const Vec2& q, const Vec2& a, const Vec2& b, const Vec2& d) {
+    // Inside or on the counter-clockwise triangle a b d: a corner on the
+    // new diagonal would leave a folded remainder, so it blocks the ear.
+    return cross2(a, b, q) >= -eps && cross2(b, d, q) >= -eps && cross2(d, a, q) >= -eps;
+  };
+  while (ring.size() > 3) {
+    const std::size_t m = ring.size();
+    bool clipped = false;
+    for (std::size_t k = 0; k < m; ++k) {
+      const std::size_t ia = ring[(k + m - 1) % m], ib = ring[k], id = ring[(k + 1) % m];
+      if (cross2(p[ia], p[ib], p[id]) <= eps) continue;  // reflex or flat corner
+      bool ear = true;
+      for (std::size_t j = 0; j < m && ear; ++j) {
+        const std::size_t ij = ring[j];
+        if (ij == ia || ij == ib || ij == id) continue;
+        if (inside(p[ij], p[ia], p[ib], p[id])) ear = false;
+      }
+      if (!ear) continue;
+      out.push_back({c[ia], c[ib], c[id]});
+      ring.erase(ring.begin() + static_cast<std::ptrdiff_t>(k));
+      clipped = true;
+      break;
+    }
+    if (!clipped) return false;
+  }
+  if (cross2(p[ring[0]], p[ring[1]], p[ring[2]]) <= eps) return false;
+  out.push_back({c[ring[0]], c[ring[1]], c[ring[2]]});
+  return true;
+}
+
+}  // namespace
+
+void fix_concave_polygons(TriangleMesh& mesh, const Polygons& polys) {
+  std::vector<std::array<int32_t, 3>> tris;
+  for (const Polygons::Entry& e : polys.entries) {
+    if (e.count < 4 || e.count > kMaxEarClipCorners) continue;
+    if (!ear_clip(mesh.positions, polys.corners.data() + e.first_corner, e.count, tris)) continue;
+    std::copy(tris.begin(), tris.end(),
+              mesh.triangles.begin() + static_cast<std::ptrdiff_t>(e.first_triangle));
+  }
+}
 
 void finish_read_mesh(TriangleMesh& mesh, const std::string& name) {
   if (mesh.triangles.empty()) throw Error(name, "", "the file contains no triangles");

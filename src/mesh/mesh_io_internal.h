@@ -1,7 +1,9 @@
 #pragma once
 // Helpers shared by the mesh readers and writers (private to src/mesh).
 #include <cstddef>
+#include <cstdint>
 #include <string>
+#include <vector>
 
 #include "autosculpt/mesh/triangle_mesh.h"
 
@@ -11,6 +13,34 @@ namespace autosculpt::mesh_detail {
 /// accepts, so a corrupt count can never drive an absurd allocation; also keeps
 /// every vertex index representable as int32.
 constexpr std::size_t kMaxElements = std::size_t{1} << 28;
+
+/// The polygons (4 corners or more) a reader fan-triangulated while reading:
+/// polygon k has corners corners[first_corner .. first_corner + count) and its
+/// count - 2 fan triangles start at mesh.triangles[first_triangle].
+struct Polygons {
+  struct Entry {
+    std::size_t first_triangle;
+    std::size_t first_corner;
+    std::size_t count;
+  };
+  std::vector<Entry> entries;
+  std::vector<int32_t> corners;
+
+  void add(std::size_t first_triangle, const int32_t* c, std::size_t count) {
+    entries.push_back({first_triangle, corners.size(), count});
+    corners.insert(corners.end(), c, c + count);
+  }
+};
+
+/// A fan is only right for convex polygons: an exporter's concave n-gon (an
+/// L-shaped or arrow-shaped face) fanned from its first corner gives triangles
+/// that overlap and stick out of the polygon. Re-triangulates every concave
+/// polygon of `polys` by ear clipping in its best-fit plane, in place (the same
+/// count - 2 triangles, same winding). Convex, degenerate or self-intersecting
+/// polygons, and polygons of more than kMaxEarClipCorners corners, keep their
+/// fan. Every index must already be in range.
+constexpr std::size_t kMaxEarClipCorners = 512;
+void fix_concave_polygons(TriangleMesh& mesh, const Polygons& polys);
 
 /// Final step of every reader: rejects an empty result or an inconsistent mesh
 /// (Error naming `name`), then computes the normals from the geometry.

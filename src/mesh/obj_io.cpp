@@ -50,18 +50,28 @@ public:
 
   TriangleMesh parse() {
     std::vector<std::string_view> tok;
+    std::string joined;
     std::size_t pos = 0;
-    line_ = 0;
+    std::size_t physical = 0;
+    // Windows tools (and some exporters' "UTF-8" option) start with a BOM.
+    if (bytes_.compare(0, 3, "\xEF\xBB\xBF") == 0) pos = 3;
     while (pos < bytes_.size()) {
-      ++line_;
-      std::size_t end = bytes_.find_first_of("\r\n", pos);
-      if (end == std::string::npos) end = bytes_.size();
-      tokenize(std::string_view(bytes_).substr(pos, end - pos), tok);
-      pos = end;
-      if (pos < bytes_.size()) pos += (bytes_[pos] == '\r' && pos + 1 < bytes_.size() &&
-                                       bytes_[pos + 1] == '\n')
-                                          ? 2
-                                          : 1;
+      std::string_view text = next_line(pos, physical);
+      line_ = physical;
+      // A backslash at the end of a line (outside a comment) continues the
+      // record on the next line, as Maya and ZBrush write long faces.
+      if (continued(text)) {
+        joined.clear();
+        while (continued(text)) {
+          joined.append(strip_continuation(text));
+          joined += ' ';
+          if (pos >= bytes_.size()) break;
+          text = next_line(pos, physical);
+        }
+        if (!continued(text)) joined.append(text);
+        text = joined;
+      }
+      tokenize(text, tok);
       if (tok.empty()) continue;
       if (tok[0] == "v") {
         vertex(tok);
@@ -93,11 +103,40 @@ public:
                           std::to_string(n) + " vertices");
       }
     }
+    mesh_detail::fix_concave_polygons(mesh_, polygons_);
     mesh_detail::finish_read_mesh(mesh_, name_);
     return std::move(mesh_);
   }
 
 private:
+  // The physical line at `pos` (without its CR, LF or CRLF), advancing `pos`
+  // past it and counting it.
+  std::string_view next_line(std::size_t& pos, std::size_t& count) const {
+    ++count;
+    std::size_t end = bytes_.find_first_of("\r\n", pos);
+    if (end == std::string::npos) end = bytes_.size();
+    const std::string_view text = std::string_view(bytes_).substr(pos, end - pos);
+    pos = end;
+    if (pos < bytes_.size())
+      pos += (bytes_[pos] == '\r' && pos + 1 < bytes_.size() && bytes_[pos + 1] == '\n') ? 2 : 1;
+    return text;
+  }
+
+  // True when `text` ends with a backslash (trailing spaces allowed) that is
+  // not inside a '#' comment.
+  static bool continued(std::string_view text) {
+    if (text.find('#') != std::string_view::npos) return false;
+    std::size_t n = text.size();
+    while (n > 0 && is_space(text[n - 1])) --n;
+    return n > 0 && text[n - 1] == '\\';
+  }
+
+  static std::string_view strip_continuation(std::string_view text) {
+    std::size_t n = text.size();
+    while (n > 0 && is_space(text[n - 1])) --n;
+    return text.substr(0, n - 1);
+  }
+
   [[noreturn]] void fail(const std::string& message) const {
     throw Error(name_, "line " + std::to_string(line_), message);
   }
@@ -190,14 +229,14 @@ private:
     const std::size_t corners = tok.size() - 1;
     if (corners < 3) fail("face needs at least 3 vertices, got " + std::to_string(corners));
     if (mesh_.triangles.size() + (corners - 2) > kMaxElements) fail("too many faces");
-    const int32_t first = face_vertex(tok[1]);
-    int32_t prev = face_vertex(tok[2]);
-    // Fan triangulation keeps the polygon's winding.
-    for (std::size_t i = 3; i < tok.size(); ++i) {
-      const int32_t cur = face_vertex(tok[i]);
-      mesh_.triangles.push_back({first, prev, cur});
+    poly_.clear();
+    for (std::size_t i = 1; i < tok.size(); ++i) poly_.push_back(face_vertex(tok[i]));
+    // Fan triangulation keeps the polygon's winding; concave polygons are
+    // re-triangulated once every vertex is known (indices may refer forward).
+    if (corners > 3) polygons_.add(mesh_.triangles.size(), poly_.data(), corners);
+    for (std::size_t i = 2; i < corners; ++i) {
+      mesh_.triangles.push_back({poly_[0], poly_[i - 1], poly_[i]});
       triangle_lines_.push_back(line_);
-      prev = cur;
     }
   }
 
@@ -209,6 +248,8 @@ private:
   MaxRef max_texcoord_, max_normal_;
   TriangleMesh mesh_;
   std::vector<std::size_t> triangle_lines_;
+  std::vector<int32_t> poly_;
+  mesh_detail::Polygons polygons_;
 };
 
 void append_double(std::string& out, double v) {

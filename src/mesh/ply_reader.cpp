@@ -138,6 +138,7 @@ public:
                           std::to_string(n) + " vertices)");
       }
     }
+    mesh_detail::fix_concave_polygons(mesh_, polygons_);
     mesh_detail::finish_read_mesh(mesh_, name_);
     return std::move(mesh_);
   }
@@ -430,6 +431,9 @@ private:
                             (v == std::floor(v) ? " is out of range" : " is not an integer"));
           poly.push_back(static_cast<int32_t>(v));
         }
+        // Fan now; concave polygons are re-triangulated once the vertices are
+        // read (a face element may come before the vertex element).
+        if (n > 3) polygons_.add(mesh_.triangles.size(), poly.data(), n);
         for (std::size_t j = 2; j < n; ++j) {
           mesh_.triangles.push_back({poly[0], poly[j - 1], poly[j]});
           triangle_faces_.push_back(i);
@@ -447,6 +451,7 @@ private:
   bool have_face_ = false;
   TriangleMesh mesh_;
   std::vector<std::size_t> triangle_faces_;
+  mesh_detail::Polygons polygons_;
 };
 
 }  // namespace
