@@ -116,6 +116,10 @@ struct FsContext {
   std::string base_dir;
   std::string rejected;  // why a uri was refused (first reason wins)
   std::size_t external_bytes = 0;
+  std::map<std::string, std::string> uri_of;  // expanded path -> uri as written
+  std::string missing;                         // uri of a buffer file that does not exist
+  std::string last_uri;                        // the last buffer file read, and its size
+  std::size_t last_size = 0;
 };
 
 std::string fs_expand(const std::string& uri, void* user) {
@@ -144,13 +148,18 @@ std::string fs_expand(const std::string& uri, void* user) {
       return {};
     }
   }
+  ctx->uri_of[path] = uri;
   return path;
 }
 
-bool fs_exists(const std::string& path, void*) {
+bool fs_exists(const std::string& path, void* user) {
   if (path.empty()) return false;
   struct stat st {};
-  return ::stat(path.c_str(), &st) == 0 && S_ISREG(st.st_mode);
+  if (::stat(path.c_str(), &st) == 0 && S_ISREG(st.st_mode)) return true;
+  auto* ctx = static_cast<FsContext*>(user);
+  const auto it = ctx->uri_of.find(path);
+  if (ctx->missing.empty() && it != ctx->uri_of.end()) ctx->missing = it->second;
+  return false;
 }
 
 bool fs_read(std::vector<unsigned char>* out, std::string* err, const std::string& path,
@@ -158,7 +167,11 @@ bool fs_read(std::vector<unsigned char>* out, std::string* err, const std::strin
   try {
     const std::string bytes = read_file_bytes(path);
     out->assign(bytes.begin(), bytes.end());
-    static_cast<FsContext*>(user)->external_bytes += bytes.size();
+    auto* ctx = static_cast<FsContext*>(user);
+    ctx->external_bytes += bytes.size();
+    const auto it = ctx->uri_of.find(path);
+    ctx->last_uri = it != ctx->uri_of.end() ? it->second : path;
+    ctx->last_size = bytes.size();
     return true;
   } catch (const std::exception& e) {
     if (err) *err = e.what();
@@ -243,10 +256,11 @@ public:
 
   TriangleMesh run() {
     for (const std::string& ext : m_.extensionsRequired) {
-      if (ext == "KHR_draco_mesh_compression" || ext == "EXT_meshopt_compression" ||
-          ext == "KHR_mesh_quantization")
+      // Compressed geometry has no readable fallback when it is required.
+      if (ext == "KHR_draco_mesh_compression" || ext == "EXT_meshopt_compression")
         throw Error(name_, "extensionsRequired",
-                    "the file requires the unsupported extension '" + ext + "'");
+                    "the file requires the unsupported extension '" + ext +
+                        "' (compressed geometry); re-export it without compression");
     }
     std::vector<int> roots;
     if (!m_.scenes.empty()) {
@@ -356,13 +370,6 @@ private:
     return t.matrix();
   }
 
-  struct View {
-    const unsigned char* data = nullptr;
-    std::size_t stride = 0;
-    std::size_t count = 0;
-    int component_type = 0;
-  };
-
   static std::size_t component_size(int type) {
     switch (type) {
       case TINYGLTF_COMPONENT_TYPE_BYTE:
@@ -391,88 +398,184 @@ private:
     }
   }
 
-  /// Validates accessor `index` (referenced from `referrer`) and every bound
-  /// down to its buffer: `components` per element (1 for SCALAR, 3 for VEC3).
-  View accessor_view(int index, const std::string& referrer, bool position) const {
-    if (index < 0 || static_cast<std::size_t>(index) >= m_.accessors.size())
-      throw Error(name_, referrer,
-                  "accessor index " + std::to_string(index) + " is out of range (" +
-                      std::to_string(m_.accessors.size()) + " accessors)");
-    const tinygltf::Accessor& a = m_.accessors[static_cast<std::size_t>(index)];
-    const std::string where = "accessor " + std::to_string(index);
-    if (a.sparse.isSparse) throw Error(name_, where, "sparse accessors are not supported");
-    std::size_t components = 1;
-    if (position) {
-      if (a.type != TINYGLTF_TYPE_VEC3) throw Error(name_, where, "POSITION accessor must be VEC3");
-      if (a.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT)
-        throw Error(name_, where, "POSITION component type " + component_name(a.componentType) +
-                                      " is not supported (only FLOAT)");
-      components = 3;
-    } else {
-      if (a.type != TINYGLTF_TYPE_SCALAR) throw Error(name_, where, "index accessor must be SCALAR");
-      if (a.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE &&
-          a.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
-          a.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
-        throw Error(name_, where, "index component type " + component_name(a.componentType) +
-                                      " is not allowed (UNSIGNED_BYTE, UNSIGNED_SHORT or UNSIGNED_INT)");
+  static bool is_index_type(int type) {
+    return type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE ||
+           type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT ||
+           type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
+  }
+
+  bool uses_extension(const char* ext) const {
+    for (const auto* list : {&m_.extensionsUsed, &m_.extensionsRequired})
+      if (std::find(list->begin(), list->end(), ext) != list->end()) return true;
+    return false;
+  }
+
+  /// One little-endian component, widened to double; a normalized integer is
+  /// mapped to [0, 1] or [-1, 1] as the glTF spec defines.
+  static double component(const unsigned char* p, int type, bool normalized) {
+    switch (type) {
+      case TINYGLTF_COMPONENT_TYPE_BYTE: {
+        const double v = static_cast<int8_t>(p[0]);
+        return normalized ? std::max(v / 127.0, -1.0) : v;
+      }
+      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return normalized ? p[0] / 255.0 : p[0];
+      case TINYGLTF_COMPONENT_TYPE_SHORT: {
+        const double v = static_cast<int16_t>(static_cast<uint16_t>(p[0] | (p[1] << 8)));
+        return normalized ? std::max(v / 32767.0, -1.0) : v;
+      }
+      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
+        const double v = static_cast<uint16_t>(p[0] | (p[1] << 8));
+        return normalized ? v / 65535.0 : v;
+      }
+      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: return load_le32(p);
+      case TINYGLTF_COMPONENT_TYPE_INT: return static_cast<int32_t>(load_le32(p));
+      default: return static_cast<double>(load_le_float(p));
     }
-    if (a.count > kMaxElements)
-      throw Error(name_, where, "count " + std::to_string(a.count) + " exceeds the limit of " +
-                                    std::to_string(kMaxElements));
-    View v;
-    v.count = a.count;
-    v.component_type = a.componentType;
-    if (a.bufferView < 0)
-      throw Error(name_, where, "accessor without a bufferView is not supported");
-    if (static_cast<std::size_t>(a.bufferView) >= m_.bufferViews.size())
+  }
+
+  /// The bytes of `count` elements of `element` bytes at `byte_offset` in
+  /// bufferView `bv_index`, every bound checked down to the buffer. `stride`
+  /// is the view's byteStride (or `element` when it has none, or when
+  /// `packed`: sparse indices and values are tightly packed).
+  const unsigned char* view_bytes(int bv_index, std::size_t byte_offset, std::size_t count,
+                                  std::size_t element, bool packed, std::size_t& stride,
+                                  const std::string& where) const {
+    if (bv_index < 0 || static_cast<std::size_t>(bv_index) >= m_.bufferViews.size())
       throw Error(name_, where,
-                  "bufferView index " + std::to_string(a.bufferView) + " is out of range (" +
+                  "bufferView index " + std::to_string(bv_index) + " is out of range (" +
                       std::to_string(m_.bufferViews.size()) + " bufferViews)");
-    const tinygltf::BufferView& bv = m_.bufferViews[static_cast<std::size_t>(a.bufferView)];
-    const std::string bv_where = "bufferView " + std::to_string(a.bufferView);
+    const tinygltf::BufferView& bv = m_.bufferViews[static_cast<std::size_t>(bv_index)];
+    const std::string bv_where = "bufferView " + std::to_string(bv_index);
     if (bv.buffer < 0 || static_cast<std::size_t>(bv.buffer) >= m_.buffers.size())
       throw Error(name_, bv_where,
                   "buffer index " + std::to_string(bv.buffer) + " is out of range (" +
                       std::to_string(m_.buffers.size()) + " buffers)");
     const tinygltf::Buffer& buf = m_.buffers[static_cast<std::size_t>(bv.buffer)];
     const std::size_t buf_size = buf.data.size();
-    if (bv.byteOffset > buf_size || bv.byteLength > buf_size - bv.byteOffset)
+    if (bv.byteOffset > buf_size || bv.byteLength > buf_size - bv.byteOffset) {
+      std::string uri = buf.uri.rfind("data:", 0) == 0 || buf.uri.empty() ? "" : " '" + buf.uri + "'";
+      if (uri.size() > 80) uri = uri.substr(0, 80) + "...'";
       throw Error(name_, bv_where,
                   "byteOffset " + std::to_string(bv.byteOffset) + " + byteLength " +
                       std::to_string(bv.byteLength) + " exceeds buffer " +
-                      std::to_string(bv.buffer) + " (" + std::to_string(buf_size) + " bytes)");
-    const std::size_t element = components * component_size(a.componentType);
-    v.stride = bv.byteStride == 0 ? element : bv.byteStride;
-    if (v.stride < element)
+                      std::to_string(bv.buffer) + uri + " (" + std::to_string(buf_size) + " bytes)");
+    }
+    stride = packed || bv.byteStride == 0 ? element : bv.byteStride;
+    if (stride < element)
       throw Error(name_, bv_where,
                   "byteStride " + std::to_string(bv.byteStride) + " is smaller than the " +
                       std::to_string(element) + "-byte elements of " + where);
-    if (a.count == 0) return v;
+    if (count == 0) return buf.data.data();
     // count <= 2^28 and stride <= 252 (tinygltf checks), so this cannot overflow.
-    const uint64_t span = static_cast<uint64_t>(v.stride) * (a.count - 1) + element;
-    if (a.byteOffset > bv.byteLength || span > bv.byteLength - a.byteOffset)
+    const uint64_t span = static_cast<uint64_t>(stride) * (count - 1) + element;
+    if (byte_offset > bv.byteLength || span > bv.byteLength - byte_offset)
       throw Error(name_, where,
-                  "byteOffset " + std::to_string(a.byteOffset) + " + " + std::to_string(a.count) +
-                      " elements of stride " + std::to_string(v.stride) + " exceed " + bv_where +
+                  "byteOffset " + std::to_string(byte_offset) + " + " + std::to_string(count) +
+                      " elements of stride " + std::to_string(stride) + " exceed " + bv_where +
                       " (" + std::to_string(bv.byteLength) + " bytes)");
-    v.data = buf.data.data() + bv.byteOffset + a.byteOffset;
-    return v;
+    return buf.data.data() + bv.byteOffset + byte_offset;
   }
 
-  std::vector<uint32_t> read_indices(const View& v) const {
-    std::vector<uint32_t> idx(v.count);
-    for (std::size_t i = 0; i < v.count; ++i) {
-      const unsigned char* p = v.data + i * v.stride;
-      switch (v.component_type) {
-        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: idx[i] = p[0]; break;
-        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT:
-          idx[i] = static_cast<uint32_t>(p[0]) | (static_cast<uint32_t>(p[1]) << 8);
-          break;
-        default: idx[i] = load_le32(p); break;
+  /// Validates accessor `index` (referenced from `referrer`) and reads it as
+  /// count x components numbers (3 for a POSITION VEC3, 1 for SCALAR
+  /// indices): from its bufferView, or zeros without one, then with its
+  /// sparse substitutions applied. Integer POSITION components (normalized or
+  /// not) are read when the file uses KHR_mesh_quantization.
+  std::vector<double> read_accessor(int index, const std::string& referrer, bool position,
+                                    std::size_t& count) const {
+    if (index < 0 || static_cast<std::size_t>(index) >= m_.accessors.size())
+      throw Error(name_, referrer,
+                  "accessor index " + std::to_string(index) + " is out of range (" +
+                      std::to_string(m_.accessors.size()) + " accessors)");
+    const tinygltf::Accessor& a = m_.accessors[static_cast<std::size_t>(index)];
+    const std::string where = "accessor " + std::to_string(index);
+    std::size_t components = 1;
+    if (position) {
+      if (a.type != TINYGLTF_TYPE_VEC3) throw Error(name_, where, "POSITION accessor must be VEC3");
+      const int t = a.componentType;
+      const bool quantized = t == TINYGLTF_COMPONENT_TYPE_BYTE ||
+                             t == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE ||
+                             t == TINYGLTF_COMPONENT_TYPE_SHORT ||
+                             t == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT;
+      if (t != TINYGLTF_COMPONENT_TYPE_FLOAT) {
+        if (!quantized)
+          throw Error(name_, where, "POSITION component type " + component_name(t) +
+                                        " is not supported (only FLOAT, or BYTE/SHORT with "
+                                        "KHR_mesh_quantization)");
+        if (!uses_extension("KHR_mesh_quantization"))
+          throw Error(name_, where, "POSITION component type " + component_name(t) +
+                                        " needs the KHR_mesh_quantization extension (only FLOAT "
+                                        "without it)");
+      }
+      components = 3;
+    } else {
+      if (a.type != TINYGLTF_TYPE_SCALAR) throw Error(name_, where, "index accessor must be SCALAR");
+      if (!is_index_type(a.componentType))
+        throw Error(name_, where, "index component type " + component_name(a.componentType) +
+                                      " is not allowed (UNSIGNED_BYTE, UNSIGNED_SHORT or UNSIGNED_INT)");
+    }
+    if (a.count > kMaxElements)
+      throw Error(name_, where, "count " + std::to_string(a.count) + " exceeds the limit of " +
+                                    std::to_string(kMaxElements));
+    count = a.count;
+    const std::size_t csize = component_size(a.componentType);
+    const std::size_t element = components * csize;
+    const bool normalized = position && a.normalized;
+    std::vector<double> out;
+    if (a.bufferView >= 0) {
+      std::size_t stride = 0;
+      const unsigned char* p = view_bytes(a.bufferView, a.byteOffset, a.count, element, false,
+                                          stride, where);
+      out.resize(a.count * components);
+      for (std::size_t i = 0; i < a.count; ++i)
+        for (std::size_t k = 0; k < components; ++k)
+          out[i * components + k] = component(p + i * stride + k * csize, a.componentType, normalized);
+    } else {
+      // No bufferView: all zeros (then usually sparse). Nothing in the file
+      // bounds the count, so hold it to the merged-mesh limit first.
+      if (!a.sparse.isSparse)
+        throw Error(name_, where, "accessor has neither a bufferView nor sparse values");
+      if (a.count > limit_)
+        throw Error(name_, where, "count " + std::to_string(a.count) +
+                                      " of an accessor without a bufferView exceeds the limit of " +
+                                      std::to_string(limit_) + " for a file of this size");
+      out.assign(a.count * components, 0.0);
+    }
+    if (a.sparse.isSparse) {
+      const std::string sw = where + " sparse";
+      const int sc = a.sparse.count;
+      if (sc < 1 || static_cast<std::size_t>(sc) > a.count)
+        throw Error(name_, sw, "count " + std::to_string(sc) + " must be in [1, " +
+                                   std::to_string(a.count) + "]");
+      const int it = a.sparse.indices.componentType;
+      if (!is_index_type(it))
+        throw Error(name_, sw + " indices", "component type " + component_name(it) +
+                                                " is not allowed (UNSIGNED_BYTE, UNSIGNED_SHORT or UNSIGNED_INT)");
+      if (a.sparse.indices.byteOffset < 0 || a.sparse.values.byteOffset < 0)
+        throw Error(name_, sw, "negative byteOffset");
+      const auto n = static_cast<std::size_t>(sc);
+      std::size_t istride = 0, vstride = 0;
+      const unsigned char* ip =
+          view_bytes(a.sparse.indices.bufferView, static_cast<std::size_t>(a.sparse.indices.byteOffset),
+                     n, component_size(it), true, istride, sw + " indices");
+      const unsigned char* vp =
+          view_bytes(a.sparse.values.bufferView, static_cast<std::size_t>(a.sparse.values.byteOffset),
+                     n, element, true, vstride, sw + " values");
+      for (std::size_t k = 0; k < n; ++k) {
+        const double target = component(ip + k * istride, it, false);
+        if (!(target < static_cast<double>(a.count)))
+          throw Error(name_, sw + " indices",
+                      "index " + format_index(target) + " at element " + std::to_string(k) +
+                          " is out of range (" + std::to_string(a.count) + " elements)");
+        const auto t = static_cast<std::size_t>(target);
+        for (std::size_t c = 0; c < components; ++c)
+          out[t * components + c] = component(vp + k * vstride + c * csize, a.componentType, normalized);
       }
     }
-    return idx;
+    return out;
   }
+
+  static std::string format_index(double v) { return std::to_string(static_cast<uint64_t>(v)); }
 
   void grow_check(std::size_t current, std::size_t extra, const std::string& where,
                   const char* what) const {
@@ -505,14 +608,15 @@ private:
       const int pos_accessor = pos_it->second;
       auto cached = base_of.find(pos_accessor);
       if (cached == base_of.end()) {
-        const View v = accessor_view(pos_accessor, where + ".attributes.POSITION", true);
         const std::string acc_where = "accessor " + std::to_string(pos_accessor);
-        grow_check(out_.positions.size(), v.count, acc_where, "vertices");
+        std::size_t count = 0;
+        const std::vector<double> xyz =
+            read_accessor(pos_accessor, where + ".attributes.POSITION", true, count);
+        grow_check(out_.positions.size(), count, acc_where, "vertices");
         const auto base = static_cast<int32_t>(out_.positions.size());
-        reserve_geometric(out_.positions, out_.positions.size() + v.count);
-        for (std::size_t i = 0; i < v.count; ++i) {
-          const unsigned char* p = v.data + i * v.stride;
-          const Vec3 local(load_le_float(p), load_le_float(p + 4), load_le_float(p + 8));
+        reserve_geometric(out_.positions, out_.positions.size() + count);
+        for (std::size_t i = 0; i < count; ++i) {
+          const Vec3 local(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]);
           if (!local.allFinite())
             throw Error(name_, acc_where,
                         "element " + std::to_string(i) + " has a non-finite coordinate");
@@ -523,7 +627,8 @@ private:
                             " has a non-finite coordinate after the node transform");
           out_.positions.push_back(q);
         }
-        cached = base_of.emplace(pos_accessor, std::make_pair(base, v.count)).first;
+        const std::size_t v_count = count;
+        cached = base_of.emplace(pos_accessor, std::make_pair(base, v_count)).first;
       }
       const int32_t base = cached->second.first;
       const std::size_t vertex_count = cached->second.second;
@@ -531,9 +636,11 @@ private:
       std::vector<uint32_t> idx;
       std::string idx_where = where;
       if (prim.indices >= 0) {
-        const View v = accessor_view(prim.indices, where + ".indices", false);
         idx_where = "accessor " + std::to_string(prim.indices);
-        idx = read_indices(v);
+        std::size_t count = 0;
+        const std::vector<double> raw = read_accessor(prim.indices, where + ".indices", false, count);
+        idx.resize(count);
+        for (std::size_t i = 0; i < count; ++i) idx[i] = static_cast<uint32_t>(raw[i]);
         for (std::size_t i = 0; i < idx.size(); ++i)
           if (idx[i] >= vertex_count)
             throw Error(name_, idx_where,
@@ -628,6 +735,18 @@ TriangleMesh parse_gltf(const std::string& bytes, const std::string& name,
   }
   if (!ctx.rejected.empty()) throw Error(name, "buffers", ctx.rejected);
   if (!ok) {
+    // tinygltf's own words for a missing or short buffer file name the path
+    // it tried; say it in terms of the uri the file was written with.
+    if (!ctx.missing.empty())
+      throw Error(name, "buffers",
+                  "buffer file '" + ctx.missing + "' does not exist (uris are relative to the glTF file's folder)");
+    const std::size_t req = err.find("requestedBytes ");
+    if (err.find("size mismatch") != std::string::npos && req != std::string::npos && !ctx.last_uri.empty())
+      throw Error(name, "buffers",
+                  "buffer file '" + ctx.last_uri + "' has " + std::to_string(ctx.last_size) +
+                      " bytes, fewer than its byteLength of " +
+                      std::to_string(std::strtoull(err.c_str() + req + 15, nullptr, 10)) +
+                      " (truncated file?)");
     const std::string why = first_line(err);
     throw Error(name, "", "invalid glTF: " + (why.empty() ? std::string("unknown error") : why));
   }
