@@ -320,6 +320,12 @@ struct JsonTreeBuilder {
       const std::size_t br = what.find("] ");
       error_message = br == std::string::npos ? what : what.substr(br + 2);
     }
+    // nlohmann quotes the bytes it read last ("last read: '...'"); a binary
+    // or mis-encoded file would put raw bytes into a one-line message.
+    for (char& c : error_message) {
+      const auto u = static_cast<unsigned char>(c);
+      if (u < 0x20 || u >= 0x7f) c = '?';
+    }
     return false;
   }
 };
@@ -328,6 +334,12 @@ JsonTree JsonTree::parse(const std::string& text, const std::string& name) {
   // Below 2^29 bytes there are fewer than 2^29 keys, so a key id fits in JsonNode::meta.
   if (text.size() >= (std::size_t{1} << 29))
     throw Error(name, "", "file too large (" + std::to_string(text.size()) + " bytes; at most 512 MiB)");
+  // Windows editors save "Unicode" text as UTF-16: say so instead of
+  // reporting a syntax error at the first byte.
+  const auto byte = [&](std::size_t i) { return i < text.size() ? static_cast<unsigned char>(text[i]) : 0x100u; };
+  if ((byte(0) == 0xFF && byte(1) == 0xFE) || (byte(0) == 0xFE && byte(1) == 0xFF) ||
+      (text.size() >= 2 && (byte(0) == 0) != (byte(1) == 0)))
+    throw Error(name, "", "the file is UTF-16 (or UTF-32) encoded; it must be UTF-8");
   JsonTree tree;
   // Reserved pages that are never touched cost nothing; growing the vector
   // would copy it. A session has about one value per 3 to 20 bytes.
