@@ -125,6 +125,39 @@ TEST_CASE("validate accepts the spec's example and names the field of each malfo
   CHECK(cases >= 25);
 }
 
+TEST_CASE("validate reads real-world mesh files, and exits 2 with one line on broken ones", "[cli]") {
+  // Every file of the mesh readers' manifest, as a session's base mesh.
+  const std::string dir = scratch_dir() + "/real_meshes";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  std::filesystem::copy(kData + "/meshes/real", dir + "/real", std::filesystem::copy_options::recursive);
+  std::ifstream manifest(kData + "/meshes/real/expected.tsv");
+  REQUIRE(manifest);
+  std::string line;
+  int cases = 0;
+  while (std::getline(manifest, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream ls(line);
+    std::string file, verdict;
+    std::getline(ls, file, '\t');
+    std::getline(ls, verdict, '\t');
+    const std::string session = dir + "/" + file + ".autosculpt.json";
+    std::ofstream(session) << R"({"format": "autosculpt.session", "version": 1, "base": {"uri": "real/)" << file
+                           << R"("}, "frames": []})";
+    const Run r = run("validate " + quote(session));
+    INFO(file << " -> " << r.err);
+    if (verdict == "ok") {
+      CHECK(r.code == 0);
+    } else {
+      CHECK(r.code == 2);
+      CHECK(lines(r.err) == 1);
+      CHECK(r.err.find("real/" + file + ":") != std::string::npos);
+    }
+    ++cases;
+  }
+  CHECK(cases >= 40);
+}
+
 TEST_CASE("info prints frames and stroke counts", "[cli]") {
   const Run r = run("info " + quote(kDemo));
   INFO(r.err);

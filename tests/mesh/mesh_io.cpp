@@ -5,6 +5,7 @@
 #include <fstream>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 
 #include "autosculpt/io/atomic_file.h"
@@ -802,4 +803,148 @@ TEST_CASE("glTF: malformed files give Errors naming the problem") {
     with_bin[bin_header] = 100;
     CHECK_THAT(error_of([&] { parse_gltf(with_bin, "bin.glb", "", true); }), Catch::Contains("BIN chunk"));
   }
+}
+
+// ================================================================ real-world files
+
+namespace {
+
+const std::string kRealMeshes = std::string(AUTOSCULPT_TEST_DATA_DIR) + "/meshes/real";
+
+struct RealCase {
+  std::string file;
+  bool ok = false;
+  std::size_t vertices = 0, triangles = 0;
+  std::string place, problem;
+};
+
+std::vector<RealCase> real_cases() {
+  std::ifstream in(kRealMeshes + "/expected.tsv");
+  REQUIRE(in);
+  std::vector<RealCase> cases;
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::vector<std::string> f;
+    std::size_t start = 0;
+    for (;;) {
+      const std::size_t tab = line.find('\t', start);
+      f.push_back(line.substr(start, tab == std::string::npos ? tab : tab - start));
+      if (tab == std::string::npos) break;
+      start = tab + 1;
+    }
+    REQUIRE(f.size() == 4);
+    RealCase c;
+    c.file = f[0];
+    c.ok = f[1] == "ok";
+    if (c.ok) {
+      c.vertices = std::stoul(f[2]);
+      c.triangles = std::stoul(f[3]);
+    } else {
+      REQUIRE(f[1] == "error");
+      c.place = f[2];
+      c.problem = f[3];
+    }
+    cases.push_back(c);
+  }
+  return cases;
+}
+
+double signed_area_z(const TriangleMesh& m, std::size_t first, std::size_t count) {
+  double sum = 0;
+  for (std::size_t t = first; t < first + count; ++t) {
+    const double z = face_normal(m, t).z() / 2;
+    CHECK(z > 0);  // every triangle keeps the polygon's (counter-clockwise) winding
+    sum += z;
+  }
+  return sum;
+}
+
+}  // namespace
+
+TEST_CASE("real files: every file in tests/data/meshes/real reads as its manifest says") {
+  const std::vector<RealCase> cases = real_cases();
+  std::set<std::string> listed;
+  for (const RealCase& c : cases) listed.insert(c.file);
+  for (const auto& entry : std::filesystem::directory_iterator(kRealMeshes)) {
+    const std::string name = entry.path().filename().string();
+    const std::string ext = entry.path().extension().string();
+    if (ext == ".obj" || ext == ".ply" || ext == ".gltf" || ext == ".glb") {
+      INFO(name);
+      CHECK(listed.count(name) == 1);
+    }
+  }
+  REQUIRE(cases.size() >= 40);
+  for (const RealCase& c : cases) {
+    INFO(c.file);
+    const std::string path = kRealMeshes + "/" + c.file;
+    if (c.ok) {
+      TriangleMesh m;
+      try {
+        m = read_mesh(path);
+      } catch (const std::exception& e) {
+        FAIL_CHECK(e.what());
+        continue;
+      }
+      CHECK(m.vertex_count() == c.vertices);
+      CHECK(m.triangle_count() == c.triangles);
+      CHECK(m.check().empty());
+    } else {
+      const std::string what = error_of([&] { read_mesh(path); });
+      CHECK_THAT(what, Catch::Contains(path) && Catch::Contains(c.place) && Catch::Contains(c.problem));
+      CHECK(what.find('\n') == std::string::npos);
+    }
+  }
+}
+
+TEST_CASE("real files: OBJ with a BOM, CRLF and backslash continuations reads every vertex") {
+  const TriangleMesh bom = read_mesh(kRealMeshes + "/windows_bom_crlf.obj");
+  REQUIRE(bom.vertex_count() == 3);
+  CHECK(bom.positions[0] == Vec3(0, 0, 0));
+  CHECK_THAT(error_of([] { parse_obj("\xEF\xBB\xBFv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n", "b.obj"); }),
+             Catch::Contains("line 4"));
+
+  const TriangleMesh cont = read_mesh(kRealMeshes + "/line_continuation.obj");
+  REQUIRE(cont.triangle_count() == 5);
+  CHECK(cont.triangles.back() == std::array<int32_t, 3>{0, 5, 4});
+  // An error after a continued record names the physical line it starts on.
+  CHECK_THAT(error_of([] { parse_obj("v 0 0 0\nv 1 \\\n0 0\nv 0 1 0\nf 1 2 \\\n3 9\n", "c.obj"); }),
+             Catch::Contains("line 5") && Catch::Contains("vertex 9"));
+  // A backslash inside a comment does not continue the line.
+  CHECK(parse_obj("# C:\\exports\\\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", "d.obj").vertex_count() == 3);
+}
+
+TEST_CASE("real files: concave polygons are ear-clipped, convex ones keep their fan") {
+  const TriangleMesh m = read_mesh(kRealMeshes + "/concave_ngons.obj");
+  REQUIRE(m.triangle_count() == 6);
+  CHECK(signed_area_z(m, 0, 4) == Approx(3.0));  // the L-shaped hexagon
+  CHECK(signed_area_z(m, 4, 2) == Approx(2.0));  // the arrowhead quad
+  const TriangleMesh p = read_mesh(kRealMeshes + "/pentagon_ngon.ply");
+  CHECK(signed_area_z(p, 0, 3) == Approx(3.0));
+  // A convex quad still gives the fan (1 2 3) (1 3 4).
+  const TriangleMesh q = parse_obj("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n", "q.obj");
+  CHECK(q.triangles == std::vector<std::array<int32_t, 3>>{{0, 1, 2}, {0, 2, 3}});
+  // A concave face whose vertices come after it in the file.
+  const TriangleMesh fwd = parse_obj("f 1 2 3 4\nv 10 0 0\nv 11 1 0\nv 12 0 0\nv 11 3 0\n", "f.obj");
+  CHECK(signed_area_z(fwd, 0, 2) == Approx(2.0));
+}
+
+TEST_CASE("real files: glTF quantized and sparse positions decode to the right coordinates") {
+  const TriangleMesh q = read_mesh(kRealMeshes + "/quantized_positions.gltf");
+  REQUIRE(q.vertex_count() == 7);
+  check_near(q.positions[1], Vec3(4, 0, 0));
+  check_near(q.positions[2], Vec3(4, 4, 0));
+  check_near(q.positions[3], Vec3(-4, 4, 0));  // -32768 clamps to -1
+  check_near(q.positions[5], Vec3(2, 0, 10));  // plain UNSIGNED_BYTE, not normalized
+  const TriangleMesh s = read_mesh(kRealMeshes + "/sparse_positions.gltf");
+  REQUIRE(s.vertex_count() == 7);
+  check_near(s.positions[1], Vec3(1, 0, 0));
+  check_near(s.positions[2], Vec3(3, 3, 0));  // replaced by the sparse value
+  check_near(s.positions[4], Vec3(0, 0, 0));  // no bufferView: zeros
+  check_near(s.positions[6], Vec3(0, 1, 0));
+  const TriangleMesh b = read_mesh(kRealMeshes + "/blender_hierarchy.gltf");
+  REQUIRE(b.vertex_count() == 8);
+  // Parent: T(10,0,0) R(90 deg about z) S(2); the child adds 5 along z first.
+  check_near(b.positions[1], Vec3(10, 2, 0), 1e-9);
+  check_near(b.positions[5], Vec3(10, 2, 10), 1e-9);
 }
