@@ -606,6 +606,15 @@ private:
       if (pos_it == prim.attributes.end())
         throw Error(name_, where, "triangle primitive has no POSITION attribute");
       const int pos_accessor = pos_it->second;
+      // Draco listed only in extensionsUsed: the uncompressed fallback is read
+      // when there is one; without it, say why nothing can be read.
+      if (prim.extensions.count("KHR_draco_mesh_compression") && pos_accessor >= 0 &&
+          static_cast<std::size_t>(pos_accessor) < m_.accessors.size() &&
+          m_.accessors[static_cast<std::size_t>(pos_accessor)].bufferView < 0 &&
+          !m_.accessors[static_cast<std::size_t>(pos_accessor)].sparse.isSparse)
+        throw Error(name_, where,
+                    "the geometry is compressed with KHR_draco_mesh_compression, which is not "
+                    "supported, and has no uncompressed fallback");
       auto cached = base_of.find(pos_accessor);
       if (cached == base_of.end()) {
         const std::string acc_where = "accessor " + std::to_string(pos_accessor);

@@ -595,7 +595,8 @@ TEST_CASE("the fuzzer's seed corpus parses, except the files that show an error"
     const std::string name = e.path().filename().string();
     INFO(name);
     const std::string text = read_file_bytes(e.path().string());
-    const bool bad = name == "nan.json" || name == "overflow.json" || name == "duplicate-id.json";
+    const bool bad = name == "nan.json" || name == "overflow.json" || name == "duplicate-id.json" ||
+                     name == "utf16.json";
     if (bad) {
       CHECK_THROWS_AS(parse_session(text, name, "", {false}), Error);
       continue;

@@ -219,3 +219,14 @@ for ext, fname in (("KHR_draco_mesh_compression", "draco_required.gltf"),
     d.j["extensionsUsed"] = [ext]
     d.j["extensionsRequired"] = [ext]
     d.write_gltf(fname)
+
+# Draco only in extensionsUsed and no uncompressed fallback.
+d = Doc()
+p = d.accessor(None, FLOAT, 3, "VEC3")
+d.view(b"\0" * 16)
+d.j["meshes"] = [{"primitives": [{"attributes": {"POSITION": p},
+                                  "extensions": {"KHR_draco_mesh_compression": {"bufferView": 0, "attributes": {"POSITION": 0}}}}]}]
+d.j["nodes"] = [{"mesh": 0}]
+d.j["scenes"] = [{"nodes": [0]}]
+d.j["extensionsUsed"] = ["KHR_draco_mesh_compression"]
+d.write_gltf("draco_used_no_fallback.gltf")
