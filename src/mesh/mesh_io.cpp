@@ -22,9 +22,10 @@ double cross2(const Vec2& a, const Vec2& b, const Vec2& c) {
 
 // Ear-clips the polygon `c` (n corners) into `out` (n - 2 triangles). Returns
 // false, leaving `out` unspecified, when the fan should be kept: the polygon is
-// convex, has no usable plane, or no ear can be found (self-intersecting).
+// convex, has no usable plane, no ear can be found (self-intersecting), or its
+// n^3 / 3 cost exceeds what is left of `budget`.
 bool ear_clip(const std::vector<Vec3>& pos, const int32_t* c, std::size_t n,
-              std::vector<std::array<int32_t, 3>>& out) {
+              std::vector<std::array<int32_t, 3>>& out, double& budget) {
   // Newell's normal: robust for non-planar and concave polygons.
   Vec3 normal = Vec3::Zero();
   Box3 box;
@@ -54,6 +55,9 @@ bool ear_clip(const std::vector<Vec3>& pos, const int32_t* c, std::size_t n,
   for (std::size_t i = 0; i < n && convex; ++i)
     if (cross2(p[(i + n - 1) % n], p[i], p[(i + 1) % n]) < -eps) convex = false;
   if (convex) return false;
+  const double cost = static_cast<double>(n) * static_cast<double>(n) * static_cast<double>(n) / 3.0;
+  if (cost > budget) return false;
+  budget -= cost;
 
   std::vector<std::size_t> ring(n);
   for (std::size_t i = 0; i < n; ++i) ring[i] = i;
@@ -92,9 +96,14 @@ bool ear_clip(const std::vector<Vec3>& pos, const int32_t* c, std::size_t n,
 
 void fix_concave_polygons(TriangleMesh& mesh, const Polygons& polys) {
   std::vector<std::array<int32_t, 3>> tris;
+  // Ear clipping costs up to n^3 / 3 point tests for n corners: a file of
+  // many large concave polygons could take minutes. Past this budget (well
+  // under a second) the remaining polygons keep their fan.
+  double budget = kEarClipBudget;
   for (const Polygons::Entry& e : polys.entries) {
     if (e.count < 4 || e.count > kMaxEarClipCorners) continue;
-    if (!ear_clip(mesh.positions, polys.corners.data() + e.first_corner, e.count, tris)) continue;
+    if (!ear_clip(mesh.positions, polys.corners.data() + e.first_corner, e.count, tris, budget))
+      continue;
     std::copy(tris.begin(), tris.end(),
               mesh.triangles.begin() + static_cast<std::ptrdiff_t>(e.first_triangle));
   }

@@ -37,9 +37,12 @@ struct Polygons {
 /// that overlap and stick out of the polygon. Re-triangulates every concave
 /// polygon of `polys` by ear clipping in its best-fit plane, in place (the same
 /// count - 2 triangles, same winding). Convex, degenerate or self-intersecting
-/// polygons, and polygons of more than kMaxEarClipCorners corners, keep their
-/// fan. Every index must already be in range.
-constexpr std::size_t kMaxEarClipCorners = 512;
+/// polygons, polygons of more than kMaxEarClipCorners corners and those past
+/// the work budget keep their fan. Every index must already be in range.
+/// Each polygon's clipping is charged n^3 / 3 against kEarClipBudget, so a
+/// file of many large concave polygons cannot take long.
+constexpr std::size_t kMaxEarClipCorners = 256;
+constexpr double kEarClipBudget = 2e8;
 void fix_concave_polygons(TriangleMesh& mesh, const Polygons& polys);
 
 /// Final step of every reader: rejects an empty result or an inconsistent mesh

@@ -417,6 +417,9 @@ private:
           continue;
         }
         const std::size_t n = list_count(prop, e, i);
+        // A face of 0, 1 or 2 vertices is an error, not skipped: no exporter
+        // writes one for a surface (edges have their own element), so it
+        // means a corrupt or misread body, as in OBJ.
         if (n < 3)
           throw Error(name_, "face " + std::to_string(i),
                       "face needs at least 3 vertices, got " + std::to_string(n));
