@@ -948,3 +948,21 @@ TEST_CASE("real files: glTF quantized and sparse positions decode to the right c
   check_near(b.positions[1], Vec3(10, 2, 0), 1e-9);
   check_near(b.positions[5], Vec3(10, 2, 10), 1e-9);
 }
+
+TEST_CASE("real files: odd polygons keep n - 2 triangles and never fail the read") {
+  const std::vector<std::string> faces = {
+      "f 1 2 3 2\n",              // a repeated corner
+      "f 1 2 3 4 1 3\n",          // a bridge back to the first corner
+      "f 1 5 2 6\n",              // self-intersecting (a bow tie)
+      "f 1 2 7 3\n",              // collinear corners
+      "f 1 2 8 4\n",              // non-planar and concave seen from above
+      "f 9 10 11 12\n",           // coordinates whose squares overflow
+  };
+  const std::string verts = "v 0 0 0\nv 2 0 0\nv 2 2 0\nv 0 2 0\nv 2 2 0\nv 0 2 0\nv 2 1 0\nv 1 1 5\n"
+                            "v 0 0 0\nv 1e200 0 0\nv 1e200 1e200 0\nv 5e199 1e199 0\n";
+  for (const std::string& f : faces) {
+    INFO(f);
+    const TriangleMesh m = parse_obj(verts + f, "odd.obj");
+    CHECK(m.triangle_count() == static_cast<std::size_t>(std::count(f.begin(), f.end(), ' ') - 2));
+  }
+}
