@@ -252,6 +252,7 @@ public:
   GltfExtractor(const tinygltf::Model& model, const std::string& name, std::size_t input_bytes)
       : m_(model), name_(name) {
     limit_ = std::min(kMaxElements, kElementAllowance + kMaxElementsPerByte * input_bytes);
+    zero_limit_ = std::min(limit_, kMaxElementsPerByte * input_bytes);
   }
 
   TriangleMesh run() {
@@ -531,14 +532,15 @@ private:
         for (std::size_t k = 0; k < components; ++k)
           out[i * components + k] = component(p + i * stride + k * csize, a.componentType, normalized);
     } else {
-      // No bufferView: all zeros (then usually sparse). Nothing in the file
-      // bounds the count, so hold it to the merged-mesh limit first.
+      // No bufferView: all zeros (then usually sparse). No data in the file
+      // backs the count, so a few bytes could ask for gigabytes: hold it to
+      // kMaxElementsPerByte per input byte, with no fixed allowance.
       if (!a.sparse.isSparse)
         throw Error(name_, where, "accessor has neither a bufferView nor sparse values");
-      if (a.count > limit_)
+      if (a.count > zero_limit_)
         throw Error(name_, where, "count " + std::to_string(a.count) +
                                       " of an accessor without a bufferView exceeds the limit of " +
-                                      std::to_string(limit_) + " for a file of this size");
+                                      std::to_string(zero_limit_) + " for a file of this size");
       out.assign(a.count * components, 0.0);
     }
     if (a.sparse.isSparse) {
@@ -700,6 +702,7 @@ private:
   const tinygltf::Model& m_;
   const std::string& name_;
   std::size_t limit_;
+  std::size_t zero_limit_;  // most elements an accessor without a bufferView may have
   std::string scene_path_;
   std::vector<char> visited_;
   std::vector<Mat4> world_;  // world transform of each visited node

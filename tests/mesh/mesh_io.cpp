@@ -966,3 +966,20 @@ TEST_CASE("real files: odd polygons keep n - 2 triangles and never fail the read
     CHECK(m.triangle_count() == static_cast<std::size_t>(std::count(f.begin(), f.end(), ' ') - 2));
   }
 }
+
+TEST_CASE("glTF: an accessor without a bufferView cannot make a tiny file allocate millions of vertices") {
+  json doc = gltf_doc(int_bytes<uint8_t>({1, 0, 0, 0}) + float_bytes({1, 0, 0}),
+                      {{{"componentType", 5126}, {"count", 3000000}, {"type", "VEC3"},
+                        {"sparse", {{"count", 1},
+                                    {"indices", {{"bufferView", 0}, {"componentType", 5121}}},
+                                    {"values", {{"bufferView", 1}}}}}}},
+                      {{{"buffer", 0}, {"byteLength", 1}}, {{"buffer", 0}, {"byteOffset", 4}, {"byteLength", 12}}},
+                      {{{"primitives", {{{"attributes", {{"POSITION", 0}}}}}}}}, {{{"mesh", 0}}});
+  CHECK_THAT(error_of([&] { read_doc(doc); }),
+             Catch::Contains("accessor 0") && Catch::Contains("without a bufferView exceeds the limit"));
+  doc["accessors"][0]["count"] = 3;
+  const TriangleMesh m = read_doc(doc);
+  REQUIRE(m.vertex_count() == 3);
+  check_near(m.positions[1], Vec3(1, 0, 0));
+  check_near(m.positions[2], Vec3(0, 0, 0));
+}
