@@ -1,6 +1,7 @@
 #include "autosculpt/predict/brush_predictor.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -9,6 +10,7 @@
 
 #include "autosculpt/core/error.h"
 #include "autosculpt/core/frame_index.h"
+#include "autosculpt/core/point_index.h"
 #include "autosculpt/mesh/closest_point.h"
 #include "autosculpt/predict/predictor.h"
 #include "autosculpt/similarity/frame_matcher.h"
@@ -447,6 +449,71 @@ Hints BrushPredictor::predict(const Keyframe& target) {
   }
   const double L = s.scene_length * align_scale;
   const bool project = solved && tsurf;
+
+  // A source stroke counts as re-brushed only when F(k)'s strokes of its brush
+  // cover it where the deformation puts it: the matcher's correspondences
+  // include secondary ones (one current stroke re-brushing two source
+  // strokes), and jittery strokes scatter their best matches over the
+  // parallel strokes of a cluster; without this check those never re-brushed
+  // neighbours would get no hint at all.
+  if (s.opt.coverage_fraction > 0) {
+    std::array<std::vector<Vec3>, kBrushTypeCount> cp;
+    std::array<std::vector<std::pair<int, int>>, kBrushTypeCount> cref;  // (current stroke, sample)
+    for (std::size_t c = 0; c < cur.size(); ++c) {
+      const int b = static_cast<int>(cur[c]->brush);
+      if (b < 0 || b >= kBrushTypeCount) continue;
+      for (std::size_t i = 0; i < cur[c]->samples.size(); ++i)
+        if (cur[c]->samples[i].p.allFinite()) {
+          cp[static_cast<std::size_t>(b)].push_back(cur[c]->samples[i].p);
+          cref[static_cast<std::size_t>(b)].push_back({static_cast<int>(c), static_cast<int>(i)});
+        }
+    }
+    std::array<PointIndex, kBrushTypeCount> cidx;
+    for (int b = 0; b < kBrushTypeCount; ++b) cidx[static_cast<std::size_t>(b)].build(cp[static_cast<std::size_t>(b)]);
+    // Distance from q to the current polyline through the nearest sample.
+    auto polyline_distance = [&](int b, const Vec3& q, double* radius) {
+      double d = std::numeric_limits<double>::infinity();
+      const int k = cidx[static_cast<std::size_t>(b)].nearest_one(q, &d);
+      if (k < 0) return d;
+      const auto [c, i] = cref[static_cast<std::size_t>(b)][static_cast<std::size_t>(k)];
+      const std::vector<Sample>& sm = cur[static_cast<std::size_t>(c)]->samples;
+      *radius = sm[static_cast<std::size_t>(i)].radius > 0 ? sm[static_cast<std::size_t>(i)].radius : cur[static_cast<std::size_t>(c)]->radius;
+      for (int o : {i - 1, i + 1}) {
+        if (o < 0 || o >= static_cast<int>(sm.size()) || !sm[static_cast<std::size_t>(o)].p.allFinite()) continue;
+        const Vec3 a = sm[static_cast<std::size_t>(i)].p, e = sm[static_cast<std::size_t>(o)].p - a;
+        const double t2 = e.squaredNorm();
+        const double u = t2 > 0 ? std::clamp((q - a).dot(e) / t2, 0.0, 1.0) : 0.0;
+        d = std::min(d, (a + u * e - q).norm());
+      }
+      return d;
+    };
+    for (std::size_t j = 0; j < s.src_strokes.size(); ++j) {
+      if (!src_matched[j]) continue;
+      const Stroke& src = *s.src_strokes[j];
+      const int b = static_cast<int>(src.brush);
+      if (b < 0 || b >= kBrushTypeCount) continue;
+      int n = 0, near = 0;
+      for (std::size_t i = 0; i < src.samples.size(); ++i) {
+        const int pi = s.src_point[j][i];
+        if (pi < 0) continue;
+        const Vec3 q = solved ? s.forward.deformed_point(pi) : manip * s.src_pts[static_cast<std::size_t>(pi)];
+        double rs = solved ? std::cbrt(std::abs(s.forward.point_jacobian(pi).determinant())) : manip_scale;
+        if (!(std::isfinite(rs) && rs > 0)) rs = align_scale;
+        const double r_src = (src.samples[i].radius > 0 ? src.samples[i].radius : src.radius) * rs;
+        double r_cur = 0;
+        const double d = polyline_distance(b, q, &r_cur);
+        ++n;
+        near += d <= s.opt.coverage_radius * std::max(r_src, r_cur);
+      }
+      if (n > 0 && near < s.opt.coverage_fraction * n) {
+        src_matched[j] = 0;  // hinted, so no longer reported as matched either
+        const StrokeId id = src.id;
+        h.matches.erase(std::remove_if(h.matches.begin(), h.matches.end(),
+                                       [id](const StrokeMatch& m) { return m.source == id; }),
+                        h.matches.end());
+      }
+    }
+  }
 
   for (std::size_t j = 0; j < s.src_strokes.size(); ++j) {
     if (src_matched[j]) continue;

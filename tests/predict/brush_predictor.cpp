@@ -359,3 +359,56 @@ TEST_CASE("frames posed afresh from the base: hints carry the relative pose, not
     }
   }
 }
+
+TEST_CASE("brush predictor: a source stroke without a hint is one F(k) has covered", "[brush_predictor]") {
+  // Jittery re-brushed strokes scatter their best matches over the parallel
+  // strokes of a cluster, so the matcher pairs strokes the user never brushed
+  // again. A source stroke may go without a hint only when F(k)'s strokes of
+  // its brush cover it where the deformation puts it.
+  auto uncovered_without_hint = [](double coverage_fraction) {
+    int uncovered = 0, without = 0;
+    for (std::uint32_t seed = 1; seed <= 3; ++seed) {
+      syn::CreatureOptions co;
+      co.seed = seed;
+      syn::FramePairOptions fo;
+      fo.motion = syn::Motion::Rigid;
+      fo.shuffle = true;
+      fo.noise = 0.3;
+      fo.seed = 100 + seed;
+      syn::FramePair pair = syn::make_frame_pair(co, fo);
+      pair.source.index = 0;
+      pair.current.index = 1;
+      BrushPredictorOptions o = one_shot_predictor_options();
+      o.coverage_fraction = coverage_fraction;
+      BrushPredictor bp(o);
+      bp.set_source(pair.source);
+      const Hints h = bp.predict(pair.current);
+      std::set<StrokeId> hinted;
+      for (const StrokeHint& x : h.hints) hinted.insert(x.source);
+      const std::vector<const Stroke*> cur = static_cast<const Keyframe&>(pair.current).strokes();
+      for (const Stroke* st : static_cast<const Keyframe&>(pair.source).strokes()) {
+        if (hinted.count(st->id)) continue;
+        ++without;
+        int near = 0, n = 0;
+        for (const Sample& x : st->samples) {
+          const Vec3 q = bp.forward_deformation().deform(x.p);
+          double best = 1e300;
+          for (const Stroke* c : cur)
+            if (c->brush == st->brush)
+              for (const Sample& y : c->samples) best = std::min(best, (y.p - q).norm());
+          ++n;
+          // Sample distance, not the polyline's: half a spacing of slack.
+          near += best <= 1.0 * std::max(x.radius, st->radius) + 0.5 * co.spacing * co.radius;
+        }
+        if (near < n / 2) ++uncovered;
+      }
+    }
+    return std::pair<int, int>{uncovered, without};
+  };
+  const auto [trusting, without_trusting] = uncovered_without_hint(0.0);
+  const auto [checked, without_checked] = uncovered_without_hint(0.5);
+  CAPTURE(trusting, without_trusting, checked, without_checked);
+  CHECK(trusting > 0);  // trusting the matcher alone leaves strokes without a hint that nobody brushed
+  CHECK(checked == 0);
+  CHECK(without_checked > 0);  // still no hint for the strokes that were brushed again
+}

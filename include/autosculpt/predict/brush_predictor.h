@@ -60,6 +60,15 @@ struct BrushPredictorOptions {
   int interactive_backward_iterations = 1;
   /// Use F(k)'s own shape, when it has one, as surface targets.
   bool use_target_shape = true;
+  /// A source stroke the matcher paired with F(k) still gets a hint unless at
+  /// least this fraction of its samples, deformed, lies within coverage_radius
+  /// brush radii of F(k)'s strokes of its brush (0: trust the matcher alone).
+  /// Measured (bench_prediction_accuracy, 3 seeds, one-shot budget): hints
+  /// within 2% of the truth 78/57/51/47/48% -> 87/69/60/63/58% (rigid, bend,
+  /// twist, growth, wave); brushed strokes hinted again 18/29/24/44/29% ->
+  /// 20/34/36/49/38% (a matched stroke the deformation leaves uncovered).
+  double coverage_fraction = 0.5;
+  double coverage_radius = 1.0;
 };
 
 /// Where the time of the last update went (milliseconds).
