@@ -112,8 +112,22 @@ struct Variant {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const bool quick = argc > 1 && std::strcmp(argv[1], "--quick") == 0;
-  const std::vector<Variant> variants = {
+  // --quick: one seed; --variant TEXT / --motion NAME / --method TEXT: only the
+  // variants (columns) and motions (tables) containing TEXT; --method NAME: that row only.
+  bool quick = false;
+  std::string only_variant, only_motion, only_method;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--quick") quick = true;
+    else if (a == "--variant" && i + 1 < argc) only_variant = argv[++i];
+    else if (a == "--motion" && i + 1 < argc) only_motion = argv[++i];
+    else if (a == "--method" && i + 1 < argc) only_method = argv[++i];
+    else {
+      std::fprintf(stderr, "usage: bench_prediction_accuracy [--quick] [--variant TEXT] [--motion NAME] [--method NAME]\n");
+      return 2;
+    }
+  }
+  std::vector<Variant> variants = {
       {"20% brushed", 0.2, false, 0, false, 0, 1, 1, 0},     {"40% brushed", 0.4, false, 0, false, 0, 1, 1, 0},
       {"60% brushed", 0.6, false, 0, false, 0, 1, 1, 0},     {"40% shuffled", 0.4, true, 0, false, 0, 1, 1, 0},
       {"40% split", 0.4, true, 0.5, false, 0, 1, 1, 0},      {"40% merged", 0.4, true, 0, true, 0, 1, 1, 0},
@@ -121,17 +135,28 @@ int main(int argc, char** argv) {
       {"40% scene x1000", 0.4, true, 0, false, 0, 1, 1000, 0}, {"40% other mesh resolution", 0.4, true, 0, false, 0, 1, 1, 1},
       {"40% F(k) bare", 0.4, true, 0, false, 0, 1, 1, 2},
   };
-  const std::vector<syn::Motion> motions = {syn::Motion::Rigid, syn::Motion::Bend, syn::Motion::Twist,
+  std::vector<syn::Motion> motions = {syn::Motion::Rigid, syn::Motion::Bend, syn::Motion::Twist,
                                             syn::Motion::Growth, syn::Motion::Wave};
-  const std::vector<std::string> methods = {"semi-causal", "semi-causal --refine", "semi-causal interactive", "causal", "identity",
+  std::vector<std::string> methods = {"semi-causal", "semi-causal --refine", "semi-causal interactive", "causal", "identity",
                                             "rigid fit to truth (reference)"};
   const int seeds = quick ? 1 : 3;
+  auto keep = [](auto& v, const std::string& text, auto name) {
+    if (text.empty()) return;
+    v.erase(std::remove_if(v.begin(), v.end(), [&](const auto& x) { return name(x).find(text) == std::string::npos; }),
+            v.end());
+  };
+  keep(variants, only_variant, [](const Variant& v) { return std::string(v.name); });
+  keep(motions, only_motion, [](syn::Motion m) { return syn::to_string(m); });
+  if (!only_method.empty())  // a method's full name
+    methods.erase(std::remove_if(methods.begin(), methods.end(), [&](const std::string& m) { return m != only_method; }),
+                  methods.end());
 
   std::printf("Prediction accuracy: share of not-yet-brushed strokes whose hint lies within 2%% of the\n"
               "bounding-box diagonal of the truth, and the median error (%% of the diagonal). %d seed(s) per cell.\n\n",
               seeds);
   for (syn::Motion m : motions) {
     std::map<std::string, std::map<std::string, Tally>> table;  // method -> variant -> tally
+    std::map<std::string, std::pair<int, int>> table_repeat;    // method -> (brushed strokes, hinted anyway)
     for (const Variant& v : variants) {
       for (int seed = 1; seed <= seeds; ++seed) {
         syn::CreatureOptions co;
@@ -219,7 +244,12 @@ int main(int argc, char** argv) {
           std::map<StrokeId, const StrokeHint*> by_source;
           for (const StrokeHint& hint : h.hints) by_source[hint.source] = &hint;
           for (std::size_t j = 0; j < src.size(); ++j) {
-            if (brushed[j]) continue;
+            if (brushed[j]) {
+              // A hint for a stroke the user has brushed again already repeats their work.
+              ++table_repeat[method].first;
+              table_repeat[method].second += by_source.count(src[j]->id) ? 1 : 0;
+              continue;
+            }
             auto it = by_source.find(src[j]->id);
             // A missing hint for an unbrushed stroke counts as a miss.
             tally.add(it == by_source.end() ? 100.0 : 100.0 * stroke_distance(positions(it->second->samples), truth[j]) / diag);
@@ -244,7 +274,12 @@ int main(int argc, char** argv) {
       }
       std::printf(" **%.0f%%** (%.1f) |\n", all.total ? 100.0 * all.hits / all.total : 0.0, all.median());
     }
-    std::printf("\n");
+    std::printf("\nBrushed strokes hinted anyway (repeating what the user did), all variants:");
+    for (const std::string& method : methods) {
+      const auto& r = table_repeat[method];
+      if (r.first > 0) std::printf(" %s %.0f%%;", method.c_str(), 100.0 * r.second / r.first);
+    }
+    std::printf("\n\n");
     std::fflush(stdout);
   }
   return 0;
