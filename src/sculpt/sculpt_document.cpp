@@ -302,6 +302,95 @@ bool SculptDocument::redo() {
   return true;
 }
 
+std::vector<Keyframe> SculptDocument::remove_frames(const std::vector<int>& indices) {
+  std::vector<int> doomed;  // positions
+  for (int index : indices) {
+    const int pos = session_.find_frame(index);
+    if (pos < 0) throw Error("sculpt document: no frame " + std::to_string(index) + " to remove");
+    if (std::find(doomed.begin(), doomed.end(), pos) != doomed.end())
+      throw Error("sculpt document: frame " + std::to_string(index) + " is named twice");
+    doomed.push_back(pos);
+  }
+  std::sort(doomed.begin(), doomed.end());
+  auto removed = [&](int pos) { return std::binary_search(doomed.begin(), doomed.end(), pos); };
+  for (int q = 0; q < frame_count(); ++q) {
+    const Keyframe& f = session_.frames[z(q)];
+    if (removed(q) || f.start.kind != StartShape::Kind::Copy) continue;
+    const int src = session_.find_frame(f.start.copy_of);
+    if (removed(src))
+      throw Error("sculpt document: frame " + std::to_string(f.index) + " copies frame " +
+                  std::to_string(f.start.copy_of) + ", which cannot be removed while it stays");
+  }
+  for (int pos : doomed) sync(pos);  // current_mesh up to date in what is returned
+  const int current_index = current_ >= 0 ? session_.frames[z(current_)].index : -1;
+  std::vector<Keyframe> out;
+  for (auto it = doomed.rbegin(); it != doomed.rend(); ++it) {
+    out.insert(out.begin(), std::move(session_.frames[z(*it)]));
+    session_.frames.erase(session_.frames.begin() + *it);
+    live_.erase(live_.begin() + *it);
+  }
+  session_.invalidate_all();
+  session_.reindex();
+  current_ = -1;
+  for (int pos = 0; pos < frame_count(); ++pos)
+    if (session_.frames[z(pos)].index <= current_index) current_ = pos;
+  if (current_ < 0 && frame_count() > 0) current_ = 0;
+  return out;
+}
+
+std::vector<int> SculptDocument::insert_frames(std::vector<Keyframe> frames) {
+  // Check everything first: a refused insertion changes nothing.
+  std::vector<int> indices;
+  std::vector<StrokeId> ids = session_.operation_ids();
+  std::sort(frames.begin(), frames.end(), [](const Keyframe& a, const Keyframe& b) { return a.index < b.index; });
+  for (const Keyframe& f : frames) {
+    if (f.index < 0) throw Error("sculpt document: a frame index must be >= 0");
+    if (session_.find_frame(f.index) >= 0 || std::find(indices.begin(), indices.end(), f.index) != indices.end())
+      throw Error("sculpt document: frame " + std::to_string(f.index) + " exists already");
+    if (f.start.kind == StartShape::Kind::Copy) {
+      const bool earlier = f.start.copy_of < f.index &&
+                           (session_.find_frame(f.start.copy_of) >= 0 ||
+                            std::find(indices.begin(), indices.end(), f.start.copy_of) != indices.end());
+      if (!earlier)
+        throw Error("sculpt document: frame " + std::to_string(f.index) + " can only copy an earlier frame, not " +
+                    std::to_string(f.start.copy_of));
+    }
+    if (f.start.kind == StartShape::Kind::Mesh && !f.start.mesh.mesh)
+      throw Error("sculpt document: frame " + std::to_string(f.index) + " has no start mesh");
+    for (const Operation& op : f.operations) {
+      const StrokeId id = operation_id(op);
+      if (std::find(ids.begin(), ids.end(), id) != ids.end())
+        throw Error("sculpt document: frame " + std::to_string(f.index) + ": operation id " + std::to_string(id) +
+                    " is used already");
+      ids.push_back(id);
+    }
+    indices.push_back(f.index);
+  }
+  const int current_index = current_ >= 0 ? session_.frames[z(current_)].index : -1;
+  for (Keyframe& f : frames) {
+    auto it = std::upper_bound(session_.frames.begin(), session_.frames.end(), f.index,
+                               [](int i, const Keyframe& k) { return i < k.index; });
+    const int pos = static_cast<int>(it - session_.frames.begin());
+    Live l;
+    l.from_stored = f.mesh.present() && f.mesh.mesh != nullptr;
+    f.current_mesh.reset();
+    f.start_mesh.reset();
+    session_.frames.insert(it, std::move(f));
+    live_.insert(live_.begin() + pos, std::move(l));
+  }
+  session_.invalidate_all();
+  session_.reindex();
+  next_id_ = std::max(next_id_, session_.next_id());
+  const int keep = current_index >= 0 ? current_index : indices.front();
+  current_ = session_.find_frame(keep);
+  return indices;
+}
+
+void SculptDocument::set_options(const SculptOptions& options) {
+  options_ = options;
+  replay_all();
+}
+
 void SculptDocument::replay_all() {
   for (int pos = 0; pos < frame_count(); ++pos) {
     session_.frames[z(pos)].mesh = MeshRef();

@@ -208,3 +208,107 @@ TEST_CASE("replay: stored meshes are trusted, bad operations are reported with t
   replay_session(again);
   CHECK(*again.frames[0].current_mesh == live);
 }
+
+TEST_CASE("document: a group of frames is removed and inserted back as one step, replay still matches",
+          "[document][undo][frames]") {
+  SculptDocument doc;
+  doc.add_frame_from_base(0);
+  doc.apply(arc_stroke(BrushType::Draw, Vec3(1, 0, 0), Vec3(0, 1, 0), 5, 0.3, 0.6, 1.0, 0));
+  doc.add_frame_copy(8, 0);
+  doc.apply(arc_stroke(BrushType::Clay, Vec3(0, 0, 1), Vec3(0, 1, 1), 5, 0.3, 0.6, 1.0, 0));
+  const Session before = doc.session();
+  // Three in-betweens, copies of frame 0 with an operation each, then frame 0 current again.
+  for (int k = 1; k <= 3; ++k) {
+    doc.add_frame_copy(2 * k, 0);
+    doc.apply(arc_stroke(BrushType::Inflate, Vec3(1, 0, 0), Vec3(1, 0.2 * k, 0), 4, 0.2, 0.5, 1.0, 0));
+  }
+  doc.set_current_frame(0);
+  const Session with = doc.session();
+  REQUIRE(with.frames.size() == 5);
+
+  std::vector<Keyframe> removed = doc.remove_frames({2, 4, 6});
+  REQUIRE(removed.size() == 3);
+  CHECK(removed[0].index == 2);
+  CHECK(removed[2].index == 6);
+  CHECK(removed[1].operations.size() == 1);
+  REQUIRE(doc.frame_count() == 2);
+  CHECK(doc.current_frame() == 0);
+  CHECK(*doc.session().frames[1].current_mesh == *before.frames[1].current_mesh);
+  CHECK(doc.session().operation_ids() == before.operation_ids());
+
+  const std::vector<int> back = doc.insert_frames(removed);
+  CHECK(back == std::vector<int>{2, 4, 6});
+  REQUIRE(doc.frame_count() == 5);
+  CHECK(doc.current_frame() == 0);
+  for (int pos = 0; pos < 5; ++pos) {
+    CHECK(doc.session().frames[static_cast<std::size_t>(pos)].index == with.frames[static_cast<std::size_t>(pos)].index);
+    CHECK(*doc.session().frames[static_cast<std::size_t>(pos)].current_mesh ==
+          *with.frames[static_cast<std::size_t>(pos)].current_mesh);
+  }
+  // The invariant: a replay of the session gives the same meshes.
+  Session replayed = doc.session();
+  for (Keyframe& f : replayed.frames) {
+    f.start_mesh.reset();
+    f.current_mesh.reset();
+  }
+  replay_session(replayed);
+  for (int pos = 0; pos < 5; ++pos)
+    CHECK(*replayed.frames[static_cast<std::size_t>(pos)].current_mesh ==
+          *doc.session().frames[static_cast<std::size_t>(pos)].current_mesh);
+  // The inserted frames can be sculpted and removed again.
+  doc.set_current_frame(doc.session().find_frame(4));
+  doc.apply(arc_stroke(BrushType::Smooth, Vec3(1, 0, 0), Vec3(0, 1, 0), 4, 0.3, 0.5, 1.0, 0));
+  CHECK(doc.remove_frames({4}).front().operations.size() == 2);
+  CHECK(doc.current_frame() == doc.session().find_frame(2));  // the nearest earlier frame
+}
+
+TEST_CASE("document: bad frame removals and insertions throw and change nothing", "[document][frames]") {
+  SculptDocument doc;
+  doc.add_frame_from_base(0);
+  doc.apply(arc_stroke(BrushType::Draw, Vec3(1, 0, 0), Vec3(0, 1, 0), 5, 0.3, 0.6, 1.0, 0));
+  doc.add_frame_copy(4, 0);
+  const Session s = doc.session();
+  CHECK_THROWS_AS(doc.remove_frames({0}), Error);      // frame 4 copies it
+  CHECK_THROWS_AS(doc.remove_frames({4, 4}), Error);   // twice
+  CHECK_THROWS_AS(doc.remove_frames({3}), Error);      // no such frame
+  CHECK(doc.frame_count() == 2);
+  Keyframe used;
+  used.index = 4;
+  CHECK_THROWS_AS(doc.insert_frames({used}), Error);
+  Keyframe later_copy;
+  later_copy.index = 2;
+  later_copy.start.kind = StartShape::Kind::Copy;
+  later_copy.start.copy_of = 4;
+  CHECK_THROWS_AS(doc.insert_frames({later_copy}), Error);
+  Keyframe same_id;
+  same_id.index = 6;
+  same_id.operations.push_back(s.frames[0].operations[0]);  // its id is in frame 0 already
+  CHECK_THROWS_AS(doc.insert_frames({same_id}), Error);
+  CHECK(doc.frame_count() == 2);
+  CHECK(doc.session().operation_ids() == s.operation_ids());
+}
+
+TEST_CASE("document: set_options rebuilds every frame with the new dynamic-topology detail", "[document][dyntopo]") {
+  auto triangles_after_stroke = [](double detail) {
+    SculptOptions o;
+    o.dyntopo.detail = detail;
+    SculptDocument doc(Session{}, o);
+    doc.add_frame_from_mesh(0, make_icosphere(2, 1.0));  // edges longer than either detail
+    doc.apply(arc_stroke(BrushType::Draw, Vec3(1, 0, 0), Vec3(0, 1, 0), 6, 0.3, 0.6, 1.0, 0));
+    return doc.mesh().triangle_count();
+  };
+  const int coarse = triangles_after_stroke(0.5), fine = triangles_after_stroke(0.1);
+  CHECK(fine > coarse * 3 / 2);
+  // Changing it on a document replays the stroke with it.
+  SculptOptions o;
+  o.dyntopo.detail = 0.5;
+  SculptDocument doc(Session{}, o);
+  doc.add_frame_from_mesh(0, make_icosphere(2, 1.0));  // edges longer than either detail
+  doc.apply(arc_stroke(BrushType::Draw, Vec3(1, 0, 0), Vec3(0, 1, 0), 6, 0.3, 0.6, 1.0, 0));
+  CHECK(doc.mesh().triangle_count() == coarse);
+  o.dyntopo.detail = 0.1;
+  doc.set_options(o);
+  CHECK(doc.mesh().triangle_count() == fine);
+  CHECK(replay_operations(*doc.session().frames[0].start_mesh, doc.session().frames[0].operations, o) ==
+        *doc.session().frames[0].current_mesh);
+}

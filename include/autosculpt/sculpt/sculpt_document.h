@@ -50,6 +50,28 @@ public:
   int add_frame_copy(int index, int source_index);
   int add_frame_from_mesh(int index, const TriangleMesh& mesh);
 
+  /// Removes the frames with these timeline indices as one step (e.g. undoing
+  /// a group of added in-betweens) and returns them, in timeline order, with
+  /// their start, operations and stored mesh, for insert_frames() to put back.
+  /// The current frame stays when it is not removed, else the nearest earlier
+  /// frame becomes current (-1 when none is left). Throws Error, changing
+  /// nothing, for an index that is not a frame (or given twice) or when a
+  /// frame that stays copies a removed one.
+  std::vector<Keyframe> remove_frames(const std::vector<int>& indices);
+  /// Inserts keyframes (e.g. what remove_frames() returned) as one step: each
+  /// shows its stored mesh or replays its operations on its start. The current
+  /// frame stays (by timeline index; the first inserted one when there was
+  /// none). Throws Error, changing nothing, for a used or repeated index, a
+  /// copy start that is not an earlier frame, a missing start mesh, or an
+  /// operation id that is used already.
+  std::vector<int> insert_frames(std::vector<Keyframe> frames);
+
+  /// Changes the engine settings (e.g. the dynamic-topology detail) and
+  /// rebuilds every frame with them, so the invariant below keeps holding:
+  /// a session replays with one set of options. Drops the stored meshes'
+  /// references and every undo history, as replay_all().
+  void set_options(const SculptOptions& options);
+
   /// The live mesh of frames[pos] (the current frame's, without pos).
   const SculptMesh& mesh(int pos) const;
   const SculptMesh& mesh() const { return mesh(current_); }
