@@ -271,6 +271,13 @@ void App::undo() {
   if (recovery_ || doc_->current_frame() < 0) return;
   const int index = doc_->session().frames[static_cast<std::size_t>(doc_->current_frame())].index;
   auto& g = undo_groups_[index];
+  if (!g.empty() && g.back() < 0) {  // frames added together: removed together
+    const int group = -g.back() - 1;
+    undo_frame_group(group);  // throws (changing nothing) when a frame copies one of them
+    undo_groups_[index].pop_back();
+    redo_groups_[index].push_back(-(group + 1));
+    return;
+  }
   const int n = g.empty() ? 1 : g.back();
   int done = 0;
   for (int i = 0; i < n && doc_->undo(); ++i) {
@@ -291,6 +298,13 @@ void App::redo() {
   const int index = doc_->session().frames[static_cast<std::size_t>(doc_->current_frame())].index;
   auto& g = redo_groups_[index];
   if (g.empty()) return;  // only what this viewer undid (never a preview segment)
+  if (g.back() < 0) {
+    const int group = -g.back() - 1;
+    redo_frame_group(group);
+    redo_groups_[index].pop_back();
+    undo_groups_[index].push_back(-(group + 1));
+    return;
+  }
   const int n = g.back();
   int done = 0;
   for (int i = 0; i < n && doc_->redo(); ++i) {
@@ -544,9 +558,127 @@ void App::accept_interpolation() {
       accept_indices(one, one.strokes.empty() ? std::vector<std::size_t>{} : std::vector<std::size_t>{0}, true);
     }
   }
+ // One undo step for the whole group, on the frame they were made from.
+  FrameGroup group;
+  group.anchor = ia;
+  for (int k = 0; k < n; ++k) {
+    const int index = ia + static_cast<int>(std::lround(static_cast<double>(k + 1) * (ib - ia) / (n + 1)));
+    group.indices.push_back(index);
+    undo_groups_.erase(index);
+    redo_groups_.erase(index);
+  }
+  if (n > 0) {
+    frame_groups_.push_back(std::move(group));
+    undo_groups_[ia].push_back(-static_cast<int>(frame_groups_.size()));
+    redo_groups_[ia].clear();
+  }
   go_to_frame(ia);
   status_ = "added " + std::to_string(n) + " interpolated frames between " + std::to_string(ia) + " and " +
             std::to_string(ib);
+}
+
+void App::undo_frame_group(int group) {
+  FrameGroup& g = frame_groups_[static_cast<std::size_t>(group)];
+  std::vector<Keyframe> removed = doc_->remove_frames(g.indices);
+  JournalRecord r;
+  r.type = JournalRecord::Type::RemoveFrames;
+  r.frame = g.anchor;
+  r.frames = g.indices;
+  try {
+    journal_append(r);
+  } catch (...) {
+    doc_->insert_frames(std::move(removed));  // not on disk: not in the document either
+    throw;
+  }
+  g.removed = std::move(removed);
+  for (int index : g.indices) {
+    undo_groups_.erase(index);
+    redo_groups_.erase(index);
+  }
+  const int anchor = doc_->session().find_frame(g.anchor);
+  if (anchor >= 0) doc_->set_current_frame(anchor);
+  ++epoch_;  // frame positions shifted
+  unsaved_ = true;
+  suggestions_ = SuggestionSet();
+  status_ = "undo: removed " + std::to_string(g.indices.size()) + " interpolated frames";
+  request_suggestions();
+}
+
+void App::redo_frame_group(int group) {
+  FrameGroup& g = frame_groups_[static_cast<std::size_t>(group)];
+  for (const Keyframe& f : g.removed)
+    if (f.start.kind == StartShape::Kind::Mesh)
+      throw Error("redo: frame " + std::to_string(f.index) + " starts from a mesh; the journal cannot record it");
+  std::vector<Keyframe> frames = g.removed;
+  doc_->insert_frames(std::move(frames));
+  // Journalled as they were made: each frame added, then its operations.
+  try {
+    for (const Keyframe& f : g.removed) {
+      JournalRecord a;
+      a.type = JournalRecord::Type::AddFrame;
+      a.frame = f.index;
+      a.start = f.start.kind == StartShape::Kind::Base ? "base" : "copy";
+      a.copy_of = f.start.kind == StartShape::Kind::Copy ? f.start.copy_of : -1;
+      journal_append(a);
+      for (const Operation& op : f.operations) {
+        JournalRecord o;
+        o.type = JournalRecord::Type::Op;
+        o.frame = f.index;
+        o.op = op;
+        journal_append(o);
+      }
+    }
+  } catch (...) {
+    doc_->remove_frames(g.indices);  // the journal may hold part of them: recovery restores that part
+    throw;
+  }
+  g.removed.clear();
+  const int anchor = doc_->session().find_frame(g.anchor);
+  if (anchor >= 0) doc_->set_current_frame(anchor);
+  ++epoch_;
+  unsaved_ = true;
+  suggestions_ = SuggestionSet();
+  status_ = "redo: restored " + std::to_string(g.indices.size()) + " interpolated frames";
+  request_suggestions();
+}
+
+int App::inbetween_preview_count() const {
+  if (!interpolation_ || interpolation_generation_ != generation_) return 0;
+  const int pos = doc_->current_frame();
+  if (pos != interpolation_->pos_a && pos != interpolation_->pos_b) return 0;
+  return static_cast<int>(interpolation_->frames.size());
+}
+
+int App::inbetween_preview_index(int k) const {
+  if (k < 0 || k >= inbetween_preview_count()) return -1;
+  const auto& f = doc_->session().frames;
+  const int ia = f[static_cast<std::size_t>(interpolation_->pos_a)].index;
+  const int ib = f[static_cast<std::size_t>(interpolation_->pos_b)].index;
+  const int n = static_cast<int>(interpolation_->frames.size());
+  return ia + static_cast<int>(std::lround(static_cast<double>(k + 1) * (ib - ia) / (n + 1)));
+}
+
+void App::draw_inbetween_preview(int pos) {
+  (void)pos;
+  const int n = inbetween_preview_count();
+  if (n == 0) return;
+  if (inbetween_buffers_generation_ != interpolation_generation_) {
+    inbetween_buffers_.clear();
+    for (const InBetween& b : interpolation_->frames) {
+      auto buf = std::make_unique<MeshBuffers>();
+      if (!b.mesh.empty()) buf->sync(SculptMesh(b.mesh), DirtyRanges(), true);
+      inbetween_buffers_.push_back(std::move(buf));
+    }
+    inbetween_buffers_generation_ = interpolation_generation_;
+    if (inbetween_preview_ >= n) inbetween_preview_ = -1;
+  }
+  for (int k = 0; k < n; ++k) {
+    if (inbetween_preview_ >= 0 && k != inbetween_preview_) continue;
+    if (interpolation_->frames[static_cast<std::size_t>(k)].mesh.empty()) continue;
+    Rgba c = colors::kInterpolated;
+    c.a = inbetween_preview_ >= 0 ? 0.6f : 0.45f;
+    renderer_->draw_ghost(*inbetween_buffers_[static_cast<std::size_t>(k)], c);
+  }
 }
 
 void App::accept_all() {
@@ -911,6 +1043,7 @@ void App::render_scene() {
       renderer_->draw_ghost(sync(pos - d), c);
     }
   }
+  draw_inbetween_preview(pos);
   std::vector<RibbonVertex> ribbons;
   const Vec3 view = camera_.forward();
   if (const Suggestion* s = suggestions_.active(); s && s->frame == pos) {

@@ -90,6 +90,13 @@ public:
   void import_mesh(const std::string& path);
   void frame_selected();
   void set_autocomplete(std::optional<Tool> tool);
+  /// The interpolation tool's in-betweens before A adds them (drawn as light-purple
+  /// ghosts): how many are ready for the current frame (0: none), the timeline
+  /// index the k-th would get, and which one is previewed (-1: all).
+  int inbetween_preview_count() const;
+  int inbetween_preview_index(int k) const;
+  int inbetween_preview() const { return inbetween_preview_; }
+  void set_inbetween_preview(int k) { inbetween_preview_ = k; }
   void recover(bool yes);
   void request_suggestions();
   int next_free_index() const;
@@ -163,6 +170,21 @@ private:
   std::optional<InterpolationSuggestion> interpolation_;
   long interpolation_generation_ = -1;
   void accept_interpolation();
+  // The in-betweens' ghosts on the GPU (for interpolation_generation_), and which one is shown.
+  std::vector<std::unique_ptr<MeshBuffers>> inbetween_buffers_;
+  long inbetween_buffers_generation_ = -1;
+  int inbetween_preview_ = -1;
+  void draw_inbetween_preview(int pos);
+  // Frames added together (the in-betweens): one undo step, kept in undo_groups_
+  // of the frame they were added from as the marker -(group + 1).
+  struct FrameGroup {
+    int anchor = -1;            // timeline index of the frame the group's undo step belongs to
+    std::vector<int> indices;   // the frames added
+    std::vector<Keyframe> removed;  // while undone: the frames as they were
+  };
+  std::vector<FrameGroup> frame_groups_;
+  void undo_frame_group(int group);
+  void redo_frame_group(int group);
 
   std::optional<JournalContents> recovery_;
   std::string recovery_text_;

@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -139,6 +140,8 @@ const char* type_name(JournalRecord::Type t) {
     case JournalRecord::Type::Undo: return "undo";
     case JournalRecord::Type::Redo: return "redo";
     case JournalRecord::Type::AddFrame: return "add_frame";
+    case JournalRecord::Type::RemoveFrames: return "remove_frames";
+    case JournalRecord::Type::Options: return "options";
   }
   return "op";
 }
@@ -205,6 +208,8 @@ std::string encode_record(const JournalRecord& r) {
     if (r.start == "copy") j["copy_of"] = r.copy_of;
     if (r.start == "mesh") j["path"] = r.path;
   }
+  if (r.type == JournalRecord::Type::RemoveFrames) j["frames"] = r.frames;
+  if (r.type == JournalRecord::Type::Options) j["dyntopo_detail"] = r.dyntopo_detail;
   return j.dump();
 }
 
@@ -233,6 +238,15 @@ JournalRecord decode_record(const std::string& line) {
       if (r.start == "copy") r.copy_of = field<int>(j, "copy_of");
       else if (r.start == "mesh") r.path = field<std::string>(j, "path");
       else if (r.start != "base") throw Error("journal: unknown frame start '" + r.start + "'");
+    } else if (type == "remove_frames") {
+      r.type = JournalRecord::Type::RemoveFrames;
+      r.frames = j.at("frames").get<std::vector<int>>();
+      if (r.frames.empty()) throw Error("journal: remove_frames names no frame");
+    } else if (type == "options") {
+      r.type = JournalRecord::Type::Options;
+      r.dyntopo_detail = field<double>(j, "dyntopo_detail");
+      if (!std::isfinite(r.dyntopo_detail) || !(r.dyntopo_detail > 0))
+        throw Error("journal: dyntopo_detail must be a finite number > 0");
     } else {
       throw Error("journal: unknown record type '" + type + "'");
     }
@@ -314,6 +328,13 @@ void replay_journal(SculptDocument& doc, const JournalContents& journal) {
           else if (r.start == "copy") doc.add_frame_copy(r.frame, r.copy_of);
           else doc.add_frame_from_mesh(r.frame, read_mesh(r.path));
           break;
+        case JournalRecord::Type::RemoveFrames: doc.remove_frames(r.frames); break;
+        case JournalRecord::Type::Options: {
+          SculptOptions o = doc.options();
+          o.dyntopo.detail = r.dyntopo_detail;
+          doc.set_options(o);
+          break;
+        }
       }
     } catch (const Error& e) {
       throw Error("journal", "line " + std::to_string(line), e.what());

@@ -9,6 +9,8 @@
 //   {"type":"op","frame":4,"op":{...stroke or manipulation...}}
 //   {"type":"undo","frame":4}   {"type":"redo","frame":4}
 //   {"type":"add_frame","start":"base"|"copy"|"mesh","index":8,"copy_of":4,"path":"..."}
+//   {"type":"remove_frames","frame":1,"frames":[1,2,3]}   (undoing added in-betweens: one record)
+//   {"type":"options","frame":-1,"dyntopo_detail":0.25}  (the engine settings changed; every frame rebuilt)
 // Every record is written with one write() and fsync()ed before append()
 // returns, so after a crash every record that append() finished is on disk;
 // a torn last line (no newline, or not JSON) is ignored on reading.
@@ -38,13 +40,15 @@ class SculptDocument;
 namespace autosculpt::viewer {
 
 struct JournalRecord {
-  enum class Type { Op, Undo, Redo, AddFrame };
+  enum class Type { Op, Undo, Redo, AddFrame, RemoveFrames, Options };
   Type type = Type::Op;
   int frame = -1;  ///< timeline index the record applies to (AddFrame: the new frame's index)
   std::optional<Operation> op;
   std::string start;  ///< AddFrame: "base", "copy" or "mesh"
   int copy_of = -1;   ///< AddFrame copy: timeline index of the source frame
   std::string path;   ///< AddFrame mesh: the mesh file imported
+  std::vector<int> frames = {};  ///< RemoveFrames: timeline indices of the frames removed together
+  double dyntopo_detail = 0;  ///< Options: DyntopoOptions::detail (relative to the brush radius)
 };
 
 struct JournalContents {

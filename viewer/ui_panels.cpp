@@ -175,6 +175,22 @@ void tools_panel(App& app) {
   ImGui::End();
 }
 
+// The in-betweens the interpolation tool would add, before A: ghost frames on
+// the timeline (light purple, in brackets); clicking one previews it alone on
+// the canvas, clicking it again shows all of them.
+void inbetween_ghost_buttons(App& app) {
+  const int n = app.inbetween_preview_count();
+  for (int k = 0; k < n; ++k) {
+    ImGui::SameLine();
+    const bool shown = app.inbetween_preview() == k;
+    ImGui::PushStyleColor(ImGuiCol_Button, shown ? ImVec4(0.62f, 0.5f, 0.8f, 1) : ImVec4(0.62f, 0.5f, 0.8f, 0.35f));
+    const std::string label = "(" + std::to_string(app.inbetween_preview_index(k)) + ")##inbetween" + std::to_string(k);
+    if (ImGui::Button(label.c_str())) app.set_inbetween_preview(shown ? -1 : k);
+    ImGui::PopStyleColor();
+    if (ImGui::IsItemHovered()) ImGui::SetTooltip("in-between preview: A adds it (and the others) as a frame");
+  }
+}
+
 void timeline_panel(App& app) {
   const ImGuiIO& io = ImGui::GetIO();
   ImGui::SetNextWindowPos(ImVec2(8, io.DisplaySize.y - kTimelineHeight - 8), ImGuiCond_FirstUseEver);
@@ -194,6 +210,10 @@ void timeline_panel(App& app) {
       act([&] { app.go_to_frame(frames[i].index); });
     }
     if (current || interpolated) ImGui::PopStyleColor();
+    // The in-betweens' ghosts right after the frame they are made from.
+    if (app.inbetween_preview_count() > 0 && app.inbetween_preview_index(0) > frames[i].index &&
+        (i + 1 == frames.size() || app.inbetween_preview_index(0) < frames[i + 1].index))
+      inbetween_ghost_buttons(app);
   }
   static int new_index = -1;
   if (new_index < 0 || app.doc().session().find_frame(new_index) >= 0) new_index = app.next_free_index();

@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
@@ -931,4 +932,116 @@ TEST_CASE("kill -9 mid-script: recovery restores every completed stroke", "[reco
   // Saving removed the journal and the autosave: nothing left to recover.
   CHECK_FALSE(viewer::read_journal(journal));
   CHECK(std::system(("ls '" + dir + "' | grep -q autosave-").c_str()) != 0);
+}
+
+namespace {
+// Mean of (blue - green) over the shape's pixels: the light purple of the in-betweens' ghosts raises it.
+double purple_tint(const Image& im) {
+  double sum = 0;
+  int n = 0;
+  for (int y = 0; y < im.h; ++y)
+    for (int x = 0; x < im.w; ++x) {
+      const unsigned char* p = im.at(x, y);
+      if (background(p)) continue;
+      sum += static_cast<double>(p[2]) - p[1];
+      ++n;
+    }
+  return n ? sum / n : 0.0;
+}
+
+// Runs `script` in the viewer on `session` in the background and kills it
+// (SIGKILL) once `done(journal records)` holds; false when that never happened.
+bool run_and_kill_when(const std::string& session, const std::string& script, const std::string& dir,
+                       const std::function<bool(const std::vector<viewer::JournalRecord>&)>& done) {
+  const pid_t pid = fork();
+  if (pid < 0) return false;
+  if (pid == 0) {
+    if (!freopen((dir + "/killed-stderr.txt").c_str(), "w", stderr)) _exit(127);
+    execl(AUTOSCULPT_VIEWER, AUTOSCULPT_VIEWER, session.c_str(), "--script", script.c_str(), "--size", "320x240",
+          "--hide-ui", "--autosave", "0", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  bool ok = false;
+  const auto t0 = std::chrono::steady_clock::now();
+  while (!ok && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(120)) {
+    try {
+      const auto j = viewer::read_journal(viewer::journal_path(session));
+      ok = j && done(j->records);
+    } catch (...) {
+    }
+    if (!ok) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  kill(pid, SIGKILL);
+  waitpid(pid, nullptr, 0);
+  return ok;
+}
+}  // namespace
+
+TEST_CASE("in-betweens: light-purple ghosts before A, added as one undo step, redo and kill -9 recovery restore them",
+          "[inbetweens]") {
+  const std::string dir = viewer_test::scratch_dir("inbetweens");
+  const std::string session = copy_demo(dir);  // frames 0 and 4
+  write_text(dir + "/i.script", "tool none\nframe 0\nscreenshot " + dir + "/plain.png\n"
+                                "tool interpolation\ninbetweens 3\nwait_hints\nscreenshot " + dir + "/preview.png\n"
+                                "dump_hints " + dir + "/preview.json\n"
+                                "key a\nsave " + dir + "/added.autosculpt.json\nscreenshot " + dir + "/added.png\n"
+                                "key ctrl+z\nsave " + dir + "/undone.autosculpt.json\n"
+                                "key ctrl+shift+z\nsave " + dir + "/redone.autosculpt.json\n"
+                                "key ctrl+z\nkey ctrl+shift+z\nsave " + dir + "/again.autosculpt.json\n");
+  std::string err;
+  REQUIRE(run_viewer({session, "--script", dir + "/i.script", "--size", "320x240", "--hide-ui"}, &err, dir) == 0);
+  INFO(err);
+  // Before A: nothing added yet, the in-betweens are drawn over the frame as light-purple ghosts.
+  const json preview = read_json(dir + "/preview.json");
+  CHECK(preview["suggestion_status"].get<std::string>().find("3 in-betweens") != std::string::npos);
+  const double plain = purple_tint(load_png(dir + "/plain.png")), ghosts = purple_tint(load_png(dir + "/preview.png")),
+               added = purple_tint(load_png(dir + "/added.png"));
+  INFO("blue - green: plain " << plain << ", with ghosts " << ghosts << ", after A " << added);
+  CHECK(ghosts > plain + 6);
+  CHECK(added < ghosts - 4);  // accepted: frame 0 is drawn as itself again, the ghosts are gone
+  const Session original = read_session(kDemo);
+  const Session a = read_session(dir + "/added.autosculpt.json");
+  const Session u = read_session(dir + "/undone.autosculpt.json");
+  const Session r = read_session(dir + "/redone.autosculpt.json");
+  const Session again = read_session(dir + "/again.autosculpt.json");
+  REQUIRE(a.frames.size() == 5);
+  // One undo step removes all three; redo restores them exactly.
+  REQUIRE(u.frames.size() == 2);
+  CHECK(u.frames[0].operations.size() == original.frames[0].operations.size());
+  CHECK(u.frames[1].operations.size() == original.frames[1].operations.size());
+  for (const Session* s : {&r, &again}) {
+    REQUIRE(s->frames.size() == 5);
+    for (std::size_t k = 0; k < 5; ++k) {
+      CHECK(s->frames[k].index == a.frames[k].index);
+      CHECK(s->frames[k].operations.size() == a.frames[k].operations.size());
+      REQUIRE(s->frames[k].current_mesh);
+      CHECK(s->frames[k].current_mesh->positions == a.frames[k].current_mesh->positions);
+    }
+  }
+
+  // kill -9 after the undo, and after the redo: recovery gives what the viewer showed.
+  const bool after_redo = GENERATE(false, true);
+  const std::string dir2 = viewer_test::scratch_dir(after_redo ? "inbetweens-kill-redo" : "inbetweens-kill-undo");
+  const std::string session2 = copy_demo(dir2);
+  write_text(dir2 + "/k.script", "tool interpolation\nframe 0\ninbetweens 3\nwait_hints\nkey a\nkey ctrl+z\n" +
+                                     std::string(after_redo ? "key ctrl+shift+z\n" : "") + "sleep 60000\n");
+  const bool killed = run_and_kill_when(session2, dir2 + "/k.script", dir2, [&](const auto& rec) {
+    std::size_t remove_at = rec.size();
+    for (std::size_t i = 0; i < rec.size(); ++i)
+      if (rec[i].type == viewer::JournalRecord::Type::RemoveFrames) remove_at = i;
+    if (remove_at == rec.size()) return false;
+    return after_redo ? rec.size() == 2 * remove_at + 1 : rec.size() == remove_at + 1;
+  });
+  REQUIRE(killed);
+  write_text(dir2 + "/save.script", "tool none\nsave\n");
+  REQUIRE(run_viewer({session2, "--recover", "--script", dir2 + "/save.script", "--size", "320x240", "--hide-ui"}, &err,
+                     dir2) == 0);
+  const Session rec = read_session(session2);
+  REQUIRE(rec.frames.size() == (after_redo ? 5u : 2u));
+  const Session& want = after_redo ? a : u;
+  for (std::size_t k = 0; k < rec.frames.size(); ++k) {
+    CHECK(rec.frames[k].index == want.frames[k].index);
+    CHECK(rec.frames[k].operations.size() == want.frames[k].operations.size());
+    CHECK(rec.frames[k].current_mesh->positions == want.frames[k].current_mesh->positions);
+  }
 }

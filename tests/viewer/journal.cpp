@@ -164,3 +164,41 @@ TEST_CASE("replaying a record that does not fit the document names its line", "[
     CHECK(std::string(e.what()).find("line 2") != std::string::npos);
   }
 }
+
+TEST_CASE("remove_frames and options records round-trip and replay; bad ones are refused", "[journal]") {
+  JournalRecord rm;
+  rm.type = JournalRecord::Type::RemoveFrames;
+  rm.frame = 0;
+  rm.frames = {1, 2, 3};
+  const JournalRecord rm2 = decode_record(encode_record(rm));
+  CHECK(rm2.type == JournalRecord::Type::RemoveFrames);
+  CHECK(rm2.frames == rm.frames);
+  JournalRecord opt;
+  opt.type = JournalRecord::Type::Options;
+  opt.dyntopo_detail = 0.125;
+  const JournalRecord opt2 = decode_record(encode_record(opt));
+  CHECK(opt2.type == JournalRecord::Type::Options);
+  CHECK(opt2.dyntopo_detail == 0.125);
+  CHECK_THROWS_AS(decode_record(R"({"type":"remove_frames","frame":0,"frames":[]})"), Error);
+  CHECK_THROWS_AS(decode_record(R"({"type":"remove_frames","frame":0,"frames":"x"})"), Error);
+  CHECK_THROWS_AS(decode_record(R"({"type":"options","frame":-1,"dyntopo_detail":-1})"), Error);
+  CHECK_THROWS_AS(decode_record(R"({"type":"options","frame":-1})"), Error);
+
+  SculptDocument doc{Session()};
+  JournalContents c;
+  for (int index : {0, 2, 4}) {
+    JournalRecord a;
+    a.type = JournalRecord::Type::AddFrame;
+    a.frame = index;
+    a.start = "base";
+    c.records.push_back(a);
+  }
+  rm.frames = {2, 4};
+  c.records.push_back(rm);
+  opt.dyntopo_detail = 0.1;
+  c.records.push_back(opt);
+  replay_journal(doc, c);
+  REQUIRE(doc.frame_count() == 1);
+  CHECK(doc.session().frames[0].index == 0);
+  CHECK(doc.options().dyntopo.detail == 0.1);
+}
