@@ -132,7 +132,8 @@ void App::load() {
   if (!file_exists(session_path_)) throw Error(session_path_, "", "no such session file");
   const std::string bytes = read_file_bytes(session_path_);
   Session s = parse_session(bytes, session_path_, dir_of(session_path_));
-  doc_ = std::make_unique<SculptDocument>(std::move(s));
+  read_settings();
+  doc_ = std::make_unique<SculptDocument>(std::move(s), session_options());
   if (doc_->frame_count() > 0) doc_->set_current_frame(doc_->frame_count() - 1);
   base_hash_ = fingerprint(bytes);
   journal_.set_path(journal_path(session_path_));
@@ -206,7 +207,7 @@ void App::recover(bool yes) {
   if (j.base != "session") {
     const std::string path = base_path(session_path_, j.base);
     const std::string bytes = read_file_bytes(path);
-    doc_ = std::make_unique<SculptDocument>(parse_session(bytes, path, dir_of(session_path_)));
+    doc_ = std::make_unique<SculptDocument>(parse_session(bytes, path, dir_of(session_path_)), session_options());
     if (doc_->frame_count() > 0) doc_->set_current_frame(doc_->frame_count() - 1);
     base_hash_ = fingerprint(bytes);
     current_autosave_ = path;
@@ -390,6 +391,7 @@ void App::save(const std::string& path) {
   const std::string target = path.empty() ? session_path_ : path;
   const std::string bytes = serialize_session(doc_->session());
   write_file_atomically(target, bytes);
+  write_settings(target);
   if (target == session_path_) {
     base_hash_ = fingerprint(bytes);
     journal_.remove("session", base_hash_);
@@ -413,11 +415,100 @@ void App::maybe_autosave(bool force) {
   const std::string path = autosave_path(session_path_, ++autosave_seq_);
   write_file_atomically(path, bytes);
   journal_.restart(path.substr(path.find_last_of('/') + 1), fingerprint(bytes));
+  if (doc_->options().dyntopo.detail != settings_detail_) {  // the autosave cannot hold it: the journal does
+    JournalRecord o;
+    o.type = JournalRecord::Type::Options;
+    o.dyntopo_detail = doc_->options().dyntopo.detail;
+    journal_.append(o);
+  }
   if (!current_autosave_.empty()) std::remove(current_autosave_.c_str());
   current_autosave_ = path;
   last_autosave_ = now;
   ops_since_autosave_ = 0;
   status_ = "autosaved";
+}
+
+// ====================================================================== viewer settings
+
+namespace {
+std::string settings_path(const std::string& session_path) { return session_path + ".viewer.json"; }
+}  // namespace
+
+SculptOptions App::session_options() const {
+  SculptOptions o;
+  o.dyntopo.detail = settings_detail_;
+  return o;
+}
+
+// SESSION.viewer.json: {"format":"autosculpt.viewer-settings","version":1,"dyntopo_detail":D}.
+// A bad file is reported on the status line and the defaults are used: it never stops a session opening.
+void App::read_settings() {
+  settings_detail_ = DyntopoOptions().detail;
+  const std::string path = settings_path(session_path_);
+  if (!file_exists(path)) return;
+  try {
+    const nlohmann::json j = nlohmann::json::parse(read_file_bytes(path));
+    if (!j.is_object() || j.value("format", std::string()) != "autosculpt.viewer-settings")
+      throw Error(path, "format", "not autosculpt.viewer-settings");
+    if (!j.contains("version") || j["version"] != 1) throw Error(path, "version", "only version 1 is known");
+    if (j.contains("dyntopo_detail")) {
+      if (!j["dyntopo_detail"].is_number()) throw Error(path, "dyntopo_detail", "not a number");
+      const double d = j["dyntopo_detail"].get<double>();
+      if (!(d >= kMinDyntopoDetail && d <= kMaxDyntopoDetail))
+        throw Error(path, "dyntopo_detail", "must be in [0.02, 2] (relative to the brush radius)");
+      settings_detail_ = d;
+    }
+  } catch (const std::exception& e) {
+    settings_detail_ = DyntopoOptions().detail;
+    status_ = std::string("viewer settings ignored (defaults used): ") + e.what();
+    std::cerr << "autosculpt-viewer: " << status_ << "\n";
+  }
+}
+
+void App::write_settings(const std::string& session_path) {
+  const double d = doc_->options().dyntopo.detail;
+  const std::string path = settings_path(session_path);
+  if (d == DyntopoOptions().detail && !file_exists(path)) return;  // defaults: no file needed
+  nlohmann::json j;
+  j["format"] = "autosculpt.viewer-settings";
+  j["version"] = 1;
+  j["dyntopo_detail"] = d;
+  write_file_atomically(path, j.dump(1) + "\n");
+  if (session_path == session_path_) settings_detail_ = d;
+}
+
+void App::set_dyntopo_detail(double detail) {
+  if (recovery_) throw Error("recover or discard the unfinished session first");
+  if (!(detail >= kMinDyntopoDetail && detail <= kMaxDyntopoDetail))
+    throw Error("the dynamic-topology detail must be in [0.02, 2] (relative to the brush radius)");
+  if (detail == doc_->options().dyntopo.detail) return;
+  if (gesture_.kind != Gesture::Kind::None) finish_gesture(gesture_.lx, gesture_.ly);
+  const SculptOptions before = doc_->options();
+  SculptOptions o = before;
+  o.dyntopo.detail = detail;
+  const auto t0 = std::chrono::steady_clock::now();
+  doc_->set_options(o);
+  JournalRecord r;
+  r.type = JournalRecord::Type::Options;
+  r.dyntopo_detail = detail;
+  try {
+    journal_append(r);
+  } catch (...) {
+    doc_->set_options(before);
+    throw;
+  }
+  // Every frame was rebuilt: their undo histories are gone.
+  undo_groups_.clear();
+  redo_groups_.clear();
+  frame_groups_.clear();
+  ++epoch_;
+  unsaved_ = true;
+  suggestions_ = SuggestionSet();
+  char buf[128];
+  std::snprintf(buf, sizeof buf, "dynamic-topology detail %.3f x radius (frames rebuilt in %.0f ms; undo history cleared)",
+                detail, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+  status_ = buf;
+  request_suggestions();
 }
 
 void App::export_gltf(const std::string& path) {
@@ -1146,6 +1237,7 @@ void App::dump_hints(const std::string& path) {
   out["timing_ms"] = {{"last_frame", last_frame_ms_}, {"last_commit", last_commit_ms_},
                       {"last_suggestion", last_suggestion_ms_}};
   out["triangles"] = pos >= 0 ? doc_->mesh().triangle_count() : 0;
+  out["dyntopo_detail"] = doc_->options().dyntopo.detail;
   out["frame"] = pos >= 0 ? doc_->session().frames[static_cast<std::size_t>(pos)].index : -1;
   write_file_atomically(path, out.dump(1) + "\n");
 }
@@ -1399,6 +1491,7 @@ void App::run_action(const ScriptAction& a) {
     case V::Screenshot: screenshot(a.word); break;
     case V::DumpHints: draw_frame(true); dump_hints(a.word); break;
     case V::Quit: break;
+    case V::Detail: set_dyntopo_detail(a.numbers[0]); break;
   }
 }
 

@@ -90,6 +90,14 @@ public:
   void import_mesh(const std::string& path);
   void frame_selected();
   void set_autocomplete(std::optional<Tool> tool);
+  /// The dynamic-topology detail the brushes use (the longest edge a stroke
+  /// leaves, relative to the brush radius: scale-free). The session format
+  /// stores no engine settings, so it lives in SESSION + ".viewer.json"
+  /// (written on save) and in the journal; changing it rebuilds every frame
+  /// with it (a session replays with one setting) and drops the undo history.
+  /// Throws Error outside [kMinDyntopoDetail, kMaxDyntopoDetail].
+  void set_dyntopo_detail(double detail);
+  double dyntopo_detail() const { return doc_->options().dyntopo.detail; }
   /// The interpolation tool's in-betweens before A adds them (drawn as light-purple
   /// ghosts): how many are ready for the current frame (0: none), the timeline
   /// index the k-th would get, and which one is previewed (-1: all).
@@ -183,6 +191,11 @@ private:
     std::vector<Keyframe> removed;  // while undone: the frames as they were
   };
   std::vector<FrameGroup> frame_groups_;
+  // The detail SESSION.viewer.json gives (what a document loaded from the session or its autosave starts with).
+  double settings_detail_ = DyntopoOptions().detail;
+  SculptOptions session_options() const;
+  void read_settings();
+  void write_settings(const std::string& session_path);
   void undo_frame_group(int group);
   void redo_frame_group(int group);
 

@@ -61,7 +61,8 @@ std::vector<ScriptAction> parse_script(const std::string& text, const std::strin
       {"wait_hints", Verb::WaitHints}, {"sleep", Verb::Sleep}, {"accept_all", Verb::AcceptAll},
       {"next_alternative", Verb::NextAlternative}, {"undo", Verb::Undo}, {"redo", Verb::Redo},
       {"save", Verb::Save}, {"export", Verb::Export}, {"open", Verb::Open}, {"import", Verb::Import},
-      {"screenshot", Verb::Screenshot}, {"dump_hints", Verb::DumpHints}, {"quit", Verb::Quit}};
+      {"screenshot", Verb::Screenshot}, {"dump_hints", Verb::DumpHints}, {"quit", Verb::Quit},
+      {"detail", Verb::Detail}};
   static const char* tools[] = {"across", "within", "manipulation", "propagation", "clone", "interpolation", "none"};
 
   std::vector<ScriptAction> out;
@@ -92,6 +93,14 @@ std::vector<ScriptAction> parse_script(const std::string& text, const std::strin
         if (w[1] != "translate" && w[1] != "rotate" && w[1] != "scale") p.fail("manipulate takes translate, rotate or scale");
         a.word = w[1];
         break;
+      case Verb::Detail: {
+        p.count(w, 1, 1);
+        const double v = p.number(w[1]);
+        if (!(v >= kMinDyntopoDetail && v <= kMaxDyntopoDetail))
+          p.fail("detail must be in [0.02, 2] (the longest edge a stroke leaves, relative to the brush radius)");
+        a.numbers.push_back(v);
+        break;
+      }
       case Verb::Radius:
       case Verb::Strength:
       case Verb::PressureGamma:

@@ -8,6 +8,7 @@
 //   strength S                  [0, 1]
 //   symmetry none|x|y|z|xy|...  mirror planes
 //   pressure_gamma G            pressure curve exponent (> 0)
+//   detail D                    dynamic-topology detail: max edge length / brush radius, in [0.02, 2]
 //   stroke screen X Y [P], X Y [P], ...   a stroke through window pixels (optional pen pressure)
 //   stroke world X Y Z, X Y Z, ...        a stroke through scene points (snapped to the surface)
 //   mouse down|move|up X Y      left-button pointer events, as from the window system
@@ -37,13 +38,18 @@
 
 namespace autosculpt::viewer {
 
+/// The dynamic-topology detail the viewer accepts (DyntopoOptions::detail,
+/// relative to the brush radius).
+inline constexpr double kMinDyntopoDetail = 0.02, kMaxDyntopoDetail = 2.0;
+
 struct ScriptAction {
   enum class Verb {
     Brush, Manipulate, Radius, Strength, Symmetry, PressureGamma,
     StrokeScreen, StrokeWorld, Mouse, PenAxis, Pen, Key,
     Frame, AddFrame, Play, Fps, Inbetweens, Onion, OnionCount, Wireframe,
     Camera, Tool, WaitHints, Sleep, AcceptAll, NextAlternative, Undo, Redo,
-    Save, Open, Export, Import, Screenshot, DumpHints, Quit
+    Save, Open, Export, Import, Screenshot, DumpHints, Quit,
+    Detail
   };
   Verb verb = Verb::Quit;
   int line = 0;

@@ -141,12 +141,17 @@ void tools_panel(App& app) {
     const DyntopoOptions& d = app.doc().options().dyntopo;
     ImGui::BeginDisabled();
     bool dyn = d.enabled;
-    float detail = static_cast<float>(d.detail);
     ImGui::Checkbox("dynamic topology", &dyn);
-    ImGui::SliderFloat("detail", &detail, 0.05f, 1.0f, "%.2f x radius");
     ImGui::EndDisabled();
-    disabled_note("The session format stores no engine settings: sessions replay with the defaults, so the viewer "
-                  "sculpts with them too.");
+    disabled_note("always on: the session format stores no engine settings");
+    // Applied when the slider is let go: every frame is rebuilt with the new detail.
+    static float detail = -1;
+    if (!ImGui::IsAnyItemActive() || detail < 0) detail = static_cast<float>(d.detail);
+    ImGui::SliderFloat("detail", &detail, 0.05f, 1.0f, "%.2f x radius", ImGuiSliderFlags_Logarithmic);
+    if (ImGui::IsItemDeactivatedAfterEdit()) act([&] { app.set_dyntopo_detail(detail); });
+    if (ImGui::IsItemHovered())
+      ImGui::SetTooltip("The longest edge a stroke leaves, relative to the brush radius (smaller: denser). Kept in "
+                        "SESSION.viewer.json; changing it re-sculpts every frame with it and clears undo.");
   }
 
   if (ImGui::CollapsingHeader("Autocomplete", ImGuiTreeNodeFlags_DefaultOpen)) {

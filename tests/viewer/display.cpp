@@ -1045,3 +1045,99 @@ TEST_CASE("in-betweens: light-purple ghosts before A, added as one undo step, re
     CHECK(rec.frames[k].current_mesh->positions == want.frames[k].current_mesh->positions);
   }
 }
+
+TEST_CASE("the dynamic-topology detail is a real, scale-free setting: finer detail, denser strokes; kept next to the "
+          "session and in the journal", "[dyntopo]") {
+  // Triangles a stroke adds to a sphere of radius `scale`, with the detail the
+  // settings file (or the script) gives.
+  auto added = [&](const std::string& name, const std::string& settings, const std::string& pre, double scale,
+                   json* after_dump) {
+    const std::string dir = viewer_test::scratch_dir(name);
+    std::ostringstream obj;
+    const int n = 24;
+    obj.precision(17);
+    for (int i = 0; i <= n; ++i)
+      for (int j = 0; j < n; ++j) {
+        const double th = 3.14159265358979 * i / n, ph = 2 * 3.14159265358979 * j / n;
+        obj << "v " << scale * std::sin(th) * std::cos(ph) << " " << scale * std::sin(th) * std::sin(ph) << " "
+            << scale * std::cos(th) << "\n";
+      }
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) {
+        const int a = i * n + j + 1, b = (i + 1) * n + j + 1, c = (i + 1) * n + (j + 1) % n + 1, d = i * n + (j + 1) % n + 1;
+        obj << "f " << a << " " << b << " " << c << "\nf " << a << " " << c << " " << d << "\n";
+      }
+    write_text(dir + "/ball.obj", obj.str());
+    const std::string session = write_text(dir + "/ball.autosculpt.json",
+        R"({"format": "autosculpt.session", "version": 1, "meshes": {"body": {"uri": "ball.obj"}}, "base": "body",
+            "frames": [{"index": 0, "start": "base", "operations": []}]})");
+    if (!settings.empty()) write_text(session + ".viewer.json", settings);
+    write_text(dir + "/d.script", "tool none\nbrush draw\nradius 0.05\n" + pre + "dump_hints " + dir +
+                                      "/before.json\nstroke screen 180 150, 200 150, 220 150\ndump_hints " + dir +
+                                      "/after.json\nsave\n");
+    std::string err;
+    REQUIRE(run_viewer({session, "--script", dir + "/d.script", "--size", "400x300", "--hide-ui"}, &err, dir) == 0);
+    INFO(err);
+    REQUIRE(read_session(session).frames[0].strokes().size() == 1);
+    const json b = read_json(dir + "/before.json"), a = read_json(dir + "/after.json");
+    if (after_dump) *after_dump = a;
+    return a["triangles"].get<int>() - b["triangles"].get<int>();
+  };
+  auto settings = [](double d) {
+    return "{\"format\":\"autosculpt.viewer-settings\",\"version\":1,\"dyntopo_detail\":" + std::to_string(d) + "}";
+  };
+  json fine_dump;
+  const int coarse = added("dyntopo-coarse", settings(0.6), "", 1.0, nullptr);
+  const int fine = added("dyntopo-fine", settings(0.08), "", 1.0, &fine_dump);
+  const int by_script = added("dyntopo-script", "", "detail 0.08\n", 1.0, nullptr);
+  const int large = added("dyntopo-large", settings(0.08), "", 1000.0, nullptr);
+  INFO("triangles added by the stroke: detail 0.6 " << coarse << ", 0.08 " << fine << ", 0.08 set by the script "
+                                                     << by_script << ", 0.08 on a scene 1000x larger " << large);
+  CHECK(fine_dump["dyntopo_detail"].get<double>() == 0.08);
+  CHECK(fine > 2 * coarse + 100);
+  CHECK(fine > 0);
+  CHECK(by_script == fine);
+  // Relative to the brush radius (itself relative to the shape): the same density at any scale.
+  CHECK(std::abs(large - fine) <= std::max(20, fine / 20));
+}
+
+TEST_CASE("the detail set by a script is saved beside the session and recovered from the journal; a bad settings "
+          "file is reported and ignored", "[dyntopo]") {
+  const std::string dir = viewer_test::scratch_dir("dyntopo-journal");
+  const std::string session = copy_demo(dir);
+  const std::string strokes = "stroke screen 140 110, 150 112, 160 114, 170 116, 180 118\n";
+  // Journalled, then the script fails: nothing saved, the journal holds the detail and the stroke.
+  write_text(dir + "/a.script", "tool none\nradius 0.04\ndetail 0.08\n" + strokes + "dump_hints " + dir +
+                                    "/live.json\nframe 99\n");
+  std::string err;
+  REQUIRE(run_viewer({session, "--script", dir + "/a.script", "--size", "320x240", "--hide-ui"}, &err, dir) == 2);
+  const auto j = viewer::read_journal(viewer::journal_path(session));
+  REQUIRE(j);
+  REQUIRE(j->records.size() == 2);
+  CHECK(j->records[0].type == viewer::JournalRecord::Type::Options);
+  write_text(dir + "/b.script", "tool none\ndump_hints " + dir + "/recovered.json\nsave\n");
+  REQUIRE(run_viewer({session, "--recover", "--script", dir + "/b.script", "--size", "320x240", "--hide-ui"}, &err,
+                     dir) == 0);
+  const json live = read_json(dir + "/live.json"), rec = read_json(dir + "/recovered.json");
+  CHECK(rec["dyntopo_detail"].get<double>() == 0.08);
+  CHECK(rec["triangles"] == live["triangles"]);
+  // Saved: the settings file says 0.08, the session file is still plain format v1.
+  const json settings = read_json(session + ".viewer.json");
+  CHECK(settings["dyntopo_detail"].get<double>() == 0.08);
+  CHECK_NOTHROW(read_session(session));
+  CHECK(read_session_text(session).find("detail") == std::string::npos);
+  // Reopened: the detail comes back, and the next stroke uses it.
+  write_text(dir + "/c.script", "tool none\ndump_hints " + dir + "/reopened.json\n");
+  REQUIRE(run_viewer({session, "--script", dir + "/c.script", "--size", "320x240", "--hide-ui"}, &err, dir) == 0);
+  CHECK(read_json(dir + "/reopened.json")["dyntopo_detail"].get<double>() == 0.08);
+  // A malformed settings file: the session still opens with the default, and stderr says why.
+  write_text(session + ".viewer.json", "{\"format\":\"autosculpt.viewer-settings\",\"version\":1,\"dyntopo_detail\":-3}");
+  REQUIRE(run_viewer({session, "--script", dir + "/c.script", "--size", "320x240", "--hide-ui"}, &err, dir) == 0);
+  CHECK(err.find("viewer settings ignored") != std::string::npos);
+  CHECK(err.find("dyntopo_detail") != std::string::npos);
+  CHECK(read_json(dir + "/reopened.json")["dyntopo_detail"].get<double>() == 0.25);
+  // Out of range in a script: refused before anything runs.
+  write_text(dir + "/d.script", "detail 0\n");
+  CHECK(run_viewer({session, "--script", dir + "/d.script", "--size", "320x240", "--hide-ui"}, &err, dir) == 2);
+  CHECK(err.find("detail must be in") != std::string::npos);
+}
