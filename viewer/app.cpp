@@ -403,6 +403,30 @@ void App::save(const std::string& path) {
   status_ = "saved " + target;
 }
 
+void App::save_as(const std::string& path) {
+  if (path.empty()) throw Error("save as: no file name");
+  if (path == session_path_) {
+    save();
+    return;
+  }
+  if (recovery_) throw Error("recover or discard the unfinished session first");
+  save(path);  // throws, changing nothing, when the file cannot be written
+  const std::string old = session_path_;
+  journal_.remove("session", base_hash_);  // its work is in the new file
+  remove_autosaves(old);
+  session_path_ = opt_.session = path;
+  base_hash_ = fingerprint(read_file_bytes(path));
+  journal_.set_path(journal_path(path));
+  journal_.set_base("session", base_hash_);
+  current_autosave_.clear();
+  autosave_seq_ = 0;
+  unsaved_ = false;
+  ops_since_autosave_ = 0;
+  settings_detail_ = doc_->options().dyntopo.detail;
+  if (window_) glfwSetWindowTitle(window_, ("autosculpt viewer - " + session_path_).c_str());
+  status_ = "saved as " + path;
+}
+
 void App::maybe_autosave(bool force) {
   if (ops_since_autosave_ == 0) return;
   const auto now = std::chrono::steady_clock::now();
@@ -1047,12 +1071,12 @@ void App::key(int k, int mods) {
     case GLFW_KEY_A: if (!ctrl) accept_all(); break;
     case GLFW_KEY_Z: if (ctrl) { shift ? redo() : undo(); } break;
     case GLFW_KEY_Y: if (ctrl) redo(); break;
-    case GLFW_KEY_S: if (ctrl) save(); break;
+    case GLFW_KEY_S: if (ctrl && !shift) save(); break;  // ctrl+shift+s: the save-as dialog (ui_panels.cpp)
     case GLFW_KEY_TAB: next_alternative(!shift); break;
     case GLFW_KEY_F:
     case GLFW_KEY_HOME: frame_selected(); break;
     case GLFW_KEY_W: timeline.wireframe = !timeline.wireframe; break;
-    case GLFW_KEY_O: timeline.onion = !timeline.onion; break;
+    case GLFW_KEY_O: if (!ctrl) timeline.onion = !timeline.onion; break;  // ctrl+o: the open dialog
     case GLFW_KEY_SPACE: timeline.playing = !timeline.playing; break;
     case GLFW_KEY_ESCAPE: break;  // ends the gesture (above)
     case GLFW_KEY_LEFT:

@@ -84,6 +84,10 @@ public:
   void undo();
   void redo();
   void save(const std::string& path = {});
+  /// Saves to `path` and makes it the session being edited (its journal and
+  /// autosaves from then on; the old file's journal and autosaves go, since
+  /// the new file holds their work). save(path) writes a copy instead.
+  void save_as(const std::string& path);
   /// Opens another session (its unfinished journal, if any, is offered for recovery).
   void open_session(const std::string& path);
   void export_gltf(const std::string& path);

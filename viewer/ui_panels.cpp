@@ -2,7 +2,11 @@
 
 #include <imgui.h>
 
+#include <sys/stat.h>
+
 #include <cstdio>
+#include <iostream>
+#include <stdexcept>
 #include <string>
 
 #include "app.h"
@@ -16,6 +20,7 @@ struct PathDialog {
   enum class Kind { None, Open, SaveAs, Import, Export } kind = Kind::None;
   char path[1024] = {};
   std::string error;
+  std::string confirmed;  // the existing file the user agreed to overwrite
 };
 PathDialog g_dialog;
 constexpr float kTimelineHeight = 128.0f;
@@ -36,6 +41,7 @@ void open_dialog(PathDialog::Kind k, const std::string& initial) {
   g_dialog.kind = k;
   std::snprintf(g_dialog.path, sizeof g_dialog.path, "%s", initial.c_str());
   g_dialog.error.clear();
+  g_dialog.confirmed.clear();
 }
 
 void disabled_note(const char* why) {
@@ -45,11 +51,12 @@ void disabled_note(const char* why) {
 void menu_bar(App& app) {
   if (!ImGui::BeginMainMenuBar()) return;
   if (ImGui::BeginMenu("File")) {
-    if (ImGui::MenuItem("Open...")) open_dialog(PathDialog::Kind::Open, app.session_path());
+    if (ImGui::MenuItem("Open...", "Ctrl+O")) open_dialog(PathDialog::Kind::Open, app.session_path());
     if (ImGui::MenuItem("Save", "Ctrl+S")) act([&] { app.save(); });
-    if (ImGui::MenuItem("Save as...")) open_dialog(PathDialog::Kind::SaveAs, app.session_path());
-    if (ImGui::MenuItem("Import base mesh (OBJ, PLY, glTF)...")) open_dialog(PathDialog::Kind::Import, "");
-    if (ImGui::MenuItem("Export animation (glTF)...")) open_dialog(PathDialog::Kind::Export, app.session_path() + ".glb");
+    if (ImGui::MenuItem("Save as...", "Ctrl+Shift+S")) open_dialog(PathDialog::Kind::SaveAs, app.session_path());
+    if (ImGui::MenuItem("Import base mesh (OBJ, PLY, glTF)...", "Ctrl+I")) open_dialog(PathDialog::Kind::Import, "");
+    if (ImGui::MenuItem("Export animation (glTF)...", "Ctrl+E"))
+      open_dialog(PathDialog::Kind::Export, app.session_path() + ".glb");
     ImGui::EndMenu();
   }
   if (ImGui::BeginMenu("Edit")) {
@@ -66,6 +73,54 @@ void menu_bar(App& app) {
   ImGui::EndMainMenuBar();
 }
 
+// The file dialogs' keys (GLFW key codes: ImGui 1.86 indexes its keys by them).
+void dialog_shortcuts(App& app) {
+  const ImGuiIO& io = ImGui::GetIO();
+  if (g_dialog.kind != PathDialog::Kind::None || app.recovery_pending() || io.WantTextInput || !io.KeyCtrl) return;
+  if (ImGui::IsKeyPressed('O', false)) open_dialog(PathDialog::Kind::Open, app.session_path());
+  else if (ImGui::IsKeyPressed('S', false) && io.KeyShift) open_dialog(PathDialog::Kind::SaveAs, app.session_path());
+  else if (ImGui::IsKeyPressed('I', false)) open_dialog(PathDialog::Kind::Import, "");
+  else if (ImGui::IsKeyPressed('E', false)) open_dialog(PathDialog::Kind::Export, app.session_path() + ".glb");
+}
+
+bool path_exists(const char* p) {
+  struct stat st;
+  return ::stat(p, &st) == 0;
+}
+
+// Runs the dialog's action on its path. A failure keeps the dialog open with
+// the error under the path and on the status line (and stderr), and changes
+// nothing: the open document and its journal stay as they were.
+bool run_dialog(App& app) {
+  const std::string path = g_dialog.path;
+  const char* what = g_dialog.kind == PathDialog::Kind::Open     ? "open"
+                     : g_dialog.kind == PathDialog::Kind::SaveAs ? "save as"
+                     : g_dialog.kind == PathDialog::Kind::Import ? "import" : "export";
+  try {
+    if (path.empty()) throw std::runtime_error("no file name given");
+    const bool writes = g_dialog.kind == PathDialog::Kind::SaveAs || g_dialog.kind == PathDialog::Kind::Export;
+    if (writes && path != app.session_path() && path_exists(path.c_str()) && g_dialog.confirmed != path) {
+      g_dialog.confirmed = path;
+      g_dialog.error = path + " exists: OK again to overwrite it";
+      std::cerr << "autosculpt-viewer: " << g_dialog.error << "\n";
+      return false;
+    }
+    if (g_dialog.kind == PathDialog::Kind::Open) app.open_session(path);
+    else if (g_dialog.kind == PathDialog::Kind::SaveAs) app.save_as(path);
+    else if (g_dialog.kind == PathDialog::Kind::Import) app.import_mesh(path);
+    else app.export_gltf(path);
+    if (g_dialog.kind == PathDialog::Kind::Import) std::cerr << "autosculpt-viewer: imported " << path << "\n";
+    else std::cerr << "autosculpt-viewer: " << app.status() << "\n";
+    g_error.clear();
+    return true;
+  } catch (const std::exception& e) {
+    g_dialog.error = std::string(what) + " failed: " + e.what();
+    g_error = g_dialog.error;
+    std::cerr << "autosculpt-viewer: " << g_dialog.error << "\n";
+    return false;
+  }
+}
+
 void path_dialog(App& app) {
   if (g_dialog.kind == PathDialog::Kind::None) return;
   const char* title = g_dialog.kind == PathDialog::Kind::Open     ? "Open session"
@@ -73,22 +128,23 @@ void path_dialog(App& app) {
                       : g_dialog.kind == PathDialog::Kind::Import ? "Import base mesh" : "Export glTF";
   ImGui::OpenPopup(title);
   if (ImGui::BeginPopupModal(title, nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
-    ImGui::InputText("path", g_dialog.path, sizeof g_dialog.path);
+    if (g_dialog.kind == PathDialog::Kind::Open && app.unsaved())
+      ImGui::TextWrapped("Unsaved changes to %s stay in its journal: reopening it offers to recover them.",
+                         app.session_path().c_str());
+    if (ImGui::IsWindowAppearing()) ImGui::SetKeyboardFocusHere();
+    ImGui::SetNextItemWidth(520);
+    const bool enter = ImGui::InputText("path", g_dialog.path, sizeof g_dialog.path,
+                                        ImGuiInputTextFlags_EnterReturnsTrue | ImGuiInputTextFlags_AutoSelectAll);
+    if (enter) ImGui::SetKeyboardFocusHere(-1);  // stay in the path field (all selected) to correct it
     if (!g_dialog.error.empty()) ImGui::TextColored(ImVec4(1, 0.4f, 0.3f, 1), "%s", g_dialog.error.c_str());
-    if (ImGui::Button("OK")) {
-      try {
-        if (g_dialog.kind == PathDialog::Kind::Open) app.open_session(g_dialog.path);
-        else if (g_dialog.kind == PathDialog::Kind::SaveAs) app.save(g_dialog.path);
-        else if (g_dialog.kind == PathDialog::Kind::Import) app.import_mesh(g_dialog.path);
-        else app.export_gltf(g_dialog.path);
-        g_dialog.kind = PathDialog::Kind::None;
-        ImGui::CloseCurrentPopup();
-      } catch (const std::exception& e) {
-        g_dialog.error = e.what();
-      }
+    ImGui::TextDisabled("Enter: OK   Escape: cancel");
+    const bool ok = ImGui::Button("OK") || enter;
+    if (ok && run_dialog(app)) {
+      g_dialog.kind = PathDialog::Kind::None;
+      ImGui::CloseCurrentPopup();
     }
     ImGui::SameLine();
-    if (ImGui::Button("Cancel")) {
+    if (ImGui::Button("Cancel") || ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Escape), false)) {
       g_dialog.kind = PathDialog::Kind::None;
       ImGui::CloseCurrentPopup();
     }
@@ -290,6 +346,7 @@ void recovery_dialog(App& app) {
 }  // namespace
 
 void draw_ui(App& app) {
+  dialog_shortcuts(app);
   menu_bar(app);
   tools_panel(app);
   timeline_panel(app);

@@ -1141,3 +1141,169 @@ TEST_CASE("the detail set by a script is saved beside the session and recovered 
   CHECK(run_viewer({session, "--script", dir + "/d.script", "--size", "320x240", "--hide-ui"}, &err, dir) == 2);
   CHECK(err.find("detail must be in") != std::string::npos);
 }
+
+namespace {
+// The interactive viewer under test, driven through the X server with xdotool.
+struct LiveViewer {
+  pid_t pid = -1;
+  std::string w, log;
+  LiveViewer(const std::string& session, const std::string& dir, const std::string& size = "800x600") {
+    log = dir + "/live-stderr.txt";
+    pid = fork();
+    if (pid == 0) {
+      if (!freopen(log.c_str(), "w", stderr)) _exit(127);
+      execl(AUTOSCULPT_VIEWER, AUTOSCULPT_VIEWER, session.c_str(), "--size", size.c_str(), "--autosave", "0",
+            static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    const std::string wid = dir + "/window.txt";
+    if (pid > 0 && sh("timeout 20 xdotool search --sync --name 'autosculpt viewer' | head -1 > '" + wid + "'") == 0)
+      std::ifstream(wid) >> w;
+    if (!w.empty()) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+      sh("xdotool windowfocus --sync " + w);
+    }
+  }
+  ~LiveViewer() {
+    if (pid > 0) {
+      kill(pid, SIGKILL);
+      waitpid(pid, nullptr, 0);
+    }
+  }
+  static int sh(const std::string& cmd) { return std::system(cmd.c_str()); }
+  bool ok() const { return !w.empty(); }
+  std::string err() const {
+    std::ifstream in(log);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  }
+  // Held for a few frames: ImGui 1.86 reads the key state once per frame.
+  void press(const std::string& keys) {
+    sh("xdotool keydown --window " + w + " " + keys + " sleep 0.15 keyup --window " + w + " " + keys);
+  }
+  void type(const std::string& text) { sh("xdotool type --window " + w + " --delay 15 '" + text + "'"); }
+  // Waits until stderr has `what` after offset `from` (the length of stderr before the action).
+  bool wait_err(const std::string& what, std::size_t from, int ms = 8000) {
+    for (int i = 0; i < ms / 20; ++i) {
+      const std::string e = err();
+      if (e.size() > from && e.find(what, from) != std::string::npos) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    return false;
+  }
+  // Opens a file dialog with `keys`, enters `path` and confirms with Return.
+  bool dialog(const std::string& keys, const std::string& path, const std::string& expect) {
+    const std::size_t from = err().size();
+    press(keys);
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    type(path);
+    std::this_thread::sleep_for(std::chrono::milliseconds(150));
+    press("Return");
+    return wait_err(expect, from);
+  }
+};
+}  // namespace
+
+TEST_CASE("the file dialogs open, save as, import and export through real X input; bad files give clear errors and "
+          "lose nothing", "[dialogs]") {
+  REQUIRE(std::system("command -v xdotool >/dev/null") == 0);
+  const std::string dir = viewer_test::scratch_dir("dialogs");
+  const std::string session = copy_demo(dir);
+  write_text(dir + "/broken.autosculpt.json", "{\"format\": \"autosculpt.session\", \"version\": 1, \"frames\": [");
+  write_text(dir + "/broken.obj", "v 0 0 0\nv 1 0 0\nf 1 2 7\n");
+  write_text(dir + "/tri.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 2 3 4\nf 1 4 3\n");
+  LiveViewer v(session, dir);
+  REQUIRE(v.ok());
+  const std::size_t frames = read_session(session).frames.size();
+  // Open: a missing file, then a malformed one: errors, the demo stays open.
+  CHECK(v.dialog("ctrl+o", dir + "/missing.autosculpt.json", "open failed"));
+  CHECK(v.err().find("missing.autosculpt.json") != std::string::npos);
+  CHECK(v.err().find("cannot open") != std::string::npos);
+  // The dialog stays open after an error, the path selected: type the next one over it.
+  std::size_t from = v.err().size();
+  v.press("ctrl+a");
+  v.type(dir + "/broken.autosculpt.json");
+  v.press("Return");
+  CHECK(v.wait_err("open failed", from));
+  CHECK(v.err().find("broken.autosculpt.json", from) != std::string::npos);
+  v.press("Escape");
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+
+  // A stroke by mouse: unsaved work, in the journal.
+  v.sh("xdotool mousemove --window " + v.w + " 530 230");
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  v.sh("xdotool mousedown 1");
+  for (int x = 540; x <= 600; x += 10) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    v.sh("xdotool mousemove --window " + v.w + " " + std::to_string(x) + " 236");
+  }
+  v.sh("xdotool mouseup 1");
+  for (int i = 0; i < 200; ++i) {
+    const auto j = viewer::read_journal(viewer::journal_path(session));
+    if (j && j->records.size() == 1) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  const auto stroked = viewer::read_journal(viewer::journal_path(session));
+  REQUIRE(stroked);
+  REQUIRE(stroked->records.size() == 1);
+
+  // Import: a malformed mesh, then a good one (a new frame).
+  CHECK(v.dialog("ctrl+i", dir + "/broken.obj", "import failed"));
+  CHECK(v.err().find("broken.obj") != std::string::npos);
+  from = v.err().size();
+  v.press("ctrl+a");
+  v.type(dir + "/tri.obj");
+  v.press("Return");
+  CHECK(v.wait_err("imported", from));
+
+  // Save as: the new file has the stroke and the imported frame; the old file's journal is gone with it.
+  const std::string saved = dir + "/saved-as.autosculpt.json";
+  CHECK(v.dialog("ctrl+shift+s", saved, "saved as"));
+  const Session s = read_session(saved);
+  CHECK(s.frames.size() == frames + 1);
+  CHECK(s.frames.back().start.kind == StartShape::Kind::Mesh);
+  CHECK(s.frames[frames - 1].strokes().size() == read_session(kDemo).frames.back().strokes().size() + 1);
+  CHECK_FALSE(viewer::read_journal(viewer::journal_path(session)));
+  CHECK(read_session(session).frames.size() == frames);  // the original file is as it was
+
+  // Export glTF: into a folder that does not exist (an error), then next to the session.
+  CHECK(v.dialog("ctrl+e", dir + "/no/such/folder/anim.glb", "export failed"));
+  from = v.err().size();
+  v.press("ctrl+a");
+  v.type(dir + "/anim.glb");
+  v.press("Return");
+  CHECK(v.wait_err("exported", from));
+  std::ifstream glb(dir + "/anim.glb", std::ios::binary);
+  char magic[4] = {};
+  glb.read(magic, 4);
+  CHECK(std::string(magic, 4) == "glTF");
+
+  // Overwriting asks first: the first OK only warns, the second writes.
+  CHECK(v.dialog("ctrl+e", dir + "/anim.glb", "exists: OK again to overwrite"));
+  from = v.err().size();
+  CHECK_FALSE(v.wait_err("exported", from, 600));
+  v.press("Return");
+  CHECK(v.wait_err("exported", from));
+
+  // Unsaved work on the saved-as session (a stroke), then Open another: the work stays in its journal.
+  v.sh("xdotool mousemove --window " + v.w + " 530 250");
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  v.sh("xdotool mousedown 1");
+  for (int x = 540; x <= 600; x += 10) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    v.sh("xdotool mousemove --window " + v.w + " " + std::to_string(x) + " 256");
+  }
+  v.sh("xdotool mouseup 1");
+  for (int i = 0; i < 200; ++i) {
+    const auto j = viewer::read_journal(viewer::journal_path(saved));
+    if (j && !j->records.empty()) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  CHECK(v.dialog("ctrl+o", session, "opened"));
+  CHECK(v.err().find("stays in its journal") != std::string::npos);
+  const auto kept = viewer::read_journal(viewer::journal_path(saved));
+  REQUIRE(kept);
+  CHECK(kept->records.size() >= 1);
+  INFO(v.err());
+}
