@@ -71,7 +71,7 @@ if(AUTOSCULPT_BUILD_TESTS)
     AUTOSCULPT_VIEWER="$<TARGET_FILE:autosculpt-viewer>")
   add_dependencies(test_viewer_display autosculpt-viewer)
   find_program(XVFB_RUN xvfb-run)
-  foreach(_case shape scale hints select files onion recovery bad_input tablet gui manipulation interpolation within propagation inbetweens dyntopo dialogs)
+  foreach(_case shape scale hints select files onion recovery bad_input tablet gui manipulation interpolation within propagation inbetweens dyntopo dialogs camera_mouse)
     if(XVFB_RUN)
       add_test(NAME "viewer display: ${_case}"
         COMMAND ${XVFB_RUN} -a -s "-screen 0 1280x1024x24" $<TARGET_FILE:test_viewer_display> "[${_case}]")

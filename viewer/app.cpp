@@ -1079,6 +1079,9 @@ void App::key(int k, int mods) {
     case GLFW_KEY_O: if (!ctrl) timeline.onion = !timeline.onion; break;  // ctrl+o: the open dialog
     case GLFW_KEY_SPACE: timeline.playing = !timeline.playing; break;
     case GLFW_KEY_ESCAPE: break;  // ends the gesture (above)
+    case GLFW_KEY_F12:  // a screenshot next to the session (written after this frame)
+      screenshot_request_ = session_path_ + ".screenshot-" + std::to_string(++screenshot_seq_) + ".png";
+      break;
     case GLFW_KEY_LEFT:
     case GLFW_KEY_RIGHT: {
       const int pos = doc_->current_frame() + (k == GLFW_KEY_LEFT ? -1 : 1);
@@ -1566,6 +1569,16 @@ int App::run() {
       status_ = std::string("autosave failed: ") + e.what();
     }
     draw_frame(false);
+    if (!screenshot_request_.empty()) {
+      const std::string path = std::move(screenshot_request_);
+      screenshot_request_.clear();
+      try {
+        screenshot(path);
+        status_ = "wrote " + path;
+      } catch (const std::exception& e) {
+        status_ = std::string("screenshot failed: ") + e.what();
+      }
+    }
   }
   if (unsaved_) {
     // Nothing is lost: the journal (and autosave) stay, and the next start offers them.

@@ -227,6 +227,8 @@ private:
   void update_canvas();
   void draw_frame(bool offscreen);
   void screenshot(const std::string& path);
+  std::string screenshot_request_;  // F12 in the interactive viewer: written after the frame
+  int screenshot_seq_ = 0;
   void dump_hints(const std::string& path);
   void play_script();
   void run_action(const ScriptAction& a);

@@ -1307,3 +1307,105 @@ TEST_CASE("the file dialogs open, save as, import and export through real X inpu
   CHECK(kept->records.size() >= 1);
   INFO(v.err());
 }
+
+namespace {
+// The shape's pixels in the interactive viewer's canvas (right of the tools
+// panel, between the menu bar and the timeline): count, centroid, box.
+struct ShapeStats {
+  int n = 0;
+  double cx = 0, cy = 0;
+  int x0 = 1 << 30, x1 = -1, y0 = 1 << 30, y1 = -1;
+};
+ShapeStats canvas_shape(const Image& im) {
+  ShapeStats s;
+  for (int y = 30; y < im.h - 150; ++y)
+    for (int x = 312; x < im.w - 4; ++x) {
+      if (background(im.at(x, y))) continue;
+      ++s.n;
+      s.cx += x, s.cy += y;
+      s.x0 = std::min(s.x0, x), s.x1 = std::max(s.x1, x), s.y0 = std::min(s.y0, y), s.y1 = std::max(s.y1, y);
+    }
+  if (s.n) s.cx /= s.n, s.cy /= s.n;
+  return s;
+}
+}  // namespace
+
+TEST_CASE("a real mouse pans (shift + middle drag) and zooms (scroll) the camera", "[camera_mouse]") {
+  REQUIRE(std::system("command -v xdotool >/dev/null") == 0);
+  const std::string dir = viewer_test::scratch_dir("camera_mouse");
+  const std::string session = copy_demo(dir);
+  LiveViewer v(session, dir);
+  REQUIRE(v.ok());
+  int shots = 0;
+  auto shot = [&]() {
+    const std::size_t from = v.err().size();
+    v.press("F12");
+    const std::string path = session + ".screenshot-" + std::to_string(++shots) + ".png";
+    REQUIRE(v.wait_err("wrote " + path, from));
+    return canvas_shape(load_png(path));
+  };
+  auto drag = [&](int button, const std::string& modifier, int x0, int y0, int x1, int y1) {
+    v.sh("xdotool mousemove --window " + v.w + " " + std::to_string(x0) + " " + std::to_string(y0));
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    if (!modifier.empty()) v.sh("xdotool keydown " + modifier);
+    v.sh("xdotool mousedown " + std::to_string(button));
+    for (int k = 1; k <= 6; ++k) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(40));
+      v.sh("xdotool mousemove --window " + v.w + " " + std::to_string(x0 + (x1 - x0) * k / 6) + " " +
+           std::to_string(y0 + (y1 - y0) * k / 6));
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    v.sh("xdotool mouseup " + std::to_string(button));
+    if (!modifier.empty()) v.sh("xdotool keyup " + modifier);
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  };
+  auto scroll = [&](int button, int clicks) {
+    v.sh("xdotool mousemove --window " + v.w + " 560 250");
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    for (int k = 0; k < clicks; ++k) {
+      v.sh("xdotool click " + std::to_string(button));
+      std::this_thread::sleep_for(std::chrono::milliseconds(60));
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  };
+  const ShapeStats a = shot();
+  REQUIRE(a.n > 2000);
+  // Pan: shift + middle drag by (+60, +40) pixels: the shape follows the mouse, same size.
+  drag(2, "shift", 520, 200, 580, 240);
+  const ShapeStats b = shot();
+  INFO("centroid " << a.cx << "," << a.cy << " -> " << b.cx << "," << b.cy << "; pixels " << a.n << " -> " << b.n);
+  CHECK(b.cx - a.cx > 40);
+  CHECK(b.cx - a.cx < 80);
+  CHECK(b.cy - a.cy > 25);
+  CHECK(b.cy - a.cy < 55);
+  CHECK(std::abs(b.n - a.n) < 0.1 * a.n);
+  // Scroll up zooms in: the shape grows about the view centre; scroll down gives the size back.
+  scroll(4, 2);
+  const ShapeStats c = shot();
+  INFO("after zoom in: pixels " << c.n << ", height " << c.y1 - c.y0 << " (was " << b.y1 - b.y0 << ")");
+  CHECK(c.n > 1.4 * b.n);
+  CHECK(c.y1 - c.y0 > 1.15 * (b.y1 - b.y0));
+  scroll(5, 2);
+  const ShapeStats d = shot();
+  INFO("after zoom out: pixels " << d.n);
+  CHECK(std::abs(d.n - b.n) < 0.05 * b.n);
+  CHECK(std::abs(d.cx - b.cx) < 3);
+  // A middle drag without shift orbits instead: the picture changes but the shape stays where it is.
+  drag(2, "", 520, 200, 600, 200);
+  const ShapeStats e = shot();
+  INFO("after orbit: centroid " << e.cx << "," << e.cy);
+  {
+    const Image before = load_png(session + ".screenshot-" + std::to_string(shots - 1) + ".png"),
+                after = load_png(session + ".screenshot-" + std::to_string(shots) + ".png");
+    int differ = 0;
+    for (int y = 30; y < before.h - 150; ++y)
+      for (int x = 312; x < before.w - 4; ++x) {
+        const unsigned char *p = before.at(x, y), *q = after.at(x, y);
+        differ += std::abs(p[0] - q[0]) + std::abs(p[1] - q[1]) + std::abs(p[2] - q[2]) > 30;
+      }
+    INFO("pixels changed by the orbit: " << differ << " of the shape's " << d.n);
+    CHECK(differ > 0.05 * d.n);
+  }
+  CHECK(std::abs(e.cy - d.cy) < 30);  // the arms turn, the body stays: far less than the pan's 40
+  CHECK(std::abs(e.cx - d.cx) < 30);
+}
