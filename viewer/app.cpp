@@ -279,6 +279,21 @@ void App::undo() {
     redo_groups_[index].push_back(-(group + 1));
     return;
   }
+  if (g.empty()) {
+    // An in-between with no edits of its own: Ctrl+Z there undoes the group it was added with.
+    for (std::size_t k = frame_groups_.size(); k-- > 0;) {
+      FrameGroup& fg = frame_groups_[k];
+      if (!fg.removed.empty() || std::find(fg.indices.begin(), fg.indices.end(), index) == fg.indices.end()) continue;
+      const int marker = -static_cast<int>(k + 1);
+      auto& anchor_undo = undo_groups_[fg.anchor];
+      const auto it = std::find(anchor_undo.begin(), anchor_undo.end(), marker);
+      if (it == anchor_undo.end()) break;  // not undoable as a group any more
+      undo_frame_group(static_cast<int>(k));
+      undo_groups_[fg.anchor].erase(std::find(undo_groups_[fg.anchor].begin(), undo_groups_[fg.anchor].end(), marker));
+      redo_groups_[fg.anchor].push_back(marker);
+      return;
+    }
+  }
   const int n = g.empty() ? 1 : g.back();
   int done = 0;
   for (int i = 0; i < n && doc_->undo(); ++i) {

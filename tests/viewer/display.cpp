@@ -987,7 +987,9 @@ TEST_CASE("in-betweens: light-purple ghosts before A, added as one undo step, re
                                 "key a\nsave " + dir + "/added.autosculpt.json\nscreenshot " + dir + "/added.png\n"
                                 "key ctrl+z\nsave " + dir + "/undone.autosculpt.json\n"
                                 "key ctrl+shift+z\nsave " + dir + "/redone.autosculpt.json\n"
-                                "key ctrl+z\nkey ctrl+shift+z\nsave " + dir + "/again.autosculpt.json\n");
+                                "key ctrl+z\nkey ctrl+shift+z\nsave " + dir + "/again.autosculpt.json\n"
+                                "frame 2\nkey ctrl+z\nsave " + dir + "/from-inbetween.autosculpt.json\n"
+                                "key ctrl+shift+z\nsave " + dir + "/back.autosculpt.json\n");
   std::string err;
   REQUIRE(run_viewer({session, "--script", dir + "/i.script", "--size", "320x240", "--hide-ui"}, &err, dir) == 0);
   INFO(err);
@@ -1004,12 +1006,15 @@ TEST_CASE("in-betweens: light-purple ghosts before A, added as one undo step, re
   const Session u = read_session(dir + "/undone.autosculpt.json");
   const Session r = read_session(dir + "/redone.autosculpt.json");
   const Session again = read_session(dir + "/again.autosculpt.json");
+  const Session back = read_session(dir + "/back.autosculpt.json");
   REQUIRE(a.frames.size() == 5);
+  // Ctrl+Z on one of the in-betweens (no edits of its own) also undoes the whole group.
+  CHECK(read_session(dir + "/from-inbetween.autosculpt.json").frames.size() == 2);
   // One undo step removes all three; redo restores them exactly.
   REQUIRE(u.frames.size() == 2);
   CHECK(u.frames[0].operations.size() == original.frames[0].operations.size());
   CHECK(u.frames[1].operations.size() == original.frames[1].operations.size());
-  for (const Session* s : {&r, &again}) {
+  for (const Session* s : {&r, &again, &back}) {
     REQUIRE(s->frames.size() == 5);
     for (std::size_t k = 0; k < 5; ++k) {
       CHECK(s->frames[k].index == a.frames[k].index);
@@ -1136,6 +1141,23 @@ TEST_CASE("the detail set by a script is saved beside the session and recovered 
   CHECK(err.find("viewer settings ignored") != std::string::npos);
   CHECK(err.find("dyntopo_detail") != std::string::npos);
   CHECK(read_json(dir + "/reopened.json")["dyntopo_detail"].get<double>() == 0.25);
+  // With autosaves (which cannot hold the detail, the journal restarted on them does): recovery still has it.
+  const std::string dir3 = viewer_test::scratch_dir("dyntopo-autosave");
+  const std::string session3 = copy_demo(dir3);
+  write_text(dir3 + "/a.script", "tool none\nradius 0.04\ndetail 0.08\n" + strokes + "sleep 300\n" +
+                                     "stroke screen 140 130, 150 132, 160 134, 170 136, 180 138\nsleep 300\ndump_hints " +
+                                     dir3 + "/live.json\nframe 99\n");
+  REQUIRE(run_viewer({session3, "--script", dir3 + "/a.script", "--size", "320x240", "--hide-ui", "--autosave", "0.1"},
+                     &err, dir3) == 2);
+  const auto j3 = viewer::read_journal(viewer::journal_path(session3));
+  REQUIRE(j3);
+  CHECK(j3->base != "session");
+  write_text(dir3 + "/b.script", "tool none\ndump_hints " + dir3 + "/recovered.json\n");
+  REQUIRE(run_viewer({session3, "--recover", "--script", dir3 + "/b.script", "--size", "320x240", "--hide-ui"}, &err,
+                     dir3) == 0);
+  const json live3 = read_json(dir3 + "/live.json"), rec3 = read_json(dir3 + "/recovered.json");
+  CHECK(rec3["dyntopo_detail"].get<double>() == 0.08);
+  CHECK(rec3["triangles"] == live3["triangles"]);
   // Out of range in a script: refused before anything runs.
   write_text(dir + "/d.script", "detail 0\n");
   CHECK(run_viewer({session, "--script", dir + "/d.script", "--size", "320x240", "--hide-ui"}, &err, dir) == 2);
