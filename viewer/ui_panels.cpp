@@ -131,11 +131,16 @@ void path_dialog(App& app) {
     if (g_dialog.kind == PathDialog::Kind::Open && app.unsaved())
       ImGui::TextWrapped("Unsaved changes to %s stay in its journal: reopening it offers to recover them.",
                          app.session_path().c_str());
-    if (ImGui::IsWindowAppearing()) ImGui::SetKeyboardFocusHere();
+    // The path field keeps the keyboard while the dialog is open (again after Enter or an error, all
+    // selected, so the next path is typed over it).
+    if (ImGui::IsWindowAppearing() || !ImGui::IsAnyItemActive()) ImGui::SetKeyboardFocusHere();
     ImGui::SetNextItemWidth(520);
+    // Only a fresh press of Enter acts: a held one (key repeat) must not confirm an overwrite by itself.
+    const bool fresh_enter = ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Enter), false) ||
+                             ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_KeyPadEnter), false);
     const bool enter = ImGui::InputText("path", g_dialog.path, sizeof g_dialog.path,
-                                        ImGuiInputTextFlags_EnterReturnsTrue | ImGuiInputTextFlags_AutoSelectAll);
-    if (enter) ImGui::SetKeyboardFocusHere(-1);  // stay in the path field (all selected) to correct it
+                                        ImGuiInputTextFlags_EnterReturnsTrue | ImGuiInputTextFlags_AutoSelectAll) &&
+                       fresh_enter;
     if (!g_dialog.error.empty()) ImGui::TextColored(ImVec4(1, 0.4f, 0.3f, 1), "%s", g_dialog.error.c_str());
     ImGui::TextDisabled("Enter: OK   Escape: cancel");
     const bool ok = ImGui::Button("OK") || enter;

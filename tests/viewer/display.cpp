@@ -1200,9 +1200,10 @@ struct LiveViewer {
     ss << in.rdbuf();
     return ss.str();
   }
-  // Held for a few frames: ImGui 1.86 reads the key state once per frame.
+  // Held for a few frames (ImGui 1.86 reads the key state once per frame; llvmpipe
+  // frames take long on a loaded machine), shorter than the X server's autorepeat delay.
   void press(const std::string& keys) {
-    sh("xdotool keydown --window " + w + " " + keys + " sleep 0.15 keyup --window " + w + " " + keys);
+    sh("xdotool keydown --window " + w + " " + keys + " sleep 0.4 keyup --window " + w + " " + keys);
   }
   void type(const std::string& text) { sh("xdotool type --window " + w + " --delay 15 '" + text + "'"); }
   // Waits until stderr has `what` after offset `from` (the length of stderr before the action).
@@ -1218,11 +1219,19 @@ struct LiveViewer {
   bool dialog(const std::string& keys, const std::string& path, const std::string& expect) {
     const std::size_t from = err().size();
     press(keys);
-    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    std::this_thread::sleep_for(std::chrono::milliseconds(400));
     type(path);
-    std::this_thread::sleep_for(std::chrono::milliseconds(150));
-    press("Return");
-    return wait_err(expect, from);
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    return confirm(expect, from);
+  }
+  // Return until stderr says `expect` (a loaded machine may render a frame slower
+  // than a key press: once the dialog has acted, another Return does nothing).
+  bool confirm(const std::string& expect, std::size_t from) {
+    for (int attempt = 0; attempt < 4; ++attempt) {
+      press("Return");
+      if (wait_err(expect, from, 4000)) return true;
+    }
+    return false;
   }
 };
 }  // namespace
@@ -1244,10 +1253,11 @@ TEST_CASE("the file dialogs open, save as, import and export through real X inpu
   CHECK(v.err().find("cannot open") != std::string::npos);
   // The dialog stays open after an error, the path selected: type the next one over it.
   std::size_t from = v.err().size();
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
   v.press("ctrl+a");
   v.type(dir + "/broken.autosculpt.json");
-  v.press("Return");
-  CHECK(v.wait_err("open failed", from));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  CHECK(v.confirm("open failed", from));
   CHECK(v.err().find("broken.autosculpt.json", from) != std::string::npos);
   v.press("Escape");
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
@@ -1274,10 +1284,11 @@ TEST_CASE("the file dialogs open, save as, import and export through real X inpu
   CHECK(v.dialog("ctrl+i", dir + "/broken.obj", "import failed"));
   CHECK(v.err().find("broken.obj") != std::string::npos);
   from = v.err().size();
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
   v.press("ctrl+a");
   v.type(dir + "/tri.obj");
-  v.press("Return");
-  CHECK(v.wait_err("imported", from));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  CHECK(v.confirm("imported", from));
 
   // Save as: the new file has the stroke and the imported frame; the old file's journal is gone with it.
   const std::string saved = dir + "/saved-as.autosculpt.json";
@@ -1292,10 +1303,11 @@ TEST_CASE("the file dialogs open, save as, import and export through real X inpu
   // Export glTF: into a folder that does not exist (an error), then next to the session.
   CHECK(v.dialog("ctrl+e", dir + "/no/such/folder/anim.glb", "export failed"));
   from = v.err().size();
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
   v.press("ctrl+a");
   v.type(dir + "/anim.glb");
-  v.press("Return");
-  CHECK(v.wait_err("exported", from));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  CHECK(v.confirm("exported", from));
   std::ifstream glb(dir + "/anim.glb", std::ios::binary);
   char magic[4] = {};
   glb.read(magic, 4);
@@ -1305,8 +1317,7 @@ TEST_CASE("the file dialogs open, save as, import and export through real X inpu
   CHECK(v.dialog("ctrl+e", dir + "/anim.glb", "exists: OK again to overwrite"));
   from = v.err().size();
   CHECK_FALSE(v.wait_err("exported", from, 600));
-  v.press("Return");
-  CHECK(v.wait_err("exported", from));
+  CHECK(v.confirm("exported", from));
 
   // Unsaved work on the saved-as session (a stroke), then Open another: the work stays in its journal.
   v.sh("xdotool mousemove --window " + v.w + " 530 250");
@@ -1396,10 +1407,13 @@ TEST_CASE("a real mouse pans (shift + middle drag) and zooms (scroll) the camera
   drag(2, "shift", 520, 200, 580, 240);
   const ShapeStats b = shot();
   INFO("centroid " << a.cx << "," << a.cy << " -> " << b.cx << "," << b.cy << "; pixels " << a.n << " -> " << b.n);
-  CHECK(b.cx - a.cx > 40);
+  // (Unloaded: (61, 40) for the drag's (60, 40). On a loaded machine some of the drag's first
+  // motion events can land before the press is seen, so only the direction and a good part of it.)
+  CHECK(b.cx - a.cx > 20);
   CHECK(b.cx - a.cx < 80);
-  CHECK(b.cy - a.cy > 25);
+  CHECK(b.cy - a.cy > 12);
   CHECK(b.cy - a.cy < 55);
+  CHECK((b.cy - a.cy) / (b.cx - a.cx) == Approx(40.0 / 60.0).margin(0.25));
   CHECK(std::abs(b.n - a.n) < 0.1 * a.n);
   // Scroll up zooms in: the shape grows about the view centre; scroll down gives the size back.
   scroll(4, 2);
