@@ -978,7 +978,9 @@ void App::preview_segment() {
   seg.samples.assign(st.samples.end() - 2, st.samples.end());
   if (st.brush == BrushType::Grab) return;  // grab moves by first-to-last: shown on release
   try {
+    const auto t0 = std::chrono::steady_clock::now();
     doc_->apply(seg);
+    last_preview_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     ++gesture_.preview_steps;
   } catch (const Error&) {
     // A segment the engine refuses changes nothing; the whole stroke decides on release.
@@ -1277,7 +1279,8 @@ void App::dump_hints(const std::string& path) {
                                    ? doc_->mesh().vertex_count() * 24 + doc_->mesh().triangle_count() * 12
                                    : 0}};
   out["timing_ms"] = {{"last_frame", last_frame_ms_}, {"last_commit", last_commit_ms_},
-                      {"last_suggestion", last_suggestion_ms_}};
+                      {"last_suggestion", last_suggestion_ms_}, {"last_preview_segment", last_preview_ms_}};
+  out["status"] = status_;
   out["triangles"] = pos >= 0 ? doc_->mesh().triangle_count() : 0;
   out["dyntopo_detail"] = doc_->options().dyntopo.detail;
   out["frame"] = pos >= 0 ? doc_->session().frames[static_cast<std::size_t>(pos)].index : -1;

@@ -152,6 +152,7 @@ private:
   UploadStats last_partial_;
   std::chrono::steady_clock::time_point last_draw_{};  // playback advances by the time between frames
   double last_frame_ms_ = 0, last_commit_ms_ = 0, last_suggestion_ms_ = 0;  // measured, for dump_hints
+  double last_preview_ms_ = 0;  // the last brushing segment applied as live feedback (dump_hints)
 
   std::unique_ptr<SuggestionWorker> worker_;
   long generation_ = 0;
