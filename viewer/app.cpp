@@ -132,7 +132,8 @@ void App::load() {
   if (!file_exists(session_path_)) throw Error(session_path_, "", "no such session file");
   const std::string bytes = read_file_bytes(session_path_);
   Session s = parse_session(bytes, session_path_, dir_of(session_path_));
-  doc_ = std::make_unique<SculptDocument>(std::move(s));
+  read_settings();
+  doc_ = std::make_unique<SculptDocument>(std::move(s), session_options());
   if (doc_->frame_count() > 0) doc_->set_current_frame(doc_->frame_count() - 1);
   base_hash_ = fingerprint(bytes);
   journal_.set_path(journal_path(session_path_));
@@ -207,7 +208,7 @@ void App::recover(bool yes) {
   if (j.base != "session") {
     const std::string path = base_path(session_path_, j.base);
     const std::string bytes = read_file_bytes(path);
-    doc_ = std::make_unique<SculptDocument>(parse_session(bytes, path, dir_of(session_path_)));
+    doc_ = std::make_unique<SculptDocument>(parse_session(bytes, path, dir_of(session_path_)), session_options());
     if (doc_->frame_count() > 0) doc_->set_current_frame(doc_->frame_count() - 1);
     base_hash_ = fingerprint(bytes);
     current_autosave_ = path;
@@ -272,6 +273,28 @@ void App::undo() {
   if (recovery_ || doc_->current_frame() < 0) return;
   const int index = doc_->session().frames[static_cast<std::size_t>(doc_->current_frame())].index;
   auto& g = undo_groups_[index];
+  if (!g.empty() && g.back() < 0) {  // frames added together: removed together
+    const int group = -g.back() - 1;
+    undo_frame_group(group);  // throws (changing nothing) when a frame copies one of them
+    undo_groups_[index].pop_back();
+    redo_groups_[index].push_back(-(group + 1));
+    return;
+  }
+  if (g.empty()) {
+    // An in-between with no edits of its own: Ctrl+Z there undoes the group it was added with.
+    for (std::size_t k = frame_groups_.size(); k-- > 0;) {
+      FrameGroup& fg = frame_groups_[k];
+      if (!fg.removed.empty() || std::find(fg.indices.begin(), fg.indices.end(), index) == fg.indices.end()) continue;
+      const int marker = -static_cast<int>(k + 1);
+      auto& anchor_undo = undo_groups_[fg.anchor];
+      const auto it = std::find(anchor_undo.begin(), anchor_undo.end(), marker);
+      if (it == anchor_undo.end()) break;  // not undoable as a group any more
+      undo_frame_group(static_cast<int>(k));
+      undo_groups_[fg.anchor].erase(std::find(undo_groups_[fg.anchor].begin(), undo_groups_[fg.anchor].end(), marker));
+      redo_groups_[fg.anchor].push_back(marker);
+      return;
+    }
+  }
   if (!g.empty() && g.back() >= kMultiFrameGroup) {
     undo_redo_multi(index, true);
     return;
@@ -296,6 +319,13 @@ void App::redo() {
   const int index = doc_->session().frames[static_cast<std::size_t>(doc_->current_frame())].index;
   auto& g = redo_groups_[index];
   if (g.empty()) return;  // only what this viewer undid (never a preview segment)
+  if (g.back() < 0) {
+    const int group = -g.back() - 1;
+    redo_frame_group(group);
+    redo_groups_[index].pop_back();
+    undo_groups_[index].push_back(-(group + 1));
+    return;
+  }
   if (g.back() >= kMultiFrameGroup) {
     undo_redo_multi(index, false);
     return;
@@ -385,6 +415,7 @@ void App::save(const std::string& path) {
   const std::string target = path.empty() ? session_path_ : path;
   const std::string bytes = serialize_session(doc_->session());
   write_file_atomically(target, bytes);
+  write_settings(target);
   if (target == session_path_) {
     base_hash_ = fingerprint(bytes);
     journal_.remove("session", base_hash_);
@@ -394,6 +425,30 @@ void App::save(const std::string& path) {
     ops_since_autosave_ = 0;
   }
   status_ = "saved " + target;
+}
+
+void App::save_as(const std::string& path) {
+  if (path.empty()) throw Error("save as: no file name");
+  if (path == session_path_) {
+    save();
+    return;
+  }
+  if (recovery_) throw Error("recover or discard the unfinished session first");
+  save(path);  // throws, changing nothing, when the file cannot be written
+  const std::string old = session_path_;
+  journal_.remove("session", base_hash_);  // its work is in the new file
+  remove_autosaves(old);
+  session_path_ = opt_.session = path;
+  base_hash_ = fingerprint(read_file_bytes(path));
+  journal_.set_path(journal_path(path));
+  journal_.set_base("session", base_hash_);
+  current_autosave_.clear();
+  autosave_seq_ = 0;
+  unsaved_ = false;
+  ops_since_autosave_ = 0;
+  settings_detail_ = doc_->options().dyntopo.detail;
+  if (window_) glfwSetWindowTitle(window_, ("autosculpt viewer - " + session_path_).c_str());
+  status_ = "saved as " + path;
 }
 
 void App::maybe_autosave(bool force) {
@@ -408,11 +463,100 @@ void App::maybe_autosave(bool force) {
   const std::string path = autosave_path(session_path_, ++autosave_seq_);
   write_file_atomically(path, bytes);
   journal_.restart(path.substr(path.find_last_of('/') + 1), fingerprint(bytes));
+  if (doc_->options().dyntopo.detail != settings_detail_) {  // the autosave cannot hold it: the journal does
+    JournalRecord o;
+    o.type = JournalRecord::Type::Options;
+    o.dyntopo_detail = doc_->options().dyntopo.detail;
+    journal_.append(o);
+  }
   if (!current_autosave_.empty()) std::remove(current_autosave_.c_str());
   current_autosave_ = path;
   last_autosave_ = now;
   ops_since_autosave_ = 0;
   status_ = "autosaved";
+}
+
+// ====================================================================== viewer settings
+
+namespace {
+std::string settings_path(const std::string& session_path) { return session_path + ".viewer.json"; }
+}  // namespace
+
+SculptOptions App::session_options() const {
+  SculptOptions o;
+  o.dyntopo.detail = settings_detail_;
+  return o;
+}
+
+// SESSION.viewer.json: {"format":"autosculpt.viewer-settings","version":1,"dyntopo_detail":D}.
+// A bad file is reported on the status line and the defaults are used: it never stops a session opening.
+void App::read_settings() {
+  settings_detail_ = DyntopoOptions().detail;
+  const std::string path = settings_path(session_path_);
+  if (!file_exists(path)) return;
+  try {
+    const nlohmann::json j = nlohmann::json::parse(read_file_bytes(path));
+    if (!j.is_object() || j.value("format", std::string()) != "autosculpt.viewer-settings")
+      throw Error(path, "format", "not autosculpt.viewer-settings");
+    if (!j.contains("version") || j["version"] != 1) throw Error(path, "version", "only version 1 is known");
+    if (j.contains("dyntopo_detail")) {
+      if (!j["dyntopo_detail"].is_number()) throw Error(path, "dyntopo_detail", "not a number");
+      const double d = j["dyntopo_detail"].get<double>();
+      if (!(d >= kMinDyntopoDetail && d <= kMaxDyntopoDetail))
+        throw Error(path, "dyntopo_detail", "must be in [0.02, 2] (relative to the brush radius)");
+      settings_detail_ = d;
+    }
+  } catch (const std::exception& e) {
+    settings_detail_ = DyntopoOptions().detail;
+    status_ = std::string("viewer settings ignored (defaults used): ") + e.what();
+    std::cerr << "autosculpt-viewer: " << status_ << "\n";
+  }
+}
+
+void App::write_settings(const std::string& session_path) {
+  const double d = doc_->options().dyntopo.detail;
+  const std::string path = settings_path(session_path);
+  if (d == DyntopoOptions().detail && !file_exists(path)) return;  // defaults: no file needed
+  nlohmann::json j;
+  j["format"] = "autosculpt.viewer-settings";
+  j["version"] = 1;
+  j["dyntopo_detail"] = d;
+  write_file_atomically(path, j.dump(1) + "\n");
+  if (session_path == session_path_) settings_detail_ = d;
+}
+
+void App::set_dyntopo_detail(double detail) {
+  if (recovery_) throw Error("recover or discard the unfinished session first");
+  if (!(detail >= kMinDyntopoDetail && detail <= kMaxDyntopoDetail))
+    throw Error("the dynamic-topology detail must be in [0.02, 2] (relative to the brush radius)");
+  if (detail == doc_->options().dyntopo.detail) return;
+  if (gesture_.kind != Gesture::Kind::None) finish_gesture(gesture_.lx, gesture_.ly);
+  const SculptOptions before = doc_->options();
+  SculptOptions o = before;
+  o.dyntopo.detail = detail;
+  const auto t0 = std::chrono::steady_clock::now();
+  doc_->set_options(o);
+  JournalRecord r;
+  r.type = JournalRecord::Type::Options;
+  r.dyntopo_detail = detail;
+  try {
+    journal_append(r);
+  } catch (...) {
+    doc_->set_options(before);
+    throw;
+  }
+  // Every frame was rebuilt: their undo histories are gone.
+  undo_groups_.clear();
+  redo_groups_.clear();
+  frame_groups_.clear();
+  ++epoch_;
+  unsaved_ = true;
+  suggestions_ = SuggestionSet();
+  char buf[128];
+  std::snprintf(buf, sizeof buf, "dynamic-topology detail %.3f x radius (frames rebuilt in %.0f ms; undo history cleared)",
+                detail, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+  status_ = buf;
+  request_suggestions();
 }
 
 void App::export_gltf(const std::string& path) {
@@ -572,9 +716,127 @@ void App::accept_interpolation() {
       accept_indices(one, one.strokes.empty() ? std::vector<std::size_t>{} : std::vector<std::size_t>{0}, true);
     }
   }
+ // One undo step for the whole group, on the frame they were made from.
+  FrameGroup group;
+  group.anchor = ia;
+  for (int k = 0; k < n; ++k) {
+    const int index = ia + static_cast<int>(std::lround(static_cast<double>(k + 1) * (ib - ia) / (n + 1)));
+    group.indices.push_back(index);
+    undo_groups_.erase(index);
+    redo_groups_.erase(index);
+  }
+  if (n > 0) {
+    frame_groups_.push_back(std::move(group));
+    undo_groups_[ia].push_back(-static_cast<int>(frame_groups_.size()));
+    redo_groups_[ia].clear();
+  }
   go_to_frame(ia);
   status_ = "added " + std::to_string(n) + " interpolated frames between " + std::to_string(ia) + " and " +
             std::to_string(ib);
+}
+
+void App::undo_frame_group(int group) {
+  FrameGroup& g = frame_groups_[static_cast<std::size_t>(group)];
+  std::vector<Keyframe> removed = doc_->remove_frames(g.indices);
+  JournalRecord r;
+  r.type = JournalRecord::Type::RemoveFrames;
+  r.frame = g.anchor;
+  r.frames = g.indices;
+  try {
+    journal_append(r);
+  } catch (...) {
+    doc_->insert_frames(std::move(removed));  // not on disk: not in the document either
+    throw;
+  }
+  g.removed = std::move(removed);
+  for (int index : g.indices) {
+    undo_groups_.erase(index);
+    redo_groups_.erase(index);
+  }
+  const int anchor = doc_->session().find_frame(g.anchor);
+  if (anchor >= 0) doc_->set_current_frame(anchor);
+  ++epoch_;  // frame positions shifted
+  unsaved_ = true;
+  suggestions_ = SuggestionSet();
+  status_ = "undo: removed " + std::to_string(g.indices.size()) + " interpolated frames";
+  request_suggestions();
+}
+
+void App::redo_frame_group(int group) {
+  FrameGroup& g = frame_groups_[static_cast<std::size_t>(group)];
+  for (const Keyframe& f : g.removed)
+    if (f.start.kind == StartShape::Kind::Mesh)
+      throw Error("redo: frame " + std::to_string(f.index) + " starts from a mesh; the journal cannot record it");
+  std::vector<Keyframe> frames = g.removed;
+  doc_->insert_frames(std::move(frames));
+  // Journalled as they were made: each frame added, then its operations.
+  try {
+    for (const Keyframe& f : g.removed) {
+      JournalRecord a;
+      a.type = JournalRecord::Type::AddFrame;
+      a.frame = f.index;
+      a.start = f.start.kind == StartShape::Kind::Base ? "base" : "copy";
+      a.copy_of = f.start.kind == StartShape::Kind::Copy ? f.start.copy_of : -1;
+      journal_append(a);
+      for (const Operation& op : f.operations) {
+        JournalRecord o;
+        o.type = JournalRecord::Type::Op;
+        o.frame = f.index;
+        o.op = op;
+        journal_append(o);
+      }
+    }
+  } catch (...) {
+    doc_->remove_frames(g.indices);  // the journal may hold part of them: recovery restores that part
+    throw;
+  }
+  g.removed.clear();
+  const int anchor = doc_->session().find_frame(g.anchor);
+  if (anchor >= 0) doc_->set_current_frame(anchor);
+  ++epoch_;
+  unsaved_ = true;
+  suggestions_ = SuggestionSet();
+  status_ = "redo: restored " + std::to_string(g.indices.size()) + " interpolated frames";
+  request_suggestions();
+}
+
+int App::inbetween_preview_count() const {
+  if (!interpolation_ || interpolation_generation_ != generation_) return 0;
+  const int pos = doc_->current_frame();
+  if (pos != interpolation_->pos_a && pos != interpolation_->pos_b) return 0;
+  return static_cast<int>(interpolation_->frames.size());
+}
+
+int App::inbetween_preview_index(int k) const {
+  if (k < 0 || k >= inbetween_preview_count()) return -1;
+  const auto& f = doc_->session().frames;
+  const int ia = f[static_cast<std::size_t>(interpolation_->pos_a)].index;
+  const int ib = f[static_cast<std::size_t>(interpolation_->pos_b)].index;
+  const int n = static_cast<int>(interpolation_->frames.size());
+  return ia + static_cast<int>(std::lround(static_cast<double>(k + 1) * (ib - ia) / (n + 1)));
+}
+
+void App::draw_inbetween_preview(int pos) {
+  (void)pos;
+  const int n = inbetween_preview_count();
+  if (n == 0) return;
+  if (inbetween_buffers_generation_ != interpolation_generation_) {
+    inbetween_buffers_.clear();
+    for (const InBetween& b : interpolation_->frames) {
+      auto buf = std::make_unique<MeshBuffers>();
+      if (!b.mesh.empty()) buf->sync(SculptMesh(b.mesh), DirtyRanges(), true);
+      inbetween_buffers_.push_back(std::move(buf));
+    }
+    inbetween_buffers_generation_ = interpolation_generation_;
+    if (inbetween_preview_ >= n) inbetween_preview_ = -1;
+  }
+  for (int k = 0; k < n; ++k) {
+    if (inbetween_preview_ >= 0 && k != inbetween_preview_) continue;
+    if (interpolation_->frames[static_cast<std::size_t>(k)].mesh.empty()) continue;
+    Rgba c = colors::kInterpolated;
+    c.a = inbetween_preview_ >= 0 ? 0.6f : 0.45f;
+    renderer_->draw_ghost(*inbetween_buffers_[static_cast<std::size_t>(k)], c);
+  }
 }
 
 void App::accept_all() {
@@ -755,7 +1017,9 @@ void App::preview_segment() {
   seg.samples.assign(st.samples.end() - 2, st.samples.end());
   if (st.brush == BrushType::Grab) return;  // grab moves by first-to-last: shown on release
   try {
+    const auto t0 = std::chrono::steady_clock::now();
     doc_->apply(seg);
+    last_preview_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     ++gesture_.preview_steps;
   } catch (const Error&) {
     // A segment the engine refuses changes nothing; the whole stroke decides on release.
@@ -875,14 +1139,17 @@ void App::key(int k, int mods) {
     case GLFW_KEY_A: if (!ctrl) accept_all(); break;
     case GLFW_KEY_Z: if (ctrl) { shift ? redo() : undo(); } break;
     case GLFW_KEY_Y: if (ctrl) redo(); break;
-    case GLFW_KEY_S: if (ctrl) save(); break;
+    case GLFW_KEY_S: if (ctrl && !shift) save(); break;  // ctrl+shift+s: the save-as dialog (ui_panels.cpp)
     case GLFW_KEY_TAB: next_alternative(!shift); break;
     case GLFW_KEY_F:
     case GLFW_KEY_HOME: frame_selected(); break;
     case GLFW_KEY_W: timeline.wireframe = !timeline.wireframe; break;
-    case GLFW_KEY_O: timeline.onion = !timeline.onion; break;
+    case GLFW_KEY_O: if (!ctrl) timeline.onion = !timeline.onion; break;  // ctrl+o: the open dialog
     case GLFW_KEY_SPACE: timeline.playing = !timeline.playing; break;
     case GLFW_KEY_ESCAPE: break;  // ends the gesture (above)
+    case GLFW_KEY_F12:  // a screenshot next to the session (written after this frame)
+      screenshot_request_ = session_path_ + ".screenshot-" + std::to_string(++screenshot_seq_) + ".png";
+      break;
     case GLFW_KEY_LEFT:
     case GLFW_KEY_RIGHT: {
       const int pos = doc_->current_frame() + (k == GLFW_KEY_LEFT ? -1 : 1);
@@ -962,6 +1229,7 @@ void App::render_scene() {
       renderer_->draw_ghost(sync(pos - d), c);
     }
   }
+  draw_inbetween_preview(pos);
   std::vector<RibbonVertex> ribbons;
   const Vec3 view = camera_.forward();
   if (const Suggestion* s = suggestions_.active(); s && s->frame == pos) {
@@ -1084,8 +1352,10 @@ void App::dump_hints(const std::string& path) {
                                    ? doc_->mesh().vertex_count() * 24 + doc_->mesh().triangle_count() * 12
                                    : 0}};
   out["timing_ms"] = {{"last_frame", last_frame_ms_}, {"last_commit", last_commit_ms_},
-                      {"last_suggestion", last_suggestion_ms_}};
+                      {"last_suggestion", last_suggestion_ms_}, {"last_preview_segment", last_preview_ms_}};
+  out["status"] = status_;
   out["triangles"] = pos >= 0 ? doc_->mesh().triangle_count() : 0;
+  out["dyntopo_detail"] = doc_->options().dyntopo.detail;
   out["frame"] = pos >= 0 ? doc_->session().frames[static_cast<std::size_t>(pos)].index : -1;
   write_file_atomically(path, out.dump(1) + "\n");
 }
@@ -1339,6 +1609,7 @@ void App::run_action(const ScriptAction& a) {
     case V::Screenshot: screenshot(a.word); break;
     case V::DumpHints: draw_frame(true); dump_hints(a.word); break;
     case V::Quit: break;
+    case V::Detail: set_dyntopo_detail(a.numbers[0]); break;
     case V::Gesture:
     case V::Clone:
     case V::Propagate: run_clone_action(a); break;
@@ -1392,6 +1663,16 @@ int App::run() {
       status_ = std::string("autosave failed: ") + e.what();
     }
     draw_frame(false);
+    if (!screenshot_request_.empty()) {
+      const std::string path = std::move(screenshot_request_);
+      screenshot_request_.clear();
+      try {
+        screenshot(path);
+        status_ = "wrote " + path;
+      } catch (const std::exception& e) {
+        status_ = std::string("screenshot failed: ") + e.what();
+      }
+    }
   }
   if (unsaved_) {
     // Nothing is lost: the journal (and autosave) stay, and the next start offers them.

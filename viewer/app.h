@@ -100,12 +100,31 @@ public:
   void undo();
   void redo();
   void save(const std::string& path = {});
+  /// Saves to `path` and makes it the session being edited (its journal and
+  /// autosaves from then on; the old file's journal and autosaves go, since
+  /// the new file holds their work). save(path) writes a copy instead.
+  void save_as(const std::string& path);
   /// Opens another session (its unfinished journal, if any, is offered for recovery).
   void open_session(const std::string& path);
   void export_gltf(const std::string& path);
   void import_mesh(const std::string& path);
   void frame_selected();
   void set_autocomplete(std::optional<Tool> tool);
+  /// The dynamic-topology detail the brushes use (the longest edge a stroke
+  /// leaves, relative to the brush radius: scale-free). The session format
+  /// stores no engine settings, so it lives in SESSION + ".viewer.json"
+  /// (written on save) and in the journal; changing it rebuilds every frame
+  /// with it (a session replays with one setting) and drops the undo history.
+  /// Throws Error outside [kMinDyntopoDetail, kMaxDyntopoDetail].
+  void set_dyntopo_detail(double detail);
+  double dyntopo_detail() const { return doc_->options().dyntopo.detail; }
+  /// The interpolation tool's in-betweens before A adds them (drawn as light-purple
+  /// ghosts): how many are ready for the current frame (0: none), the timeline
+  /// index the k-th would get, and which one is previewed (-1: all).
+  int inbetween_preview_count() const;
+  int inbetween_preview_index(int k) const;
+  int inbetween_preview() const { return inbetween_preview_; }
+  void set_inbetween_preview(int k) { inbetween_preview_ = k; }
   void recover(bool yes);
   void request_suggestions();
   int next_free_index() const;
@@ -160,6 +179,7 @@ private:
   UploadStats last_partial_;
   std::chrono::steady_clock::time_point last_draw_{};  // playback advances by the time between frames
   double last_frame_ms_ = 0, last_commit_ms_ = 0, last_suggestion_ms_ = 0;  // measured, for dump_hints
+  double last_preview_ms_ = 0;  // the last brushing segment applied as live feedback (dump_hints)
 
   std::unique_ptr<SuggestionWorker> worker_;
   long generation_ = 0;
@@ -190,6 +210,26 @@ private:
   std::optional<InterpolationSuggestion> interpolation_;
   long interpolation_generation_ = -1;
   void accept_interpolation();
+  // The in-betweens' ghosts on the GPU (for interpolation_generation_), and which one is shown.
+  std::vector<std::unique_ptr<MeshBuffers>> inbetween_buffers_;
+  long inbetween_buffers_generation_ = -1;
+  int inbetween_preview_ = -1;
+  void draw_inbetween_preview(int pos);
+  // Frames added together (the in-betweens): one undo step, kept in undo_groups_
+  // of the frame they were added from as the marker -(group + 1).
+  struct FrameGroup {
+    int anchor = -1;            // timeline index of the frame the group's undo step belongs to
+    std::vector<int> indices;   // the frames added
+    std::vector<Keyframe> removed;  // while undone: the frames as they were
+  };
+  std::vector<FrameGroup> frame_groups_;
+  // The detail SESSION.viewer.json gives (what a document loaded from the session or its autosave starts with).
+  double settings_detail_ = DyntopoOptions().detail;
+  SculptOptions session_options() const;
+  void read_settings();
+  void write_settings(const std::string& session_path);
+  void undo_frame_group(int group);
+  void redo_frame_group(int group);
 
   // Workflow clone: the strokes the source gesture marked (from the worker),
   // whether the gesture being drawn is a source, and a script's forced choice.
@@ -239,6 +279,8 @@ private:
   void update_canvas();
   void draw_frame(bool offscreen);
   void screenshot(const std::string& path);
+  std::string screenshot_request_;  // F12 in the interactive viewer: written after the frame
+  int screenshot_seq_ = 0;
   void dump_hints(const std::string& path);
   void play_script();
   void run_action(const ScriptAction& a);

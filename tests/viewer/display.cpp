@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
@@ -1325,4 +1326,516 @@ TEST_CASE("workflow clone to another frame: the source drawn on one frame, the t
   CHECK(count_origin(s.frames[s.find_frame(12)], Origin::Clone) == 4);
   CHECK(s.frames[s.find_frame(12)].strokes().size() == 4);
   CHECK(s.frames[s.find_frame(8)].strokes().size() == 4);
+}
+
+namespace {
+// Mean of (blue - green) over the shape's pixels: the light purple of the in-betweens' ghosts raises it.
+double purple_tint(const Image& im) {
+  double sum = 0;
+  int n = 0;
+  for (int y = 0; y < im.h; ++y)
+    for (int x = 0; x < im.w; ++x) {
+      const unsigned char* p = im.at(x, y);
+      if (background(p)) continue;
+      sum += static_cast<double>(p[2]) - p[1];
+      ++n;
+    }
+  return n ? sum / n : 0.0;
+}
+
+// Runs `script` in the viewer on `session` in the background and kills it
+// (SIGKILL) once `done(journal records)` holds; false when that never happened.
+bool run_and_kill_when(const std::string& session, const std::string& script, const std::string& dir,
+                       const std::function<bool(const std::vector<viewer::JournalRecord>&)>& done) {
+  const pid_t pid = fork();
+  if (pid < 0) return false;
+  if (pid == 0) {
+    if (!freopen((dir + "/killed-stderr.txt").c_str(), "w", stderr)) _exit(127);
+    execl(AUTOSCULPT_VIEWER, AUTOSCULPT_VIEWER, session.c_str(), "--script", script.c_str(), "--size", "320x240",
+          "--hide-ui", "--autosave", "0", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  bool ok = false;
+  const auto t0 = std::chrono::steady_clock::now();
+  while (!ok && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(120)) {
+    try {
+      const auto j = viewer::read_journal(viewer::journal_path(session));
+      ok = j && done(j->records);
+    } catch (...) {
+    }
+    if (!ok) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  kill(pid, SIGKILL);
+  waitpid(pid, nullptr, 0);
+  return ok;
+}
+}  // namespace
+
+TEST_CASE("in-betweens: light-purple ghosts before A, added as one undo step, redo and kill -9 recovery restore them",
+          "[inbetweens]") {
+  const std::string dir = viewer_test::scratch_dir("inbetweens");
+  const std::string session = copy_demo(dir);  // frames 0 and 4
+  write_text(dir + "/i.script", "tool none\nframe 0\nscreenshot " + dir + "/plain.png\n"
+                                "tool interpolation\ninbetweens 3\nwait_hints\nscreenshot " + dir + "/preview.png\n"
+                                "dump_hints " + dir + "/preview.json\n"
+                                "key a\nsave " + dir + "/added.autosculpt.json\nscreenshot " + dir + "/added.png\n"
+                                "key ctrl+z\nsave " + dir + "/undone.autosculpt.json\n"
+                                "key ctrl+shift+z\nsave " + dir + "/redone.autosculpt.json\n"
+                                "key ctrl+z\nkey ctrl+shift+z\nsave " + dir + "/again.autosculpt.json\n"
+                                "frame 2\nkey ctrl+z\nsave " + dir + "/from-inbetween.autosculpt.json\n"
+                                "key ctrl+shift+z\nsave " + dir + "/back.autosculpt.json\n");
+  std::string err;
+  REQUIRE(run_viewer({session, "--script", dir + "/i.script", "--size", "320x240", "--hide-ui"}, &err, dir) == 0);
+  INFO(err);
+  // Before A: nothing added yet, the in-betweens are drawn over the frame as light-purple ghosts.
+  const json preview = read_json(dir + "/preview.json");
+  CHECK(preview["suggestion_status"].get<std::string>().find("3 in-betweens") != std::string::npos);
+  const double plain = purple_tint(load_png(dir + "/plain.png")), ghosts = purple_tint(load_png(dir + "/preview.png")),
+               added = purple_tint(load_png(dir + "/added.png"));
+  INFO("blue - green: plain " << plain << ", with ghosts " << ghosts << ", after A " << added);
+  CHECK(ghosts > plain + 6);
+  CHECK(added < ghosts - 4);  // accepted: frame 0 is drawn as itself again, the ghosts are gone
+  const Session original = read_session(kDemo);
+  const Session a = read_session(dir + "/added.autosculpt.json");
+  const Session u = read_session(dir + "/undone.autosculpt.json");
+  const Session r = read_session(dir + "/redone.autosculpt.json");
+  const Session again = read_session(dir + "/again.autosculpt.json");
+  const Session back = read_session(dir + "/back.autosculpt.json");
+  REQUIRE(a.frames.size() == 5);
+  // Ctrl+Z on one of the in-betweens (no edits of its own) also undoes the whole group.
+  CHECK(read_session(dir + "/from-inbetween.autosculpt.json").frames.size() == 2);
+  // One undo step removes all three; redo restores them exactly.
+  REQUIRE(u.frames.size() == 2);
+  CHECK(u.frames[0].operations.size() == original.frames[0].operations.size());
+  CHECK(u.frames[1].operations.size() == original.frames[1].operations.size());
+  for (const Session* s : {&r, &again, &back}) {
+    REQUIRE(s->frames.size() == 5);
+    for (std::size_t k = 0; k < 5; ++k) {
+      CHECK(s->frames[k].index == a.frames[k].index);
+      CHECK(s->frames[k].operations.size() == a.frames[k].operations.size());
+      REQUIRE(s->frames[k].current_mesh);
+      CHECK(s->frames[k].current_mesh->positions == a.frames[k].current_mesh->positions);
+    }
+  }
+
+  // kill -9 after the undo, and after the redo: recovery gives what the viewer showed.
+  const bool after_redo = GENERATE(false, true);
+  const std::string dir2 = viewer_test::scratch_dir(after_redo ? "inbetweens-kill-redo" : "inbetweens-kill-undo");
+  const std::string session2 = copy_demo(dir2);
+  write_text(dir2 + "/k.script", "tool interpolation\nframe 0\ninbetweens 3\nwait_hints\nkey a\nkey ctrl+z\n" +
+                                     std::string(after_redo ? "key ctrl+shift+z\n" : "") + "sleep 60000\n");
+  const bool killed = run_and_kill_when(session2, dir2 + "/k.script", dir2, [&](const auto& rec) {
+    std::size_t remove_at = rec.size();
+    for (std::size_t i = 0; i < rec.size(); ++i)
+      if (rec[i].type == viewer::JournalRecord::Type::RemoveFrames) remove_at = i;
+    if (remove_at == rec.size()) return false;
+    return after_redo ? rec.size() == 2 * remove_at + 1 : rec.size() == remove_at + 1;
+  });
+  REQUIRE(killed);
+  write_text(dir2 + "/save.script", "tool none\nsave\n");
+  REQUIRE(run_viewer({session2, "--recover", "--script", dir2 + "/save.script", "--size", "320x240", "--hide-ui"}, &err,
+                     dir2) == 0);
+  const Session rec = read_session(session2);
+  REQUIRE(rec.frames.size() == (after_redo ? 5u : 2u));
+  const Session& want = after_redo ? a : u;
+  for (std::size_t k = 0; k < rec.frames.size(); ++k) {
+    CHECK(rec.frames[k].index == want.frames[k].index);
+    CHECK(rec.frames[k].operations.size() == want.frames[k].operations.size());
+    CHECK(rec.frames[k].current_mesh->positions == want.frames[k].current_mesh->positions);
+  }
+}
+
+TEST_CASE("the dynamic-topology detail is a real, scale-free setting: finer detail, denser strokes; kept next to the "
+          "session and in the journal", "[dyntopo]") {
+  // Triangles a stroke adds to a sphere of radius `scale`, with the detail the
+  // settings file (or the script) gives.
+  auto added = [&](const std::string& name, const std::string& settings, const std::string& pre, double scale,
+                   json* after_dump) {
+    const std::string dir = viewer_test::scratch_dir(name);
+    std::ostringstream obj;
+    const int n = 24;
+    obj.precision(17);
+    for (int i = 0; i <= n; ++i)
+      for (int j = 0; j < n; ++j) {
+        const double th = 3.14159265358979 * i / n, ph = 2 * 3.14159265358979 * j / n;
+        obj << "v " << scale * std::sin(th) * std::cos(ph) << " " << scale * std::sin(th) * std::sin(ph) << " "
+            << scale * std::cos(th) << "\n";
+      }
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) {
+        const int a = i * n + j + 1, b = (i + 1) * n + j + 1, c = (i + 1) * n + (j + 1) % n + 1, d = i * n + (j + 1) % n + 1;
+        obj << "f " << a << " " << b << " " << c << "\nf " << a << " " << c << " " << d << "\n";
+      }
+    write_text(dir + "/ball.obj", obj.str());
+    const std::string session = write_text(dir + "/ball.autosculpt.json",
+        R"({"format": "autosculpt.session", "version": 1, "meshes": {"body": {"uri": "ball.obj"}}, "base": "body",
+            "frames": [{"index": 0, "start": "base", "operations": []}]})");
+    if (!settings.empty()) write_text(session + ".viewer.json", settings);
+    write_text(dir + "/d.script", "tool none\nbrush draw\nradius 0.05\n" + pre + "dump_hints " + dir +
+                                      "/before.json\nstroke screen 180 150, 200 150, 220 150\ndump_hints " + dir +
+                                      "/after.json\nsave\n");
+    std::string err;
+    REQUIRE(run_viewer({session, "--script", dir + "/d.script", "--size", "400x300", "--hide-ui"}, &err, dir) == 0);
+    INFO(err);
+    REQUIRE(read_session(session).frames[0].strokes().size() == 1);
+    const json b = read_json(dir + "/before.json"), a = read_json(dir + "/after.json");
+    if (after_dump) *after_dump = a;
+    return a["triangles"].get<int>() - b["triangles"].get<int>();
+  };
+  auto settings = [](double d) {
+    return "{\"format\":\"autosculpt.viewer-settings\",\"version\":1,\"dyntopo_detail\":" + std::to_string(d) + "}";
+  };
+  json fine_dump;
+  const int coarse = added("dyntopo-coarse", settings(0.6), "", 1.0, nullptr);
+  const int fine = added("dyntopo-fine", settings(0.08), "", 1.0, &fine_dump);
+  const int by_script = added("dyntopo-script", "", "detail 0.08\n", 1.0, nullptr);
+  const int large = added("dyntopo-large", settings(0.08), "", 1000.0, nullptr);
+  INFO("triangles added by the stroke: detail 0.6 " << coarse << ", 0.08 " << fine << ", 0.08 set by the script "
+                                                     << by_script << ", 0.08 on a scene 1000x larger " << large);
+  CHECK(fine_dump["dyntopo_detail"].get<double>() == 0.08);
+  CHECK(fine > 2 * coarse + 100);
+  CHECK(fine > 0);
+  CHECK(by_script == fine);
+  // Relative to the brush radius (itself relative to the shape): the same density at any scale.
+  CHECK(std::abs(large - fine) <= std::max(20, fine / 20));
+}
+
+TEST_CASE("the detail set by a script is saved beside the session and recovered from the journal; a bad settings "
+          "file is reported and ignored", "[dyntopo]") {
+  const std::string dir = viewer_test::scratch_dir("dyntopo-journal");
+  const std::string session = copy_demo(dir);
+  const std::string strokes = "stroke screen 140 110, 150 112, 160 114, 170 116, 180 118\n";
+  // Journalled, then the script fails: nothing saved, the journal holds the detail and the stroke.
+  write_text(dir + "/a.script", "tool none\nradius 0.04\ndetail 0.08\n" + strokes + "dump_hints " + dir +
+                                    "/live.json\nframe 99\n");
+  std::string err;
+  REQUIRE(run_viewer({session, "--script", dir + "/a.script", "--size", "320x240", "--hide-ui"}, &err, dir) == 2);
+  const auto j = viewer::read_journal(viewer::journal_path(session));
+  REQUIRE(j);
+  REQUIRE(j->records.size() == 2);
+  CHECK(j->records[0].type == viewer::JournalRecord::Type::Options);
+  write_text(dir + "/b.script", "tool none\ndump_hints " + dir + "/recovered.json\nsave\n");
+  REQUIRE(run_viewer({session, "--recover", "--script", dir + "/b.script", "--size", "320x240", "--hide-ui"}, &err,
+                     dir) == 0);
+  const json live = read_json(dir + "/live.json"), rec = read_json(dir + "/recovered.json");
+  CHECK(rec["dyntopo_detail"].get<double>() == 0.08);
+  CHECK(rec["triangles"] == live["triangles"]);
+  // Saved: the settings file says 0.08, the session file is still plain format v1.
+  const json settings = read_json(session + ".viewer.json");
+  CHECK(settings["dyntopo_detail"].get<double>() == 0.08);
+  CHECK_NOTHROW(read_session(session));
+  CHECK(read_session_text(session).find("detail") == std::string::npos);
+  // Reopened: the detail comes back, and the next stroke uses it.
+  write_text(dir + "/c.script", "tool none\ndump_hints " + dir + "/reopened.json\n");
+  REQUIRE(run_viewer({session, "--script", dir + "/c.script", "--size", "320x240", "--hide-ui"}, &err, dir) == 0);
+  CHECK(read_json(dir + "/reopened.json")["dyntopo_detail"].get<double>() == 0.08);
+  // A malformed settings file: the session still opens with the default, and stderr says why.
+  write_text(session + ".viewer.json", "{\"format\":\"autosculpt.viewer-settings\",\"version\":1,\"dyntopo_detail\":-3}");
+  REQUIRE(run_viewer({session, "--script", dir + "/c.script", "--size", "320x240", "--hide-ui"}, &err, dir) == 0);
+  CHECK(err.find("viewer settings ignored") != std::string::npos);
+  CHECK(err.find("dyntopo_detail") != std::string::npos);
+  CHECK(read_json(dir + "/reopened.json")["dyntopo_detail"].get<double>() == 0.25);
+  // With autosaves (which cannot hold the detail, the journal restarted on them does): recovery still has it.
+  const std::string dir3 = viewer_test::scratch_dir("dyntopo-autosave");
+  const std::string session3 = copy_demo(dir3);
+  write_text(dir3 + "/a.script", "tool none\nradius 0.04\ndetail 0.08\n" + strokes + "sleep 300\n" +
+                                     "stroke screen 140 130, 150 132, 160 134, 170 136, 180 138\nsleep 300\ndump_hints " +
+                                     dir3 + "/live.json\nframe 99\n");
+  REQUIRE(run_viewer({session3, "--script", dir3 + "/a.script", "--size", "320x240", "--hide-ui", "--autosave", "0.1"},
+                     &err, dir3) == 2);
+  const auto j3 = viewer::read_journal(viewer::journal_path(session3));
+  REQUIRE(j3);
+  CHECK(j3->base != "session");
+  write_text(dir3 + "/b.script", "tool none\ndump_hints " + dir3 + "/recovered.json\n");
+  REQUIRE(run_viewer({session3, "--recover", "--script", dir3 + "/b.script", "--size", "320x240", "--hide-ui"}, &err,
+                     dir3) == 0);
+  const json live3 = read_json(dir3 + "/live.json"), rec3 = read_json(dir3 + "/recovered.json");
+  CHECK(rec3["dyntopo_detail"].get<double>() == 0.08);
+  CHECK(rec3["triangles"] == live3["triangles"]);
+  // Out of range in a script: refused before anything runs.
+  write_text(dir + "/d.script", "detail 0\n");
+  CHECK(run_viewer({session, "--script", dir + "/d.script", "--size", "320x240", "--hide-ui"}, &err, dir) == 2);
+  CHECK(err.find("detail must be in") != std::string::npos);
+}
+
+namespace {
+// The interactive viewer under test, driven through the X server with xdotool.
+struct LiveViewer {
+  pid_t pid = -1;
+  std::string w, log;
+  LiveViewer(const std::string& session, const std::string& dir, const std::string& size = "800x600") {
+    log = dir + "/live-stderr.txt";
+    pid = fork();
+    if (pid == 0) {
+      if (!freopen(log.c_str(), "w", stderr)) _exit(127);
+      execl(AUTOSCULPT_VIEWER, AUTOSCULPT_VIEWER, session.c_str(), "--size", size.c_str(), "--autosave", "0",
+            static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    const std::string wid = dir + "/window.txt";
+    if (pid > 0 && sh("timeout 20 xdotool search --sync --name 'autosculpt viewer' | head -1 > '" + wid + "'") == 0)
+      std::ifstream(wid) >> w;
+    if (!w.empty()) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+      sh("xdotool windowfocus --sync " + w);
+    }
+  }
+  ~LiveViewer() {
+    if (pid > 0) {
+      kill(pid, SIGKILL);
+      waitpid(pid, nullptr, 0);
+    }
+  }
+  static int sh(const std::string& cmd) { return std::system(cmd.c_str()); }
+  bool ok() const { return !w.empty(); }
+  std::string err() const {
+    std::ifstream in(log);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  }
+  // Held for a few frames (ImGui 1.86 reads the key state once per frame; llvmpipe
+  // frames take long on a loaded machine), shorter than the X server's autorepeat delay.
+  void press(const std::string& keys) {
+    sh("xdotool keydown --window " + w + " " + keys + " sleep 0.4 keyup --window " + w + " " + keys);
+  }
+  void type(const std::string& text) { sh("xdotool type --window " + w + " --delay 15 '" + text + "'"); }
+  // Waits until stderr has `what` after offset `from` (the length of stderr before the action).
+  bool wait_err(const std::string& what, std::size_t from, int ms = 8000) {
+    for (int i = 0; i < ms / 20; ++i) {
+      const std::string e = err();
+      if (e.size() > from && e.find(what, from) != std::string::npos) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    return false;
+  }
+  // Opens a file dialog with `keys`, enters `path` and confirms with Return.
+  bool dialog(const std::string& keys, const std::string& path, const std::string& expect) {
+    const std::size_t from = err().size();
+    press(keys);
+    std::this_thread::sleep_for(std::chrono::milliseconds(400));
+    type(path);
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    return confirm(expect, from);
+  }
+  // Return until stderr says `expect` (a loaded machine may render a frame slower
+  // than a key press: once the dialog has acted, another Return does nothing).
+  bool confirm(const std::string& expect, std::size_t from) {
+    for (int attempt = 0; attempt < 4; ++attempt) {
+      press("Return");
+      if (wait_err(expect, from, 4000)) return true;
+    }
+    return false;
+  }
+};
+}  // namespace
+
+TEST_CASE("the file dialogs open, save as, import and export through real X input; bad files give clear errors and "
+          "lose nothing", "[dialogs]") {
+  REQUIRE(std::system("command -v xdotool >/dev/null") == 0);
+  const std::string dir = viewer_test::scratch_dir("dialogs");
+  const std::string session = copy_demo(dir);
+  write_text(dir + "/broken.autosculpt.json", "{\"format\": \"autosculpt.session\", \"version\": 1, \"frames\": [");
+  write_text(dir + "/broken.obj", "v 0 0 0\nv 1 0 0\nf 1 2 7\n");
+  write_text(dir + "/tri.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 2 3 4\nf 1 4 3\n");
+  LiveViewer v(session, dir);
+  REQUIRE(v.ok());
+  const std::size_t frames = read_session(session).frames.size();
+  // Open: a missing file, then a malformed one: errors, the demo stays open.
+  CHECK(v.dialog("ctrl+o", dir + "/missing.autosculpt.json", "open failed"));
+  CHECK(v.err().find("missing.autosculpt.json") != std::string::npos);
+  CHECK(v.err().find("cannot open") != std::string::npos);
+  // The dialog stays open after an error, the path selected: type the next one over it.
+  std::size_t from = v.err().size();
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  v.press("ctrl+a");
+  v.type(dir + "/broken.autosculpt.json");
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  CHECK(v.confirm("open failed", from));
+  CHECK(v.err().find("broken.autosculpt.json", from) != std::string::npos);
+  v.press("Escape");
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+
+  // A stroke by mouse: unsaved work, in the journal.
+  v.sh("xdotool mousemove --window " + v.w + " 530 230");
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  v.sh("xdotool mousedown 1");
+  for (int x = 540; x <= 600; x += 10) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    v.sh("xdotool mousemove --window " + v.w + " " + std::to_string(x) + " 236");
+  }
+  v.sh("xdotool mouseup 1");
+  for (int i = 0; i < 200; ++i) {
+    const auto j = viewer::read_journal(viewer::journal_path(session));
+    if (j && j->records.size() == 1) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  const auto stroked = viewer::read_journal(viewer::journal_path(session));
+  REQUIRE(stroked);
+  REQUIRE(stroked->records.size() == 1);
+
+  // Import: a malformed mesh, then a good one (a new frame).
+  CHECK(v.dialog("ctrl+i", dir + "/broken.obj", "import failed"));
+  CHECK(v.err().find("broken.obj") != std::string::npos);
+  from = v.err().size();
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  v.press("ctrl+a");
+  v.type(dir + "/tri.obj");
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  CHECK(v.confirm("imported", from));
+
+  // Save as: the new file has the stroke and the imported frame; the old file's journal is gone with it.
+  const std::string saved = dir + "/saved-as.autosculpt.json";
+  CHECK(v.dialog("ctrl+shift+s", saved, "saved as"));
+  const Session s = read_session(saved);
+  CHECK(s.frames.size() == frames + 1);
+  CHECK(s.frames.back().start.kind == StartShape::Kind::Mesh);
+  CHECK(s.frames[frames - 1].strokes().size() == read_session(kDemo).frames.back().strokes().size() + 1);
+  CHECK_FALSE(viewer::read_journal(viewer::journal_path(session)));
+  CHECK(read_session(session).frames.size() == frames);  // the original file is as it was
+
+  // Export glTF: into a folder that does not exist (an error), then next to the session.
+  CHECK(v.dialog("ctrl+e", dir + "/no/such/folder/anim.glb", "export failed"));
+  from = v.err().size();
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  v.press("ctrl+a");
+  v.type(dir + "/anim.glb");
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  CHECK(v.confirm("exported", from));
+  std::ifstream glb(dir + "/anim.glb", std::ios::binary);
+  char magic[4] = {};
+  glb.read(magic, 4);
+  CHECK(std::string(magic, 4) == "glTF");
+
+  // Overwriting asks first: the first OK only warns, the second writes.
+  CHECK(v.dialog("ctrl+e", dir + "/anim.glb", "exists: OK again to overwrite"));
+  from = v.err().size();
+  CHECK_FALSE(v.wait_err("exported", from, 600));
+  CHECK(v.confirm("exported", from));
+
+  // Unsaved work on the saved-as session (a stroke), then Open another: the work stays in its journal.
+  v.sh("xdotool mousemove --window " + v.w + " 530 250");
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  v.sh("xdotool mousedown 1");
+  for (int x = 540; x <= 600; x += 10) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    v.sh("xdotool mousemove --window " + v.w + " " + std::to_string(x) + " 256");
+  }
+  v.sh("xdotool mouseup 1");
+  for (int i = 0; i < 200; ++i) {
+    const auto j = viewer::read_journal(viewer::journal_path(saved));
+    if (j && !j->records.empty()) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  CHECK(v.dialog("ctrl+o", session, "opened"));
+  CHECK(v.err().find("stays in its journal") != std::string::npos);
+  const auto kept = viewer::read_journal(viewer::journal_path(saved));
+  REQUIRE(kept);
+  CHECK(kept->records.size() >= 1);
+  INFO(v.err());
+}
+
+namespace {
+// The shape's pixels in the interactive viewer's canvas (right of the tools
+// panel, between the menu bar and the timeline): count, centroid, box.
+struct ShapeStats {
+  int n = 0;
+  double cx = 0, cy = 0;
+  int x0 = 1 << 30, x1 = -1, y0 = 1 << 30, y1 = -1;
+};
+ShapeStats canvas_shape(const Image& im) {
+  ShapeStats s;
+  for (int y = 30; y < im.h - 150; ++y)
+    for (int x = 312; x < im.w - 4; ++x) {
+      if (background(im.at(x, y))) continue;
+      ++s.n;
+      s.cx += x, s.cy += y;
+      s.x0 = std::min(s.x0, x), s.x1 = std::max(s.x1, x), s.y0 = std::min(s.y0, y), s.y1 = std::max(s.y1, y);
+    }
+  if (s.n) s.cx /= s.n, s.cy /= s.n;
+  return s;
+}
+}  // namespace
+
+TEST_CASE("a real mouse pans (shift + middle drag) and zooms (scroll) the camera", "[camera_mouse]") {
+  REQUIRE(std::system("command -v xdotool >/dev/null") == 0);
+  const std::string dir = viewer_test::scratch_dir("camera_mouse");
+  const std::string session = copy_demo(dir);
+  LiveViewer v(session, dir);
+  REQUIRE(v.ok());
+  int shots = 0;
+  auto shot = [&]() {
+    const std::size_t from = v.err().size();
+    v.press("F12");
+    const std::string path = session + ".screenshot-" + std::to_string(++shots) + ".png";
+    REQUIRE(v.wait_err("wrote " + path, from));
+    return canvas_shape(load_png(path));
+  };
+  auto drag = [&](int button, const std::string& modifier, int x0, int y0, int x1, int y1) {
+    v.sh("xdotool mousemove --window " + v.w + " " + std::to_string(x0) + " " + std::to_string(y0));
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    if (!modifier.empty()) v.sh("xdotool keydown " + modifier);
+    v.sh("xdotool mousedown " + std::to_string(button));
+    for (int k = 1; k <= 6; ++k) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(40));
+      v.sh("xdotool mousemove --window " + v.w + " " + std::to_string(x0 + (x1 - x0) * k / 6) + " " +
+           std::to_string(y0 + (y1 - y0) * k / 6));
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    v.sh("xdotool mouseup " + std::to_string(button));
+    if (!modifier.empty()) v.sh("xdotool keyup " + modifier);
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  };
+  auto scroll = [&](int button, int clicks) {
+    v.sh("xdotool mousemove --window " + v.w + " 560 250");
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    for (int k = 0; k < clicks; ++k) {
+      v.sh("xdotool click " + std::to_string(button));
+      std::this_thread::sleep_for(std::chrono::milliseconds(60));
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  };
+  const ShapeStats a = shot();
+  REQUIRE(a.n > 2000);
+  // Pan: shift + middle drag by (+60, +40) pixels: the shape follows the mouse, same size.
+  drag(2, "shift", 520, 200, 580, 240);
+  const ShapeStats b = shot();
+  INFO("centroid " << a.cx << "," << a.cy << " -> " << b.cx << "," << b.cy << "; pixels " << a.n << " -> " << b.n);
+  // (Unloaded: (61, 40) for the drag's (60, 40). On a loaded machine some of the drag's first
+  // motion events can land before the press is seen, so only the direction and a good part of it.)
+  CHECK(b.cx - a.cx > 20);
+  CHECK(b.cx - a.cx < 80);
+  CHECK(b.cy - a.cy > 12);
+  CHECK(b.cy - a.cy < 55);
+  CHECK((b.cy - a.cy) / (b.cx - a.cx) == Approx(40.0 / 60.0).margin(0.25));
+  CHECK(std::abs(b.n - a.n) < 0.1 * a.n);
+  // Scroll up zooms in: the shape grows about the view centre; scroll down gives the size back.
+  scroll(4, 2);
+  const ShapeStats c = shot();
+  INFO("after zoom in: pixels " << c.n << ", height " << c.y1 - c.y0 << " (was " << b.y1 - b.y0 << ")");
+  CHECK(c.n > 1.4 * b.n);
+  CHECK(c.y1 - c.y0 > 1.15 * (b.y1 - b.y0));
+  scroll(5, 2);
+  const ShapeStats d = shot();
+  INFO("after zoom out: pixels " << d.n);
+  CHECK(std::abs(d.n - b.n) < 0.05 * b.n);
+  CHECK(std::abs(d.cx - b.cx) < 3);
+  // A middle drag without shift orbits instead: the picture changes but the shape stays where it is.
+  drag(2, "", 520, 200, 600, 200);
+  const ShapeStats e = shot();
+  INFO("after orbit: centroid " << e.cx << "," << e.cy);
+  {
+    const Image before = load_png(session + ".screenshot-" + std::to_string(shots - 1) + ".png"),
+                after = load_png(session + ".screenshot-" + std::to_string(shots) + ".png");
+    int differ = 0;
+    for (int y = 30; y < before.h - 150; ++y)
+      for (int x = 312; x < before.w - 4; ++x) {
+        const unsigned char *p = before.at(x, y), *q = after.at(x, y);
+        differ += std::abs(p[0] - q[0]) + std::abs(p[1] - q[1]) + std::abs(p[2] - q[2]) > 30;
+      }
+    INFO("pixels changed by the orbit: " << differ << " of the shape's " << d.n);
+    CHECK(differ > 0.05 * d.n);
+  }
+  CHECK(std::abs(e.cy - d.cy) < 30);  // the arms turn, the body stays: far less than the pan's 40
+  CHECK(std::abs(e.cx - d.cx) < 30);
 }
