@@ -110,42 +110,9 @@ int nearest_arc(const std::vector<double>& arc, double s) {
   return s - arc[k - 1] <= arc[k] - s ? k - 1 : k;
 }
 
-// Positions smoothed along the stroke by a Gaussian in arc length (standard
-// deviation `sigma`), the stroke continued past each end by its point
-// reflection there: the end points stay where they are and a straight stroke
-// stays exactly straight; jitter finer than sigma is averaged out.
-void smooth_positions(std::vector<Sample>& x, const std::vector<double>& arc, double sigma) {
-  const std::size_t n = x.size();
-  if (n < 3 || !(sigma > 0.0) || !std::isfinite(sigma)) return;
-  const double reach = 3.0 * sigma, len = arc.back();
-  const Vec3 p0 = x.front().p, pn = x.back().p;
-  std::vector<Vec3> out(n);
-  std::size_t lo = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    while (lo < n && arc[lo] < arc[i] - reach) ++lo;
-    Vec3 sum = Vec3::Zero();
-    double wsum = 0.0;
-    auto add = [&](const Vec3& p, double at) {
-      const double d = (at - arc[i]) / sigma;
-      const double w = std::exp(-0.5 * d * d);
-      sum += w * p;
-      wsum += w;
-    };
-    for (std::size_t j = lo; j < n && arc[j] <= arc[i] + reach; ++j) add(x[j].p, arc[j]);
-    if (arc[i] < reach)  // reflection about the first sample
-      for (std::size_t j = 1; j < n && arc[j] <= reach - arc[i] + 1e-300; ++j) add(2.0 * p0 - x[j].p, -arc[j]);
-    if (len - arc[i] < reach)  // about the last
-      for (std::size_t j = n - 1; j-- > 0 && len - arc[j] <= reach - (len - arc[i]) + 1e-300;)
-        add(2.0 * pn - x[j].p, 2.0 * len - arc[j]);
-    out[i] = wsum > 0.0 ? Vec3(sum / wsum) : x[i].p;
-  }
-  for (std::size_t i = 0; i < n; ++i) x[i].p = out[i];
-}
-
-// Appends the finite samples of `st` to its brush's group, smoothed over
-// `smoothing` brush radii and resampled by arc length at `spacing_factor`
-// brush radii when they are > 0.
-void append_stroke(Frame& f, const Stroke& st, double spacing_factor, double smoothing) {
+// Appends the finite samples of `st` to its brush's group, resampled by arc
+// length at `spacing_factor` brush radii when it is > 0.
+void append_stroke(Frame& f, const Stroke& st, double spacing_factor) {
   StrokeInfo info;
   info.stroke = st;
   info.group_sample.assign(st.samples.size(), -1);
@@ -184,10 +151,6 @@ void append_stroke(Frame& f, const Stroke& st, double spacing_factor, double smo
     clean.push_back(x);
   }
   mean_radius /= static_cast<double>(clean.size());
-  if (smoothing > 0.0 && clean.size() > 2) {
-    smooth_positions(clean, arc, smoothing * mean_radius);
-    for (std::size_t i = 1; i < clean.size(); ++i) arc[i] = arc[i - 1] + (clean[i].p - clean[i - 1].p).norm();
-  }
 
   // The samples the similarity works on, and their arc lengths.
   std::vector<Sample> out;
@@ -550,7 +513,7 @@ struct FrameMatcher::Impl {
     if (strokes.empty()) return;
     std::array<int, kBrushTypeCount> first_new;
     for (int b = 0; b < kBrushTypeCount; ++b) first_new[b] = cur.groups[b].size();
-    for (const Stroke* st : strokes) append_stroke(cur, *st, opt.resample_spacing, opt.smoothing);
+    for (const Stroke* st : strokes) append_stroke(cur, *st, opt.resample_spacing);
     result_dirty = true;
 
     Hits hits;
@@ -742,7 +705,7 @@ void FrameMatcher::set_source(const Keyframe& frame) { set_source(frame.strokes(
 void FrameMatcher::set_source(const std::vector<const Stroke*>& strokes) {
   Impl& m = *impl_;
   m.src.reset(m.opt.source_neighbourhood_size, detail::kSourcePad);
-  for (const Stroke* s : strokes) append_stroke(m.src, *s, m.opt.resample_spacing, m.opt.smoothing);
+  for (const Stroke* s : strokes) append_stroke(m.src, *s, m.opt.resample_spacing);
   m.build_source();
   m.stats = Stats();
   clear_current();

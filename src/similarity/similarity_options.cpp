@@ -35,8 +35,6 @@ void SimilarityOptions::validate() const {
   check_fraction(min_match_score, "min_match_score");
   if (!(resample_spacing == 0.0 || (resample_spacing >= 0.05 && resample_spacing <= 100.0)))
     throw Error("SimilarityOptions::resample_spacing: expected 0 or a number in [0.05, 100]");
-  if (!(smoothing >= 0.0 && smoothing <= 100.0))
-    throw Error("SimilarityOptions::smoothing: expected a number in [0, 100]");
   if (neighbourhood != Neighbourhood::SemiCausal && neighbourhood != Neighbourhood::Causal)
     throw Error("SimilarityOptions::neighbourhood: unknown value");
 }

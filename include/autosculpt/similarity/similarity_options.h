@@ -47,18 +47,6 @@ struct SimilarityOptions {
   /// are reported for the given samples (nearest by arc length).
   double resample_spacing = 1.0;
 
-  /// Not in the paper: stroke positions are smoothed along the stroke (a
-  /// Gaussian over arc length with this standard deviation, in brush radii;
-  /// the ends stay fixed) before the similarity is measured; 0: as given.
-  /// A hand-held pen jitters by a fraction of the brush radius from sample to
-  /// sample, which the brush's footprint does not show but the differentials
-  /// of Eq. 13 (taken between samples a spacing apart) would; it also
-  /// lengthens the stroke's arc and so shifts the resampled samples.
-  /// Off by default: measured on bench_prediction_accuracy (3 seeds), 0.5
-  /// gave a few more right stroke pairs on jittered strokes but no better
-  /// hints overall (78/55/50/44/49% vs 78/57/51/47/48% within 2%).
-  double smoothing = 0.0;
-
   /// Departs from the paper's letter: normalise, choose candidates and match
   /// (Eq. 16) on Upsilon(s', s) divided by its diffusion length
   /// min(|v(s)|, |v(s')|). The paper divides by the sum over s' only, "to fall
@@ -79,8 +67,7 @@ struct SimilarityOptions {
 
   /// Throws Error naming the first invalid field (weights must be finite and
   /// >= 0, sizes in [1, kMaxNeighbourhoodSize], fractions in [0, 1],
-  /// resample_spacing 0 or in [0.05, 100],
-  /// smoothing in [0, 100]).
+  /// resample_spacing 0 or in [0.05, 100]).
   void validate() const;
 };
 
