@@ -229,6 +229,19 @@ void App::recover(bool yes) {
 
 // ====================================================================== document changes
 
+void App::journal_applied_op(int frame_index, const Operation& op) {
+  JournalRecord r;
+  r.type = JournalRecord::Type::Op;
+  r.frame = frame_index;
+  r.op = op;
+  try {
+    journal_append(r);
+  } catch (...) {
+    doc_->undo();  // not on disk: not in the document either, so nothing diverges
+    throw;
+  }
+}
+
 void App::journal_append(const JournalRecord& r) {
   if (recovery_) throw Error("recover or discard the unfinished session first");
   journal_.append(r);
@@ -246,16 +259,7 @@ void App::commit(std::vector<Operation> ops) {
     for (Operation& op : ops) {
       const std::vector<StrokeId> ids = doc_->apply(op);  // throws before changing anything
       if (!ids.empty()) std::visit([&](auto& o) { o.id = ids.front(); }, op);
-      JournalRecord r;
-      r.type = JournalRecord::Type::Op;
-      r.frame = index;
-      r.op = op;
-      try {
-        journal_append(r);
-      } catch (...) {
-        doc_->undo();  // not on disk: not in the document either, so nothing diverges
-        throw;
-      }
+      journal_applied_op(index, op);
       ++steps;
     }
   } catch (...) {
@@ -865,16 +869,7 @@ void App::accept_indices(const Suggestion& s, const std::vector<std::size_t>& in
   int steps = 0;
   try {
     accept_suggestion(*doc_, s, indices, with_manipulations, [&](const Operation& op) {
-      JournalRecord r;
-      r.type = JournalRecord::Type::Op;
-      r.frame = index;
-      r.op = op;
-      try {
-        journal_append(r);
-      } catch (...) {
-        doc_->undo();
-        throw;
-      }
+      journal_applied_op(index, op);
       ++steps;
     });
   } catch (...) {
@@ -1830,16 +1825,7 @@ void App::accept_push() {
       if (it == group.end()) it = group.insert(group.end(), {index, 0});
       int& steps = it->second;
       accept_suggestion(*doc_, s, all_strokes(s), false, [&](const Operation& op) {
-        JournalRecord r;
-        r.type = JournalRecord::Type::Op;
-        r.frame = index;
-        r.op = op;
-        try {
-          journal_append(r);
-        } catch (...) {
-          doc_->undo();
-          throw;
-        }
+        journal_applied_op(index, op);
         ++steps;
       });
       strokes += s.strokes.size();

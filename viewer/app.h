@@ -267,6 +267,9 @@ private:
   void commit(std::vector<Operation> ops);
   void accept_indices(const Suggestion& s, const std::vector<std::size_t>& indices, bool with_manipulations);
   void journal_append(const JournalRecord& r);
+  /// Journals an operation just applied to the frame with timeline index
+  /// `frame_index`; when the write fails, undoes it in the document and rethrows.
+  void journal_applied_op(int frame_index, const Operation& op);
   void maybe_autosave(bool force = false);
   double world_radius() const;
   Box3 shape_box() const;
