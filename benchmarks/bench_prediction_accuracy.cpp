@@ -137,7 +137,7 @@ int main(int argc, char** argv) {
   };
   std::vector<syn::Motion> motions = {syn::Motion::Rigid, syn::Motion::Bend, syn::Motion::Twist,
                                             syn::Motion::Growth, syn::Motion::Wave};
-  std::vector<std::string> methods = {"semi-causal", "semi-causal --refine", "semi-causal interactive", "causal", "identity",
+  std::vector<std::string> methods = {"semi-causal", "semi-causal --refine", "causal", "identity",
                                             "rigid fit to truth (reference)"};
   const int seeds = quick ? 1 : 3;
   auto keep = [](auto& v, const std::string& text, auto name) {
@@ -236,9 +236,6 @@ int main(int argc, char** argv) {
           if (method == "semi-causal --refine") {
             po.method = "semi-causal";
             po.refine = true;
-          } else if (method == "semi-causal interactive") {
-            po.method = "semi-causal";
-            po.interactive = true;
           }
           const Hints h = predict(session, 1, po);
           std::map<StrokeId, const StrokeHint*> by_source;

@@ -107,9 +107,8 @@ BrushPredictorOptions reference_options() {
   BrushPredictorOptions o;
   o.graph.node_spacing_factor = 0.0;  // every sample a node
   o.graph.max_nodes = 0;
-  o.interactive_graph = o.graph;
-  o.interactive_solve.reference = true;
-  o.refine_solve.reference = true;
+  o.solve.reference = true;
+  o.solve.max_iterations = 40;
   return o;
 }
 
@@ -140,6 +139,7 @@ void run_updates(benchmark::State& state, const BrushPredictorOptions& options, 
       later.push_back(dt);
       const PredictionTimings& t = predictor.timings();
       sum.matching += t.matching;
+      sum.alignment += t.alignment;
       sum.backward += t.backward;
       sum.forward += t.forward;
       sum.output += t.output;
@@ -154,6 +154,7 @@ void run_updates(benchmark::State& state, const BrushPredictorOptions& options, 
   state.counters["p95_ms"] = percentile(later, 0.95);
   state.counters["first_ms"] = percentile(first, 0.5);
   state.counters["match_ms"] = sum.matching / n;
+  state.counters["align_ms"] = sum.alignment / n;
   state.counters["backward_ms"] = sum.backward / n;
   state.counters["forward_ms"] = sum.forward / n;
   state.counters["output_ms"] = sum.output / n;

@@ -153,7 +153,7 @@ int cmd_predict(const std::vector<std::string>& argv) {
               "  --output FILE    write the hints here (atomically: never a partial file)\n"
               "  --method NAME    prediction method: " +
                   method_list() + " (default: " + PredictOptions{}.method + ")\n"
-              "  --refine         optimise to convergence instead of the interactive budget\n");
+              "  --refine         the paper's weight schedule (halve when flat) to convergence\n                   instead of the per-step schedule every update uses\n");
   if (a.help()) return 0;
   const std::string frame_s = a.value("--frame", /*required=*/true);
   const std::string output = a.value("--output");

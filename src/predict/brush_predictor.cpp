@@ -124,17 +124,36 @@ Eigen::Affine3d robust_similarity(const std::vector<Vec3>& src, const std::vecto
   return best;
 }
 
-}  // namespace
-
-BrushPredictorOptions one_shot_predictor_options() {
-  BrushPredictorOptions o;
-  o.interactive_graph = o.graph;
-  o.interactive_solve.max_outer_iterations = 8;
-  o.interactive_solve.lm_iterations = 4;
-  o.interactive_solve.max_fitness_per_node = 3.0;
-  o.interactive_backward_iterations = 4;
-  return o;
+// Whether the surface is where the strokes brushed on it are: the median
+// distance of (up to 64, evenly spread) samples of surface strokes and of the
+// first samples of freeform strokes to the surface is at most one brush
+// radius. True when there is nothing to check.
+bool strokes_lie_on(const SurfaceQuery& surface, const std::vector<const Stroke*>& strokes) {
+  std::vector<std::pair<const Sample*, double>> probe;  // sample, its radius
+  for (const Stroke* st : strokes) {
+    if (st->samples.empty()) continue;
+    const std::size_t n = st->mode == StrokeMode::Surface ? st->samples.size() : 1;
+    for (std::size_t i = 0; i < n; ++i) {
+      const Sample& x = st->samples[i];
+      if (!x.p.allFinite()) continue;
+      probe.push_back({&x, x.radius > 0 ? x.radius : st->radius});
+    }
+  }
+  if (probe.empty()) return true;
+  const std::size_t stride = std::max<std::size_t>(1, probe.size() / 64);
+  std::vector<double> ratio;
+  for (std::size_t i = 0; i < probe.size(); i += stride) {
+    const SurfacePoint sp = surface.closest(probe[i].first->p);
+    if (sp.triangle < 0) continue;
+    const double r = probe[i].second;
+    ratio.push_back(r > 0 ? sp.distance / r : (sp.distance > 0 ? std::numeric_limits<double>::infinity() : 0.0));
+  }
+  if (ratio.empty()) return false;
+  std::nth_element(ratio.begin(), ratio.begin() + static_cast<long>(ratio.size() / 2), ratio.end());
+  return ratio[ratio.size() / 2] <= 1.0;
 }
+
+}  // namespace
 
 struct BrushPredictor::Impl {
   BrushPredictorOptions opt;
@@ -148,6 +167,18 @@ struct BrushPredictor::Impl {
   std::vector<SampleRef> point_ref;         // inverse of src_point
   std::unique_ptr<FrameIndex> src_index;    // per-brush KD-trees of F(k-1)
   std::unique_ptr<SurfaceQuery> src_surface;
+  // Closest points of the source samples on F(k-1)'s own surface: they do
+  // not depend on F(k), so they are computed once per source frame, on demand.
+  std::vector<SurfacePoint> src_closest;
+  std::vector<char> src_closest_done;
+  const SurfacePoint& source_closest(int point) {
+    const std::size_t k = static_cast<std::size_t>(point);
+    if (!src_closest_done[k]) {
+      src_closest[k] = src_surface->closest(src_pts[k]);
+      src_closest_done[k] = 1;
+    }
+    return src_closest[k];
+  }
   double scene_length = 1.0;                // RMS distance of the source samples to their centroid
 
   FrameMatcher matcher;
@@ -213,10 +244,12 @@ void BrushPredictor::set_source(const Keyframe& source) {
   s.scene_length = rms > 0 ? rms : (rmax > 0 ? rmax : 1.0);
   s.src_index = std::make_unique<FrameIndex>(s.source);
   s.src_surface.reset();
+  s.src_closest.assign(s.src_pts.size(), SurfacePoint{});
+  s.src_closest_done.assign(s.src_pts.size(), 0);
   if (s.source.current_mesh && !s.source.current_mesh->empty())
     s.src_surface = std::make_unique<SurfaceQuery>(*s.source.current_mesh);
   s.matcher.set_source(s.src_strokes);
-  s.forward.set_source(s.src_pts, s.opt.refine ? s.opt.graph : s.opt.interactive_graph);
+  s.forward.set_source(s.src_pts, s.opt.graph);
   s.forward_ready = false;
   s.tgt_mesh.reset();
   s.tgt_surface.reset();
@@ -276,6 +309,7 @@ Hints BrushPredictor::predict(const Keyframe& target) {
   // 3. A robust global alignment (manipulations, then a similarity fitted to
   // the handles) before the deformation: the deformation then only has to
   // explain what is not rigid, and wrongly matched strokes are dropped.
+  t = Clock::now();
   Eigen::Affine3d align = manip;
   if (!fitness.empty()) {
     std::vector<Vec3> a, b;
@@ -299,13 +333,18 @@ Hints BrushPredictor::predict(const Keyframe& target) {
     fitness.swap(kept);
   }
   const double align_scale = std::cbrt(std::abs(align.linear().determinant()));
-  const DeformationSolveOptions& fo = s.opt.refine ? s.opt.refine_solve : s.opt.interactive_solve;
+  DeformationSolveOptions fo = s.opt.solve;
+  if (s.opt.refine) {
+    fo.schedule = WeightSchedule::WhenFlat;
+    fo.max_iterations = std::max(fo.max_iterations, s.opt.refine_iterations);
+  }
   if (!s.forward_ready || !affine_equal(manip, s.forward_manip) || !fo.warm_start) {
     s.forward.set_similarity(align);
     s.forward_manip = manip;
     s.forward_ready = true;
   }
   const std::size_t handle_count = fitness.size();
+  s.timings.alignment = ms_since(t);
 
   // 3. Backward pass: F(k)'s samples onto F(k-1)'s (ICP), for the samples of
   // matched source strokes that Eq. 16 left without a target.
@@ -328,26 +367,32 @@ Hints BrushPredictor::predict(const Keyframe& target) {
     DeformationSolver backward;
     std::vector<Vec3> cur_in_src;
     for (const Vec3& p : cur_pts) cur_in_src.push_back(inv * p);
-    backward.set_source(cur_in_src, s.opt.refine ? s.opt.graph : s.opt.interactive_graph);
+    backward.set_source(cur_in_src, s.opt.graph);
+    // ICP: each current sample's closest source sample of its brush where the
+    // backward deformation puts it; a change only when one of them changed.
+    std::vector<int> closest(cur_pts.size(), -1);
     auto icp = [&](const DeformationSolver& solver, std::vector<PointTarget>& targets) {
       bool changed = false;
-      targets.clear();
       for (std::size_t k = 0; k < cur_pts.size(); ++k) {
         const int src = closest_source(solver.deformed_point(static_cast<int>(k)), cur_brush[k]);
-        if (src < 0) continue;
-        targets.push_back({static_cast<int>(k), s.src_pts[static_cast<std::size_t>(src)]});
+        changed |= src != closest[k];
+        closest[k] = src;
       }
-      changed = true;
-      return changed;
+      if (!changed) return false;
+      targets.clear();
+      for (std::size_t k = 0; k < cur_pts.size(); ++k)
+        if (closest[k] >= 0) targets.push_back({static_cast<int>(k), s.src_pts[static_cast<std::size_t>(closest[k])]});
+      return true;
     };
     std::vector<PointTarget> bt;
     icp(backward, bt);
-    DeformationSolveOptions bo = s.opt.refine ? s.opt.refine_solve : s.opt.interactive_solve;
-    bo.max_outer_iterations = std::min(bo.max_outer_iterations, s.opt.refine ? 4 : s.opt.interactive_backward_iterations);
+    DeformationSolveOptions bo = s.opt.solve;
+    bo.max_iterations = s.opt.backward_iterations;
     backward.solve(bt, {}, bo, [&](const DeformationSolver& sv, std::vector<PointTarget>& tg) { return icp(sv, tg); });
-    // Each current sample's closest source sample after the backward pass.
+    // Each current sample's closest source sample after the backward pass
+    // (the callback ran after the last step: `closest` is up to date).
     for (std::size_t k = 0; k < cur_pts.size(); ++k) {
-      const int src = closest_source(backward.deformed_point(static_cast<int>(k)), cur_brush[k]);
+      const int src = closest[k];
       if (src < 0 || has_target[static_cast<std::size_t>(src)]) continue;
       const SampleRef r = s.point_ref[static_cast<std::size_t>(src)];
       if (!src_matched[static_cast<std::size_t>(r.stroke)]) continue;
@@ -359,13 +404,17 @@ Hints BrushPredictor::predict(const Keyframe& target) {
 
   // 4. Surface targets from F(k)'s own shape, and E_sculpt targets.
   t = Clock::now();
+  // F(k)'s surface is evidence only where F(k)'s own strokes lie on it: a
+  // frame still in its start shape while the strokes already show the new
+  // pose (re-sculpted from a copy or the base) would pull hints back.
   const SurfaceQuery* tsurf = s.target_surface(target);
+  if (tsurf && !strokes_lie_on(*tsurf, cur)) tsurf = nullptr;
   const bool own_shape = s.opt.use_target_shape && tsurf && target.start_mesh &&
                          target.current_mesh != target.start_mesh;
   const bool transfer = tsurf && s.src_surface && same_topology(s.src_surface->mesh(), tsurf->mesh());
-  auto registered = [&](const Vec3& p_src, const Vec3& p_mapped, Vec3* out) {
+  auto registered = [&](int point, const Vec3& p_mapped, Vec3* out) {
     if (transfer) {
-      const SurfacePoint sp = s.src_surface->closest(p_src);
+      const SurfacePoint& sp = s.source_closest(point);
       if (sp.triangle < 0) return false;
       const auto& tr = tsurf->mesh().triangles[static_cast<std::size_t>(sp.triangle)];
       const auto& P = tsurf->mesh().positions;
@@ -387,7 +436,7 @@ Hints BrushPredictor::predict(const Keyframe& target) {
         if (pi < 0 || has_target[static_cast<std::size_t>(pi)]) continue;
         Vec3 q;
         const Vec3& p = s.src_pts[static_cast<std::size_t>(pi)];
-        if (!registered(p, align * p, &q)) continue;
+        if (!registered(pi, align * p, &q)) continue;
         if (!transfer) surface_prior.push_back(static_cast<int>(fitness.size()));
         fitness.push_back({pi, q});
       }
@@ -401,7 +450,7 @@ Hints BrushPredictor::predict(const Keyframe& target) {
       if (pi < 0) continue;
       Vec3 q;
       const Vec3& p = s.src_pts[static_cast<std::size_t>(pi)];
-      if (registered(p, align * p, &q)) sculpt.push_back({pi, q});
+      if (registered(pi, align * p, &q)) sculpt.push_back({pi, q});
     }
   }
 

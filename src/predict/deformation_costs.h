@@ -5,9 +5,10 @@
 //
 // Conventions: a node's affine A is a parameter block of 9 doubles in
 // column-major order (Eigen's default), so A(row, col) = A[3 * col + row]; its
-// translation delta is a block of 3. The global rotation R is an Eigen
-// quaternion block (x, y, z, w) on ceres::EigenQuaternionManifold, the global
-// translation T a block of 3. Every residual is multiplied by the square root
+// translation delta is a block of 3. Only PointCost and the naive functors
+// have the global rotation R (an Eigen quaternion block (x, y, z, w) on
+// ceres::EigenQuaternionManifold) and translation T (a block of 3); the
+// solver's reduced problem folds them into the nodes (LinearPointCost). Every residual is multiplied by the square root
 // of its energy weight, read through a pointer at each evaluation so the
 // weight schedule needs no problem rebuild. All lengths are in the solver's
 // normalised units (scene units divided by the scene length), chi = 0.
@@ -160,6 +161,62 @@ public:
     if (double* JT = jacobians[2 * n + 1]) {
       Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> J(JT);
       J = s * Mat3::Identity();
+    }
+    return true;
+  }
+
+private:
+  Vec3 p_, t_;
+  std::vector<double> wm_;
+  std::vector<Vec3> g_;
+  const double* w_;
+  const double* phi_;
+  double mult_;
+};
+
+/// E_fitness (Eq. 10) or E_sculpt (Eq. 12) for one point of the reduced
+/// problem (R, T folded into the nodes): 3 residuals
+///   sqrt(weight) * phi * (sum_m w_m (A_m (p - g_m) + g_m + delta_m) - t)
+/// over the blocks [A_0, delta_0, ..., A_{n-1}, delta_{n-1}]; linear in them.
+/// phi is read through a pointer (nullptr: 1, as for E_sculpt).
+/// Example: every A = I, delta = 0 gives sqrt(weight) phi (p - t).
+class LinearPointCost final : public ceres::CostFunction {
+public:
+  LinearPointCost(const Vec3& p, const Vec3& target, std::vector<double> weights, std::vector<Vec3> nodes,
+                  const double* sqrt_weight, const double* phi, double multiplicity = 1.0)
+      : p_(p), t_(target), wm_(std::move(weights)), g_(std::move(nodes)), w_(sqrt_weight), phi_(phi),
+        mult_(std::sqrt(multiplicity)) {
+    set_num_residuals(3);
+    for (std::size_t m = 0; m < g_.size(); ++m) {
+      mutable_parameter_block_sizes()->push_back(9);
+      mutable_parameter_block_sizes()->push_back(3);
+    }
+  }
+
+  bool Evaluate(double const* const* params, double* residuals, double** jacobians) const override {
+    const std::size_t n = g_.size();
+    Vec3 q = Vec3::Zero();
+    for (std::size_t m = 0; m < n; ++m) {
+      const Eigen::Map<const Mat3> A(params[2 * m]);
+      const Eigen::Map<const Vec3> d(params[2 * m + 1]);
+      q += wm_[m] * (A * (p_ - g_[m]) + g_[m] + d);
+    }
+    const double s = *w_ * mult_ * (phi_ ? *phi_ : 1.0);
+    Eigen::Map<Vec3> r(residuals);
+    r = s * (q - t_);
+    if (!jacobians) return true;
+    for (std::size_t m = 0; m < n; ++m) {
+      const Vec3 e = p_ - g_[m];
+      if (double* JA = jacobians[2 * m]) {
+        Eigen::Map<Eigen::Matrix<double, 3, 9, Eigen::RowMajor>> J(JA);
+        J.setZero();
+        for (int col = 0; col < 3; ++col)
+          for (int row = 0; row < 3; ++row) J(row, 3 * col + row) = s * wm_[m] * e[col];
+      }
+      if (double* Jd = jacobians[2 * m + 1]) {
+        Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> J(Jd);
+        J = (s * wm_[m]) * Mat3::Identity();
+      }
     }
     return true;
   }

@@ -7,7 +7,11 @@
 #include <string>
 #include <cmath>
 #include <map>
+#include <functional>
+#include <limits>
 #include <unordered_map>
+
+#include <Eigen/Dense>
 
 #include "autosculpt/core/error.h"
 #include "autosculpt/core/point_index.h"
@@ -67,6 +71,55 @@ std::vector<int> subsample(const std::vector<Vec3>& pts, double h) {
 
 }  // namespace
 
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// Rot(A) of Eq. 8 as 6 residuals [a1.a2, a1.a3, a2.a3, 1 - a1.a1, 1 - a2.a2,
+// 1 - a3.a3] and their Jacobian over vec(A) (column-major: k = 3 col + row).
+void rigid_residuals(const Mat3& A, Eigen::Matrix<double, 6, 1>& f, Eigen::Matrix<double, 6, 9>* J) {
+  const Vec3 a1 = A.col(0), a2 = A.col(1), a3 = A.col(2);
+  f << a1.dot(a2), a1.dot(a3), a2.dot(a3), 1.0 - a1.dot(a1), 1.0 - a2.dot(a2), 1.0 - a3.dot(a3);
+  if (!J) return;
+  J->setZero();
+  J->block<1, 3>(0, 0) = a2.transpose();
+  J->block<1, 3>(0, 3) = a1.transpose();
+  J->block<1, 3>(1, 0) = a3.transpose();
+  J->block<1, 3>(1, 6) = a1.transpose();
+  J->block<1, 3>(2, 3) = a3.transpose();
+  J->block<1, 3>(2, 6) = a2.transpose();
+  J->block<1, 3>(3, 0) = -2.0 * a1.transpose();
+  J->block<1, 3>(4, 3) = -2.0 * a2.transpose();
+  J->block<1, 3>(5, 6) = -2.0 * a3.transpose();
+}
+
+double rot_energy(const Mat3& A) {
+  Eigen::Matrix<double, 6, 1> f;
+  rigid_residuals(A, f, nullptr);
+  return f.squaredNorm();
+}
+
+// The paper's last value of a halved weight: w0 halved until below min_w.
+double final_weight(double w0, double min_w) {
+  if (!(min_w > 0)) return w0;
+  while (w0 >= min_w) w0 *= 0.5;
+  return w0;
+}
+
+// A point residual of one solve: a fitness target (fit >= 0: its index, for
+// phi) or a sculpt target (fit = -1), `mult` targets it stands for.
+struct Term {
+  int point = -1;
+  Vec3 target = Vec3::Zero();  // normalised
+  double mult = 1.0;
+  int fit = -1;
+};
+
+// Ceres path: confidences and the weight schedule between LM iterations.
+struct ScheduleCallback;
+
+}  // namespace
+
 struct DeformationSolver::Impl {
   // Normalisation: x_n = (x - chi) / L.
   Vec3 chi = Vec3::Zero();
@@ -80,52 +133,26 @@ struct DeformationSolver::Impl {
   std::vector<std::vector<int>> edges;
   double node_spacing = 0;  // normalised
 
-  // Parameters (normalised units).
-  std::vector<std::array<double, 9>> A;
-  std::vector<std::array<double, 3>> delta;
-  std::array<double, 4> quat{0, 0, 0, 1};  // Eigen order x, y, z, w
-  std::array<double, 3> T{0, 0, 0};
-
-  // Square roots of the current weights, read by the cost functors.
-  double sw_alpha = 0, sw_beta = 0, sw_gamma = 0, sw_xi = 0, sw_eta = 0;
+  // State (normalised units): rho(p) = sum_i w_i (A_i (p - g_i) + g_i + delta_i).
+  std::vector<Mat3> A;
+  std::vector<Vec3> delta;
   std::vector<double> phi;  // per fitness target
 
+  // E_reg in the shared layout: X (4n x 3), row 4i + c holds column c of A_i
+  // (c < 3) or delta_i (c = 3), column r the coordinate r; E_reg =
+  // sum_edges |V^T X - d^T|^2 = tr(X^T Kreg X) - 2 tr(X^T Greg) + const.
+  Eigen::MatrixXd Kreg;
+  Eigen::MatrixXd Greg;  // 4n x 3
+  double lambda = 1e-4;  // LM damping, kept between solves
+
+  // Workspace of the Gauss-Newton steps.
+  Eigen::MatrixXd K, G, Kdd, KAd, Z, S, H, X;
+  Eigen::VectorXd rhs, sol;
+
+  // Ceres path: square roots of the current weights, read by the cost functors.
+  double sw_alpha = 0, sw_beta = 0, sw_gamma = 0, sw_xi = 0, sw_eta = 0;
+
   mutable std::vector<Mat3> affines_cache;
-
-  // The Ceres problem kept between solves: parameter blocks and the E_rigid
-  // and E_reg residuals are built once per graph; each solve swaps only the
-  // point residuals (fitness and sculpt).
-  std::unique_ptr<ceres::Problem> problem;
-  std::vector<ceres::ResidualBlockId> point_blocks;
-  std::shared_ptr<ceres::ParameterBlockOrdering> ordering;
-
-  void build_structure() {
-    ceres::Problem::Options popt;
-    popt.enable_fast_removal = true;
-    problem = std::make_unique<ceres::Problem>(popt);
-    point_blocks.clear();
-    for (std::size_t i = 0; i < nodes.size(); ++i) {
-      problem->AddParameterBlock(A[i].data(), 9);
-      problem->AddParameterBlock(delta[i].data(), 3);
-      problem->AddResidualBlock(new detail::RigidCost(&sw_alpha), nullptr, A[i].data());
-      for (int j : edges[i]) {
-        const std::size_t jj = static_cast<std::size_t>(j);
-        problem->AddResidualBlock(new detail::RegCost(nodes[jj] - nodes[i], &sw_beta), nullptr, A[i].data(),
-                                  delta[i].data(), delta[jj].data());
-      }
-    }
-    problem->AddParameterBlock(quat.data(), 4, new ceres::EigenQuaternionManifold());
-    problem->AddParameterBlock(T.data(), 3);
-    // The global R and T touch every fitness residual: eliminated early they
-    // would make the whole normal matrix dense. Order them last.
-    ordering = std::make_shared<ceres::ParameterBlockOrdering>();
-    for (std::size_t i = 0; i < nodes.size(); ++i) {
-      ordering->AddElementToGroup(A[i].data(), 0);
-      ordering->AddElementToGroup(delta[i].data(), 0);
-    }
-    ordering->AddElementToGroup(quat.data(), 1);
-    ordering->AddElementToGroup(T.data(), 1);
-  }
 
   Skin skin_of(const Vec3& pn) const {
     Skin s;
@@ -151,41 +178,56 @@ struct DeformationSolver::Impl {
     return s;
   }
 
-  Mat3 R() const { return Eigen::Quaterniond(quat[3], quat[0], quat[1], quat[2]).normalized().toRotationMatrix(); }
-
-  Vec3 local(const Skin& s, const Vec3& pn) const {
+  Vec3 rho(const Skin& s, const Vec3& pn) const {
+    if (s.node.empty()) return pn;
     Vec3 q = Vec3::Zero();
     for (std::size_t m = 0; m < s.node.size(); ++m) {
       const std::size_t n = static_cast<std::size_t>(s.node[m]);
-      const Eigen::Map<const Mat3> Am(A[n].data());
-      const Eigen::Map<const Vec3> dm(delta[n].data());
-      q += s.w[m] * (Am * (pn - nodes[n]) + nodes[n] + dm);
+      q += s.w[m] * (A[n] * (pn - nodes[n]) + nodes[n] + delta[n]);
     }
-    if (s.node.empty()) q = pn;
     return q;
   }
-
-  Vec3 global_n(const Skin& s, const Vec3& pn) const {
-    return R() * local(s, pn) + Eigen::Map<const Vec3>(T.data());
+  Vec3 rho_point(int i) const {
+    const std::size_t k = static_cast<std::size_t>(i);
+    return rho(skins[k], points[k]);
+  }
+  Mat3 jacobian(const Skin& sk) const {
+    if (sk.node.empty()) return Mat3::Identity();
+    Mat3 J = Mat3::Zero();
+    for (std::size_t m = 0; m < sk.node.size(); ++m) J += sk.w[m] * A[static_cast<std::size_t>(sk.node[m])];
+    return J;
   }
 
   Vec3 to_scene(const Vec3& xn) const { return chi + L * xn; }
   Vec3 to_norm(const Vec3& x) const { return (x - chi) / L; }
 
   void reset() {
-    A.assign(nodes.size(), {1, 0, 0, 0, 1, 0, 0, 0, 1});
-    delta.assign(nodes.size(), {0, 0, 0});
-    quat = {0, 0, 0, 1};
-    T = {0, 0, 0};
+    A.assign(nodes.size(), Mat3::Identity());
+    delta.assign(nodes.size(), Vec3::Zero());
+  }
+
+  void build_reg() {
+    const int n4 = 4 * static_cast<int>(nodes.size());
+    Kreg.setZero(n4, n4);
+    Greg.setZero(n4, 3);
+    for (std::size_t i = 0; i < nodes.size(); ++i)
+      for (int j : edges[i]) {
+        // V: [d; 1] at node i, -e4 at node j; residual V^T X - d^T.
+        const Vec3 d = nodes[static_cast<std::size_t>(j)] - nodes[i];
+        Eigen::Vector4d vi(d.x(), d.y(), d.z(), 1.0);
+        const int a = 4 * static_cast<int>(i), b = 4 * j;
+        Kreg.block<4, 4>(a, a) += vi * vi.transpose();
+        Kreg(b + 3, b + 3) += 1.0;
+        Kreg.block<4, 1>(a, b + 3) -= vi;
+        Kreg.block<1, 4>(b + 3, a) -= vi.transpose();
+        Greg.block<4, 3>(a, 0) += vi * d.transpose();
+        Greg.row(b + 3) -= d.transpose();
+      }
   }
 
   double rigid_energy() const {
     double e = 0;
-    for (const auto& a : A) {
-      const Eigen::Map<const Vec3> a1(a.data()), a2(a.data() + 3), a3(a.data() + 6);
-      e += std::pow(a1.dot(a2), 2) + std::pow(a1.dot(a3), 2) + std::pow(a2.dot(a3), 2) +
-           std::pow(1 - a1.dot(a1), 2) + std::pow(1 - a2.dot(a2), 2) + std::pow(1 - a3.dot(a3), 2);
-    }
+    for (const Mat3& a : A) e += rot_energy(a);
     return e;
   }
   double reg_energy() const {
@@ -194,13 +236,172 @@ struct DeformationSolver::Impl {
       for (int j : edges[i]) {
         const std::size_t jj = static_cast<std::size_t>(j);
         const Vec3 d = nodes[jj] - nodes[i];
-        const Vec3 r = Eigen::Map<const Mat3>(A[i].data()) * d - d + Eigen::Map<const Vec3>(delta[i].data()) -
-                       Eigen::Map<const Vec3>(delta[jj].data());
-        e += r.squaredNorm();
+        e += (A[i] * d - d + delta[i] - delta[jj]).squaredNorm();
       }
     return e;
   }
+  double energy(const std::vector<Term>& terms, const EnergyWeights& w) const {
+    double fit = 0, conf = 0, scul = 0;
+    for (const Term& t : terms) {
+      const double r2 = (rho_point(t.point) - t.target).squaredNorm();
+      if (t.fit >= 0) {
+        const double ph = phi[static_cast<std::size_t>(t.fit)];
+        fit += t.mult * ph * ph * r2;
+        conf += t.mult * (1.0 - ph * ph) * (1.0 - ph * ph);
+      } else {
+        scul += t.mult * r2;
+      }
+    }
+    return w.alpha * rigid_energy() + w.beta * reg_energy() + w.gamma * fit + w.eta * conf + w.xi * scul;
+  }
+  // Closed-form optimum of gamma phi^2 r^2 + eta (1 - phi^2)^2 for each fitness target.
+  void update_phi(const std::vector<Term>& terms, const EnergyWeights& w) {
+    for (const Term& t : terms) {
+      if (t.fit < 0) continue;
+      const double r2 = (rho_point(t.point) - t.target).squaredNorm();
+      const double u = w.eta > 0 ? std::clamp(1.0 - w.gamma * r2 / (2.0 * w.eta), 0.0, 1.0) : 0.0;
+      phi[static_cast<std::size_t>(t.fit)] = std::sqrt(u);
+    }
+  }
+
+  // One Levenberg-Marquardt step of the structure-aware Gauss-Newton solver
+  // (see the header). Returns the energy after the step (== e0 if every trial
+  // was rejected); counts the linear solves.
+  double lm_step(const std::vector<Term>& terms, const EnergyWeights& w, double e0, int* solves);
+
+  void fold_global(const Eigen::Quaterniond& q, const Vec3& T) {
+    const Mat3 R = q.normalized().toRotationMatrix();
+    for (std::size_t i = 0; i < nodes.size(); ++i) {
+      delta[i] = R * (nodes[i] + delta[i]) + T - nodes[i];
+      A[i] = R * A[i];
+    }
+  }
 };
+
+double DeformationSolver::Impl::lm_step(const std::vector<Term>& terms, const EnergyWeights& w, double e0,
+                                        int* solves) {
+  const int n = static_cast<int>(nodes.size());
+  const int n3 = 3 * n, n4 = 4 * n, n9 = 9 * n;
+  // X from the state.
+  X.resize(n4, 3);
+  for (int i = 0; i < n; ++i) {
+    X.block<3, 3>(4 * i, 0) = A[static_cast<std::size_t>(i)].transpose();
+    X.row(4 * i + 3) = delta[static_cast<std::size_t>(i)].transpose();
+  }
+  // Shared normal matrix K and gradient G of the linear terms.
+  K = w.beta * Kreg;
+  G = w.beta * (Kreg * X - Greg);
+  for (const Term& t : terms) {
+    const double ph = t.fit >= 0 ? phi[static_cast<std::size_t>(t.fit)] : 1.0;
+    const double wt = (t.fit >= 0 ? w.gamma * ph * ph : w.xi) * t.mult;
+    if (!(wt > 0)) continue;
+    const std::size_t k = static_cast<std::size_t>(t.point);
+    const Skin& sk = skins[k];
+    const Vec3& p = points[k];
+    const Vec3 e = rho(sk, p) - t.target;
+    const std::size_t m = sk.node.size();
+    Eigen::Vector4d u[16];
+    for (std::size_t a = 0; a < m && a < 16; ++a) {
+      const Vec3 d = p - nodes[static_cast<std::size_t>(sk.node[a])];
+      u[a] = sk.w[a] * Eigen::Vector4d(d.x(), d.y(), d.z(), 1.0);
+    }
+    for (std::size_t a = 0; a < m && a < 16; ++a) {
+      const int ia = 4 * sk.node[a];
+      G.block<4, 3>(ia, 0) += (wt * u[a]) * e.transpose();
+      for (std::size_t b = 0; b < m && b < 16; ++b) K.block<4, 4>(ia, 4 * sk.node[b]) += (wt * u[a]) * u[b].transpose();
+    }
+  }
+  // E_rigid: per node f (6), J (6 x 9); its Gauss-Newton block alpha J^T J
+  // couples the coordinates of the node's A.
+  std::vector<Eigen::Matrix<double, 9, 9>> B(static_cast<std::size_t>(n));
+  std::vector<Eigen::Matrix<double, 9, 1>> gB(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    Eigen::Matrix<double, 6, 1> f;
+    Eigen::Matrix<double, 6, 9> J;
+    rigid_residuals(A[static_cast<std::size_t>(i)], f, &J);
+    B[static_cast<std::size_t>(i)] = w.alpha * J.transpose() * J;
+    gB[static_cast<std::size_t>(i)] = w.alpha * J.transpose() * f;
+  }
+  // Unknowns: a (9n), index r * 3n + 3 i + c for A_i(r, c); delta (3n), per
+  // coordinate r the n-vector of delta_i(r).
+  auto ia = [n3](int r, int i, int c) { return r * n3 + 3 * i + c; };
+  Eigen::VectorXd gA(n9), dA(n9);
+  Eigen::MatrixXd gd(n, 3);
+  Eigen::VectorXd dd(n);
+  double dmax = 0;
+  for (int i = 0; i < n; ++i) {
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) {
+        gA(ia(r, i, c)) = G(4 * i + c, r) + gB[static_cast<std::size_t>(i)](3 * c + r);
+        dA(ia(r, i, c)) = K(4 * i + c, 4 * i + c) + B[static_cast<std::size_t>(i)](3 * c + r, 3 * c + r);
+        dmax = std::max(dmax, dA(ia(r, i, c)));
+      }
+      gd(i, r) = G(4 * i + 3, r);
+    }
+    dd(i) = K(4 * i + 3, 4 * i + 3);
+    dmax = std::max(dmax, dd(i));
+  }
+  const double floor = 1e-12 * (1.0 + dmax);
+  KAd.resize(n3, n);
+  Eigen::MatrixXd KAA(n3, n3);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      KAA.block<3, 3>(3 * i, 3 * j) = K.block<3, 3>(4 * i, 4 * j);
+      KAd.block<3, 1>(3 * i, j) = K.block<3, 1>(4 * i, 4 * j + 3);
+    }
+  Kdd.resize(n, n);
+
+  const std::vector<Mat3> A0 = A;
+  const std::vector<Vec3> d0 = delta;
+  for (int trial = 0; trial < 8; ++trial) {
+    ++*solves;
+    // Damped translation block, shared by the three coordinates; eliminate it.
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) Kdd(i, j) = K(4 * i + 3, 4 * j + 3);
+    for (int i = 0; i < n; ++i) Kdd(i, i) += lambda * std::max(dd(i), floor) + floor;
+    Eigen::LLT<Eigen::MatrixXd> ldd(Kdd);
+    if (ldd.info() != Eigen::Success) {
+      lambda *= 10;
+      continue;
+    }
+    Z = ldd.solve(KAd.transpose());  // n x 3n
+    S = KAA - KAd * Z;
+    H.setZero(n9, n9);
+    for (int r = 0; r < 3; ++r) H.block(r * n3, r * n3, n3, n3) = S;
+    for (int i = 0; i < n; ++i)
+      for (int k = 0; k < 9; ++k)
+        for (int l = 0; l < 9; ++l)
+          H(ia(k % 3, i, k / 3), ia(l % 3, i, l / 3)) += B[static_cast<std::size_t>(i)](k, l);
+    for (int q = 0; q < n9; ++q) H(q, q) += lambda * std::max(dA(q), floor) + floor;
+    const Eigen::MatrixXd gdz = ldd.solve(gd);  // n x 3
+    rhs.resize(n9);
+    for (int r = 0; r < 3; ++r) rhs.segment(r * n3, n3) = -gA.segment(r * n3, n3) + KAd * gdz.col(r);
+    Eigen::LLT<Eigen::MatrixXd> lh(H);
+    if (lh.info() != Eigen::Success) {
+      lambda *= 10;
+      continue;
+    }
+    sol = lh.solve(rhs);
+    for (int r = 0; r < 3; ++r) {
+      const Eigen::VectorXd ddr = ldd.solve(-gd.col(r) - KAd.transpose() * sol.segment(r * n3, n3));
+      for (int i = 0; i < n; ++i) {
+        for (int c = 0; c < 3; ++c) A[static_cast<std::size_t>(i)](r, c) = A0[static_cast<std::size_t>(i)](r, c) + sol(ia(r, i, c));
+        delta[static_cast<std::size_t>(i)](r) = d0[static_cast<std::size_t>(i)](r) + ddr(i);
+      }
+    }
+    bool finite = true;
+    for (int i = 0; i < n && finite; ++i) finite = A[static_cast<std::size_t>(i)].allFinite() && delta[static_cast<std::size_t>(i)].allFinite();
+    const double e1 = finite ? energy(terms, w) : std::numeric_limits<double>::infinity();
+    if (e1 <= e0) {
+      lambda = std::max(lambda / 3.0, 1e-9);
+      return e1;
+    }
+    A = A0;
+    delta = d0;
+    lambda = std::min(lambda * 8.0, 1e12);
+  }
+  return e0;
+}
 
 DeformationSolver::DeformationSolver() : impl_(std::make_unique<Impl>()) {}
 DeformationSolver::~DeformationSolver() = default;
@@ -237,7 +438,10 @@ void DeformationSolver::set_source(const std::vector<Vec3>& points, const Deform
   }
   std::vector<int> node_ids = subsample(s.points, h);
   while (options.max_nodes > 0 && static_cast<int>(node_ids.size()) > options.max_nodes && h > 0) {
-    h *= 1.25;
+    // Samples lie on strokes over a surface: the node count falls about as
+    // 1 / h^2, so jump most of the way at once (each try is a full pass).
+    const double ratio = static_cast<double>(node_ids.size()) / options.max_nodes;
+    h *= std::max(1.1, 0.95 * std::sqrt(ratio));
     node_ids = subsample(s.points, h);
   }
   s.node_spacing = h;
@@ -253,8 +457,8 @@ void DeformationSolver::set_source(const std::vector<Vec3>& points, const Deform
   s.skins.clear();
   for (const Vec3& p : s.points) s.skins.push_back(s.skin_of(p));
   s.reset();
-  s.problem.reset();  // parameter blocks point into A and delta: rebuilt lazily
-  s.point_blocks.clear();
+  s.build_reg();
+  s.lambda = 1e-4;
 }
 
 void DeformationSolver::reset() { impl_->reset(); }
@@ -269,16 +473,12 @@ void DeformationSolver::set_similarity(const Eigen::Affine3d& M) {
   Mat3 D = Mat3::Identity();
   if ((svd.matrixU() * svd.matrixV().transpose()).determinant() < 0) D(2, 2) = -1;
   const Mat3 R = svd.matrixU() * D * svd.matrixV().transpose();
-  // Normalised units (chi = 0): y_n = s R x_n + (s R chi + t - chi) / L; the
-  // local part q(x) = s x (A_i = s I, delta_i = (s - 1) g_i), then R q + T.
-  const Eigen::Quaterniond q(R);
-  s.quat = {q.x(), q.y(), q.z(), q.w()};
+  // Normalised units (chi = 0): y_n = s R x_n + Tn, Tn = (s R chi + t - chi) / L;
+  // in the nodes: A_i = s R, delta_i = s R g_i + Tn - g_i.
   const Vec3 Tn = (scale * R * s.chi + M.translation() - s.chi) / s.L;
-  s.T = {Tn.x(), Tn.y(), Tn.z()};
   for (std::size_t i = 0; i < s.nodes.size(); ++i) {
-    s.A[i] = {scale, 0, 0, 0, scale, 0, 0, 0, scale};
-    const Vec3 d = (scale - 1.0) * s.nodes[i];
-    s.delta[i] = {d.x(), d.y(), d.z()};
+    s.A[i] = scale * R;
+    s.delta[i] = scale * R * s.nodes[i] + Tn - s.nodes[i];
   }
 }
 
@@ -286,63 +486,72 @@ std::size_t DeformationSolver::point_count() const { return impl_->points.size()
 std::size_t DeformationSolver::node_count() const { return impl_->nodes.size(); }
 const std::vector<Vec3>& DeformationSolver::nodes() const { return impl_->nodes; }
 
-Vec3 DeformationSolver::deformed_point(int i) const {
-  const Impl& s = *impl_;
-  const std::size_t k = static_cast<std::size_t>(i);
-  return s.to_scene(s.global_n(s.skins[k], s.points[k]));
-}
+Vec3 DeformationSolver::deformed_point(int i) const { return impl_->to_scene(impl_->rho_point(i)); }
 
 Vec3 DeformationSolver::deform(const Vec3& p) const {
   const Impl& s = *impl_;
   const Vec3 pn = s.to_norm(p);
-  return s.to_scene(s.global_n(s.skin_of(pn), pn));
+  return s.to_scene(s.rho(s.skin_of(pn), pn));
 }
 
 Mat3 DeformationSolver::jacobian_at(const Vec3& p) const {
   const Impl& s = *impl_;
-  const Skin sk = s.skin_of(s.to_norm(p));
-  Mat3 J = Mat3::Zero();
-  for (std::size_t m = 0; m < sk.node.size(); ++m)
-    J += sk.w[m] * Eigen::Map<const Mat3>(s.A[static_cast<std::size_t>(sk.node[m])].data());
-  if (sk.node.empty()) J = Mat3::Identity();
-  return s.R() * J;
+  return s.jacobian(s.skin_of(s.to_norm(p)));
 }
 
-Mat3 DeformationSolver::point_jacobian(int i) const {
-  const Impl& s = *impl_;
-  const Skin& sk = s.skins.at(static_cast<std::size_t>(i));
-  Mat3 J = Mat3::Zero();
-  for (std::size_t m = 0; m < sk.node.size(); ++m)
-    J += sk.w[m] * Eigen::Map<const Mat3>(s.A[static_cast<std::size_t>(sk.node[m])].data());
-  if (sk.node.empty()) J = Mat3::Identity();
-  return s.R() * J;
-}
+Mat3 DeformationSolver::point_jacobian(int i) const { return impl_->jacobian(impl_->skins.at(static_cast<std::size_t>(i))); }
 
 const std::vector<double>& DeformationSolver::confidences() const { return impl_->phi; }
-Mat3 DeformationSolver::rotation() const { return impl_->R(); }
-Vec3 DeformationSolver::translation() const {
-  // rho(x) = chi + L (R (x - chi)/L + T) in scene units: R (x - chi) + chi + L T.
-  return impl_->L * Eigen::Map<const Vec3>(impl_->T.data());
-}
 Vec3 DeformationSolver::center_of_mass() const { return impl_->chi; }
 
 const std::vector<Mat3>& DeformationSolver::node_affines() const {
-  impl_->affines_cache.clear();
-  for (const auto& a : impl_->A) impl_->affines_cache.push_back(Eigen::Map<const Mat3>(a.data()));
+  impl_->affines_cache = impl_->A;
   return impl_->affines_cache;
 }
 
 std::vector<Vec3> DeformationSolver::node_translations() const {
   std::vector<Vec3> out;
-  for (const auto& d : impl_->delta) out.push_back(impl_->L * Eigen::Map<const Vec3>(d.data()));
+  for (const Vec3& d : impl_->delta) out.push_back(impl_->L * d);
   return out;
 }
+
+double DeformationSolver::energy(const std::vector<PointTarget>& fitness, const std::vector<PointTarget>& sculpt,
+                                 const EnergyWeights& weights, const std::vector<double>& phi) const {
+  Impl& s = *impl_;
+  const int np = static_cast<int>(s.points.size());
+  std::vector<Term> terms;
+  for (std::size_t c = 0; c < fitness.size(); ++c) {
+    if (fitness[c].point < 0 || fitness[c].point >= np || !fitness[c].target.allFinite()) continue;
+    terms.push_back({fitness[c].point, s.to_norm(fitness[c].target), 1.0, static_cast<int>(c)});
+  }
+  for (const PointTarget& t : sculpt)
+    if (t.point >= 0 && t.point < np && t.target.allFinite()) terms.push_back({t.point, s.to_norm(t.target), 1.0, -1});
+  const std::vector<double> saved = s.phi;
+  s.phi.assign(fitness.size(), 1.0);
+  if (phi.size() == fitness.size()) s.phi = phi;
+  else s.update_phi(terms, weights);
+  const double e = s.energy(terms, weights) * s.L * s.L;
+  s.phi = saved;
+  return e;
+}
+
+namespace {
+
+struct ScheduleCallback final : public ceres::IterationCallback {
+  std::function<void()> on_step;
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary& summary) override {
+    if (summary.iteration > 0 && summary.step_is_successful) on_step();
+    return ceres::SOLVER_CONTINUE;
+  }
+};
+
+}  // namespace
 
 DeformationReport DeformationSolver::solve(std::vector<PointTarget> fitness, const std::vector<PointTarget>& sculpt,
                                            const DeformationSolveOptions& options,
                                            const CorrespondenceUpdate& update) {
   Impl& s = *impl_;
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = Clock::now();
   DeformationReport report;
   if (!options.warm_start) s.reset();
   const int np = static_cast<int>(s.points.size());
@@ -352,240 +561,300 @@ DeformationReport DeformationSolver::solve(std::vector<PointTarget> fitness, con
   std::vector<PointTarget> sc;
   for (const PointTarget& t : sculpt)
     if (valid(t)) sc.push_back(t);
+  s.phi.assign(fitness.size(), 1.0);
   if (s.nodes.empty() || (fitness.empty() && sc.empty())) {
-    s.phi.assign(fitness.size(), 1.0);
     report.converged = true;
     return report;
   }
 
-  EnergyWeights w = options.weights;
-  s.sw_alpha = std::sqrt(w.alpha);
-  s.sw_beta = std::sqrt(w.beta);
-  s.sw_gamma = std::sqrt(w.gamma);
-  s.sw_xi = std::sqrt(w.xi);
-  s.phi.assign(fitness.size(), 1.0);
-
-  const bool ref = options.reference;
-  std::unique_ptr<ceres::Problem> ref_problem;  // reference: rebuilt for every solve
-  std::vector<std::array<double, 1>> phi_param;  // reference: phi as parameters
-  if (!ref && !s.problem) s.build_structure();
-  ceres::Problem* problem = s.problem.get();
-  if (!ref) {
-    for (ceres::ResidualBlockId id : s.point_blocks) problem->RemoveResidualBlock(id);
-    s.point_blocks.clear();
-  }
-
   // Representatives of the fitness targets and how many targets each stands for.
-  std::vector<int> rep_of;        // fitness index -> representative slot
-  std::vector<int> rep_target;    // slot -> fitness index
-  std::vector<double> rep_count;  // slot -> multiplicity
-  auto thin = [&]() {
-    rep_of.assign(fitness.size(), -1);
-    rep_target.clear();
-    rep_count.clear();
+  const bool ref = options.reference;
+  std::vector<Term> terms;
+  auto build_terms = [&]() {
+    terms.clear();
     const double cap = options.max_fitness_per_node * static_cast<double>(s.nodes.size());
     if (ref || options.max_fitness_per_node <= 0 || static_cast<double>(fitness.size()) <= cap ||
         !(s.node_spacing > 0)) {
+      for (std::size_t c = 0; c < fitness.size(); ++c)
+        terms.push_back({fitness[c].point, s.to_norm(fitness[c].target), 1.0, static_cast<int>(c)});
+    } else {
+      // One representative per cell of half the node spacing, in the source and
+      // in the target (targets far apart are never merged).
+      const double cell = 0.5 * s.node_spacing;
+      std::map<std::array<long long, 6>, std::size_t> slot;
       for (std::size_t c = 0; c < fitness.size(); ++c) {
-        rep_of[c] = static_cast<int>(c);
-        rep_target.push_back(static_cast<int>(c));
-        rep_count.push_back(1.0);
-      }
-      return;
-    }
-    // One representative per cell of half the node spacing, in the source and
-    // in the target (targets far apart are never merged).
-    const double cell = 0.5 * s.node_spacing;
-    std::map<std::array<long long, 6>, int> slot;
-    for (std::size_t c = 0; c < fitness.size(); ++c) {
-      const Vec3& p = s.points[static_cast<std::size_t>(fitness[c].point)];
-      const Vec3 q = s.to_norm(fitness[c].target);
-      std::array<long long, 6> key;
-      for (int k = 0; k < 3; ++k) {
-        key[static_cast<std::size_t>(k)] = static_cast<long long>(std::floor(p[k] / cell));
-        key[static_cast<std::size_t>(k + 3)] = static_cast<long long>(std::floor(q[k] / cell));
-      }
-      auto it = slot.find(key);
-      if (it == slot.end()) {
-        it = slot.emplace(key, static_cast<int>(rep_target.size())).first;
-        rep_target.push_back(static_cast<int>(c));
-        rep_count.push_back(0.0);
-      }
-      rep_of[c] = it->second;
-      rep_count[static_cast<std::size_t>(it->second)] += 1.0;
-    }
-  };
-  // A point residual: analytic (PointCost, phi read through a pointer) or, in
-  // the reference configuration, autodiff with phi as a parameter block.
-  auto add_point = [&](const PointTarget& t, const double* sw, std::size_t fit_index, bool is_fitness,
-                       double multiplicity) {
-    const Skin& sk = s.skins[static_cast<std::size_t>(t.point)];
-    std::vector<Vec3> g;
-    std::vector<double*> blocks;
-    for (int n : sk.node) {
-      g.push_back(s.nodes[static_cast<std::size_t>(n)]);
-      blocks.push_back(s.A[static_cast<std::size_t>(n)].data());
-      blocks.push_back(s.delta[static_cast<std::size_t>(n)].data());
-    }
-    blocks.push_back(s.quat.data());
-    blocks.push_back(s.T.data());
-    const Vec3 p = s.points[static_cast<std::size_t>(t.point)];
-    const Vec3 target = s.to_norm(t.target);
-    if (!ref) {
-      s.point_blocks.push_back(problem->AddResidualBlock(
-          new detail::PointCost(p, target, sk.w, std::move(g), sw, is_fitness ? &s.phi[fit_index] : nullptr,
-                                multiplicity),
-          nullptr, blocks));
-      return;
-    }
-    auto* f = new ceres::DynamicAutoDiffCostFunction<detail::NaivePoint, 4>(
-        new detail::NaivePoint{p, target, sk.w, g, sw, is_fitness, multiplicity});
-    for (std::size_t m = 0; m < sk.node.size(); ++m) {
-      f->AddParameterBlock(9);
-      f->AddParameterBlock(3);
-    }
-    f->AddParameterBlock(4);
-    f->AddParameterBlock(3);
-    if (is_fitness) {
-      f->AddParameterBlock(1);
-      blocks.push_back(phi_param[fit_index].data());
-    }
-    f->SetNumResiduals(3);
-    problem->AddResidualBlock(f, nullptr, blocks);
-    if (is_fitness) {
-      problem->AddResidualBlock(new ceres::AutoDiffCostFunction<detail::NaiveConf, 1, 1>(
-                                    new detail::NaiveConf{&s.sw_eta, multiplicity}),
-                                nullptr, phi_param[fit_index].data());
-      problem->SetParameterLowerBound(phi_param[fit_index].data(), 0, 0.0);
-      problem->SetParameterUpperBound(phi_param[fit_index].data(), 0, 1.0);
-    }
-  };
-  auto build = [&]() {
-    s.phi.resize(fitness.size(), 1.0);
-    thin();
-    if (ref) {
-      // The naive set-up: a new problem with every residual, autodiff.
-      ref_problem = std::make_unique<ceres::Problem>();
-      problem = ref_problem.get();
-      phi_param.assign(fitness.size(), {1.0});
-      for (std::size_t c = 0; c < fitness.size(); ++c) phi_param[c][0] = s.phi[c];
-      for (std::size_t i = 0; i < s.nodes.size(); ++i) {
-        problem->AddResidualBlock(new ceres::AutoDiffCostFunction<detail::NaiveRigid, 6, 9>(
-                                      new detail::NaiveRigid{&s.sw_alpha}),
-                                  nullptr, s.A[i].data());
-        for (int j : s.edges[i]) {
-          const std::size_t jj = static_cast<std::size_t>(j);
-          problem->AddResidualBlock(new ceres::AutoDiffCostFunction<detail::NaiveReg, 3, 9, 3, 3>(
-                                        new detail::NaiveReg{s.nodes[jj] - s.nodes[i], &s.sw_beta}),
-                                    nullptr, s.A[i].data(), s.delta[i].data(), s.delta[jj].data());
+        const Vec3& p = s.points[static_cast<std::size_t>(fitness[c].point)];
+        const Vec3 q = s.to_norm(fitness[c].target);
+        std::array<long long, 6> key;
+        for (int k = 0; k < 3; ++k) {
+          key[static_cast<std::size_t>(k)] = static_cast<long long>(std::floor(p[k] / cell));
+          key[static_cast<std::size_t>(k + 3)] = static_cast<long long>(std::floor(q[k] / cell));
+        }
+        auto it = slot.find(key);
+        if (it == slot.end()) {
+          slot.emplace(key, terms.size());
+          terms.push_back({fitness[c].point, q, 1.0, static_cast<int>(c)});
+        } else {
+          terms[it->second].mult += 1.0;
         }
       }
-      problem->AddParameterBlock(s.quat.data(), 4, new ceres::EigenQuaternionManifold());
-      problem->AddParameterBlock(s.T.data(), 3);
-    } else {
-      for (ceres::ResidualBlockId id : s.point_blocks) problem->RemoveResidualBlock(id);
-      s.point_blocks.clear();
     }
-    for (std::size_t r = 0; r < rep_target.size(); ++r) {
-      const std::size_t c = static_cast<std::size_t>(rep_target[r]);
-      add_point(fitness[c], &s.sw_gamma, c, true, rep_count[r]);
-    }
-    for (const PointTarget& t : sc) add_point(t, &s.sw_xi, 0, false, 1.0);
+    for (const PointTarget& t : sc) terms.push_back({t.point, s.to_norm(t.target), 1.0, -1});
   };
-  build();
+  build_terms();
+  // A callback may replace the fitness targets: keep phi by index.
+  auto apply_update = [&]() {
+    if (!update) return false;
+    if (!update(*this, fitness)) return false;
+    fitness.erase(std::remove_if(fitness.begin(), fitness.end(), [&](const PointTarget& t) { return !valid(t); }),
+                  fitness.end());
+    s.phi.resize(fitness.size(), 1.0);
+    build_terms();
+    return true;
+  };
 
-  ceres::Solver::Options sopt;
-  if (!ref) {
-    sopt.minimizer_type = ceres::TRUST_REGION;
-    sopt.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
-    sopt.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
-    sopt.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
-    sopt.num_threads = std::max(1, options.num_threads);
-    sopt.max_num_iterations = std::max(1, options.lm_iterations);
-    sopt.function_tolerance = 1e-12;
-    sopt.gradient_tolerance = 1e-14;
-    sopt.parameter_tolerance = 1e-12;
-    sopt.linear_solver_ordering = s.ordering;
+  const EnergyWeights w0 = options.weights;
+  const EnergyWeights wf{final_weight(w0.alpha, options.min_weight), final_weight(w0.beta, options.min_weight),
+                         w0.gamma, final_weight(w0.eta, options.min_weight), w0.xi};
+  EnergyWeights w = w0;
+  auto is_final = [&]() { return w.alpha <= wf.alpha && w.beta <= wf.beta && w.eta <= wf.eta; };
+  // The next weights of the schedule after a step; false when nothing changes.
+  auto lower = [&](bool flat) {
+    if (options.schedule == WeightSchedule::PerStep) {
+      const double f = std::clamp(options.weight_decay, 0.0, 1.0);
+      w.alpha = std::max(wf.alpha, w.alpha * f);
+      w.beta = std::max(wf.beta, w.beta * f);
+      w.eta = std::max(wf.eta, w.eta * f);
+      return true;
+    }
+    if (!flat) return true;
+    bool halved = false;
+    if (w.alpha >= options.min_weight) { w.alpha *= 0.5; halved = true; }
+    if (w.beta >= options.min_weight) { w.beta *= 0.5; halved = true; }
+    if (w.eta >= options.min_weight) { w.eta *= 0.5; halved = true; }
+    return halved;
+  };
+  const double L2 = s.L * s.L;
+
+  if (ref) {
+    // ------------------------------------------------------------ naive reference
+    // Eq. 5 as written: R, T unknowns (the state's global part is already in
+    // the nodes, so they start at identity and are folded back at the end).
+    std::array<double, 4> quat{0, 0, 0, 1};
+    std::array<double, 3> T{0, 0, 0};
+    std::vector<std::array<double, 1>> phi_param(fitness.size(), {1.0});
+    s.sw_alpha = std::sqrt(w.alpha);
+    s.sw_beta = std::sqrt(w.beta);
+    s.sw_gamma = std::sqrt(w.gamma);
+    s.sw_xi = std::sqrt(w.xi);
+    s.sw_eta = std::sqrt(w.eta);
+    auto energy_ref = [&]() {
+      const Eigen::Quaterniond q(quat[3], quat[0], quat[1], quat[2]);
+      const Mat3 R = q.normalized().toRotationMatrix();
+      const Vec3 Tv(T[0], T[1], T[2]);
+      double fit = 0, conf = 0, scul = 0;
+      for (const Term& t : terms) {
+        const double r2 = (R * s.rho_point(t.point) + Tv - t.target).squaredNorm();
+        if (t.fit >= 0) {
+          const double ph = phi_param[static_cast<std::size_t>(t.fit)][0];
+          fit += ph * ph * r2;
+          conf += std::pow(1.0 - ph * ph, 2);
+        } else {
+          scul += r2;
+        }
+      }
+      return w.alpha * s.rigid_energy() + w.beta * s.reg_energy() + w.gamma * fit + w.eta * conf + w.xi * scul;
+    };
+    double prev = energy_ref();
+    for (int it = 0; it < options.max_iterations; ++it) {
+      ceres::Problem problem;
+      for (std::size_t i = 0; i < s.nodes.size(); ++i) {
+        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<detail::NaiveRigid, 6, 9>(new detail::NaiveRigid{&s.sw_alpha}),
+                                 nullptr, s.A[i].data());
+        for (int j : s.edges[i]) {
+          const std::size_t jj = static_cast<std::size_t>(j);
+          problem.AddResidualBlock(new ceres::AutoDiffCostFunction<detail::NaiveReg, 3, 9, 3, 3>(
+                                       new detail::NaiveReg{s.nodes[jj] - s.nodes[i], &s.sw_beta}),
+                                   nullptr, s.A[i].data(), s.delta[i].data(), s.delta[jj].data());
+        }
+      }
+      problem.AddParameterBlock(quat.data(), 4, new ceres::EigenQuaternionManifold());
+      problem.AddParameterBlock(T.data(), 3);
+      for (const Term& t : terms) {
+        const Skin& sk = s.skins[static_cast<std::size_t>(t.point)];
+        std::vector<Vec3> g;
+        std::vector<double*> blocks;
+        for (int n : sk.node) {
+          g.push_back(s.nodes[static_cast<std::size_t>(n)]);
+          blocks.push_back(s.A[static_cast<std::size_t>(n)].data());
+          blocks.push_back(s.delta[static_cast<std::size_t>(n)].data());
+        }
+        blocks.push_back(quat.data());
+        blocks.push_back(T.data());
+        const bool is_fit = t.fit >= 0;
+        auto* f = new ceres::DynamicAutoDiffCostFunction<detail::NaivePoint, 4>(new detail::NaivePoint{
+            s.points[static_cast<std::size_t>(t.point)], t.target, sk.w, g, is_fit ? &s.sw_gamma : &s.sw_xi, is_fit, 1.0});
+        for (std::size_t m = 0; m < sk.node.size(); ++m) {
+          f->AddParameterBlock(9);
+          f->AddParameterBlock(3);
+        }
+        f->AddParameterBlock(4);
+        f->AddParameterBlock(3);
+        if (is_fit) {
+          f->AddParameterBlock(1);
+          blocks.push_back(phi_param[static_cast<std::size_t>(t.fit)].data());
+        }
+        f->SetNumResiduals(3);
+        problem.AddResidualBlock(f, nullptr, blocks);
+        if (is_fit) {
+          double* ph = phi_param[static_cast<std::size_t>(t.fit)].data();
+          problem.AddResidualBlock(
+              new ceres::AutoDiffCostFunction<detail::NaiveConf, 1, 1>(new detail::NaiveConf{&s.sw_eta, 1.0}), nullptr, ph);
+          problem.SetParameterLowerBound(ph, 0, 0.0);
+          problem.SetParameterUpperBound(ph, 0, 1.0);
+        }
+      }
+      ceres::Solver::Options sopt;
+      sopt.logging_type = ceres::SILENT;
+      ceres::Solver::Summary summary;
+      ceres::Solve(sopt, &problem, &summary);
+      report.linear_solves += static_cast<int>(summary.iterations.size());
+      ++report.iterations;
+      const double e = energy_ref();
+      report.energy_before.push_back(prev * L2);
+      report.energy.push_back(e * L2);
+      const bool flat = std::abs(e - prev) < options.relative_tolerance * (1.0 + e);
+      prev = e;
+      if (flat) {
+        bool halved = false;
+        if (w.alpha >= options.min_weight) { w.alpha *= 0.5; halved = true; }
+        if (w.beta >= options.min_weight) { w.beta *= 0.5; halved = true; }
+        if (w.eta >= options.min_weight) { w.eta *= 0.5; halved = true; }
+        if (!halved) {
+          report.converged = true;
+          break;
+        }
+        s.sw_alpha = std::sqrt(w.alpha);
+        s.sw_beta = std::sqrt(w.beta);
+        s.sw_eta = std::sqrt(w.eta);
+        prev = energy_ref();
+      }
+    }
+    for (std::size_t c = 0; c < fitness.size(); ++c) s.phi[c] = phi_param[c][0];
+    s.fold_global(Eigen::Quaterniond(quat[3], quat[0], quat[1], quat[2]), Vec3(T[0], T[1], T[2]));
+    report.final_energy = s.energy(terms, w) * L2;
+    report.solve_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+    return report;
   }
-  sopt.logging_type = ceres::SILENT;
-  sopt.minimizer_progress_to_stdout = false;
 
-  auto residual2 = [&](const PointTarget& t) {
-    const std::size_t k = static_cast<std::size_t>(t.point);
-    return (s.global_n(s.skins[k], s.points[k]) - s.to_norm(t.target)).squaredNorm();
-  };
-  auto energy = [&]() {
-    // The energy the solver minimises: over the representatives, each counted
-    // as many times as the targets it stands for.
-    double fit = 0, conf = 0, scul = 0;
-    for (std::size_t r = 0; r < rep_target.size(); ++r) {
-      const std::size_t c = static_cast<std::size_t>(rep_target[r]);
-      const double ph = ref ? phi_param[c][0] : s.phi[c];
-      fit += rep_count[r] * ph * ph * residual2(fitness[c]);
-      conf += rep_count[r] * std::pow(1.0 - ph * ph, 2);
-    }
-    for (const PointTarget& t : sc) scul += residual2(t);
-    return w.alpha * s.rigid_energy() + w.beta * s.reg_energy() + w.gamma * fit + w.eta * conf + w.xi * scul;
-  };
-
-  // Ceres' timing summary on stderr, for profiling (AUTOSCULPT_DEBUG_SOLVER=1).
-  const bool debug = std::getenv("AUTOSCULPT_DEBUG_SOLVER") != nullptr;
-  s.sw_eta = std::sqrt(w.eta);
-  double prev = energy();
-  for (int it = 0; it < options.max_outer_iterations; ++it) {
-    ceres::Solver::Summary summary;
-    ceres::Solve(sopt, problem, &summary);
-    report.lm_iterations += static_cast<int>(summary.iterations.size());
-    if (debug)
-      std::fprintf(stderr, "solve[%d nodes, %d params, %d blocks]: pre %.2f ms, min %.2f ms (jac %.2f, lin %.2f, res %.2f), post %.2f ms, total %.2f ms, it %zu\n",
-                   static_cast<int>(s.nodes.size()), summary.num_parameters, summary.num_residual_blocks, 1e3 * summary.preprocessor_time_in_seconds, 1e3 * summary.minimizer_time_in_seconds,
-                   1e3 * summary.jacobian_evaluation_time_in_seconds, 1e3 * summary.linear_solver_time_in_seconds,
-                   1e3 * summary.residual_evaluation_time_in_seconds, 1e3 * summary.postprocessor_time_in_seconds,
-                   1e3 * summary.total_time_in_seconds, summary.iterations.size());
-    if (ref) {
-      for (std::size_t c = 0; c < fitness.size(); ++c) s.phi[c] = phi_param[c][0];
-    } else {
-      // Confidences: closed-form optimum of gamma phi^2 r^2 + eta (1 - phi^2)^2.
-      for (std::size_t c = 0; c < fitness.size(); ++c) {
-        const double u = std::clamp(1.0 - w.gamma * residual2(fitness[c]) / (2.0 * w.eta), 0.0, 1.0);
-        s.phi[c] = std::sqrt(u);
-      }
-    }
-    bool changed = false;
-    if (update) {
-      changed = update(*this, fitness);
-      if (changed) {
-        std::vector<double> old_phi = s.phi;
-        fitness.erase(std::remove_if(fitness.begin(), fitness.end(), [&](const PointTarget& t) { return !valid(t); }),
-                      fitness.end());
-        s.phi.assign(fitness.size(), 1.0);
-        for (std::size_t c = 0; c < fitness.size() && c < old_phi.size(); ++c) s.phi[c] = old_phi[c];
-        build();
-      }
-    }
-    const double e = energy();
-    report.energy.push_back(e * s.L * s.L);
-    ++report.outer_iterations;
-    const bool flat = std::abs(e - prev) < options.relative_tolerance * (1.0 + e);
-    prev = e;
-    if (flat && !changed) {
-      bool halved = false;
-      if (w.alpha >= options.min_weight) { w.alpha *= 0.5; halved = true; }
-      if (w.beta >= options.min_weight) { w.beta *= 0.5; halved = true; }
-      if (w.eta >= options.min_weight) { w.eta *= 0.5; halved = true; }
-      if (!halved) {
-        report.converged = true;
-        break;
-      }
+  if (options.backend == DeformationBackend::Ceres) {
+    // ------------------------------------------------------------ Ceres, reduced problem
+    // One Solve per round; the confidences and the weights are updated in an
+    // iteration callback (the cost the trust region compares then changes
+    // between iterations, as it does between the steps of the schedule).
+    double round_energy = std::numeric_limits<double>::infinity();
+    for (int round = 0; round < 20; ++round) {
       s.sw_alpha = std::sqrt(w.alpha);
       s.sw_beta = std::sqrt(w.beta);
-      s.sw_eta = std::sqrt(w.eta);
-      prev = energy();
+      s.sw_gamma = std::sqrt(w.gamma);
+      s.sw_xi = std::sqrt(w.xi);
+      s.update_phi(terms, w);
+      ceres::Problem::Options popt;
+      ceres::Problem problem(popt);
+      for (std::size_t i = 0; i < s.nodes.size(); ++i) {
+        problem.AddResidualBlock(new detail::RigidCost(&s.sw_alpha), nullptr, s.A[i].data());
+        for (int j : s.edges[i]) {
+          const std::size_t jj = static_cast<std::size_t>(j);
+          problem.AddResidualBlock(new detail::RegCost(s.nodes[jj] - s.nodes[i], &s.sw_beta), nullptr, s.A[i].data(),
+                                   s.delta[i].data(), s.delta[jj].data());
+        }
+      }
+      for (const Term& t : terms) {
+        const Skin& sk = s.skins[static_cast<std::size_t>(t.point)];
+        std::vector<Vec3> g;
+        std::vector<double*> blocks;
+        for (int n : sk.node) {
+          g.push_back(s.nodes[static_cast<std::size_t>(n)]);
+          blocks.push_back(s.A[static_cast<std::size_t>(n)].data());
+          blocks.push_back(s.delta[static_cast<std::size_t>(n)].data());
+        }
+        const bool is_fit = t.fit >= 0;
+        problem.AddResidualBlock(new detail::LinearPointCost(s.points[static_cast<std::size_t>(t.point)], t.target, sk.w,
+                                                             std::move(g), is_fit ? &s.sw_gamma : &s.sw_xi,
+                                                             is_fit ? &s.phi[static_cast<std::size_t>(t.fit)] : nullptr, t.mult),
+                                 nullptr, blocks);
+      }
+      bool final_flat = false;
+      double last = s.energy(terms, w);
+      ScheduleCallback cb;
+      cb.on_step = [&]() {
+        const double e = s.energy(terms, w);
+        const bool flat = std::abs(e - last) < options.relative_tolerance * (1.0 + e);
+        report.energy_before.push_back(last * L2);
+        report.energy.push_back(e * L2);
+        ++report.iterations;
+        if (is_final() && flat && std::abs(e - last) < options.convergence_tolerance * (e + 1e-12)) final_flat = true;
+        lower(flat);
+        s.sw_alpha = std::sqrt(w.alpha);
+        s.sw_beta = std::sqrt(w.beta);
+        s.update_phi(terms, w);
+        last = s.energy(terms, w);
+      };
+      ceres::Solver::Options sopt;
+      sopt.minimizer_type = ceres::TRUST_REGION;
+      sopt.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+      sopt.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+      sopt.num_threads = std::max(1, options.num_threads);
+      sopt.max_num_iterations = std::max(1, options.max_iterations);
+      sopt.function_tolerance = 1e-12;
+      sopt.gradient_tolerance = 1e-14;
+      sopt.parameter_tolerance = 1e-12;
+      sopt.update_state_every_iteration = true;
+      sopt.callbacks.push_back(&cb);
+      sopt.logging_type = ceres::SILENT;
+      ceres::Solver::Summary summary;
+      ceres::Solve(sopt, &problem, &summary);
+      report.linear_solves += static_cast<int>(summary.iterations.size());
+      report.converged = final_flat;
+      // Another round while the confidences (updated between rounds too) or
+      // the correspondences still move the minimum.
+      const bool changed = apply_update();
+      s.update_phi(terms, w);
+      const double e = s.energy(terms, w);
+      const bool settled = std::abs(round_energy - e) < options.convergence_tolerance * (e + 1e-12);
+      round_energy = e;
+      if (!changed && (settled || !is_final())) break;
     }
+    s.update_phi(terms, w);
+    report.final_energy = s.energy(terms, w) * L2;
+    report.solve_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+    return report;
   }
-  if (ref) ref_problem.reset();
-  report.final_energy = prev * s.L * s.L;
-  report.solve_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+
+  // -------------------------------------------------------------- Gauss-Newton
+  for (int it = 0; it < options.max_iterations; ++it) {
+    s.update_phi(terms, w);
+    const double e0 = s.energy(terms, w);
+    const double e1 = s.lm_step(terms, w, e0, &report.linear_solves);
+    ++report.iterations;
+    report.energy_before.push_back(e0 * L2);
+    report.energy.push_back(e1 * L2);
+    const bool flat = std::abs(e0 - e1) < options.relative_tolerance * (1.0 + e1);
+    const bool done = flat && std::abs(e0 - e1) < options.convergence_tolerance * (e1 + 1e-12);
+    // The callback runs every update_interval steps, and always after the last one.
+    const bool last = it + 1 == options.max_iterations || (done && is_final());
+    const bool changed = ((it + 1) % std::max(1, options.update_interval) == 0 || last) && apply_update();
+    if (done && !changed && is_final()) {
+      report.converged = true;
+      break;
+    }
+    // PerStep lowers the weights after every step; the paper's schedule only
+    // after a flat step with unchanged correspondences.
+    if (options.schedule == WeightSchedule::PerStep || (flat && !changed)) lower(flat);
+  }
+  s.update_phi(terms, w);
+  report.final_energy = s.energy(terms, w) * L2;
+  report.solve_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
   return report;
 }
 

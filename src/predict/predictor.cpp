@@ -166,7 +166,7 @@ Hints predict(const Session& session, int frame, const PredictOptions& options) 
   if (options.method == "identity") {
     h = predict_identity(target, source);
   } else if (options.method == "semi-causal" || options.method == "causal") {
-    BrushPredictorOptions bo = options.interactive ? BrushPredictorOptions{} : one_shot_predictor_options();
+    BrushPredictorOptions bo;
     bo.similarity.neighbourhood =
         options.method == "causal" ? Neighbourhood::Causal : Neighbourhood::SemiCausal;
     bo.refine = options.refine;

@@ -378,7 +378,7 @@ TEST_CASE("brush predictor: a source stroke without a hint is one F(k) has cover
       syn::FramePair pair = syn::make_frame_pair(co, fo);
       pair.source.index = 0;
       pair.current.index = 1;
-      BrushPredictorOptions o = one_shot_predictor_options();
+      BrushPredictorOptions o;
       o.coverage_fraction = coverage_fraction;
       BrushPredictor bp(o);
       bp.set_source(pair.source);

@@ -76,6 +76,8 @@ TEST_CASE("cost functors' analytic Jacobians match finite differences", "[predic
   // Only tangent directions matter for a unit quaternion: check A, delta, T fully,
   // and the quaternion block through the formula valid on the sphere.
   check_jacobians(pc, {rnd(9), rnd(3), rnd(9), rnd(3), quat, rnd(3)});
+  detail::LinearPointCost lc(Vec3(0.1, 0.2, 0.3), Vec3(1, 0, -1), {0.4, 0.6}, {Vec3(0, 0, 0), Vec3(0.5, 0.1, 0)}, &sw, &phi);
+  check_jacobians(lc, {rnd(9), rnd(3), rnd(9), rnd(3)});
 }
 
 TEST_CASE("a pure rigid motion is recovered to 1e-6 relative", "[predict][deformation]") {
@@ -96,27 +98,92 @@ TEST_CASE("a pure rigid motion is recovered to 1e-6 relative", "[predict][deform
   // Points that were not constrained follow the same motion.
   const Vec3 probe = src[5] + Vec3(0.01, 0.02, -0.01);
   CHECK((solver.deform(probe) - (R * probe + t)).norm() < 1e-5 * diag);
-  CHECK(rep.outer_iterations > 0);
+  CHECK(rep.iterations > 0);
 }
 
-TEST_CASE("the energy never increases across outer iterations", "[predict][deformation]") {
-  const std::vector<Vec3> src = stroke_points(5);
+namespace {
+
+// A bend: only a third of the points constrained, a few targets wrong.
+std::vector<PointTarget> bend_targets(const std::vector<Vec3>& src, bool outliers) {
   std::vector<PointTarget> fit;
-  // A bend: only a third of the points constrained.
   for (std::size_t i = 0; i < src.size(); i += 3) {
     const Vec3& p = src[i];
     const double a = 0.6 * p.x();
-    fit.push_back({static_cast<int>(i), Vec3(std::sin(a) + p.x() * 0.2, p.y() + 0.3 * p.x() * p.x(), p.z())});
+    Vec3 t(std::sin(a) + p.x() * 0.2, p.y() + 0.3 * p.x() * p.x(), p.z());
+    if (outliers && i % 27 == 0) t += Vec3(0.8, -0.5, 0.4);
+    fit.push_back({static_cast<int>(i), t});
   }
+  return fit;
+}
+
+}  // namespace
+
+TEST_CASE("every accepted step lowers the energy, at both schedules and both backends", "[predict][deformation]") {
+  const std::vector<Vec3> src = stroke_points(5);
+  const std::vector<PointTarget> fit = bend_targets(src, true);
+  for (WeightSchedule sched : {WeightSchedule::PerStep, WeightSchedule::WhenFlat}) {
+    for (DeformationBackend backend : {DeformationBackend::GaussNewton, DeformationBackend::Ceres}) {
+      DeformationSolver solver;
+      solver.set_source(src);
+      DeformationSolveOptions o;
+      o.schedule = sched;
+      o.backend = backend;
+      o.max_iterations = sched == WeightSchedule::WhenFlat ? 60 : 12;
+      const DeformationReport rep = solver.solve(fit, {}, o);
+      REQUIRE(rep.energy.size() >= 2);
+      REQUIRE(rep.energy.size() == rep.energy_before.size());
+      if (backend == DeformationBackend::GaussNewton) {
+        // Within a step the weights and confidences are fixed: never up.
+        for (std::size_t i = 0; i < rep.energy.size(); ++i) CHECK(rep.energy[i] <= rep.energy_before[i]);
+      }
+      for (double phi : solver.confidences()) {
+        CHECK(phi >= 0.0);
+        CHECK(phi <= 1.0);
+      }
+      for (std::size_t i = 0; i < src.size(); ++i) CHECK(solver.deformed_point(static_cast<int>(i)).allFinite());
+    }
+  }
+}
+
+TEST_CASE("Gauss-Newton and Ceres reach the same energy on the same problem", "[predict][deformation]") {
+  const std::vector<Vec3> src = stroke_points(7);
+  const std::vector<PointTarget> fit = bend_targets(src, false);
+  // Fixed weights (the paper's final ones), run to convergence by both.
+  DeformationSolveOptions o;
+  o.weights = {0.9765625, 0.78125, 10.0, 0.78125 * 8, 10.0};
+  o.weight_decay = 1.0;
+  o.min_weight = 0.0;
+  o.relative_tolerance = 1e-12;
+  o.convergence_tolerance = 1e-12;
+  o.max_iterations = 200;
+  o.max_fitness_per_node = 0;
+  DeformationSolver gn, cs;
+  gn.set_source(src);
+  cs.set_source(src);
+  o.backend = DeformationBackend::GaussNewton;
+  gn.solve(fit, {}, o);
+  o.backend = DeformationBackend::Ceres;
+  cs.solve(fit, {}, o);
+  const double eg = gn.energy(fit, {}, o.weights), ec = cs.energy(fit, {}, o.weights);
+  INFO("Gauss-Newton " << eg << ", Ceres " << ec);
+  CHECK(std::abs(eg - ec) <= 1e-6 * ec);
+  // And both are a minimum: the identity start is far worse.
+  DeformationSolver id;
+  id.set_source(src);
+  CHECK(id.energy(fit, {}, o.weights) > 2 * eg);
+}
+
+TEST_CASE("a pre-alignment is written into the nodes exactly", "[predict][deformation]") {
+  const std::vector<Vec3> src = stroke_points(4);
   DeformationSolver solver;
   solver.set_source(src);
-  const DeformationReport rep = solver.solve(fit, {});
-  REQUIRE(rep.energy.size() >= 2);
-  for (std::size_t i = 1; i < rep.energy.size(); ++i) CHECK(rep.energy[i] <= rep.energy[i - 1] * (1 + 1e-9) + 1e-12);
-  for (double phi : solver.confidences()) {
-    CHECK(phi >= 0.0);
-    CHECK(phi <= 1.0);
-  }
+  Eigen::Affine3d M = Eigen::Affine3d::Identity();
+  M.linear() = 1.7 * Eigen::AngleAxisd(2.1, Vec3(1, -2, 0.5).normalized()).toRotationMatrix();
+  M.translation() = Vec3(3, -1, 2);
+  solver.set_similarity(M);
+  for (std::size_t i = 0; i < src.size(); ++i)
+    CHECK((solver.deformed_point(static_cast<int>(i)) - M * src[i]).norm() < 1e-12 * 10);
+  CHECK((solver.point_jacobian(3) - M.linear()).norm() < 1e-12 * 10);
 }
 
 TEST_CASE("a scaled scene gives the scaled deformation", "[predict][deformation]") {

@@ -26,7 +26,7 @@ class SculptDocument;
 Keyframe source_for(const Keyframe& source, const Keyframe& target);
 
 struct BrushHintOptions {
-  BrushPredictorOptions predictor;  ///< interactive budget by default
+  BrushPredictorOptions predictor;  ///< the one budget every update uses
 };
 
 /// The across-frame brush hint of a document's current frame F(k), predicted

@@ -33,31 +33,23 @@ namespace autosculpt {
 
 struct BrushPredictorOptions {
   SimilarityOptions similarity;     ///< Neighbourhood::Causal gives the "causal" method
-  /// The deformation graph of refine() / refine = true (the paper's set-up,
-  /// nodes a few sample spacings apart, up to 400).
-  DeformationGraphOptions graph;
-  /// The graph of interactive updates: coarser, so that one LM iteration (a
-  /// sparse Cholesky of 12 unknowns per node) stays within the update budget.
-  DeformationGraphOptions interactive_graph = [] {
+  /// The deformation graph: nodes a few sample spacings apart, at most
+  /// max_nodes (a step's dense solve grows as the cube of the node count).
+  DeformationGraphOptions graph = [] {
     DeformationGraphOptions g;
-    g.max_nodes = 48;
+    g.max_nodes = 32;
     return g;
   }();
-  /// Outer iterations per update: capped for interactive updates. refine() uses
-  /// refine_solve (run to convergence).
-  DeformationSolveOptions interactive_solve = [] {
-    DeformationSolveOptions o;
-    o.max_outer_iterations = 3;
-    o.lm_iterations = 2;
-    o.max_fitness_per_node = 1.5;
-    return o;
-  }();
-  DeformationSolveOptions refine_solve;
+  /// The solve of every update (viewer, tools, CLI alike): the structure-aware
+  /// Gauss-Newton solver with the per-step weight schedule, warm-started.
+  DeformationSolveOptions solve;
+  /// The paper's schedule instead (halve the weights after a flat step), to
+  /// convergence: up to refine_iterations steps (`autosculpt predict --refine`).
   bool refine = false;
-  /// Run the backward ICP pass (paper: yes), with at most this many outer
-  /// iterations in interactive updates (refine: up to 4).
+  int refine_iterations = 80;
+  /// Run the backward ICP pass (paper: yes), with at most this many steps.
   bool backward_pass = true;
-  int interactive_backward_iterations = 1;
+  int backward_iterations = 4;
   /// Use F(k)'s own shape, when it has one, as surface targets.
   bool use_target_shape = true;
   /// A source stroke the matcher paired with F(k) still gets a hint unless at
@@ -71,15 +63,11 @@ struct BrushPredictorOptions {
   double coverage_radius = 1.0;
 };
 
-/// Where the time of the last update went (milliseconds).
-/// Options for a one-shot prediction (predict(), `autosculpt predict`): the
-/// fine graph and a larger budget than interactive updates, since nobody is
-/// waiting stroke by stroke (measured: about 2x the hit rate of the
-/// interactive budget on non-rigid motion, at about 10x its time).
-BrushPredictorOptions one_shot_predictor_options();
-
+/// Where the time of the last update went (milliseconds): stroke matching,
+/// the robust global alignment, the backward pass, the forward pass (surface
+/// targets and the solve), the output (coverage check and hints).
 struct PredictionTimings {
-  double matching = 0, backward = 0, forward = 0, output = 0, total = 0;
+  double matching = 0, alignment = 0, backward = 0, forward = 0, output = 0, total = 0;
 };
 
 class BrushPredictor {

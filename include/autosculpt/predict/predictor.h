@@ -24,12 +24,9 @@ namespace autosculpt {
 
 struct PredictOptions {
   std::string method = "semi-causal";
-  /// Run the optimisation to convergence instead of the capped interactive budget.
+  /// The paper's weight schedule (halve after a flat step) to convergence
+  /// instead of the per-step schedule every update uses (BrushPredictorOptions::refine).
   bool refine = false;
-  /// Use the interactive budget (BrushPredictorOptions' defaults: a coarse
-  /// graph, a few iterations) instead of the one-shot one; what a viewer
-  /// recomputing after every stroke uses.
-  bool interactive = false;
 };
 
 /// The names `method` accepts, in the order `autosculpt predict --help` lists them.
