@@ -3,7 +3,8 @@
 #include <algorithm>
 #include <limits>
 #include <numeric>
-#include <queue>
+#include <cmath>
+#include <functional>
 
 namespace autosculpt {
 
@@ -122,17 +123,43 @@ SurfaceQuery::SurfaceQuery(const TriangleMesh& mesh) : impl_(std::make_unique<Im
 bool SurfaceQuery::empty() const { return impl_->order.empty(); }
 const TriangleMesh& SurfaceQuery::mesh() const { return impl_->mesh; }
 
-SurfacePoint SurfaceQuery::closest(const Vec3& q) const {
+SurfacePoint SurfaceQuery::closest(const Vec3& q) const { return closest(q, -1); }
+
+SurfacePoint SurfaceQuery::closest(const Vec3& q, int hint_triangle) const {
   const Impl& s = *impl_;
   SurfacePoint best;
   if (s.order.empty() || !q.allFinite()) return best;
   double best_d2 = std::numeric_limits<double>::infinity();
+  if (hint_triangle >= 0 && hint_triangle < static_cast<int>(s.mesh.triangles.size())) {
+    // Start from the hint: a tight bound prunes most of the tree. Ties are
+    // still resolved to the smallest triangle index, so the result is closest(q)'s.
+    const auto& tr = s.mesh.triangles[static_cast<std::size_t>(hint_triangle)];
+    Vec3 bc;
+    const Vec3 p = closest_point_on_triangle(q, s.mesh.positions[static_cast<std::size_t>(tr[0])],
+                                             s.mesh.positions[static_cast<std::size_t>(tr[1])],
+                                             s.mesh.positions[static_cast<std::size_t>(tr[2])], &bc);
+    const double pd2 = (p - q).squaredNorm();
+    if (std::isfinite(pd2)) {
+      best_d2 = pd2;
+      best.point = p;
+      best.triangle = hint_triangle;
+      best.barycentric = bc;
+    }
+  }
   using Item = std::pair<double, int>;  // (squared box distance, node)
-  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> heap;
-  heap.push({s.nodes[0].box.squaredExteriorDistance(q), 0});
+  // A min-heap on a buffer reused between the queries of a thread.
+  thread_local std::vector<Item> heap;
+  heap.clear();
+  const auto cmp = std::greater<Item>();
+  auto push = [&](Item it) {
+    heap.push_back(it);
+    std::push_heap(heap.begin(), heap.end(), cmp);
+  };
+  push({s.nodes[0].box.squaredExteriorDistance(q), 0});
   while (!heap.empty()) {
-    const auto [d2, id] = heap.top();
-    heap.pop();
+    std::pop_heap(heap.begin(), heap.end(), cmp);
+    const auto [d2, id] = heap.back();
+    heap.pop_back();
     if (d2 > best_d2) break;
     const Impl::Node& n = s.nodes[static_cast<std::size_t>(id)];
     if (n.left < 0) {
@@ -154,8 +181,8 @@ SurfacePoint SurfaceQuery::closest(const Vec3& q) const {
         }
       }
     } else {
-      heap.push({s.nodes[static_cast<std::size_t>(n.left)].box.squaredExteriorDistance(q), n.left});
-      heap.push({s.nodes[static_cast<std::size_t>(n.right)].box.squaredExteriorDistance(q), n.right});
+      push({s.nodes[static_cast<std::size_t>(n.left)].box.squaredExteriorDistance(q), n.left});
+      push({s.nodes[static_cast<std::size_t>(n.right)].box.squaredExteriorDistance(q), n.right});
     }
   }
   if (best.triangle < 0 || !best.point.allFinite()) return SurfacePoint{};

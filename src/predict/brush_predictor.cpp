@@ -7,6 +7,7 @@
 #include <limits>
 #include <map>
 #include <set>
+#include <cstdlib>
 
 #include "autosculpt/core/error.h"
 #include "autosculpt/core/frame_index.h"
@@ -190,6 +191,12 @@ struct BrushPredictor::Impl {
   Eigen::Affine3d forward_manip = Eigen::Affine3d::Identity();
   bool forward_ready = false;
 
+  // Backward deformation F(k) -> F(k-1), kept while F(k)'s strokes are appended.
+  DeformationSolver backward;
+  std::vector<Vec3> backward_pts;
+  std::vector<int> backward_closest;  // per backward point: its closest source point (ICP)
+  bool backward_ready = false;
+
   // Target frame F(k) surface (rebuilt when its mesh changes).
   std::shared_ptr<const TriangleMesh> tgt_mesh;
   std::unique_ptr<SurfaceQuery> tgt_surface;
@@ -251,6 +258,9 @@ void BrushPredictor::set_source(const Keyframe& source) {
   s.matcher.set_source(s.src_strokes);
   s.forward.set_source(s.src_pts, s.opt.graph);
   s.forward_ready = false;
+  s.backward_ready = false;
+  s.backward_pts.clear();
+  s.backward_closest.clear();
   s.tgt_mesh.reset();
   s.tgt_surface.reset();
 }
@@ -364,13 +374,32 @@ Hints BrushPredictor::predict(const Keyframe& target) {
       if (nn.empty()) return -1;
       return s.src_point[static_cast<std::size_t>(nn[0].stroke)][static_cast<std::size_t>(nn[0].sample)];
     };
-    DeformationSolver backward;
-    std::vector<Vec3> cur_in_src;
-    for (const Vec3& p : cur_pts) cur_in_src.push_back(inv * p);
-    backward.set_source(cur_in_src, s.opt.graph);
+    // The backward graph lives over F(k)'s samples in F(k)'s coordinates and is
+    // kept from update to update: a new stroke's samples are appended (new
+    // nodes where they reach beyond the graph) and the last solution is the
+    // warm start; rebuilt, from the inverse pre-alignment, when F(k)'s earlier
+    // samples changed (another frame, an undo) or the graph outgrew its budget.
+    DeformationSolver& backward = s.backward;
+    const bool appended = s.backward_ready && cur_pts.size() >= s.backward_pts.size() &&
+                          std::equal(s.backward_pts.begin(), s.backward_pts.end(), cur_pts.begin());
+    bool rebuilt = !appended;
+    if (appended && cur_pts.size() > s.backward_pts.size())
+      rebuilt = !backward.add_points(std::vector<Vec3>(cur_pts.begin() + static_cast<long>(s.backward_pts.size()), cur_pts.end()));
+    if (rebuilt) {
+      backward.set_source(cur_pts, s.opt.graph);
+      backward.set_similarity(inv);
+    }
+    s.backward_pts = cur_pts;
+    s.backward_ready = true;
+    // The closest source samples of the samples the last update left there
+    // are still those of the warm state: only the new samples are queried.
+    std::vector<int>& closest = s.backward_closest;
+    const std::size_t known = rebuilt ? 0 : std::min(closest.size(), cur_pts.size());
+    closest.resize(known);
+    for (std::size_t k = known; k < cur_pts.size(); ++k)
+      closest.push_back(closest_source(backward.deformed_point(static_cast<int>(k)), cur_brush[k]));
     // ICP: each current sample's closest source sample of its brush where the
     // backward deformation puts it; a change only when one of them changed.
-    std::vector<int> closest(cur_pts.size(), -1);
     auto icp = [&](const DeformationSolver& solver, std::vector<PointTarget>& targets) {
       bool changed = false;
       for (std::size_t k = 0; k < cur_pts.size(); ++k) {
@@ -385,9 +414,11 @@ Hints BrushPredictor::predict(const Keyframe& target) {
       return true;
     };
     std::vector<PointTarget> bt;
-    icp(backward, bt);
+    for (std::size_t k = 0; k < cur_pts.size(); ++k)
+      if (closest[k] >= 0) bt.push_back({static_cast<int>(k), s.src_pts[static_cast<std::size_t>(closest[k])]});
     DeformationSolveOptions bo = s.opt.solve;
     bo.max_iterations = s.opt.backward_iterations;
+    bo.update_interval = std::max(1, s.opt.backward_iterations - 1);  // and after the last step
     backward.solve(bt, {}, bo, [&](const DeformationSolver& sv, std::vector<PointTarget>& tg) { return icp(sv, tg); });
     // Each current sample's closest source sample after the backward pass
     // (the callback ran after the last step: `closest` is up to date).
@@ -459,10 +490,13 @@ Hints BrushPredictor::predict(const Keyframe& target) {
   fwd.warm_start = true;
   DeformationSolver::CorrespondenceUpdate update;
   if (!surface_prior.empty()) {
-    update = [&](const DeformationSolver& solver, std::vector<PointTarget>& targets) {
-      for (int k : surface_prior) {
-        PointTarget& pt = targets[static_cast<std::size_t>(k)];
-        const SurfacePoint sp = tsurf->closest(solver.deformed_point(pt.point));
+    update = [&, prior_tri = std::vector<int>(surface_prior.size(), -1)](const DeformationSolver& solver,
+                                                                         std::vector<PointTarget>& targets) mutable {
+      for (std::size_t m = 0; m < surface_prior.size(); ++m) {
+        PointTarget& pt = targets[static_cast<std::size_t>(surface_prior[m])];
+        // The point moved little since the last update: its triangle then bounds the search.
+        const SurfacePoint sp = tsurf->closest(solver.deformed_point(pt.point), prior_tri[m]);
+        prior_tri[m] = sp.triangle;
         if (sp.triangle >= 0) pt.target = sp.point;
       }
       return false;  // the residual set is unchanged; only targets moved
@@ -608,8 +642,10 @@ Hints BrushPredictor::predict(const Keyframe& target) {
       // Snap to F(k)'s surface only what the deformation brought near it: a
       // surface far away (F(k) not shaped yet) would only pull hints astray.
       if (src.mode == StrokeMode::Surface) {
+        int tri = -1;  // consecutive samples are near: the last triangle bounds the search
         for (Sample& o : out) {
-          const SurfacePoint sp = tsurf->closest(o.p);
+          const SurfacePoint sp = tsurf->closest(o.p, tri);
+          tri = sp.triangle;
           if (sp.triangle < 0 || sp.distance > 3.0 * o.radius) continue;
           o.p = sp.point;
           o.n = sp.normal;

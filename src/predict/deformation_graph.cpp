@@ -144,6 +144,7 @@ struct DeformationSolver::Impl {
   Eigen::MatrixXd Kreg;
   Eigen::MatrixXd Greg;  // 4n x 3
   double lambda = 1e-4;  // LM damping, kept between solves
+  double nu = 2.0;       // its growth factor after a rejected step
 
   // Workspace of the Gauss-Newton steps.
   Eigen::MatrixXd K, G, Kdd, KAd, Z, S, H, X;
@@ -392,13 +393,31 @@ double DeformationSolver::Impl::lm_step(const std::vector<Term>& terms, const En
     bool finite = true;
     for (int i = 0; i < n && finite; ++i) finite = A[static_cast<std::size_t>(i)].allFinite() && delta[static_cast<std::size_t>(i)].allFinite();
     const double e1 = finite ? energy(terms, w) : std::numeric_limits<double>::infinity();
+    // Gain ratio against the decrease the Gauss-Newton model predicts
+    // (Nielsen's damping update). With E ~ E0 + 2 g.d + d.H.d and
+    // (H + lambda D) d = -g, the model's decrease is -g.d + lambda d.D.d.
+    double gd_dot = 0, dDd = 0;
+    for (int q = 0; q < n9; ++q) {
+      gd_dot -= gA(q) * sol(q);
+      dDd += (lambda * std::max(dA(q), floor) + floor) * sol(q) * sol(q);
+    }
+    for (int r = 0; r < 3; ++r)
+      for (int i = 0; i < n; ++i) {
+        const double di = delta[static_cast<std::size_t>(i)](r) - d0[static_cast<std::size_t>(i)](r);
+        gd_dot += -gd(i, r) * di;
+        dDd += (lambda * std::max(dd(i), floor) + floor) * di * di;
+      }
+    const double predicted = gd_dot + dDd;
     if (e1 <= e0) {
-      lambda = std::max(lambda / 3.0, 1e-9);
+      const double rho_gain = predicted > 0 ? (e0 - e1) / predicted : 1.0;
+      lambda = std::max(lambda * std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * rho_gain - 1.0, 3)), 1e-9);
+      nu = 2.0;
       return e1;
     }
     A = A0;
     delta = d0;
-    lambda = std::min(lambda * 8.0, 1e12);
+    lambda = std::min(lambda * nu, 1e12);
+    nu *= 2.0;
   }
   return e0;
 }
@@ -459,6 +478,47 @@ void DeformationSolver::set_source(const std::vector<Vec3>& points, const Deform
   s.reset();
   s.build_reg();
   s.lambda = 1e-4;
+  s.nu = 2.0;
+}
+
+bool DeformationSolver::add_points(const std::vector<Vec3>& points) {
+  Impl& s = *impl_;
+  for (const Vec3& p : points)
+    if (!p.allFinite()) throw Error("deformation: a source point is not finite");
+  if (points.empty()) return true;
+  if (s.nodes.empty() || !(s.node_spacing > 0)) return false;
+  std::vector<Vec3> added;
+  for (const Vec3& p : points) added.push_back(s.to_norm(p));
+  // New nodes: Poisson-disk over the new points against the old and new nodes.
+  std::vector<Vec3> fresh;
+  for (const Vec3& p : added) {
+    double d = std::numeric_limits<double>::infinity();
+    s.node_index.nearest_one(p, &d);
+    bool near = d < s.node_spacing;
+    for (const Vec3& f : fresh) near = near || (f - p).norm() < s.node_spacing;
+    if (!near) fresh.push_back(p);
+  }
+  const std::size_t total = s.nodes.size() + fresh.size();
+  if (s.gopt.max_nodes > 0 && static_cast<double>(total) > 1.5 * s.gopt.max_nodes) return false;
+  // The new nodes start where the current deformation takes them.
+  for (const Vec3& g : fresh) {
+    const Skin sk = s.skin_of(g);
+    s.A.push_back(s.jacobian(sk));
+    s.delta.push_back(s.rho(sk, g) - g);
+  }
+  s.nodes.insert(s.nodes.end(), fresh.begin(), fresh.end());
+  s.points.insert(s.points.end(), added.begin(), added.end());
+  s.node_index.build(s.nodes);
+  s.edges.assign(s.nodes.size(), {});
+  for (std::size_t i = 0; i < s.nodes.size(); ++i) {
+    const std::vector<int> nn = s.node_index.nearest(s.nodes[i], s.gopt.graph_neighbours + 1);
+    for (int j : nn)
+      if (j != static_cast<int>(i)) s.edges[i].push_back(j);
+  }
+  s.skins.clear();
+  for (const Vec3& p : s.points) s.skins.push_back(s.skin_of(p));
+  s.build_reg();
+  return true;
 }
 
 void DeformationSolver::reset() { impl_->reset(); }

@@ -30,6 +30,29 @@ TEST_CASE("closest points agree with brute force over all triangles", "[mesh][cl
   }
 }
 
+TEST_CASE("a triangle hint gives exactly the point of the plain query", "[mesh][closest_point]") {
+  const TriangleMesh m = make_icosphere(3, 2.0, Vec3(1, 0, 0));
+  SurfaceQuery q(m);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-4, 4);
+  std::uniform_int_distribution<int> tri(-3, static_cast<int>(m.triangles.size()) + 3);  // some out of range
+  int prev = -1;
+  for (int i = 0; i < 500; ++i) {
+    const Vec3 p(u(rng), u(rng), u(rng));
+    const SurfacePoint a = q.closest(p);
+    // A random hint, the previous query's triangle, and the answer itself.
+    for (int hint : {tri(rng), prev, a.triangle}) {
+      const SurfacePoint b = q.closest(p, hint);
+      CHECK(b.triangle == a.triangle);
+      CHECK(b.point == a.point);
+      CHECK(b.barycentric == a.barycentric);
+      CHECK(b.distance == a.distance);
+    }
+    prev = a.triangle;
+  }
+  CHECK(q.closest(Vec3(NAN, 0, 0), 3).triangle == -1);
+}
+
 TEST_CASE("closest point on a triangle covers every Voronoi region", "[mesh][closest_point]") {
   const Vec3 a(0, 0, 0), b(1, 0, 0), c(0, 1, 0);
   Vec3 bc;

@@ -1,10 +1,13 @@
+// Ceres brings glog, whose CHECK would replace Catch's: include it first.
+#include "predict/deformation_costs.h"
+#undef CHECK
 #include <catch2/catch.hpp>
 
 #include <cmath>
 #include <random>
 
+#include "autosculpt/core/error.h"
 #include "autosculpt/predict/deformation_graph.h"
-#include "predict/deformation_costs.h"
 
 using namespace autosculpt;
 
@@ -89,7 +92,13 @@ TEST_CASE("a pure rigid motion is recovered to 1e-6 relative", "[predict][deform
   DeformationSolver solver;
   solver.set_source(src);
   CHECK(solver.node_count() < src.size());
-  const DeformationReport rep = solver.solve(fit, {});
+  // From the identity (no pre-alignment) a 0.9 rad turn takes more steps
+  // than the per-update budget: allow them, the solve stops when converged.
+  DeformationSolveOptions o;
+  o.max_iterations = 40;
+  const DeformationReport rep = solver.solve(fit, {}, o);
+  CHECK(rep.converged);
+  INFO("steps " << rep.iterations << ", final energy " << rep.final_energy);
   double diag = 0;
   for (const Vec3& a : src)
     for (const Vec3& b : src) diag = std::max(diag, (a - b).norm());
@@ -184,6 +193,37 @@ TEST_CASE("a pre-alignment is written into the nodes exactly", "[predict][deform
   for (std::size_t i = 0; i < src.size(); ++i)
     CHECK((solver.deformed_point(static_cast<int>(i)) - M * src[i]).norm() < 1e-12 * 10);
   CHECK((solver.point_jacobian(3) - M.linear()).norm() < 1e-12 * 10);
+}
+
+TEST_CASE("points appended to a graph keep the state and grow it only where needed", "[predict][deformation]") {
+  const std::vector<Vec3> all = stroke_points(12, 8, 20);
+  const std::vector<Vec3> first(all.begin(), all.begin() + 60), more(all.begin() + 60, all.end());
+  DeformationGraphOptions g;
+  g.max_nodes = 40;
+  DeformationSolver solver;
+  solver.set_source(first, g);
+  const std::size_t nodes = solver.node_count();
+  Eigen::Affine3d M = Eigen::Affine3d::Identity();
+  M.linear() = 0.8 * Eigen::AngleAxisd(0.6, Vec3(0, 1, 1).normalized()).toRotationMatrix();
+  M.translation() = Vec3(-2, 1, 0.5);
+  solver.set_similarity(M);
+  REQUIRE(solver.add_points(more));
+  CHECK(solver.point_count() == all.size());
+  CHECK(solver.node_count() > nodes);
+  // The new nodes start at the current (here affine) deformation: every point,
+  // old or new, is still moved by M.
+  for (std::size_t i = 0; i < all.size(); ++i)
+    CHECK((solver.deformed_point(static_cast<int>(i)) - M * all[i]).norm() < 1e-9);
+  // Appending points already covered by nodes adds no node.
+  const std::size_t n2 = solver.node_count();
+  REQUIRE(solver.add_points({all[3], all[70]}));
+  CHECK(solver.node_count() == n2);
+  // A far-away cloud would outgrow the budget: refused, nothing changed.
+  std::vector<Vec3> far;
+  for (int i = 0; i < 400; ++i) far.push_back(Vec3(100 + i, 50, 0));
+  CHECK_FALSE(solver.add_points(far));
+  CHECK(solver.point_count() == all.size() + 2);
+  CHECK_THROWS_AS(solver.add_points({Vec3(NAN, 0, 0)}), Error);
 }
 
 TEST_CASE("a scaled scene gives the scaled deformation", "[predict][deformation]") {

@@ -35,6 +35,10 @@ public:
   /// give triangle == -1. A q so far out that squared distances overflow
   /// (|q| ~ 1e154) gets a surface point, not necessarily the closest.
   SurfacePoint closest(const Vec3& q) const;
+  /// The same point, found faster when `hint_triangle` (e.g. the previous
+  /// query's triangle for a nearby q) is close to it: its distance bounds the
+  /// search from the start. Any hint (or -1) gives exactly closest(q).
+  SurfacePoint closest(const Vec3& q, int hint_triangle) const;
 
 private:
   struct Impl;

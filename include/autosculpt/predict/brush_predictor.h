@@ -37,7 +37,7 @@ struct BrushPredictorOptions {
   /// max_nodes (a step's dense solve grows as the cube of the node count).
   DeformationGraphOptions graph = [] {
     DeformationGraphOptions g;
-    g.max_nodes = 32;
+    g.max_nodes = 24;
     return g;
   }();
   /// The solve of every update (viewer, tools, CLI alike): the structure-aware
@@ -49,7 +49,7 @@ struct BrushPredictorOptions {
   int refine_iterations = 80;
   /// Run the backward ICP pass (paper: yes), with at most this many steps.
   bool backward_pass = true;
-  int backward_iterations = 4;
+  int backward_iterations = 2;
   /// Use F(k)'s own shape, when it has one, as surface targets.
   bool use_target_shape = true;
   /// A source stroke the matcher paired with F(k) still gets a hint unless at

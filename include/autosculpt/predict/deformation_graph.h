@@ -163,6 +163,15 @@ public:
   /// resets the transformations to identity.
   void set_source(const std::vector<Vec3>& points, const DeformationGraphOptions& options = {});
 
+  /// Appends source points (e.g. a new stroke's samples) and keeps the state:
+  /// points farther than the node spacing from every node become new nodes,
+  /// started at the current deformation there (A = its local linear part,
+  /// delta = where it moves the node); skinning, edges and E_reg's part are
+  /// rebuilt. The normalisation stays that of set_source. Returns false (and
+  /// changes nothing) when the nodes would exceed 1.5 max_nodes: call
+  /// set_source over all the points then.
+  bool add_points(const std::vector<Vec3>& points);
+
   /// Called between outer iterations with the current solver: may replace
   /// the fitness targets (e.g. ICP closest points). Return true if changed.
   using CorrespondenceUpdate = std::function<bool(const DeformationSolver&, std::vector<PointTarget>&)>;
