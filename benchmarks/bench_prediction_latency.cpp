@@ -17,6 +17,8 @@
 // "first_ms"), and the mean breakdown (matching, backward pass, forward pass,
 // output). Times are the thread's CPU time (the machine is shared).
 //
+// BM_ColdPredict: predict() on the whole of F(k), as `autosculpt predict` runs it.
+//
 // BM_Update_Reference: the same updates through the naive reference
 // configuration (every sample a graph node, the confidences as Ceres
 // parameters, Ceres' default solver options, automatic differentiation), run
@@ -27,12 +29,16 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
+#include <string>
 #include <ctime>
 #include <memory>
 #include <vector>
 
 #include "autosculpt/core/session.h"
+#include "autosculpt/io/session_io.h"
 #include "autosculpt/predict/brush_predictor.h"
+#include "autosculpt/predict/predictor.h"
 #include "autosculpt/similarity/synthetic.h"
 
 using namespace autosculpt;
@@ -161,12 +167,70 @@ void run_updates(benchmark::State& state, const BrushPredictorOptions& options, 
   state.counters["hints"] = static_cast<double>(hints);
 }
 
+// The scene as a session: F(k-1) with its body mesh, F(k) a copy of it with
+// every stroke of F(k) brushed and the bent body as its own mesh.
+Session scene_session(int n) {
+  const Scene& sc = scene(n);
+  Session session;
+  Keyframe a = sc.source, b = sc.target;
+  a.start.kind = StartShape::Kind::Mesh;
+  a.start.mesh.kind = MeshRef::Kind::Inline;
+  a.start.mesh.mesh = sc.source.current_mesh;
+  // Its final shape given too (as the viewer saves it): no replay on load.
+  a.mesh.kind = MeshRef::Kind::Inline;
+  a.mesh.mesh = sc.source.current_mesh;
+  b.start.kind = StartShape::Kind::Copy;
+  b.start.copy_of = a.index;
+  b.mesh.kind = MeshRef::Kind::Inline;
+  b.mesh.mesh = sc.target.current_mesh;
+  session.frames = {a, b};
+  session.reindex();
+  session.resolve_meshes();
+  return session;
+}
+
 void BM_Update(benchmark::State& state) { run_updates(state, BrushPredictorOptions{}, 1000); }
+
+// A cold prediction as `autosculpt predict` runs it (graph build, matching,
+// solve, output; the file reading and writing are timed by the CLI benchmark
+// in benchmarks/README.md): predict() on the whole frame.
+void BM_ColdPredict(benchmark::State& state) {
+  const Session session = scene_session(static_cast<int>(state.range(0)));
+  std::vector<double> ms;
+  for (auto _ : state) {
+    const double t0 = thread_seconds();
+    const Hints h = predict(session, 1);
+    const double dt = thread_seconds() - t0;
+    benchmark::DoNotOptimize(h.hints.data());
+    ms.push_back(1e3 * dt);
+    state.SetIterationTime(dt);
+  }
+  state.counters["p50_ms"] = percentile(ms, 0.5);
+  state.counters["samples"] = static_cast<double>(scene(static_cast<int>(state.range(0))).samples);
+}
 void BM_Update_Reference(benchmark::State& state) { run_updates(state, reference_options(), 3); }
 
 }  // namespace
 
-BENCHMARK(BM_Update)->Arg(500)->Arg(2000)->Arg(5000)->UseManualTime()->Iterations(3)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Update)->Arg(500)->Arg(2000)->Arg(5000)->Arg(20000)->UseManualTime()->Iterations(3)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ColdPredict)->Arg(500)->Arg(2000)->Arg(5000)->UseManualTime()->Iterations(5)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Update_Reference)->Arg(500)->Arg(2000)->UseManualTime()->Iterations(1)->Unit(benchmark::kMillisecond);
 
-BENCHMARK_MAIN();
+// --write-sessions DIR: also writes the scenes as DIR/scene_<N>.autosculpt.json
+// (for timing `autosculpt predict` as a whole process), then runs as usual.
+int main(int argc, char** argv) {
+  std::vector<char*> args;
+  for (int i = 0; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--write-sessions") == 0 && i + 1 < argc) {
+      const std::string dir = argv[++i];
+      for (int n : {500, 2000, 5000}) write_session(scene_session(n), dir + "/scene_" + std::to_string(n) + ".autosculpt.json");
+      continue;
+    }
+    args.push_back(argv[i]);
+  }
+  int n = static_cast<int>(args.size());
+  benchmark::Initialize(&n, args.data());
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -250,11 +250,9 @@ void BrushPredictor::set_source(const Keyframe& source) {
   for (const Stroke* st : s.src_strokes) rmax = std::max(rmax, st->radius);
   s.scene_length = rms > 0 ? rms : (rmax > 0 ? rmax : 1.0);
   s.src_index = std::make_unique<FrameIndex>(s.source);
-  s.src_surface.reset();
+  s.src_surface.reset();  // built on first use (a surface transfer needs it)
   s.src_closest.assign(s.src_pts.size(), SurfacePoint{});
   s.src_closest_done.assign(s.src_pts.size(), 0);
-  if (s.source.current_mesh && !s.source.current_mesh->empty())
-    s.src_surface = std::make_unique<SurfaceQuery>(*s.source.current_mesh);
   s.matcher.set_source(s.src_strokes);
   s.forward.set_source(s.src_pts, s.opt.graph);
   s.forward_ready = false;
@@ -442,7 +440,9 @@ Hints BrushPredictor::predict(const Keyframe& target) {
   if (tsurf && !strokes_lie_on(*tsurf, cur)) tsurf = nullptr;
   const bool own_shape = s.opt.use_target_shape && tsurf && target.start_mesh &&
                          target.current_mesh != target.start_mesh;
-  const bool transfer = tsurf && s.src_surface && same_topology(s.src_surface->mesh(), tsurf->mesh());
+  const bool has_src_mesh = s.source.current_mesh && !s.source.current_mesh->empty();
+  const bool transfer = tsurf && has_src_mesh && same_topology(*s.source.current_mesh, tsurf->mesh());
+  if (transfer && !s.src_surface) s.src_surface = std::make_unique<SurfaceQuery>(*s.source.current_mesh);
   auto registered = [&](int point, const Vec3& p_mapped, Vec3* out) {
     if (transfer) {
       const SurfacePoint& sp = s.source_closest(point);
