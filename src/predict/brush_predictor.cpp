@@ -14,6 +14,7 @@
 #include "autosculpt/mesh/closest_point.h"
 #include "autosculpt/predict/predictor.h"
 #include "autosculpt/similarity/frame_matcher.h"
+#include "predict/robust_alignment.h"
 
 namespace autosculpt {
 
@@ -27,102 +28,6 @@ bool same_topology(const TriangleMesh& a, const TriangleMesh& b) {
 }
 
 bool affine_equal(const Eigen::Affine3d& a, const Eigen::Affine3d& b) { return a.matrix() == b.matrix(); }
-
-// Weighted similarity (rotation, uniform scale, translation) mapping src to dst
-// (Umeyama). The cross-covariance is nudged towards the identity so that
-// directions the points do not span (a single straight stroke) keep no
-// rotation instead of an arbitrary one.
-Eigen::Affine3d fit_similarity(const std::vector<Vec3>& src, const std::vector<Vec3>& dst, const std::vector<double>& w) {
-  Eigen::Affine3d t = Eigen::Affine3d::Identity();
-  double W = 0;
-  Vec3 cs = Vec3::Zero(), cd = Vec3::Zero();
-  for (std::size_t i = 0; i < src.size(); ++i) {
-    W += w[i];
-    cs += w[i] * src[i];
-    cd += w[i] * dst[i];
-  }
-  if (!(W > 0)) return t;
-  cs /= W;
-  cd /= W;
-  Mat3 H = Mat3::Zero();
-  double var = 0;
-  for (std::size_t i = 0; i < src.size(); ++i) {
-    H += w[i] * (src[i] - cs) * (dst[i] - cd).transpose();
-    var += w[i] * (src[i] - cs).squaredNorm();
-  }
-  H += 1e-3 * (var + 1e-300) * Mat3::Identity();
-  Eigen::JacobiSVD<Mat3> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Mat3 D = Mat3::Identity();
-  if ((svd.matrixV() * svd.matrixU().transpose()).determinant() < 0) D(2, 2) = -1;
-  const Mat3 R = svd.matrixV() * D * svd.matrixU().transpose();
-  double scale = 1.0;
-  if (var > 0) {
-    const double sv = (svd.singularValues().asDiagonal() * D).trace();
-    scale = std::clamp(sv / var, 0.2, 5.0);
-  }
-  t.linear() = scale * R;
-  t.translation() = cd - scale * R * cs;
-  if (!t.matrix().allFinite()) return Eigen::Affine3d::Identity();
-  return t;
-}
-
-// A robust global similarity from point pairs grouped by stroke
-// correspondence: every single correspondence and pair of correspondences
-// proposes a fit, scored by how many points of the other correspondences it
-// explains (a wrongly matched stroke is wrong as a whole), then refined with
-// soft weights. `group[i]` is the correspondence of pair i; `tau` a length.
-Eigen::Affine3d robust_similarity(const std::vector<Vec3>& src, const std::vector<Vec3>& dst,
-                                  const std::vector<int>& group, int groups, double tau,
-                                  std::vector<double>* group_residual) {
-  std::vector<std::vector<int>> members(static_cast<std::size_t>(groups));
-  for (std::size_t i = 0; i < group.size(); ++i) members[static_cast<std::size_t>(group[i])].push_back(static_cast<int>(i));
-  auto residuals = [&](const Eigen::Affine3d& t) {
-    std::vector<double> r(static_cast<std::size_t>(groups), 0.0);
-    for (int k = 0; k < groups; ++k) {
-      const auto& m = members[static_cast<std::size_t>(k)];
-      for (int i : m) r[static_cast<std::size_t>(k)] += (t * src[static_cast<std::size_t>(i)] - dst[static_cast<std::size_t>(i)]).norm();
-      if (!m.empty()) r[static_cast<std::size_t>(k)] /= static_cast<double>(m.size());
-    }
-    return r;
-  };
-  auto score = [&](const std::vector<double>& r) {
-    double sc = 0;
-    for (int k = 0; k < groups; ++k)
-      sc += static_cast<double>(members[static_cast<std::size_t>(k)].size()) * std::exp(-std::pow(r[static_cast<std::size_t>(k)] / tau, 2));
-    return sc;
-  };
-  auto fit_groups = [&](const std::vector<double>& gw) {
-    std::vector<double> w(src.size());
-    for (std::size_t i = 0; i < src.size(); ++i) w[i] = gw[static_cast<std::size_t>(group[i])];
-    return fit_similarity(src, dst, w);
-  };
-  Eigen::Affine3d best = Eigen::Affine3d::Identity();
-  double best_score = score(residuals(best));
-  std::vector<double> gw(static_cast<std::size_t>(groups));
-  int tried = 0;
-  for (int a = 0; a < groups && tried < 300; ++a)
-    for (int b = a; b < groups && tried < 300; ++b, ++tried) {
-      std::fill(gw.begin(), gw.end(), 0.0);
-      gw[static_cast<std::size_t>(a)] = gw[static_cast<std::size_t>(b)] = 1.0;
-      const Eigen::Affine3d t = fit_groups(gw);
-      const double sc = score(residuals(t));
-      if (sc > best_score * (1 + 1e-12)) {
-        best_score = sc;
-        best = t;
-      }
-    }
-  for (int it = 0; it < 4; ++it) {
-    const std::vector<double> r = residuals(best);
-    for (int k = 0; k < groups; ++k) gw[static_cast<std::size_t>(k)] = std::exp(-std::pow(r[static_cast<std::size_t>(k)] / tau, 2));
-    const Eigen::Affine3d t = fit_groups(gw);
-    if (score(residuals(t)) >= best_score) {
-      best_score = score(residuals(t));
-      best = t;
-    }
-  }
-  if (group_residual) *group_residual = residuals(best);
-  return best;
-}
 
 }  // namespace
 
@@ -283,10 +188,11 @@ Hints BrushPredictor::predict(const Keyframe& target) {
       a.push_back(manip * s.src_pts[static_cast<std::size_t>(f.point)]);
       b.push_back(f.target);
     }
-    std::vector<double> gres;
     const double tau = 0.1 * s.scene_length * manip_scale;
-    const Eigen::Affine3d sim = robust_similarity(a, b, fit_group, static_cast<int>(group_of.size()), tau, &gres);
-    align = sim * manip;
+    const detail::RobustAlignmentResult ra =
+        detail::robust_similarity(a, b, fit_group, static_cast<int>(group_of.size()), tau);
+    const std::vector<double>& gres = ra.group_residual;
+    align = ra.transform * manip;
     // Drop correspondences the alignment cannot explain at all.
     std::vector<PointTarget> kept;
     for (std::size_t c = 0; c < fitness.size(); ++c) {

@@ -1,0 +1,208 @@
+#include "predict/robust_alignment.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include <Eigen/SVD>
+
+#include "autosculpt/core/error.h"
+
+namespace autosculpt::detail {
+
+namespace {
+
+// The similarity from the centroids, the cross-covariance H = sum w (x - cs)(y - cd)^T
+// and the source variance var = sum w |x - cs|^2: the part both fits share, so
+// that they agree by construction.
+Eigen::Affine3d similarity_from(const Vec3& cs, const Vec3& cd, Mat3 H, double var) {
+  Eigen::Affine3d t = Eigen::Affine3d::Identity();
+  H += 1e-3 * (var + 1e-300) * Mat3::Identity();
+  Eigen::JacobiSVD<Mat3> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Mat3 D = Mat3::Identity();
+  if ((svd.matrixV() * svd.matrixU().transpose()).determinant() < 0) D(2, 2) = -1;
+  const Mat3 R = svd.matrixV() * D * svd.matrixU().transpose();
+  double scale = 1.0;
+  if (var > 0) {
+    const double sv = (svd.singularValues().asDiagonal() * D).trace();
+    scale = std::clamp(sv / var, 0.2, 5.0);
+  }
+  t.linear() = scale * R;
+  t.translation() = cd - scale * R * cs;
+  if (!t.matrix().allFinite()) return Eigen::Affine3d::Identity();
+  return t;
+}
+
+double sq(double x) { return x * x; }
+
+}  // namespace
+
+void GroupMoments::add(const Vec3& x, const Vec3& y) {
+  w += 1;
+  sx += x;
+  sy += y;
+  sxy += x * y.transpose();
+  sxx += x.squaredNorm();
+  syy += y.squaredNorm();
+}
+
+void GroupMoments::add(const GroupMoments& m, double weight) {
+  w += weight * m.w;
+  sx += weight * m.sx;
+  sy += weight * m.sy;
+  sxy += weight * m.sxy;
+  sxx += weight * m.sxx;
+  syy += weight * m.syy;
+}
+
+GroupMoments moments_of(const std::vector<Vec3>& src, const std::vector<Vec3>& dst) {
+  GroupMoments m;
+  for (std::size_t i = 0; i < src.size() && i < dst.size(); ++i) m.add(src[i], dst[i]);
+  return m;
+}
+
+Eigen::Affine3d fit_similarity(const std::vector<Vec3>& src, const std::vector<Vec3>& dst, const std::vector<double>& w) {
+  double W = 0;
+  Vec3 cs = Vec3::Zero(), cd = Vec3::Zero();
+  for (std::size_t i = 0; i < src.size(); ++i) {
+    W += w[i];
+    cs += w[i] * src[i];
+    cd += w[i] * dst[i];
+  }
+  if (!(W > 0)) return Eigen::Affine3d::Identity();
+  cs /= W;
+  cd /= W;
+  Mat3 H = Mat3::Zero();
+  double var = 0;
+  for (std::size_t i = 0; i < src.size(); ++i) {
+    H += w[i] * (src[i] - cs) * (dst[i] - cd).transpose();
+    var += w[i] * (src[i] - cs).squaredNorm();
+  }
+  return similarity_from(cs, cd, H, var);
+}
+
+Eigen::Affine3d fit_similarity(const GroupMoments& m) {
+  const double W = m.w;
+  if (!(W > 0)) return Eigen::Affine3d::Identity();
+  const Vec3 cs = m.sx / W, cd = m.sy / W;
+  // Differences of sums: below a few ulps of sxx the variance is rounding, and
+  // the points one point (no rotation, no scale to recover).
+  double var = m.sxx - W * cs.squaredNorm();
+  if (!(var > 64 * std::numeric_limits<double>::epsilon() * m.sxx)) {
+    Eigen::Affine3d t = Eigen::Affine3d::Identity();
+    t.translation() = cd - cs;
+    return t.matrix().allFinite() ? t : Eigen::Affine3d::Identity();
+  }
+  const Mat3 H = m.sxy - W * cs * cd.transpose();
+  return similarity_from(cs, cd, H, var);
+}
+
+double rms_residual(const GroupMoments& m, const Eigen::Affine3d& t) {
+  if (!(m.w > 0)) return 0.0;
+  const Mat3 L = t.linear();
+  const Vec3 tr = t.translation();
+  // sum |L x + t - y|^2 with L^T L = s^2 I.
+  const double s2 = (L.transpose() * L).trace() / 3.0;
+  const double e = s2 * m.sxx + m.syy + m.w * tr.squaredNorm() + 2.0 * tr.dot(L * m.sx) - 2.0 * tr.dot(m.sy) -
+                   2.0 * (L * m.sxy).trace();
+  return std::sqrt(std::max(0.0, e / m.w));
+}
+
+RobustAlignmentResult robust_similarity(const std::vector<Vec3>& src, const std::vector<Vec3>& dst,
+                                        const std::vector<int>& group, int groups, double tau) {
+  if (src.size() != dst.size() || src.size() != group.size())
+    throw Error("robust_similarity: " + std::to_string(src.size()) + " source points, " + std::to_string(dst.size()) +
+                " targets and " + std::to_string(group.size()) + " group labels");
+  groups = std::max(groups, 0);
+  const std::size_t G = static_cast<std::size_t>(groups);
+  auto usable = [&](std::size_t i) {
+    return group[i] >= 0 && group[i] < groups && src[i].allFinite() && dst[i].allFinite();
+  };
+
+  // Moments about the centroids of all usable pairs, so that the differences
+  // of sums in the fit and the residuals lose no more than the spread allows.
+  Vec3 x0 = Vec3::Zero(), y0 = Vec3::Zero();
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < src.size(); ++i)
+    if (usable(i)) {
+      x0 += src[i];
+      y0 += dst[i];
+      ++n;
+    }
+  if (n > 0) {
+    x0 /= static_cast<double>(n);
+    y0 /= static_cast<double>(n);
+  }
+  std::vector<GroupMoments> gm(G);
+  for (std::size_t i = 0; i < src.size(); ++i)
+    if (usable(i)) gm[static_cast<std::size_t>(group[i])].add(src[i] - x0, dst[i] - y0);
+
+  // In the centred coordinates a map T x = L x + t reads L x' + (t + L x0 - y0).
+  auto centred = [&](const Eigen::Affine3d& t) {
+    Eigen::Affine3d c = t;
+    c.translation() = t.translation() + t.linear() * x0 - y0;
+    return c;
+  };
+  auto uncentred = [&](const Eigen::Affine3d& c) {
+    Eigen::Affine3d t = c;
+    t.translation() = c.translation() - c.linear() * x0 + y0;
+    return t;
+  };
+  std::vector<double> r(G);
+  auto residuals = [&](const Eigen::Affine3d& c) {
+    for (std::size_t k = 0; k < G; ++k) r[k] = rms_residual(gm[k], c);
+  };
+  auto score = [&](const Eigen::Affine3d& c) {
+    residuals(c);
+    double sc = 0;
+    for (std::size_t k = 0; k < G; ++k) sc += gm[k].w * std::exp(-sq(r[k] / tau));
+    return sc;
+  };
+
+  Eigen::Affine3d best = centred(Eigen::Affine3d::Identity());
+  if (tau > 0 && std::isfinite(tau)) {
+    double best_score = score(best);
+    int tried = 0;
+    for (int a = 0; a < groups && tried < 300; ++a)
+      for (int b = a; b < groups && tried < 300; ++b, ++tried) {
+        GroupMoments m = gm[static_cast<std::size_t>(a)];
+        if (b != a) m.add(gm[static_cast<std::size_t>(b)]);
+        const Eigen::Affine3d c = fit_similarity(m);
+        const double sc = score(c);
+        if (sc > best_score * (1 + 1e-12)) {
+          best_score = sc;
+          best = c;
+        }
+      }
+    for (int it = 0; it < 4; ++it) {
+      residuals(best);
+      GroupMoments m;
+      for (std::size_t k = 0; k < G; ++k) m.add(gm[k], std::exp(-sq(r[k] / tau)));
+      const Eigen::Affine3d c = fit_similarity(m);
+      const double sc = score(c);
+      if (sc >= best_score) {
+        best_score = sc;
+        best = c;
+      }
+    }
+  }
+
+  RobustAlignmentResult out;
+  out.transform = uncentred(best);
+  if (!out.transform.matrix().allFinite()) out.transform = Eigen::Affine3d::Identity();
+  out.group_residual.assign(G, 0.0);
+  std::vector<double> count(G, 0.0);
+  for (std::size_t i = 0; i < src.size(); ++i) {
+    if (group[i] < 0 || group[i] >= groups) continue;
+    const std::size_t k = static_cast<std::size_t>(group[i]);
+    out.group_residual[k] += usable(i) ? (out.transform * src[i] - dst[i]).norm()
+                                       : std::numeric_limits<double>::infinity();
+    count[k] += 1;
+  }
+  for (std::size_t k = 0; k < G; ++k)
+    if (count[k] > 0) out.group_residual[k] /= count[k];
+  return out;
+}
+
+}  // namespace autosculpt::detail
