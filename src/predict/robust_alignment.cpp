@@ -36,6 +36,22 @@ Eigen::Affine3d similarity_from(const Vec3& cs, const Vec3& cd, Mat3 H, double v
 
 double sq(double x) { return x * x; }
 
+// The RMS residual of a group under T x = L x + t, with what depends on T
+// alone computed once: sum |L x + t - y|^2 = s^2 sxx + syy + w |t|^2
+// + 2 t.(L sx) - 2 t.sy - 2 trace(L sxy), L^T L = s^2 I.
+struct Residual {
+  Mat3 L;
+  Vec3 t;
+  double s2, tt;
+  explicit Residual(const Eigen::Affine3d& T)
+      : L(T.linear()), t(T.translation()), s2(L.squaredNorm() / 3.0), tt(t.squaredNorm()) {}
+  double operator()(const GroupMoments& m) const {
+    if (!(m.w > 0)) return 0.0;
+    const double e = s2 * m.sxx + m.syy + m.w * tt + 2.0 * t.dot(L * m.sx - m.sy) - 2.0 * (L * m.sxy).trace();
+    return std::sqrt(std::max(0.0, e / m.w));
+  }
+};
+
 }  // namespace
 
 void GroupMoments::add(const Vec3& x, const Vec3& y) {
@@ -99,14 +115,7 @@ Eigen::Affine3d fit_similarity(const GroupMoments& m) {
 }
 
 double rms_residual(const GroupMoments& m, const Eigen::Affine3d& t) {
-  if (!(m.w > 0)) return 0.0;
-  const Mat3 L = t.linear();
-  const Vec3 tr = t.translation();
-  // sum |L x + t - y|^2 with L^T L = s^2 I.
-  const double s2 = (L.transpose() * L).trace() / 3.0;
-  const double e = s2 * m.sxx + m.syy + m.w * tr.squaredNorm() + 2.0 * tr.dot(L * m.sx) - 2.0 * tr.dot(m.sy) -
-                   2.0 * (L * m.sxy).trace();
-  return std::sqrt(std::max(0.0, e / m.w));
+  return Residual(t)(m);
 }
 
 RobustAlignmentResult robust_similarity(const std::vector<Vec3>& src, const std::vector<Vec3>& dst,
@@ -151,7 +160,8 @@ RobustAlignmentResult robust_similarity(const std::vector<Vec3>& src, const std:
   };
   std::vector<double> r(G);
   auto residuals = [&](const Eigen::Affine3d& c) {
-    for (std::size_t k = 0; k < G; ++k) r[k] = rms_residual(gm[k], c);
+    const Residual res(c);
+    for (std::size_t k = 0; k < G; ++k) r[k] = res(gm[k]);
   };
   auto score = [&](const Eigen::Affine3d& c) {
     residuals(c);
