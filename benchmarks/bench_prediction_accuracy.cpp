@@ -5,20 +5,32 @@
 // body's motion; a hint is a hit when its mean distance to the truth (both
 // resampled by arc length) is within 2% of the bounding-box diagonal.
 //
-//   build/bin/bench_prediction_accuracy [--quick] > table.md
+//   build/bin/bench_prediction_accuracy [--quick] [--replay] > table.md
 //
 // Prints one markdown table per motion family: per method, the hit rate and
 // the median error (% of the diagonal), plus the best rigid motion fitted to
 // the true correspondences as a reference row.
+//
+// Default (cold): one predict(session, 1) per frame pair, with all of F(k)'s
+// strokes brushed. --replay ("semi-causal replay" row): the frame pairs as a
+// viewer updates them, one warm BrushPredictor fed F(k)'s strokes one at a
+// time in their brushing order, predict() after each (what
+// bench_prediction_latency.cpp times), with predict()'s options for the
+// default method. The table scores the last update (all strokes brushed) as
+// the cold mode does; below it, the mean over the updates after the first of
+// each update's hit rate on the source strokes not re-brushed yet at that
+// update (per pair.truth).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <map>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include "autosculpt/core/session.h"
+#include "autosculpt/predict/brush_predictor.h"
 #include "autosculpt/predict/predictor.h"
 #include "autosculpt/similarity/synthetic.h"
 
@@ -114,16 +126,17 @@ struct Variant {
 int main(int argc, char** argv) {
   // --quick: one seed; --variant TEXT / --motion NAME / --method TEXT: only the
   // variants (columns) and motions (tables) containing TEXT; --method NAME: that row only.
-  bool quick = false;
+  bool quick = false, replay = false;
   std::string only_variant, only_motion, only_method;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--quick") quick = true;
+    else if (a == "--replay") replay = true;
     else if (a == "--variant" && i + 1 < argc) only_variant = argv[++i];
     else if (a == "--motion" && i + 1 < argc) only_motion = argv[++i];
     else if (a == "--method" && i + 1 < argc) only_method = argv[++i];
     else {
-      std::fprintf(stderr, "usage: bench_prediction_accuracy [--quick] [--variant TEXT] [--motion NAME] [--method NAME]\n");
+      std::fprintf(stderr, "usage: bench_prediction_accuracy [--quick] [--replay] [--variant TEXT] [--motion NAME] [--method NAME]\n");
       return 2;
     }
   }
@@ -139,6 +152,7 @@ int main(int argc, char** argv) {
                                             syn::Motion::Growth, syn::Motion::Wave};
   std::vector<std::string> methods = {"semi-causal", "semi-causal --refine", "semi-causal interactive", "causal", "identity",
                                             "rigid fit to truth (reference)"};
+  if (replay) methods = {"semi-causal replay"};
   const int seeds = quick ? 1 : 3;
   auto keep = [](auto& v, const std::string& text, auto name) {
     if (text.empty()) return;
@@ -157,6 +171,7 @@ int main(int argc, char** argv) {
   for (syn::Motion m : motions) {
     std::map<std::string, std::map<std::string, Tally>> table;  // method -> variant -> tally
     std::map<std::string, std::pair<int, int>> table_repeat;    // method -> (brushed strokes, hinted anyway)
+    std::map<std::string, std::pair<double, int>> replay_rate;  // variant -> (sum of update hit rates, updates)
     for (const Variant& v : variants) {
       for (int seed = 1; seed <= seeds; ++seed) {
         syn::CreatureOptions co;
@@ -231,16 +246,59 @@ int main(int argc, char** argv) {
             }
             continue;
           }
-          PredictOptions po;
-          po.method = method;
-          if (method == "semi-causal --refine") {
-            po.method = "semi-causal";
-            po.refine = true;
-          } else if (method == "semi-causal interactive") {
-            po.method = "semi-causal";
-            po.interactive = true;
+          auto error_pct = [&](std::size_t j, const std::map<StrokeId, const StrokeHint*>& by_source) {
+            auto it = by_source.find(src[j]->id);
+            // A missing hint for an unbrushed stroke counts as a miss.
+            return it == by_source.end() ? 100.0 : 100.0 * stroke_distance(positions(it->second->samples), truth[j]) / diag;
+          };
+          Hints h;
+          if (method == "semi-causal replay") {
+            const Keyframe& full = session.frames[1];
+            // predict()'s options for its default method ("semi-causal", not
+            // interactive, not refined), as predictor.cpp sets them up: it
+            // exposes no function that returns them.
+            BrushPredictorOptions bo = one_shot_predictor_options();
+            bo.similarity.neighbourhood = Neighbourhood::SemiCausal;
+            bo.refine = false;
+            BrushPredictor bp(bo);
+            bp.set_source(source_as_seen_by(session.frames[0], full));
+            Keyframe target = full;
+            target.operations.clear();
+            std::vector<char> done(src.size(), 0);  // re-brushed by the strokes so far
+            int update = 0;
+            std::size_t stroke = 0;  // position among full.strokes(), the index of pair.truth
+            for (const Operation& op : full.operations) {
+              target.operations.push_back(op);
+              if (!std::holds_alternative<Stroke>(op)) continue;
+              if (stroke < pair.truth.size())
+                for (int j : pair.truth[stroke]) done[static_cast<std::size_t>(j)] = 1;
+              ++stroke;
+              h = bp.predict(target);
+              if (++update == 1) continue;
+              std::map<StrokeId, const StrokeHint*> by_source;
+              for (const StrokeHint& hint : h.hints) by_source[hint.source] = &hint;
+              int n = 0, hits = 0;
+              for (std::size_t j = 0; j < src.size(); ++j) {
+                if (done[j]) continue;
+                ++n;
+                hits += error_pct(j, by_source) <= 2.0;
+              }
+              if (n == 0) continue;
+              replay_rate[v.name].first += static_cast<double>(hits) / n;
+              ++replay_rate[v.name].second;
+            }
+          } else {
+            PredictOptions po;
+            po.method = method;
+            if (method == "semi-causal --refine") {
+              po.method = "semi-causal";
+              po.refine = true;
+            } else if (method == "semi-causal interactive") {
+              po.method = "semi-causal";
+              po.interactive = true;
+            }
+            h = predict(session, 1, po);
           }
-          const Hints h = predict(session, 1, po);
           std::map<StrokeId, const StrokeHint*> by_source;
           for (const StrokeHint& hint : h.hints) by_source[hint.source] = &hint;
           for (std::size_t j = 0; j < src.size(); ++j) {
@@ -250,9 +308,7 @@ int main(int argc, char** argv) {
               table_repeat[method].second += by_source.count(src[j]->id) ? 1 : 0;
               continue;
             }
-            auto it = by_source.find(src[j]->id);
-            // A missing hint for an unbrushed stroke counts as a miss.
-            tally.add(it == by_source.end() ? 100.0 : 100.0 * stroke_distance(positions(it->second->samples), truth[j]) / diag);
+            tally.add(error_pct(j, by_source));
           }
         }
       }
@@ -279,7 +335,21 @@ int main(int argc, char** argv) {
       const auto& r = table_repeat[method];
       if (r.first > 0) std::printf(" %s %.0f%%;", method.c_str(), 100.0 * r.second / r.first);
     }
-    std::printf("\n\n");
+    std::printf("\n");
+    if (replay) {
+      double sum = 0;
+      int n = 0;
+      for (const auto& [name, r] : replay_rate) sum += r.first, n += r.second;
+      std::printf("\nReplay, mean hit rate over the updates after the first (share of the then-unbrushed strokes\n"
+                  "hinted within 2%%): all variants %.0f%% (%d updates);",
+                  n ? 100.0 * sum / n : 0.0, n);
+      for (const Variant& v : variants) {
+        const auto& r = replay_rate[v.name];
+        if (r.second > 0) std::printf(" %s %.0f%%;", v.name, 100.0 * r.first / r.second);
+      }
+      std::printf("\n");
+    }
+    std::printf("\n");
     std::fflush(stdout);
   }
   return 0;
