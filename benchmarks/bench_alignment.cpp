@@ -6,7 +6,8 @@
 //   build/bin/bench_alignment [--benchmark_filter=...]
 //
 // BM_Moments: detail::robust_similarity (per-group moments, O(1) fit and
-// O(groups) score per candidate). BM_PerPoint: the version it replaced, kept
+// O(groups) ranking per candidate, then a few O(points) passes: the 8 best
+// rescored exactly, the refinements). BM_PerPoint: the version it replaced, kept
 // below as the baseline (every candidate fitted and scored over all points,
 // O(groups^2 points)), run in the same process so that the speed-up is a ratio.
 // Both at 20, 40 and 80 groups (candidates capped at 300 in both). Times are

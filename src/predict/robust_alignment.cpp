@@ -36,6 +36,9 @@ Eigen::Affine3d similarity_from(const Vec3& cs, const Vec3& cd, Mat3 H, double v
 
 double sq(double x) { return x * x; }
 
+// Candidates rescored by their exact mean-residual score after the RMS ranking.
+constexpr std::size_t kRescored = 8;
+
 // The RMS residual of a group under T x = L x + t, with what depends on T
 // alone computed once: sum |L x + t - y|^2 = s^2 sxx + syy + w |t|^2
 // + 2 t.(L sx) - 2 t.sy - 2 trace(L sxy), L^T L = s^2 I.
@@ -159,42 +162,75 @@ RobustAlignmentResult robust_similarity(const std::vector<Vec3>& src, const std:
     return t;
   };
   std::vector<double> r(G);
-  auto residuals = [&](const Eigen::Affine3d& c) {
-    const Residual res(c);
-    for (std::size_t k = 0; k < G; ++k) r[k] = res(gm[k]);
-  };
-  auto score = [&](const Eigen::Affine3d& c) {
-    residuals(c);
+  auto score_of_r = [&]() {
     double sc = 0;
     for (std::size_t k = 0; k < G; ++k) sc += gm[k].w * std::exp(-sq(r[k] / tau));
     return sc;
   };
+  auto rms_score = [&](const Eigen::Affine3d& c) {
+    const Residual res(c);
+    for (std::size_t k = 0; k < G; ++k) r[k] = res(gm[k]);
+    return score_of_r();
+  };
+  // The exact mean residual per group, O(points); in uncentred coordinates.
+  auto mean_residuals = [&](const Eigen::Affine3d& t) {
+    std::fill(r.begin(), r.end(), 0.0);
+    for (std::size_t i = 0; i < src.size(); ++i)
+      if (usable(i)) r[static_cast<std::size_t>(group[i])] += (t * src[i] - dst[i]).norm();
+    for (std::size_t k = 0; k < G; ++k)
+      if (gm[k].w > 0) r[k] /= gm[k].w;
+  };
+  auto mean_score = [&](const Eigen::Affine3d& c) {
+    mean_residuals(uncentred(c));
+    return score_of_r();
+  };
 
   Eigen::Affine3d best = centred(Eigen::Affine3d::Identity());
   if (tau > 0 && std::isfinite(tau)) {
-    double best_score = score(best);
+    // Rank the candidates by their RMS score, O(groups) each.
+    struct Candidate {
+      double score;
+      int order;
+      Eigen::Affine3d c;
+    };
+    std::vector<Candidate> cands;
     int tried = 0;
     for (int a = 0; a < groups && tried < 300; ++a)
       for (int b = a; b < groups && tried < 300; ++b, ++tried) {
         GroupMoments m = gm[static_cast<std::size_t>(a)];
         if (b != a) m.add(gm[static_cast<std::size_t>(b)]);
         const Eigen::Affine3d c = fit_similarity(m);
-        const double sc = score(c);
-        if (sc > best_score * (1 + 1e-12)) {
-          best_score = sc;
-          best = c;
-        }
+        cands.push_back({rms_score(c), tried, c});
       }
-    for (int it = 0; it < 4; ++it) {
-      residuals(best);
-      GroupMoments m;
-      for (std::size_t k = 0; k < G; ++k) m.add(gm[k], std::exp(-sq(r[k] / tau)));
-      const Eigen::Affine3d c = fit_similarity(m);
-      const double sc = score(c);
-      if (sc >= best_score) {
+    const std::size_t K = std::min<std::size_t>(kRescored, cands.size());
+    std::partial_sort(cands.begin(), cands.begin() + static_cast<long>(K), cands.end(),
+                      [](const Candidate& p, const Candidate& q) {
+                        return p.score > q.score || (p.score == q.score && p.order < q.order);
+                      });
+    // The best few by their exact mean-residual score, in enumeration order
+    // (the first of near-ties wins, as before).
+    std::sort(cands.begin(), cands.begin() + static_cast<long>(K),
+              [](const Candidate& p, const Candidate& q) { return p.order < q.order; });
+    double best_score = mean_score(best);
+    std::vector<double> best_r = r;
+    for (std::size_t i = 0; i < K; ++i) {
+      const double sc = mean_score(cands[i].c);
+      if (sc > best_score * (1 + 1e-12)) {
         best_score = sc;
-        best = c;
+        best = cands[i].c;
+        best_r = r;
       }
+    }
+    // Soft-reweighted refits; once one is rejected the next would repeat it.
+    for (int it = 0; it < 4; ++it) {
+      GroupMoments m;
+      for (std::size_t k = 0; k < G; ++k) m.add(gm[k], std::exp(-sq(best_r[k] / tau)));
+      const Eigen::Affine3d c = fit_similarity(m);
+      const double sc = mean_score(c);
+      if (!(sc >= best_score)) break;
+      best_score = sc;
+      best = c;
+      best_r = r;
     }
   }
 

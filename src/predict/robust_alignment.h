@@ -63,27 +63,41 @@ struct RobustAlignmentResult {
 
 /// A robust similarity from point pairs grouped by stroke correspondence (a
 /// wrongly matched stroke is wrong as a whole). `tau` > 0 is a length (the
-/// predictor uses 0.1 of the scene length).
+/// predictor uses 0.1 of the scene length). With r_k(T) a residual of group k
+/// under T and w_k its pair count, a similarity's score is
+///   score(T) = sum_k w_k exp(-(r_k(T) / tau)^2).
 ///
 ///  1. The moments of each group (GroupMoments), once.
 ///  2. Candidates, in the order a = 0..groups-1, b = a..groups-1, at most 300:
 ///     the similarity fitted (fit_similarity(GroupMoments)) to group a alone
-///     (b = a) or to groups a and b, scored by
-///       score(T) = sum_k w_k exp(-(r_k(T) / tau)^2),
-///     w_k the group's pair count and r_k its RMS residual under T
-///     (rms_residual). The identity is the initial best; a candidate replaces
-///     it when its score is higher by a factor 1 + 1e-12.
-///  3. Four refinements: the fit to all groups weighted by exp(-(r_k / tau)^2)
-///     under the current best, kept when it scores at least as high.
-///  4. group_residual: the exact per-pair mean residual per group under the result.
+///     (b = a) or to groups a and b, ranked by their score with r_k the RMS
+///     residual (rms_residual), O(groups) each.
+///  3. The 8 best ranked, in enumeration order, rescored with r_k the exact
+///     mean residual |T x - y| of the group (O(points) each); the identity is
+///     the initial best, a candidate replaces it when its score is higher by a
+///     factor 1 + 1e-12.
+///  4. Up to four refinements: the fit (from the moments) to all groups
+///     weighted by exp(-(r_k / tau)^2) under the current best, kept when its
+///     exact score is at least as high (a rejected refit would repeat).
+///  5. group_residual: the exact mean residual per group under the result.
 ///
-/// Departure from the first version (per-point fits and scores): scoring and
-/// the refinement weights use the RMS residual of a group, not its mean
-/// residual (RMS >= mean; equal when all the group's residuals are equal), so
-/// that a candidate costs O(groups) instead of O(points).
+/// Departure from the first version (every candidate fitted and scored over
+/// all points): candidates are ranked by the RMS residual of each group, not
+/// its mean residual (RMS >= mean; equal when all the group's residuals are
+/// equal). Why the 8 best are rescored by the exact mean: ranking and choosing
+/// by the RMS alone (every step from moments) turned the bend rows of
+/// bench_prediction_accuracy --quick --method semi-causal from 76% to 53% of
+/// the hints within 2% (split 88 -> 0%, merged 88 -> 0%, noisy 75 -> 6%): on a
+/// non-rigid motion no similarity explains much, and the RMS, which punishes
+/// a partly explained stroke more than the mean, preferred a fit that shrinks
+/// everything onto two groups. With the rescoring the whole table is the same
+/// as the per-point version's.
 ///
-/// Cost: O(points) for the moments and the final residuals, plus
-/// O(min(300, groups (groups + 1) / 2) * groups) for the candidates.
+/// Cost: O(points) for the moments, plus about 14 passes over the points (the
+/// rescoring, the refinements, the final residuals), plus
+/// O(min(300, groups (groups + 1) / 2) * groups) for the ranking
+/// (benchmarks/bench_alignment.cpp: 15-30x faster than the per-point version
+/// at 20-80 groups of 50 points).
 ///
 /// Pairs with a non-finite coordinate or a group outside [0, groups) take no
 /// part in the fit. Identity (with its residuals) when tau is not > 0 or the
