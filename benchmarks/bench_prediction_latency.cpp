@@ -114,7 +114,7 @@ BrushPredictorOptions reference_options() {
   o.graph.node_spacing_factor = 0.0;  // every sample a node
   o.graph.max_nodes = 0;
   o.solve.reference = true;
-  o.solve.max_iterations = 40;
+  o.solve.max_iterations = 3;  // outer iterations, as the reference column has always run them
   return o;
 }
 

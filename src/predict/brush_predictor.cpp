@@ -252,10 +252,12 @@ Hints BrushPredictor::predict(const Keyframe& target) {
     fo.schedule = WeightSchedule::WhenFlat;
     fo.max_iterations = std::max(fo.max_iterations, s.opt.refine_iterations);
   }
+  bool forward_warm = true;
   if (!s.forward_ready || !affine_equal(manip, s.forward_manip) || !fo.warm_start) {
     s.forward.set_similarity(align);
     s.forward_manip = manip;
     s.forward_ready = true;
+    forward_warm = false;
   }
   const std::size_t handle_count = fitness.size();
   s.timings.alignment = ms_since(t);
@@ -394,6 +396,20 @@ Hints BrushPredictor::predict(const Keyframe& target) {
   // 5. Forward pass (warm: the state is the previous update's solution, or the pre-alignment).
   DeformationSolveOptions fwd = fo;
   fwd.warm_start = true;
+  if (!forward_warm && s.opt.careful_cold_start) {
+    // The first solve from the pre-alignment: the paper's schedule, which
+    // stays stiff until the wrong correspondences have lost their confidence.
+    fwd.schedule = WeightSchedule::WhenFlat;
+    fwd.max_iterations = std::max(fwd.max_iterations, s.opt.refine_iterations);
+  }
+  if (forward_warm && !s.opt.refine && fwd.schedule == WeightSchedule::PerStep) {
+    // Warm from the previous update: the stiffest steps of the schedule only
+    // re-find the rigid part the state already has.
+    const double f = std::pow(std::clamp(fwd.weight_decay, 0.0, 1.0), std::max(0, s.opt.warm_skip_steps));
+    fwd.weights.alpha *= f;
+    fwd.weights.beta *= f;
+    fwd.weights.eta *= f;
+  }
   DeformationSolver::CorrespondenceUpdate update;
   if (!surface_prior.empty()) {
     update = [&, prior_tri = std::vector<int>(surface_prior.size(), -1)](const DeformationSolver& solver,

@@ -47,6 +47,12 @@ struct BrushPredictorOptions {
   /// convergence: up to refine_iterations steps (`autosculpt predict --refine`).
   bool refine = false;
   int refine_iterations = 80;
+  /// A warm update (the forward state is the previous update's solution)
+  /// starts the per-step schedule this many steps in (weights x decay^k).
+  int warm_skip_steps = 2;
+  /// The first solve of a source/target pair (from the pre-alignment, no warm
+  /// state) runs the paper's WhenFlat schedule to convergence.
+  bool careful_cold_start = true;
   /// Run the backward ICP pass (paper: yes), with at most this many steps.
   bool backward_pass = true;
   int backward_iterations = 2;
