@@ -19,6 +19,9 @@
 //
 // BM_ColdPredict: predict() on the whole of F(k), as `autosculpt predict` runs it.
 //
+// BM_Update_CeresReduced: the same updates with the reduced problem solved by
+// Ceres (DeformationBackend::Ceres) instead of the hand-written step.
+//
 // BM_Update_Reference: the same updates through the naive reference
 // configuration (every sample a graph node, the confidences as Ceres
 // parameters, Ceres' default solver options, automatic differentiation), run
@@ -209,11 +212,20 @@ void BM_ColdPredict(benchmark::State& state) {
   state.counters["samples"] = static_cast<double>(scene(static_cast<int>(state.range(0))).samples);
 }
 void BM_Update_Reference(benchmark::State& state) { run_updates(state, reference_options(), 3); }
+// The same reduced problem (R, T folded into the nodes) solved by Ceres
+// instead of the hand-written Gauss-Newton step: the side-by-side the solver
+// choice rests on.
+void BM_Update_CeresReduced(benchmark::State& state) {
+  BrushPredictorOptions o;
+  o.solve.backend = DeformationBackend::Ceres;
+  run_updates(state, o, 1000);
+}
 
 }  // namespace
 
 BENCHMARK(BM_Update)->Arg(500)->Arg(2000)->Arg(5000)->Arg(20000)->UseManualTime()->Iterations(3)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ColdPredict)->Arg(500)->Arg(2000)->Arg(5000)->UseManualTime()->Iterations(5)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Update_CeresReduced)->Arg(500)->Arg(2000)->UseManualTime()->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Update_Reference)->Arg(500)->Arg(2000)->UseManualTime()->Iterations(1)->Unit(benchmark::kMillisecond);
 
 // --write-sessions DIR: also writes the scenes as DIR/scene_<N>.autosculpt.json

@@ -8,6 +8,7 @@
 #include <map>
 #include <set>
 #include <cstdlib>
+#include <cstdlib>
 
 #include "autosculpt/core/error.h"
 #include "autosculpt/core/frame_index.h"
@@ -77,6 +78,9 @@ struct BrushPredictor::Impl {
   // not depend on F(k), so they are computed once per source frame, on demand.
   std::vector<SurfacePoint> src_closest;
   std::vector<char> src_closest_done;
+  // Per source point, the triangle of F(k)'s surface nearest its deformed
+  // position at the last query: a search hint only (any value gives the exact answer).
+  std::vector<int> tgt_tri;
   const SurfacePoint& source_closest(int point) {
     const std::size_t k = static_cast<std::size_t>(point);
     if (!src_closest_done[k]) {
@@ -158,6 +162,7 @@ void BrushPredictor::set_source(const Keyframe& source) {
   s.src_surface.reset();  // built on first use (a surface transfer needs it)
   s.src_closest.assign(s.src_pts.size(), SurfacePoint{});
   s.src_closest_done.assign(s.src_pts.size(), 0);
+  s.tgt_tri.assign(s.src_pts.size(), -1);
   s.matcher.set_source(s.src_strokes);
   s.forward.set_source(s.src_pts, s.opt.graph);
   s.forward_ready = false;
@@ -412,13 +417,13 @@ Hints BrushPredictor::predict(const Keyframe& target) {
   }
   DeformationSolver::CorrespondenceUpdate update;
   if (!surface_prior.empty()) {
-    update = [&, prior_tri = std::vector<int>(surface_prior.size(), -1)](const DeformationSolver& solver,
-                                                                         std::vector<PointTarget>& targets) mutable {
-      for (std::size_t m = 0; m < surface_prior.size(); ++m) {
-        PointTarget& pt = targets[static_cast<std::size_t>(surface_prior[m])];
-        // The point moved little since the last update: its triangle then bounds the search.
-        const SurfacePoint sp = tsurf->closest(solver.deformed_point(pt.point), prior_tri[m]);
-        prior_tri[m] = sp.triangle;
+    update = [&](const DeformationSolver& solver, std::vector<PointTarget>& targets) {
+      for (int k : surface_prior) {
+        PointTarget& pt = targets[static_cast<std::size_t>(k)];
+        // The point moved little since the last query: its triangle then bounds the search.
+        int& last = s.tgt_tri[static_cast<std::size_t>(pt.point)];
+        const SurfacePoint sp = tsurf->closest(solver.deformed_point(pt.point), last);
+        last = sp.triangle;
         if (sp.triangle >= 0) pt.target = sp.point;
       }
       return false;  // the residual set is unchanged; only targets moved
@@ -529,6 +534,7 @@ Hints BrushPredictor::predict(const Keyframe& target) {
     hint.mode = src.mode;
     hint.strength = src.strength;
     std::vector<Sample> out;
+    std::vector<int> out_point;  // the source point of each output sample
     Vec3 centroid = Vec3::Zero();
     double radius_scale_sum = 0;
     int n = 0;
@@ -556,6 +562,7 @@ Hints BrushPredictor::predict(const Keyframe& target) {
       centroid += o.p;
       ++n;
       out.push_back(o);
+      out_point.push_back(pi);
     }
     if (out.empty()) continue;
     centroid /= n;
@@ -564,10 +571,14 @@ Hints BrushPredictor::predict(const Keyframe& target) {
       // Snap to F(k)'s surface only what the deformation brought near it: a
       // surface far away (F(k) not shaped yet) would only pull hints astray.
       if (src.mode == StrokeMode::Surface) {
-        int tri = -1;  // consecutive samples are near: the last triangle bounds the search
-        for (Sample& o : out) {
-          const SurfacePoint sp = tsurf->closest(o.p, tri);
-          tri = sp.triangle;
+        // Each sample's triangle of the previous update (it moved little) or
+        // the previous sample's bounds the search.
+        int tri = -1;
+        for (std::size_t k = 0; k < out.size(); ++k) {
+          Sample& o = out[k];
+          int& last = s.tgt_tri[static_cast<std::size_t>(out_point[k])];
+          const SurfacePoint sp = tsurf->closest(o.p, last >= 0 ? last : tri);
+          tri = last = sp.triangle;
           if (sp.triangle < 0 || sp.distance > 3.0 * o.radius) continue;
           o.p = sp.point;
           o.n = sp.normal;

@@ -412,3 +412,36 @@ TEST_CASE("brush predictor: a source stroke without a hint is one F(k) has cover
   CHECK(checked == 0);
   CHECK(without_checked > 0);  // still no hint for the strokes that were brushed again
 }
+
+TEST_CASE("warm updates stroke by stroke end as accurate as one cold prediction", "[predict]") {
+  // What the viewer does (one update per stroke, each warm from the last)
+  // against what `autosculpt predict` does (one cold prediction of the whole
+  // frame): both must be close to the truth, the warm path not worse by much.
+  for (syn::Motion motion : {syn::Motion::Rigid, syn::Motion::Bend, syn::Motion::Twist}) {
+    const Session s = pair_session(motion, 0.6, true);
+    const Keyframe& full = s.frames[1];
+    BrushPredictor cold;
+    cold.set_source(s.frames[0]);
+    const double e_cold = mean_error(s, cold.predict(full), motion);
+
+    BrushPredictor warm;
+    warm.set_source(s.frames[0]);
+    Keyframe target = full;
+    target.operations.clear();
+    Hints last;
+    int updates = 0;
+    for (const Operation& op : full.operations) {
+      target.operations.push_back(op);
+      last = warm.predict(target);
+      ++updates;
+      for (const StrokeHint& h : last.hints)
+        for (const Sample& x : h.samples) REQUIRE(x.p.allFinite());
+    }
+    REQUIRE(updates > 3);
+    const double e_warm = mean_error(s, last, motion);
+    INFO(syn::to_string(motion) << ": cold " << e_cold << ", warm " << e_warm << " (of the diagonal)");
+    CHECK(e_cold < 0.02);
+    CHECK(e_warm < 0.02);
+    CHECK(e_warm < 1.5 * e_cold + 0.002);
+  }
+}

@@ -41,8 +41,14 @@ struct BrushPredictorOptions {
     return g;
   }();
   /// The solve of every update (viewer, tools, CLI alike): the structure-aware
-  /// Gauss-Newton solver with the per-step weight schedule, warm-started.
-  DeformationSolveOptions solve;
+  /// Gauss-Newton solver with the per-step weight schedule, warm-started,
+  /// stopping at the final weights once a step gains < 0.3% (measured: the
+  /// same hints as 0.01% on bench_prediction_accuracy, cold and replay).
+  DeformationSolveOptions solve = [] {
+    DeformationSolveOptions o;
+    o.convergence_tolerance = 3e-3;
+    return o;
+  }();
   /// The paper's schedule instead (halve the weights after a flat step), to
   /// convergence: up to refine_iterations steps (`autosculpt predict --refine`).
   bool refine = false;
