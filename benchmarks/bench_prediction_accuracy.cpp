@@ -31,6 +31,7 @@
 
 #include "autosculpt/core/session.h"
 #include "autosculpt/predict/brush_predictor.h"
+#include "autosculpt/predict/deformation_graph.h"
 #include "autosculpt/predict/predictor.h"
 #include "autosculpt/similarity/synthetic.h"
 
@@ -151,7 +152,7 @@ int main(int argc, char** argv) {
   std::vector<syn::Motion> motions = {syn::Motion::Rigid, syn::Motion::Bend, syn::Motion::Twist,
                                             syn::Motion::Growth, syn::Motion::Wave};
   std::vector<std::string> methods = {"semi-causal", "semi-causal --refine", "causal", "identity",
-                                            "rigid fit to truth (reference)"};
+                                            "rigid fit to truth (reference)", "deformation from true handles (reference)"};
   if (replay) methods = {"semi-causal replay"};
   const int seeds = quick ? 1 : 3;
   auto keep = [](auto& v, const std::string& text, auto name) {
@@ -236,6 +237,36 @@ int main(int argc, char** argv) {
         session.resolve_meshes();
         for (const std::string& method : methods) {
           Tally& tally = table[method][v.name];
+          if (method.rfind("deformation from true handles", 0) == 0) {
+            // The solver alone: the predictor's graph and energy with the
+            // true positions of the brushed strokes' samples as the handles
+            // (perfect matching), the paper's schedule to convergence.
+            std::vector<Vec3> pts;
+            std::vector<int> stroke_of;
+            for (std::size_t j = 0; j < src.size(); ++j)
+              for (const Sample& x : src[j]->samples) {
+                pts.push_back(x.p);
+                stroke_of.push_back(static_cast<int>(j));
+              }
+            DeformationSolver solver;
+            solver.set_source(pts, BrushPredictorOptions{}.graph);
+            std::vector<PointTarget> handles;
+            std::vector<std::size_t> next(src.size(), 0);  // sample index within its stroke
+            for (std::size_t i = 0; i < pts.size(); ++i) {
+              const std::size_t j = static_cast<std::size_t>(stroke_of[i]);
+              const std::size_t k = next[j]++;
+              if (brushed[j]) handles.push_back({static_cast<int>(i), truth[j][k]});
+            }
+            DeformationSolveOptions so;
+            so.schedule = WeightSchedule::WhenFlat;
+            so.max_iterations = 80;
+            solver.solve(handles, {}, so);
+            std::vector<std::vector<Vec3>> moved(src.size());
+            for (std::size_t i = 0; i < pts.size(); ++i) moved[static_cast<std::size_t>(stroke_of[i])].push_back(solver.deformed_point(static_cast<int>(i)));
+            for (std::size_t j = 0; j < src.size(); ++j)
+              if (!brushed[j]) tally.add(100.0 * stroke_distance(moved[j], truth[j]) / diag);
+            continue;
+          }
           if (method.rfind("rigid", 0) == 0) {
             const Eigen::Affine3d r = fit_rigid(all_src, all_dst);
             for (std::size_t j = 0; j < src.size(); ++j) {

@@ -18,9 +18,14 @@
 //     projected onto F(k)'s surface, freeform strokes starting on it.
 //
 // Stateful: keeps the matcher (F(k-1)'s neighbourhoods and KD-trees), the
-// surface queries and the deformation solvers between updates, so while the
+// surface queries and caches, the forward deformation (warm-started) and the
+// backward one (grown as strokes are added) between updates, so while the
 // user keeps brushing in one frame an update costs the new stroke's matching
-// and a warm-started solve.
+// and a few warm Gauss-Newton steps (bench_prediction_latency: 8-9 ms p50 at
+// 2,000 source samples). The first update of a frame pair runs the paper's
+// weight schedule to convergence (careful_cold_start), later ones the fast
+// per-step schedule; every caller (viewer, BrushHintTool, predict()) runs
+// the same options.
 #include <memory>
 #include <string>
 
@@ -67,7 +72,8 @@ struct BrushPredictorOptions {
   /// A source stroke the matcher paired with F(k) still gets a hint unless at
   /// least this fraction of its samples, deformed, lies within coverage_radius
   /// brush radii of F(k)'s strokes of its brush (0: trust the matcher alone).
-  /// Measured (bench_prediction_accuracy, 3 seeds, one-shot budget): hints
+  /// Measured when introduced (session 3, bench_prediction_accuracy, 3 seeds,
+  /// the old one-shot budget): hints
   /// within 2% of the truth 78/57/51/47/48% -> 87/69/60/63/58% (rigid, bend,
   /// twist, growth, wave); brushed strokes hinted again 18/29/24/44/29% ->
   /// 20/34/36/49/38% (a matched stroke the deformation leaves uncovered).
