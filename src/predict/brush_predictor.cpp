@@ -32,13 +32,19 @@ bool same_topology(const TriangleMesh& a, const TriangleMesh& b) {
 bool affine_equal(const Eigen::Affine3d& a, const Eigen::Affine3d& b) { return a.matrix() == b.matrix(); }
 
 // Whether the surface is where the strokes brushed on it are: the median
-// distance of (up to 64, evenly spread) samples of surface strokes and of the
-// first samples of freeform strokes to the surface is at most one brush
-// radius. True when there is nothing to check.
+// distance of (up to 64, evenly spread) samples of the surface strokes to the
+// surface is at most one brush radius (a stroke displaces the surface it was
+// brushed on by about its strength times its radius; measured on
+// bench_prediction_accuracy, 1.5 radii already trusts some bare frames: bend
+// with F(k) bare 27% -> 15% within 2%). Freeform strokes pull their start
+// away with them, so their first samples are probed only when there is no
+// surface stroke. True when there is nothing to check.
 bool strokes_lie_on(const SurfaceQuery& surface, const std::vector<const Stroke*>& strokes) {
   std::vector<std::pair<const Sample*, double>> probe;  // sample, its radius
+  bool any_surface = false;
+  for (const Stroke* st : strokes) any_surface = any_surface || (st->mode == StrokeMode::Surface && !st->samples.empty());
   for (const Stroke* st : strokes) {
-    if (st->samples.empty()) continue;
+    if (st->samples.empty() || (any_surface && st->mode != StrokeMode::Surface)) continue;
     const std::size_t n = st->mode == StrokeMode::Surface ? st->samples.size() : 1;
     for (std::size_t i = 0; i < n; ++i) {
       const Sample& x = st->samples[i];
