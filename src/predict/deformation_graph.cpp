@@ -377,7 +377,8 @@ double DeformationSolver::Impl::lm_step(const std::vector<Term>& terms, const En
     const Eigen::MatrixXd gdz = ldd.solve(gd);  // n x 3
     rhs.resize(n9);
     for (int r = 0; r < 3; ++r) rhs.segment(r * n3, n3) = -gA.segment(r * n3, n3) + KAd * gdz.col(r);
-    Eigen::LLT<Eigen::MatrixXd> lh(H);
+    // In place (H is rebuilt for every trial): no 9n x 9n copy per step.
+    Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> lh(H);
     if (lh.info() != Eigen::Success) {
       lambda *= 10;
       continue;

@@ -126,8 +126,8 @@ struct DeformationSolveOptions {
   /// a problem rebuilt for every solve, Ceres' default solver options and the
   /// paper's WhenFlat schedule (up to max_iterations outer iterations of up to
   /// 50 LM iterations). Combine with DeformationGraphOptions{node_spacing_factor
-  /// = 0, max_nodes = 0} (every point a node). backend, schedule, num_threads
-  /// and thinning are ignored.
+  /// = 0, max_nodes = 0} (every point a node). backend, schedule, num_threads,
+  /// thinning and the correspondence callback are ignored.
   bool reference = false;
 };
 
