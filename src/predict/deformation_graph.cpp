@@ -192,6 +192,14 @@ struct DeformationSolver::Impl {
     const std::size_t k = static_cast<std::size_t>(i);
     return rho(skins[k], points[k]);
   }
+  // A skinned point's nodes and its Ceres parameter blocks [A_0, delta_0, ...].
+  void skin_blocks(const Skin& sk, std::vector<Vec3>& g, std::vector<double*>& blocks) {
+    for (int n : sk.node) {
+      g.push_back(nodes[static_cast<std::size_t>(n)]);
+      blocks.push_back(A[static_cast<std::size_t>(n)].data());
+      blocks.push_back(delta[static_cast<std::size_t>(n)].data());
+    }
+  }
   Mat3 jacobian(const Skin& sk) const {
     if (sk.node.empty()) return Mat3::Identity();
     Mat3 J = Mat3::Zero();
@@ -745,11 +753,7 @@ DeformationReport DeformationSolver::solve(std::vector<PointTarget> fitness, con
         const Skin& sk = s.skins[static_cast<std::size_t>(t.point)];
         std::vector<Vec3> g;
         std::vector<double*> blocks;
-        for (int n : sk.node) {
-          g.push_back(s.nodes[static_cast<std::size_t>(n)]);
-          blocks.push_back(s.A[static_cast<std::size_t>(n)].data());
-          blocks.push_back(s.delta[static_cast<std::size_t>(n)].data());
-        }
+        s.skin_blocks(sk, g, blocks);
         blocks.push_back(quat.data());
         blocks.push_back(T.data());
         const bool is_fit = t.fit >= 0;
@@ -834,11 +838,7 @@ DeformationReport DeformationSolver::solve(std::vector<PointTarget> fitness, con
         const Skin& sk = s.skins[static_cast<std::size_t>(t.point)];
         std::vector<Vec3> g;
         std::vector<double*> blocks;
-        for (int n : sk.node) {
-          g.push_back(s.nodes[static_cast<std::size_t>(n)]);
-          blocks.push_back(s.A[static_cast<std::size_t>(n)].data());
-          blocks.push_back(s.delta[static_cast<std::size_t>(n)].data());
-        }
+        s.skin_blocks(sk, g, blocks);
         const bool is_fit = t.fit >= 0;
         problem.AddResidualBlock(new detail::LinearPointCost(s.points[static_cast<std::size_t>(t.point)], t.target, sk.w,
                                                              std::move(g), is_fit ? &s.sw_gamma : &s.sw_xi,
