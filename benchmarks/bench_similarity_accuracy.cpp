@@ -13,9 +13,11 @@
 #include <cstdlib>
 #include <cstring>
 #include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
+#include "autosculpt/predict/brush_predictor.h"
 #include "autosculpt/similarity/frame_matcher.h"
 #include "autosculpt/similarity/nearest_centroid_matching.h"
 #include "autosculpt/similarity/synthetic.h"
@@ -33,6 +35,10 @@ struct Variant {
   double split;
   bool merge;
   double spacing_ratio;
+  double reverse = 0;        // share of strokes brushed the other way
+  double trim = 0;           // ends trimmed or extended, up to trim/2 of the length each
+  double radius_change = 0;  // radius and pressure x [1 - x, 1 + x]
+  int new_strokes = 0;       // strokes that re-brush nothing
 };
 
 const Variant kVariants[] = {
@@ -46,12 +52,19 @@ const Variant kVariants[] = {
     {"shuffled, 40%, 30% split + halves merged", 0.4, true, 0.0, 0.3, true, 1.0},
     {"shuffled, 40%, resampled at 0.6x spacing", 0.4, true, 0.0, 0.0, false, 0.6},
     {"shuffled, 40%, noise 0.1 r + split/merge + 0.6x", 0.4, true, 0.1, 0.3, true, 0.6},
+    {"shuffled, 40%, half brushed the other way", 0.4, true, 0.0, 0.0, false, 1.0, 0.5},
+    {"shuffled, 40%, ends trimmed/extended (up to 1/2 the length)", 0.4, true, 0.0, 0.0, false, 1.0, 0, 0.5},
+    {"shuffled, 40%, radius and pressure +-30%", 0.4, true, 0.0, 0.0, false, 1.0, 0, 0, 0.3},
+    {"shuffled, 40%, 4 new strokes", 0.4, true, 0.0, 0.0, false, 1.0, 0, 0, 0, 4},
+    {"shuffled, 40%, all four above + noise 0.1 r", 0.4, true, 0.1, 0.0, false, 1.0, 0.5, 0.5, 0.3, 4},
 };
 
 const syn::Motion kMotions[] = {syn::Motion::Rigid, syn::Motion::Bend, syn::Motion::Twist, syn::Motion::Growth,
                                 syn::Motion::Wave};
 
+// A stroke that re-brushes nothing (empty truth) is right when left unmatched.
 bool correct(const std::vector<int>& truth, int source) {
+  if (truth.empty()) return source < 0;
   for (int t : truth)
     if (t == source) return true;
   return false;
@@ -81,6 +94,10 @@ syn::FramePair make_pair(syn::Motion m, const Variant& v, int seed) {
   fo.split = v.split;
   fo.merge = v.merge;
   fo.spacing_ratio = v.spacing_ratio;
+  fo.reverse = v.reverse;
+  fo.trim = v.trim;
+  fo.radius_change = v.radius_change;
+  fo.new_strokes = v.new_strokes;
   fo.seed = static_cast<std::uint32_t>(1000 + seed);
   return syn::make_frame_pair(co, fo);
 }
@@ -94,6 +111,31 @@ Method similarity_method(const SimilarityOptions& o) {
     std::vector<int> out(cur.size(), -1);
     for (std::size_t c = 0; c < cur.size(); ++c)
       if (const StrokeCorrespondence* p = r.primary(static_cast<int>(c))) out[c] = p->source;
+    return out;
+  };
+}
+
+// The predictor's matching: the similarity as the prior, then pairs by
+// registration (BrushPredictorOptions::registration), one cold update with all
+// of F(k)'s strokes; the primary pair of each current stroke.
+Method registration_method(const BrushPredictorOptions& o) {
+  return [o](const std::vector<const Stroke*>& src, const std::vector<const Stroke*>& cur) {
+    Keyframe a, b;
+    a.index = 0;
+    b.index = 1;
+    for (const Stroke* x : src) a.operations.emplace_back(*x);
+    for (const Stroke* x : cur) b.operations.emplace_back(*x);
+    BrushPredictor bp(o);
+    bp.set_source(a);
+    bp.predict(b);
+    std::vector<int> out(cur.size(), -1);
+    std::map<StrokeId, int> src_pos, cur_pos;
+    for (std::size_t j = 0; j < src.size(); ++j) src_pos[src[j]->id] = static_cast<int>(j);
+    for (std::size_t c = 0; c < cur.size(); ++c) cur_pos[cur[c]->id] = static_cast<int>(c);
+    for (const StrokeMatch& m : bp.stroke_pairs()) {
+      int& o2 = out[static_cast<std::size_t>(cur_pos.at(m.stroke))];
+      if (o2 < 0) o2 = src_pos.at(m.source);  // the primary pair comes first
+    }
     return out;
   };
 }
@@ -140,25 +182,29 @@ int main(int argc, char** argv) {
   SimilarityOptions semi;
   SimilarityOptions causal;
   causal.neighbourhood = Neighbourhood::Causal;
-  const std::vector<Method> methods = {similarity_method(semi), similarity_method(causal), centroid_method()};
+  BrushPredictorOptions reg;  // the predictor's defaults: semi-causal prior, registration on
+  const std::vector<Method> methods = {registration_method(reg), similarity_method(semi), similarity_method(causal),
+                                       centroid_method()};
 
   std::printf("Stroke-match accuracy, %% of F(k)'s strokes whose primary match is right; %d frame pairs per row.\n\n",
               seeds);
   for (syn::Motion m : kMotions) {
     if (!only.empty() && only != syn::to_string(m)) continue;
     std::printf("#### %s\n\n", syn::to_string(m).c_str());
-    std::printf("| F(k) | strokes | semi-causal | causal | nearest centroid |\n|---|---:|---:|---:|---:|\n");
+    std::printf("| F(k) | strokes | semi-causal + registration | semi-causal | causal | nearest centroid |\n"
+                "|---|---:|---:|---:|---:|---:|\n");
     std::vector<Tally> all(methods.size());
     long total = 0;
     for (const Variant& v : kVariants) {
       long strokes = 0;
       const std::vector<Tally> t = evaluate(m, v, seeds, methods, &strokes);
       total += strokes;
-      std::printf("| %s | %ld | %.1f | %.1f | %.1f |\n", v.name, strokes, t[0].pct(), t[1].pct(), t[2].pct());
+      std::printf("| %s | %ld | %.1f | %.1f | %.1f | %.1f |\n", v.name, strokes, t[0].pct(), t[1].pct(), t[2].pct(),
+                  t[3].pct());
       for (std::size_t k = 0; k < t.size(); ++k) all[k].add(t[k]);
     }
-    std::printf("| **all rows** | %ld | **%.1f** | **%.1f** | **%.1f** |\n\n", total, all[0].pct(), all[1].pct(),
-                all[2].pct());
+    std::printf("| **all rows** | %ld | **%.1f** | **%.1f** | **%.1f** | **%.1f** |\n\n", total, all[0].pct(),
+                all[1].pct(), all[2].pct(), all[3].pct());
     std::fflush(stdout);
   }
 

@@ -7,7 +7,7 @@
 #include <limits>
 #include <map>
 #include <set>
-#include <cstdlib>
+#include <tuple>
 #include <cstdlib>
 
 #include "autosculpt/core/error.h"
@@ -17,6 +17,7 @@
 #include "autosculpt/predict/predictor.h"
 #include "autosculpt/similarity/frame_matcher.h"
 #include "predict/robust_alignment.h"
+#include "predict/stroke_registration.h"
 
 namespace autosculpt {
 
@@ -30,6 +31,7 @@ bool same_topology(const TriangleMesh& a, const TriangleMesh& b) {
 }
 
 bool affine_equal(const Eigen::Affine3d& a, const Eigen::Affine3d& b) { return a.matrix() == b.matrix(); }
+
 
 // Whether the surface is where the strokes brushed on it are: the median
 // distance of (up to 64, evenly spread) samples of the surface strokes to the
@@ -71,6 +73,7 @@ bool strokes_lie_on(const SurfaceQuery& surface, const std::vector<const Stroke*
 struct BrushPredictor::Impl {
   BrushPredictorOptions opt;
   PredictionTimings timings;
+  std::vector<StrokeMatch> pairs;  // stroke_pairs()
 
   // Source frame F(k-1).
   Keyframe source;
@@ -118,6 +121,34 @@ struct BrushPredictor::Impl {
 
   explicit Impl(const BrushPredictorOptions& o) : opt(o), matcher(o.similarity) {}
 
+  bool forward_ready_for(const Eigen::Affine3d& manip) const {
+    return forward_ready && affine_equal(manip, forward_manip) && opt.solve.warm_start;
+  }
+
+  // How far F(k)'s samples are from F(k-1)'s under the alignment T (F(k-1) ->
+  // F(k)): the median over F(k)'s samples of the distance from T^-1 q to the
+  // nearest source sample of its brush, times T's scale; +inf for none.
+  double alignment_residual(const Eigen::Affine3d& T, const std::vector<const Stroke*>& cur) const {
+    const Eigen::Affine3d inv = T.inverse();
+    if (!inv.matrix().allFinite()) return std::numeric_limits<double>::infinity();
+    const double scale = std::cbrt(std::abs(T.linear().determinant()));
+    std::vector<double> d;
+    for (const Stroke* st : cur)
+      for (const Sample& x : st->samples) {
+        if (!x.p.allFinite()) continue;
+        const Vec3 q = inv * x.p;
+        const std::vector<SampleRef> nn = src_index->nearest(st->brush, q, 1);
+        if (nn.empty()) continue;
+        d.push_back((source_sample(nn[0]) - q).norm() * scale);
+      }
+    if (d.empty()) return std::numeric_limits<double>::infinity();
+    std::nth_element(d.begin(), d.begin() + static_cast<long>(d.size() / 2), d.end());
+    return d[d.size() / 2];
+  }
+  const Vec3& source_sample(const SampleRef& r) const {
+    return src_strokes[static_cast<std::size_t>(r.stroke)]->samples[static_cast<std::size_t>(r.sample)].p;
+  }
+
   const SurfaceQuery* target_surface(const Keyframe& target) {
     if (!target.current_mesh || target.current_mesh->empty()) return nullptr;
     if (target.current_mesh != tgt_mesh) {
@@ -136,6 +167,7 @@ BrushPredictor& BrushPredictor::operator=(BrushPredictor&&) noexcept = default;
 const PredictionTimings& BrushPredictor::timings() const { return impl_->timings; }
 const BrushPredictorOptions& BrushPredictor::options() const { return impl_->opt; }
 const DeformationSolver& BrushPredictor::forward_deformation() const { return impl_->forward; }
+const std::vector<StrokeMatch>& BrushPredictor::stroke_pairs() const { return impl_->pairs; }
 
 void BrushPredictor::set_source(const Keyframe& source) {
   Impl& s = *impl_;
@@ -183,6 +215,7 @@ Hints BrushPredictor::predict(const Keyframe& target) {
   Impl& s = *impl_;
   const auto t_start = Clock::now();
   s.timings = {};
+  s.pairs.clear();
   Hints h;
   h.frame = target.index;
   h.source_frame = s.source.index;
@@ -191,6 +224,8 @@ Hints BrushPredictor::predict(const Keyframe& target) {
   const Eigen::Affine3d manip = frame_manipulation_transform(target);
   const Mat3 manip_normals = manip.linear().inverse().transpose();
   const double manip_scale = std::cbrt(std::abs(manip.linear().determinant()));
+  const BrushPredictorOptions::Registration& ro = s.opt.registration;
+  const bool registration = ro.rounds > 0;
 
   // 1. Matching.
   auto t = Clock::now();
@@ -246,6 +281,19 @@ Hints BrushPredictor::predict(const Keyframe& target) {
         detail::robust_similarity(a, b, fit_group, static_cast<int>(group_of.size()), tau);
     const std::vector<double>& gres = ra.group_residual;
     align = ra.transform * manip;
+    if (registration && !s.forward_ready_for(manip)) {
+      // Verified against the strokes themselves: of the alignment and the
+      // other candidates (and the manipulations alone), the one that puts
+      // F(k)'s samples nearest F(k-1)'s samples of their brush (the similarity
+      // picks look-alike strokes, so its best fit can be a wrong one).
+      std::vector<Eigen::Affine3d> hyp = {align, manip};
+      for (const Eigen::Affine3d& c : ra.candidates) hyp.push_back(c * manip);
+      double best = std::numeric_limits<double>::infinity();
+      for (const Eigen::Affine3d& T : hyp) {
+        const double r = s.alignment_residual(T, cur);
+        if (r < best) best = r, align = T;
+      }
+    }
     // Drop correspondences the alignment cannot explain at all.
     std::vector<PointTarget> kept;
     for (std::size_t c = 0; c < fitness.size(); ++c) {
@@ -270,13 +318,148 @@ Hints BrushPredictor::predict(const Keyframe& target) {
     s.forward_ready = true;
     forward_warm = false;
   }
-  const std::size_t handle_count = fitness.size();
   s.timings.alignment = ms_since(t);
 
-  // 3. Backward pass: F(k)'s samples onto F(k-1)'s (ICP), for the samples of
-  // matched source strokes that Eq. 16 left without a target.
-  t = Clock::now();
-  if (s.opt.backward_pass && handle_count > 0) {
+  // F(k)'s surface is evidence only where F(k)'s own strokes lie on it: a
+  // frame still in its start shape while the strokes already show the new
+  // pose (re-sculpted from a copy or the base) would pull hints back.
+  const SurfaceQuery* tsurf = s.target_surface(target);
+  if (tsurf && !strokes_lie_on(*tsurf, cur)) tsurf = nullptr;
+  const bool own_shape = s.opt.use_target_shape && tsurf && target.start_mesh &&
+                         target.current_mesh != target.start_mesh;
+  const bool has_src_mesh = s.source.current_mesh && !s.source.current_mesh->empty();
+  const bool transfer = tsurf && has_src_mesh && same_topology(*s.source.current_mesh, tsurf->mesh());
+  if (transfer && !s.src_surface) s.src_surface = std::make_unique<SurfaceQuery>(*s.source.current_mesh);
+  auto registered = [&](int point, const Vec3& p_mapped, Vec3* out) {
+    if (transfer) {
+      const SurfacePoint& sp = s.source_closest(point);
+      if (sp.triangle < 0) return false;
+      const auto& tr = tsurf->mesh().triangles[static_cast<std::size_t>(sp.triangle)];
+      const auto& P = tsurf->mesh().positions;
+      *out = sp.barycentric[0] * P[static_cast<std::size_t>(tr[0])] + sp.barycentric[1] * P[static_cast<std::size_t>(tr[1])] +
+             sp.barycentric[2] * P[static_cast<std::size_t>(tr[2])];
+      return true;
+    }
+    if (!tsurf) return false;
+    const SurfacePoint sp = tsurf->closest(p_mapped);
+    if (sp.triangle < 0) return false;
+    *out = sp.point;
+    return true;
+  };
+
+  // The forward solve: the handles in `fit` (the first `handles` of them),
+  // plus surface targets from F(k)'s own shape for the source strokes not
+  // re-brushed, and E_sculpt targets for the freeform ones.
+  bool solved = false;
+  std::size_t handle_count = 0;
+  std::vector<PointTarget> fit_used;  // the fitness targets of the last solve
+  // Annealing levels of the registration loop: weights x 1/4 per level from
+  // the initial ones; the last level reaches the paper's final weights.
+  auto final_weight = [&](double w) {
+    if (!(w > 0)) return w;
+    while (w >= fo.min_weight) w *= 0.5;
+    return w;
+  };
+  const double level_decay = 0.25;
+  const int final_level = std::max(0, static_cast<int>(std::ceil(
+      std::log(final_weight(fo.weights.alpha) / fo.weights.alpha) / std::log(level_decay) - 1e-9)));
+  // level < 0: the update's usual solve (careful when cold, the per-step
+  // schedule when warm); level >= 0: a few steps at the weights of that level.
+  auto forward_solve = [&](std::vector<PointTarget> fit, std::vector<char> has, const std::vector<char>& matched,
+                           bool warm, int level = -1) {
+    handle_count = fit.size();
+    std::vector<int> surface_prior;  // indices into fit updated by projection (no transfer)
+    // Without a surface correspondence (F(k) at another resolution) only the
+    // paper's pass uses closest points as targets: they pull along the
+    // surface towards wherever the pre-alignment left a stroke (measured with
+    // the registration loop, bench_prediction_accuracy "other mesh resolution":
+    // within 2% 31/8/31/19% -> 67/33/52/73% on bend/twist/growth/wave).
+    if (own_shape && (transfer || !registration)) {
+      for (std::size_t j = 0; j < s.src_strokes.size(); ++j) {
+        if (s.src_strokes[j]->mode != StrokeMode::Surface || matched[j]) continue;
+        for (int pi : s.src_point[j]) {
+          if (pi < 0 || has[static_cast<std::size_t>(pi)]) continue;
+          Vec3 q;
+          const Vec3& p = s.src_pts[static_cast<std::size_t>(pi)];
+          if (!registered(pi, align * p, &q)) continue;
+          if (!transfer) surface_prior.push_back(static_cast<int>(fit.size()));
+          fit.push_back({pi, q});
+        }
+      }
+    }
+    std::vector<PointTarget> sculpt;
+    if (tsurf && (handle_count > 0 || own_shape)) {
+      for (std::size_t j = 0; j < s.src_strokes.size(); ++j) {
+        if (s.src_strokes[j]->mode != StrokeMode::Freeform || matched[j] || s.src_point[j].empty()) continue;
+        const int pi = s.src_point[j][0];
+        if (pi < 0) continue;
+        Vec3 q;
+        const Vec3& p = s.src_pts[static_cast<std::size_t>(pi)];
+        if (registered(pi, align * p, &q)) sculpt.push_back({pi, q});
+      }
+    }
+    DeformationSolveOptions fwd = fo;
+    fwd.warm_start = true;
+    if (!warm && s.opt.careful_cold_start) {
+      // The first solve from the pre-alignment: the paper's schedule, which
+      // stays stiff until the wrong correspondences have lost their confidence.
+      fwd.schedule = WeightSchedule::WhenFlat;
+      fwd.max_iterations = std::max(fwd.max_iterations, s.opt.refine_iterations);
+    }
+    if (level >= 0) {
+      const double f = std::pow(level_decay, level);
+      fwd.schedule = WeightSchedule::PerStep;
+      fwd.weights.alpha = std::max(fo.weights.alpha * f, final_weight(fo.weights.alpha));
+      fwd.weights.beta = std::max(fo.weights.beta * f, final_weight(fo.weights.beta));
+      fwd.weights.eta = std::max(fo.weights.eta * f, final_weight(fo.weights.eta));
+      if (level < final_level) {
+        fwd.weight_decay = 1.0;
+        fwd.max_iterations = ro.steps_per_level;
+      }
+    } else if (warm && !s.opt.refine && fwd.schedule == WeightSchedule::PerStep) {
+      // Warm from the previous solve: the stiffest steps of the schedule only
+      // re-find the rigid part the state already has.
+      const double f = std::pow(std::clamp(fwd.weight_decay, 0.0, 1.0), std::max(0, s.opt.warm_skip_steps));
+      fwd.weights.alpha *= f;
+      fwd.weights.beta *= f;
+      fwd.weights.eta *= f;
+    }
+    DeformationSolver::CorrespondenceUpdate update;
+    if (!surface_prior.empty()) {
+      update = [&](const DeformationSolver& solver, std::vector<PointTarget>& targets) {
+        for (int k : surface_prior) {
+          PointTarget& pt = targets[static_cast<std::size_t>(k)];
+          // The point moved little since the last query: its triangle then bounds the search.
+          int& last = s.tgt_tri[static_cast<std::size_t>(pt.point)];
+          const SurfacePoint sp = tsurf->closest(solver.deformed_point(pt.point), last);
+          last = sp.triangle;
+          if (sp.triangle >= 0) pt.target = sp.point;
+        }
+        return false;  // the residual set is unchanged; only targets moved
+      };
+    }
+    fit_used.assign(fit.begin(), fit.begin() + static_cast<long>(handle_count));
+    if (fit.empty() && sculpt.empty()) return;
+    s.forward.solve(fit, sculpt, fwd, update);
+    solved = true;
+    if (!transfer && !sculpt.empty()) {
+      // Without a surface correspondence, E_sculpt's targets are the surface
+      // points nearest the deformed starts: refine once from there.
+      for (PointTarget& st : sculpt) {
+        const SurfacePoint sp = tsurf->closest(s.forward.deformed_point(st.point));
+        if (sp.triangle >= 0) st.target = sp.point;
+      }
+      s.forward.solve(fit, sculpt, fwd, update);
+    }
+  };
+
+  // 4. The paper's passes from the similarity's correspondences: on the first
+  // update of a frame pair (and always without the registration loop).
+  if (!registration) {
+    // Backward pass: F(k)'s samples onto F(k-1)'s (ICP), for the samples of
+    // matched source strokes that Eq. 16 left without a target.
+    t = Clock::now();
+    if (s.opt.backward_pass && !fitness.empty()) {
     std::vector<Vec3> cur_pts;
     std::vector<BrushType> cur_brush;
     for (const Stroke* cs : cur)
@@ -347,109 +530,141 @@ Hints BrushPredictor::predict(const Keyframe& target) {
       fitness.push_back({src, cur_pts[k]});
       has_target[static_cast<std::size_t>(src)] = 1;
     }
-  }
-  s.timings.backward = ms_since(t);
-
-  // 4. Surface targets from F(k)'s own shape, and E_sculpt targets.
-  t = Clock::now();
-  // F(k)'s surface is evidence only where F(k)'s own strokes lie on it: a
-  // frame still in its start shape while the strokes already show the new
-  // pose (re-sculpted from a copy or the base) would pull hints back.
-  const SurfaceQuery* tsurf = s.target_surface(target);
-  if (tsurf && !strokes_lie_on(*tsurf, cur)) tsurf = nullptr;
-  const bool own_shape = s.opt.use_target_shape && tsurf && target.start_mesh &&
-                         target.current_mesh != target.start_mesh;
-  const bool has_src_mesh = s.source.current_mesh && !s.source.current_mesh->empty();
-  const bool transfer = tsurf && has_src_mesh && same_topology(*s.source.current_mesh, tsurf->mesh());
-  if (transfer && !s.src_surface) s.src_surface = std::make_unique<SurfaceQuery>(*s.source.current_mesh);
-  auto registered = [&](int point, const Vec3& p_mapped, Vec3* out) {
-    if (transfer) {
-      const SurfacePoint& sp = s.source_closest(point);
-      if (sp.triangle < 0) return false;
-      const auto& tr = tsurf->mesh().triangles[static_cast<std::size_t>(sp.triangle)];
-      const auto& P = tsurf->mesh().positions;
-      *out = sp.barycentric[0] * P[static_cast<std::size_t>(tr[0])] + sp.barycentric[1] * P[static_cast<std::size_t>(tr[1])] +
-             sp.barycentric[2] * P[static_cast<std::size_t>(tr[2])];
-      return true;
     }
-    if (!tsurf) return false;
-    const SurfacePoint sp = tsurf->closest(p_mapped);
-    if (sp.triangle < 0) return false;
-    *out = sp.point;
-    return true;
+    s.timings.backward = ms_since(t);
+    t = Clock::now();
+    forward_solve(fitness, has_target, src_matched, forward_warm);
+    s.timings.forward = ms_since(t);
+  }
+
+  // 5. Matching and registration in one loop.
+  std::vector<detail::StrokePairing> pairs;
+  std::vector<detail::Polyline> cur_lines, src_lines;
+  std::vector<std::vector<int>> src_line_point;  // [source stroke][polyline point] -> source point
+  auto make_source_lines = [&]() {
+    src_lines.assign(s.src_strokes.size(), {});
+    src_line_point.assign(s.src_strokes.size(), {});
+    for (std::size_t j = 0; j < s.src_strokes.size(); ++j) {
+      std::vector<Vec3> p;
+      std::vector<double> r;
+      const Stroke& st = *s.src_strokes[j];
+      for (std::size_t i = 0; i < st.samples.size(); ++i) {
+        const int pi = s.src_point[j][i];
+        if (pi < 0) continue;
+        // Where F(k)'s registered surface puts a surface stroke, when F(k)
+        // shares F(k-1)'s topology; else where the deformation puts it.
+        Vec3 q = s.forward.deformed_point(pi);
+        if (transfer && own_shape && st.mode == StrokeMode::Surface) registered(pi, q, &q);
+        p.push_back(q);
+        r.push_back((st.samples[i].radius > 0 ? st.samples[i].radius : st.radius) * align_scale);
+        src_line_point[j].push_back(pi);
+      }
+      src_lines[j] = detail::make_polyline(std::move(p), std::move(r), static_cast<int>(st.brush));
+    }
   };
-  std::vector<int> surface_prior;  // indices into fitness updated by projection (no transfer)
-  if (own_shape) {
-    for (std::size_t j = 0; j < s.src_strokes.size(); ++j) {
-      if (s.src_strokes[j]->mode != StrokeMode::Surface || src_matched[j]) continue;
-      for (int pi : s.src_point[j]) {
-        if (pi < 0 || has_target[static_cast<std::size_t>(pi)]) continue;
-        Vec3 q;
-        const Vec3& p = s.src_pts[static_cast<std::size_t>(pi)];
-        if (!registered(pi, align * p, &q)) continue;
-        if (!transfer) surface_prior.push_back(static_cast<int>(fitness.size()));
-        fitness.push_back({pi, q});
-      }
+  if (registration) {
+    auto tm = Clock::now();
+    cur_lines.resize(cur.size());
+    for (std::size_t c = 0; c < cur.size(); ++c) {
+      std::vector<Vec3> p;
+      std::vector<double> r;
+      for (const Sample& x : cur[c]->samples)
+        if (x.p.allFinite()) {
+          p.push_back(x.p);
+          r.push_back(x.radius > 0 ? x.radius : cur[c]->radius);
+        }
+      cur_lines[c] = detail::make_polyline(std::move(p), std::move(r), static_cast<int>(cur[c]->brush));
     }
-  }
-  std::vector<PointTarget> sculpt;
-  if (tsurf && (handle_count > 0 || own_shape)) {
-    for (std::size_t j = 0; j < s.src_strokes.size(); ++j) {
-      if (s.src_strokes[j]->mode != StrokeMode::Freeform || src_matched[j] || s.src_point[j].empty()) continue;
-      const int pi = s.src_point[j][0];
-      if (pi < 0) continue;
-      Vec3 q;
-      const Vec3& p = s.src_pts[static_cast<std::size_t>(pi)];
-      if (registered(pi, align * p, &q)) sculpt.push_back({pi, q});
-    }
-  }
-
-  // 5. Forward pass (warm: the state is the previous update's solution, or the pre-alignment).
-  DeformationSolveOptions fwd = fo;
-  fwd.warm_start = true;
-  if (!forward_warm && s.opt.careful_cold_start) {
-    // The first solve from the pre-alignment: the paper's schedule, which
-    // stays stiff until the wrong correspondences have lost their confidence.
-    fwd.schedule = WeightSchedule::WhenFlat;
-    fwd.max_iterations = std::max(fwd.max_iterations, s.opt.refine_iterations);
-  }
-  if (forward_warm && !s.opt.refine && fwd.schedule == WeightSchedule::PerStep) {
-    // Warm from the previous update: the stiffest steps of the schedule only
-    // re-find the rigid part the state already has.
-    const double f = std::pow(std::clamp(fwd.weight_decay, 0.0, 1.0), std::max(0, s.opt.warm_skip_steps));
-    fwd.weights.alpha *= f;
-    fwd.weights.beta *= f;
-    fwd.weights.eta *= f;
-  }
-  DeformationSolver::CorrespondenceUpdate update;
-  if (!surface_prior.empty()) {
-    update = [&](const DeformationSolver& solver, std::vector<PointTarget>& targets) {
-      for (int k : surface_prior) {
-        PointTarget& pt = targets[static_cast<std::size_t>(k)];
-        // The point moved little since the last query: its triangle then bounds the search.
-        int& last = s.tgt_tri[static_cast<std::size_t>(pt.point)];
-        const SurfacePoint sp = tsurf->closest(solver.deformed_point(pt.point), last);
-        last = sp.triangle;
-        if (sp.triangle >= 0) pt.target = sp.point;
+    std::vector<std::vector<double>> prior(cur.size(), std::vector<double>(s.src_strokes.size(), 0.0));
+    for (const StrokeCorrespondence& c : match.strokes)
+      if (c.current >= 0 && c.current < static_cast<int>(cur.size()) && c.source >= 0 &&
+          c.source < static_cast<int>(s.src_strokes.size())) {
+        double& v = prior[static_cast<std::size_t>(c.current)][static_cast<std::size_t>(c.source)];
+        v = std::max(v, c.score);
       }
-      return false;  // the residual set is unchanged; only targets moved
-    };
-  }
-  bool solved = false;
-  if (!fitness.empty() || !sculpt.empty()) {
-    s.forward.solve(fitness, sculpt, fwd, update);
-    solved = true;
-    if (!transfer && !sculpt.empty()) {
-      // Without a surface correspondence, E_sculpt's targets are the surface
-      // points nearest the deformed starts: refine once from there.
-      for (PointTarget& st : sculpt) {
-        const SurfacePoint sp = tsurf->closest(s.forward.deformed_point(st.point));
-        if (sp.triangle >= 0) st.target = sp.point;
+    detail::StrokeRegistrationOptions so;
+    so.inlier_radius = ro.inlier_radius;
+    so.residual_factor = ro.residual_factor;
+    so.direction_weight = ro.direction_weight;
+    so.extent_weight = ro.extent_weight;
+    so.prior_weight = ro.prior_weight;
+    so.min_inliers = ro.min_inliers;
+    so.max_overlap = ro.max_overlap;
+    s.timings.matching += ms_since(tm);
+    bool warm = solved || forward_warm;
+    // Cold (from the pre-alignment): the weights are lowered one level per
+    // round, each round's pairs pinning the next (coarse to fine: look-alike
+    // strokes are told apart once the rest is registered); warm: the state is
+    // registered already.
+    int level = warm ? -1 : 0;
+    const int max_rounds = warm ? ro.rounds : final_level + ro.rounds;
+    std::vector<std::pair<int, int>> last;  // the (current, source) pairs of the last solve
+    for (int round = 0; round <= max_rounds; ++round) {
+      tm = Clock::now();
+      make_source_lines();
+      // While coarse, the tolerance follows the worse-registered parts (the
+      // registration error varies over the shape), then the median.
+      const bool coarse_level = level >= 0 && level < final_level;
+      const double residual =
+          detail::registration_residual(src_lines, cur_lines, coarse_level ? ro.coarse_quantile : 0.5);
+      std::vector<detail::StrokePairing> next = detail::register_strokes(src_lines, cur_lines, prior, residual, so);
+      std::vector<std::pair<int, int>> key;
+      for (const detail::StrokePairing& p : next) key.push_back({p.current, p.source});
+      s.timings.matching += ms_since(tm);
+      const bool fine = level < 0 || level >= final_level;
+      if (round == max_rounds || (fine && round > 0 && key == last)) break;  // the last solve used `pairs`
+      pairs = std::move(next);
+      last = key;
+      // Fitness targets: each pair's covered part of the source stroke mapped
+      // by arc length onto the current stroke.
+      tm = Clock::now();
+      std::vector<PointTarget> fit;
+      std::vector<char> has(s.src_pts.size(), 0);
+      std::vector<char> matched(s.src_strokes.size(), 0);
+      // Coarse: the residual tolerance exceeds the inlier radius of most strokes.
+      std::vector<double> radii;
+      for (const detail::Polyline& c : cur_lines)
+        for (double r : c.radius) radii.push_back(r);
+      std::nth_element(radii.begin(), radii.begin() + static_cast<long>(radii.size() / 2), radii.end());
+      const bool coarse = !radii.empty() && ro.residual_factor * residual > ro.inlier_radius * radii[radii.size() / 2];
+      for (const detail::StrokePairing& p : pairs) {
+        const std::size_t j = static_cast<std::size_t>(p.source);
+        matched[j] = 1;
+        if (coarse && p.margin < ro.ambiguity_margin) continue;
+        const detail::Polyline& L = src_lines[j];
+        for (std::size_t k = 0; k < L.p.size(); ++k) {
+          const int pi = src_line_point[j][k];
+          if (has[static_cast<std::size_t>(pi)] || L.s[k] < p.u0 || L.s[k] > p.u1) continue;
+          fit.push_back({pi, detail::pairing_target(p, cur_lines[static_cast<std::size_t>(p.current)], L.s[k], L.p[k])});
+          has[static_cast<std::size_t>(pi)] = 1;
+        }
       }
-      s.forward.solve(fitness, sculpt, fwd, update);
+      forward_solve(std::move(fit), std::move(has), matched, warm, level);
+      warm = true;
+      if (level >= 0 && level < final_level) ++level;
+      s.timings.forward += ms_since(tm);
     }
+    // The stroke correspondences are the pairs; per current stroke the one
+    // explaining most of it first (ties: lower cost, then source position).
+    std::stable_sort(pairs.begin(), pairs.end(), [](const detail::StrokePairing& a, const detail::StrokePairing& b) {
+      return std::tie(a.current, b.inliers, a.cost, a.source) < std::tie(b.current, a.inliers, b.cost, b.source);
+    });
+    h.matches.clear();
+    std::fill(src_matched.begin(), src_matched.end(), 0);
+    for (const detail::StrokePairing& p : pairs) {
+      const StrokeMatch m{cur[static_cast<std::size_t>(p.current)]->id, s.src_strokes[static_cast<std::size_t>(p.source)]->id,
+                          std::clamp(std::exp(-p.cost), 0.0, 1.0)};
+      s.pairs.push_back(m);
+      if (h.matches.empty() || h.matches.back().stroke != m.stroke) h.matches.push_back(m);
+    }
+  } else {
+    std::vector<const StrokeCorrespondence*> v;
+    for (const StrokeCorrespondence& c : match.strokes) v.push_back(&c);
+    std::stable_sort(v.begin(), v.end(), [](const StrokeCorrespondence* a, const StrokeCorrespondence* b) {
+      return std::make_pair(a->current, !a->primary) < std::make_pair(b->current, !b->primary);
+    });
+    for (const StrokeCorrespondence* c : v) s.pairs.push_back({c->current_id, c->source_id, c->score});
   }
-  s.timings.forward = ms_since(t);
 
   // 6. Output.
   t = Clock::now();
@@ -460,49 +675,127 @@ Hints BrushPredictor::predict(const Keyframe& target) {
   PointIndex handle_index;
   {
     std::vector<Vec3> hp;
-    for (std::size_t c = 0; c < handle_count; ++c) hp.push_back(fitness[c].target);
+    for (const PointTarget& f : fit_used) hp.push_back(f.target);
     handle_index.build(std::move(hp));
   }
   const double L = s.scene_length * align_scale;
   const bool project = solved && tsurf;
 
-  // A source stroke counts as re-brushed only when F(k)'s strokes of its brush
-  // cover it where the deformation puts it: the matcher's correspondences
-  // include secondary ones (one current stroke re-brushing two source
-  // strokes), and jittery strokes scatter their best matches over the
-  // parallel strokes of a cluster; without this check those never re-brushed
-  // neighbours would get no hint at all.
-  if (s.opt.coverage_fraction > 0) {
-    std::array<std::vector<Vec3>, kBrushTypeCount> cp;
-    std::array<std::vector<std::pair<int, int>>, kBrushTypeCount> cref;  // (current stroke, sample)
-    for (std::size_t c = 0; c < cur.size(); ++c) {
-      const int b = static_cast<int>(cur[c]->brush);
-      if (b < 0 || b >= kBrushTypeCount) continue;
-      for (std::size_t i = 0; i < cur[c]->samples.size(); ++i)
-        if (cur[c]->samples[i].p.allFinite()) {
-          cp[static_cast<std::size_t>(b)].push_back(cur[c]->samples[i].p);
-          cref[static_cast<std::size_t>(b)].push_back({static_cast<int>(c), static_cast<int>(i)});
-        }
-    }
-    std::array<PointIndex, kBrushTypeCount> cidx;
-    for (int b = 0; b < kBrushTypeCount; ++b) cidx[static_cast<std::size_t>(b)].build(cp[static_cast<std::size_t>(b)]);
-    // Distance from q to the current polyline through the nearest sample.
-    auto polyline_distance = [&](int b, const Vec3& q, double* radius) {
-      double d = std::numeric_limits<double>::infinity();
-      const int k = cidx[static_cast<std::size_t>(b)].nearest_one(q, &d);
-      if (k < 0) return d;
-      const auto [c, i] = cref[static_cast<std::size_t>(b)][static_cast<std::size_t>(k)];
-      const std::vector<Sample>& sm = cur[static_cast<std::size_t>(c)]->samples;
-      *radius = sm[static_cast<std::size_t>(i)].radius > 0 ? sm[static_cast<std::size_t>(i)].radius : cur[static_cast<std::size_t>(c)]->radius;
-      for (int o : {i - 1, i + 1}) {
-        if (o < 0 || o >= static_cast<int>(sm.size()) || !sm[static_cast<std::size_t>(o)].p.allFinite()) continue;
-        const Vec3 a = sm[static_cast<std::size_t>(i)].p, e = sm[static_cast<std::size_t>(o)].p - a;
-        const double t2 = e.squaredNorm();
-        const double u = t2 > 0 ? std::clamp((q - a).dot(e) / t2, 0.0, 1.0) : 0.0;
-        d = std::min(d, (a + u * e - q).norm());
+  // Per source stroke, the samples a hint may hold: [first, last) of its samples.
+  std::vector<std::pair<int, int>> part(s.src_strokes.size());
+  for (std::size_t j = 0; j < s.src_strokes.size(); ++j) part[j] = {0, static_cast<int>(s.src_strokes[j]->samples.size())};
+
+  // Current strokes by brush: points and the polyline distance to them.
+  std::array<std::vector<Vec3>, kBrushTypeCount> cp;
+  std::array<std::vector<std::pair<int, int>>, kBrushTypeCount> cref;  // (current stroke, sample)
+  for (std::size_t c = 0; c < cur.size(); ++c) {
+    const int b = static_cast<int>(cur[c]->brush);
+    if (b < 0 || b >= kBrushTypeCount) continue;
+    for (std::size_t i = 0; i < cur[c]->samples.size(); ++i)
+      if (cur[c]->samples[i].p.allFinite()) {
+        cp[static_cast<std::size_t>(b)].push_back(cur[c]->samples[i].p);
+        cref[static_cast<std::size_t>(b)].push_back({static_cast<int>(c), static_cast<int>(i)});
       }
-      return d;
-    };
+  }
+  std::array<PointIndex, kBrushTypeCount> cidx;
+  for (int b = 0; b < kBrushTypeCount; ++b) cidx[static_cast<std::size_t>(b)].build(cp[static_cast<std::size_t>(b)]);
+  // Distance from q to the current polyline through the nearest sample.
+  auto polyline_distance = [&](int b, const Vec3& q, double* radius) {
+    double d = std::numeric_limits<double>::infinity();
+    const int k = cidx[static_cast<std::size_t>(b)].nearest_one(q, &d);
+    if (k < 0) return d;
+    const auto [c, i] = cref[static_cast<std::size_t>(b)][static_cast<std::size_t>(k)];
+    const std::vector<Sample>& sm = cur[static_cast<std::size_t>(c)]->samples;
+    *radius = sm[static_cast<std::size_t>(i)].radius > 0 ? sm[static_cast<std::size_t>(i)].radius : cur[static_cast<std::size_t>(c)]->radius;
+    for (int o : {i - 1, i + 1}) {
+      if (o < 0 || o >= static_cast<int>(sm.size()) || !sm[static_cast<std::size_t>(o)].p.allFinite()) continue;
+      const Vec3 a = sm[static_cast<std::size_t>(i)].p, e = sm[static_cast<std::size_t>(o)].p - a;
+      const double t2 = e.squaredNorm();
+      const double u = t2 > 0 ? std::clamp((q - a).dot(e) / t2, 0.0, 1.0) : 0.0;
+      d = std::min(d, (a + u * e - q).norm());
+    }
+    return d;
+  };
+  // Per source sample: its deformed position and radius.
+  auto deformed = [&](int pi, double r0, double* r) {
+    double rs = solved ? std::cbrt(std::abs(s.forward.point_jacobian(pi).determinant())) : manip_scale;
+    if (!(std::isfinite(rs) && rs > 0)) rs = align_scale;
+    *r = r0 * rs;
+    return solved ? s.forward.deformed_point(pi) : Vec3(manip * s.src_pts[static_cast<std::size_t>(pi)]);
+  };
+
+  if (registration) {
+    // A source stroke is re-brushed where F(k)'s strokes cover it: the parts
+    // its pairs cover, or all of it when most of it lies on F(k)'s strokes of
+    // its brush (whatever the pairs say: two source strokes on one path).
+    std::vector<std::vector<const detail::StrokePairing*>> pairs_of(s.src_strokes.size());
+    for (const detail::StrokePairing& p : pairs) pairs_of[static_cast<std::size_t>(p.source)].push_back(&p);
+    if (src_lines.size() != s.src_strokes.size()) make_source_lines();
+    for (std::size_t j = 0; j < s.src_strokes.size(); ++j) {
+      const Stroke& src = *s.src_strokes[j];
+      const int b = static_cast<int>(src.brush);
+      const int n = static_cast<int>(src.samples.size());
+      std::vector<char> covered(static_cast<std::size_t>(n), 0);
+      int valid = 0, near = 0;
+      for (int i = 0; i < n; ++i) {
+        const int pi = s.src_point[j][static_cast<std::size_t>(i)];
+        if (pi < 0) continue;
+        ++valid;
+        double r_src = 0, r_cur = 0;
+        const Vec3 q = deformed(pi, src.samples[static_cast<std::size_t>(i)].radius > 0 ? src.samples[static_cast<std::size_t>(i)].radius : src.radius, &r_src);
+        if (b >= 0 && b < kBrushTypeCount) near += polyline_distance(b, q, &r_cur) <= ro.inlier_radius * std::max(r_src, r_cur);
+      }
+      if (valid == 0) continue;
+      if (near >= ro.covered_fraction * valid) {
+        src_matched[j] = 1;
+        continue;
+      }
+      if (pairs_of[j].empty()) continue;
+      // The parts the pairs cover (arc lengths along the deformed stroke, as paired).
+      const detail::Polyline& line = src_lines[j];
+      int k = 0;
+      for (int i = 0; i < n; ++i) {
+        if (s.src_point[j][static_cast<std::size_t>(i)] < 0) continue;
+        const double u = line.s[static_cast<std::size_t>(k++)];
+        for (const detail::StrokePairing* p : pairs_of[j]) {
+          const double margin = ro.inlier_radius * line.radius[0];
+          if (u >= p->u0 - margin && u <= p->u1 + margin) covered[static_cast<std::size_t>(i)] = 1;
+        }
+      }
+      // The longest uncovered run of valid samples.
+      int best0 = 0, best1 = 0;
+      double best_len = -1;
+      for (int i = 0; i < n;) {
+        if (covered[static_cast<std::size_t>(i)] || s.src_point[j][static_cast<std::size_t>(i)] < 0) {
+          ++i;
+          continue;
+        }
+        int e = i;
+        while (e < n && !covered[static_cast<std::size_t>(e)]) ++e;
+        double len = 0;
+        for (int a = i + 1; a < e; ++a) len += (src.samples[static_cast<std::size_t>(a)].p - src.samples[static_cast<std::size_t>(a - 1)].p).norm();
+        if (len > best_len) best0 = i, best1 = e, best_len = len;
+        i = e;
+      }
+      double total = 0;
+      for (int a = 1; a < n; ++a) total += (src.samples[static_cast<std::size_t>(a)].p - src.samples[static_cast<std::size_t>(a - 1)].p).norm();
+      if (best_len >= 0 && best_len >= ro.min_hint_part * total && best_len >= 2.0 * src.radius && best1 - best0 >= 2) {
+        part[j] = {best0, best1};  // a hint for the part still missing
+        // The source stroke gets a hint: report it unmatched (the hints file's rule).
+        const StrokeId id = src.id;
+        h.matches.erase(std::remove_if(h.matches.begin(), h.matches.end(), [id](const StrokeMatch& m) { return m.source == id; }),
+                        h.matches.end());
+      } else {
+        src_matched[j] = 1;
+      }
+    }
+  } else if (s.opt.coverage_fraction > 0) {
+    // A source stroke counts as re-brushed only when F(k)'s strokes of its brush
+    // cover it where the deformation puts it: the matcher's correspondences
+    // include secondary ones (one current stroke re-brushing two source
+    // strokes), and jittery strokes scatter their best matches over the
+    // parallel strokes of a cluster; without this check those never re-brushed
+    // neighbours would get no hint at all.
     for (std::size_t j = 0; j < s.src_strokes.size(); ++j) {
       if (!src_matched[j]) continue;
       const Stroke& src = *s.src_strokes[j];
@@ -512,11 +805,8 @@ Hints BrushPredictor::predict(const Keyframe& target) {
       for (std::size_t i = 0; i < src.samples.size(); ++i) {
         const int pi = s.src_point[j][i];
         if (pi < 0) continue;
-        const Vec3 q = solved ? s.forward.deformed_point(pi) : manip * s.src_pts[static_cast<std::size_t>(pi)];
-        double rs = solved ? std::cbrt(std::abs(s.forward.point_jacobian(pi).determinant())) : manip_scale;
-        if (!(std::isfinite(rs) && rs > 0)) rs = align_scale;
-        const double r_src = (src.samples[i].radius > 0 ? src.samples[i].radius : src.radius) * rs;
-        double r_cur = 0;
+        double r_src = 0, r_cur = 0;
+        const Vec3 q = deformed(pi, src.samples[i].radius > 0 ? src.samples[i].radius : src.radius, &r_src);
         const double d = polyline_distance(b, q, &r_cur);
         ++n;
         near += d <= s.opt.coverage_radius * std::max(r_src, r_cur);
@@ -544,7 +834,7 @@ Hints BrushPredictor::predict(const Keyframe& target) {
     Vec3 centroid = Vec3::Zero();
     double radius_scale_sum = 0;
     int n = 0;
-    for (std::size_t i = 0; i < src.samples.size(); ++i) {
+    for (std::size_t i = static_cast<std::size_t>(part[j].first); i < static_cast<std::size_t>(part[j].second); ++i) {
       const int pi = s.src_point[j][i];
       if (pi < 0) continue;
       Sample o = src.samples[i];

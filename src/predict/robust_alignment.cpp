@@ -186,6 +186,7 @@ RobustAlignmentResult robust_similarity(const std::vector<Vec3>& src, const std:
   };
 
   Eigen::Affine3d best = centred(Eigen::Affine3d::Identity());
+  std::vector<Eigen::Affine3d> candidates;
   if (tau > 0 && std::isfinite(tau)) {
     // Rank the candidates by their RMS score, O(groups) each.
     struct Candidate {
@@ -214,6 +215,7 @@ RobustAlignmentResult robust_similarity(const std::vector<Vec3>& src, const std:
     double best_score = mean_score(best);
     std::vector<double> best_r = r;
     for (std::size_t i = 0; i < K; ++i) {
+      candidates.push_back(uncentred(cands[i].c));
       const double sc = mean_score(cands[i].c);
       if (sc > best_score * (1 + 1e-12)) {
         best_score = sc;
@@ -237,6 +239,8 @@ RobustAlignmentResult robust_similarity(const std::vector<Vec3>& src, const std:
   RobustAlignmentResult out;
   out.transform = uncentred(best);
   if (!out.transform.matrix().allFinite()) out.transform = Eigen::Affine3d::Identity();
+  for (const Eigen::Affine3d& c : candidates)
+    if (c.matrix().allFinite()) out.candidates.push_back(c);
   out.group_residual.assign(G, 0.0);
   std::vector<double> count(G, 0.0);
   for (std::size_t i = 0; i < src.size(); ++i) {

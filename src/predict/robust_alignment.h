@@ -59,6 +59,9 @@ struct RobustAlignmentResult {
   /// Per group, the exact mean residual |T x - y| over its pairs (0 for an
   /// empty group, +inf for a group holding a pair with a non-finite coordinate).
   std::vector<double> group_residual;
+  /// The candidates of step 3 (the 8 best ranked, in enumeration order), for
+  /// a caller that verifies them against other evidence.
+  std::vector<Eigen::Affine3d> candidates;
 };
 
 /// A robust similarity from point pairs grouped by stroke correspondence (a

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <numeric>
 #include <random>
 
@@ -387,6 +388,11 @@ FramePair make_frame_pair(const CreatureOptions& co, const FramePairOptions& o) 
     const double trim = 4.0 * o.noise * r;
     double s0 = rng.uniform(-trim, trim), s1 = len + rng.uniform(-trim, trim);
     if (s1 - s0 < 0.5 * len) { s0 = 0; s1 = len; }
+    if (o.trim > 0) {
+      s0 += rng.uniform(-0.5, 0.5) * o.trim * len;
+      s1 += rng.uniform(-0.5, 0.5) * o.trim * len;
+      if (s1 - s0 < 0.25 * len) { s0 = 0; s1 = len; }
+    }
     if (base.samples.size() < 2) { s0 = 0; s1 = 0; }
     Stroke st = base.samples.size() < 2 ? base : slice(base, s0, s1, h);
     const double rs = 1.0 + 0.1 * o.noise * rng.normal();
@@ -396,6 +402,16 @@ FramePair make_frame_pair(const CreatureOptions& co, const FramePairOptions& o) 
       x.pressure = std::clamp(x.pressure + 0.1 * o.noise * rng.normal(), 0.0, 1.0);
       x.radius *= rs;
     }
+    if (o.radius_change > 0) {
+      const double f = rng.uniform(1.0 - o.radius_change, 1.0 + o.radius_change);
+      const double fp = rng.uniform(1.0 - o.radius_change, 1.0 + o.radius_change);
+      st.radius *= f;
+      for (Sample& x : st.samples) {
+        x.radius *= f;
+        x.pressure = std::clamp(x.pressure * fp, 0.0, 1.0);
+      }
+    }
+    if (o.reverse > 0 && rng.uniform() < o.reverse) std::reverse(st.samples.begin(), st.samples.end());
     move_stroke(st, o.motion, o.amount);
     std::vector<Stroke> parts{st};
     if (o.split > 0 && st.samples.size() >= 4 && rng.uniform() < o.split) {
@@ -411,6 +427,26 @@ FramePair make_frame_pair(const CreatureOptions& co, const FramePairOptions& o) 
       p.id = id++;
       fp.current.operations.emplace_back(p);
       fp.truth.push_back(item);
+    }
+  }
+  // New detail: short longitudinal strokes on the body, away from every source stroke.
+  for (int k = 0; k < o.new_strokes; ++k) {
+    for (int attempt = 0; attempt < 100; ++attempt) {
+      const double th = rng.uniform(0, 2 * kPi), z0 = rng.uniform(0.3, 3.0), z1 = z0 + rng.uniform(0.4, 0.9);
+      const Curve cv = surface_curve(40, [&](double t) { return std::make_pair(th, z0 + (z1 - z0) * t); });
+      Stroke st = curve_to_stroke(cv, 0, BrushType::Draw, r, h);
+      double d = std::numeric_limits<double>::infinity();
+      for (const Sample& x : st.samples)
+        for (const Stroke* s : src)
+          for (const Sample& y : s->samples) d = std::min(d, (x.p - y.p).norm());
+      if (d < 3.0 * r) continue;
+      move_stroke(st, o.motion, o.amount);
+      st.id = id++;
+      // Brushed somewhere among the re-brushed strokes.
+      const std::size_t at = static_cast<std::size_t>(rng.integer(static_cast<int>(fp.current.operations.size()) + 1));
+      fp.current.operations.insert(fp.current.operations.begin() + static_cast<std::ptrdiff_t>(at), Operation(st));
+      fp.truth.insert(fp.truth.begin() + static_cast<std::ptrdiff_t>(at), std::vector<int>{});
+      break;
     }
   }
   reindex(fp.current);

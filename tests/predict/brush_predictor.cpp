@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <limits>
 #include <set>
 
 #include "autosculpt/mesh/closest_point.h"
@@ -70,11 +71,19 @@ double mean_error(const Session& s, const Hints& h, syn::Motion motion) {
     for (const Stroke* st : s.frames[0].strokes())
       if (st->id == hint.source) src = st;
     REQUIRE(src != nullptr);
-    REQUIRE(hint.samples.size() == src->samples.size());
-    for (std::size_t i = 0; i < hint.samples.size(); ++i) {
-      sum += (hint.samples[i].p - syn::move_point(motion, 1.0, src->samples[i].p)).norm();
-      ++n;
+    // A hint is the source stroke or (the part F(k) has not covered yet) a
+    // run of its samples: compared at the offset that fits best.
+    REQUIRE(!hint.samples.empty());
+    REQUIRE(hint.samples.size() <= src->samples.size());
+    double best = std::numeric_limits<double>::infinity();
+    for (std::size_t k = 0; k + hint.samples.size() <= src->samples.size(); ++k) {
+      double e = 0;
+      for (std::size_t i = 0; i < hint.samples.size(); ++i)
+        e += (hint.samples[i].p - syn::move_point(motion, 1.0, src->samples[k + i].p)).norm();
+      best = std::min(best, e);
     }
+    sum += best;
+    n += static_cast<int>(hint.samples.size());
   }
   return n ? sum / n / box.diagonal().norm() : 0.0;
 }
@@ -379,6 +388,7 @@ TEST_CASE("brush predictor: a source stroke without a hint is one F(k) has cover
       pair.source.index = 0;
       pair.current.index = 1;
       BrushPredictorOptions o;
+      o.registration.rounds = 0;  // the similarity's matching and its coverage check
       o.coverage_fraction = coverage_fraction;
       BrushPredictor bp(o);
       bp.set_source(pair.source);

@@ -79,6 +79,48 @@ struct BrushPredictorOptions {
   /// 20/34/36/49/38% (a matched stroke the deformation leaves uncovered).
   double coverage_fraction = 0.5;
   double coverage_radius = 1.0;
+
+  /// Matching and registration in one loop: after each solve, every F(k)
+  /// stroke is paired anew with the source strokes by how well the deformed
+  /// source strokes lie on it (distance along its path, direction, extent),
+  /// the semi-causal similarity as the prior; one-to-one (a source stroke is
+  /// re-brushed once per frame unless split strokes cover different parts of
+  /// it; a merged stroke covers two), strokes near no deformed source stroke
+  /// re-brush nothing. The pairs give the fitness targets (the source
+  /// stroke's covered part mapped by arc length onto the current stroke), and
+  /// the loop stops when the pairs are stable or after `rounds` solves.
+  /// A source stroke counts as re-brushed where F(k)'s strokes cover it: it
+  /// gets a hint only for its longest uncovered part, when that part is at
+  /// least min_hint_part of its length and two radii. rounds = 0: the
+  /// paper's matching alone (the similarity's stroke correspondences, the
+  /// coverage_* check above).
+  struct Registration {
+    int rounds = 3;
+    double inlier_radius = 0.75;    ///< a current sample lies on a source stroke within this many radii...
+    double residual_factor = 2.5;   ///< ...or this many times what the registration is still off by
+    double direction_weight = 0.5;
+    double extent_weight = 0.5;
+    double prior_weight = 0.5;
+    double min_inliers = 0.25;      ///< share of a current stroke's samples a pair must explain
+    double max_overlap = 0.5;       ///< of two pairs' parts of one stroke
+    /// While the registration is coarser than the inlier radius, a pair pins
+    /// the deformation only when it is this much cheaper than its current
+    /// stroke's next choice (look-alike strokes wait for a finer registration).
+    double ambiguity_margin = 0.25;
+    /// A cold registration (from the pre-alignment) is annealed: the weights
+    /// start at their initial values and are lowered x1/4 per round (this
+    /// many Gauss-Newton steps each) down to the paper's final ones, the pairs
+    /// re-found after each round; at most `rounds` more rounds at the final
+    /// weights until the pairs are stable. While coarse, the residual the
+    /// inlier distance follows is this quantile of F(k)'s samples' distances
+    /// to the deformed source strokes (the median once fine); measured on
+    /// bench_similarity_accuracy, all rows: 0.5 -> 0.85 gives 80/64/40/58/58%
+    /// -> 84/75/54/56/64% (rigid, bend, twist, growth, wave).
+    int steps_per_level = 3;
+    double coarse_quantile = 0.85;
+    double covered_fraction = 0.8;  ///< a source stroke this much within inlier_radius of F(k)'s strokes is covered
+    double min_hint_part = 0.3;
+  } registration;
 };
 
 /// Where the time of the last update went (milliseconds): stroke matching,
@@ -103,6 +145,15 @@ public:
 
   const PredictionTimings& timings() const;
   const BrushPredictorOptions& options() const;
+
+  /// Every stroke pair of the last update (current stroke id, source stroke
+  /// id, score in [0, 1]), grouped by current stroke in F(k)'s order, each
+  /// current stroke's primary pair (the one explaining most of it) first. Unlike
+  /// Hints::matches this keeps the secondary pairs (a merged stroke's second
+  /// source) and the pairs whose source still gets a hint for the part not
+  /// brushed yet. With Registration::rounds = 0: the similarity's stroke
+  /// correspondences, primary ones first.
+  const std::vector<StrokeMatch>& stroke_pairs() const;
 
   /// The forward-pass deformation of the last update (F(k-1) -> F(k)), e.g. to
   /// interpolate frames with part of it.

@@ -49,6 +49,11 @@ struct FramePairOptions {
   bool merge = false;             ///< re-brush both halves of a split F(k-1) stroke as one stroke
   double noise = 0.0;             ///< jitter, in brush radii (positions; ends trimmed up to 4x this)
   double spacing_ratio = 1.0;     ///< F(k) sample spacing / F(k-1) sample spacing
+  // How people re-brush (each 0 by default: the frame pairs above are unchanged).
+  double reverse = 0.0;           ///< probability that a re-brushed stroke is brushed in the other direction
+  double trim = 0.0;              ///< each end trimmed or extended (linearly) by up to trim/2 of the stroke's length
+  double radius_change = 0.0;     ///< radius and pressure scaled by a factor in [1 - x, 1 + x] per stroke
+  int new_strokes = 0;            ///< strokes that re-brush nothing (new detail, 3+ radii from every source sample)
   std::uint32_t seed = 1;
 };
 
@@ -56,7 +61,8 @@ struct FramePair {
   Keyframe source;   ///< F(k-1), timeline index 0
   Keyframe current;  ///< F(k), timeline index 1
   /// For each stroke of `current` (Keyframe::strokes() order), the positions
-  /// among source.strokes() of the strokes it re-brushes (two for a merge).
+  /// among source.strokes() of the strokes it re-brushes (two for a merge;
+  /// none for a new stroke, FramePairOptions::new_strokes).
   std::vector<std::vector<int>> truth;
 };
 

@@ -1,0 +1,234 @@
+#include "predict/stroke_registration.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <tuple>
+
+#include "autosculpt/core/point_index.h"
+
+namespace autosculpt::detail {
+
+Polyline make_polyline(std::vector<Vec3> points, std::vector<double> radius, int brush) {
+  Polyline l;
+  l.p = std::move(points);
+  l.radius = std::move(radius);
+  l.radius.resize(l.p.size(), 0.0);
+  l.brush = brush;
+  l.s.assign(l.p.size(), 0.0);
+  for (std::size_t i = 1; i < l.p.size(); ++i) l.s[i] = l.s[i - 1] + (l.p[i] - l.p[i - 1]).norm();
+  if (!l.p.empty()) {
+    l.lo = l.hi = l.p[0];
+    for (const Vec3& q : l.p) {
+      l.lo = l.lo.cwiseMin(q);
+      l.hi = l.hi.cwiseMax(q);
+    }
+  }
+  return l;
+}
+
+PolylineProjection project(const Polyline& line, const Vec3& q) {
+  PolylineProjection best;
+  best.distance = (line.p[0] - q).norm();
+  best.s = 0;
+  for (std::size_t i = 1; i < line.p.size(); ++i) {
+    const Vec3& a = line.p[i - 1];
+    const Vec3 e = line.p[i] - a;
+    const double e2 = e.squaredNorm();
+    const double t = e2 > 0 ? std::clamp((q - a).dot(e) / e2, 0.0, 1.0) : 0.0;
+    const double d = (a + t * e - q).norm();
+    if (d < best.distance) {
+      best.distance = d;
+      best.s = line.s[i - 1] + t * (line.s[i] - line.s[i - 1]);
+    }
+  }
+  return best;
+}
+
+Vec3 point_at(const Polyline& line, double s) {
+  if (line.p.size() == 1 || s <= 0) return line.p.front();
+  if (s >= line.s.back()) return line.p.back();
+  const std::size_t k = static_cast<std::size_t>(std::upper_bound(line.s.begin(), line.s.end(), s) - line.s.begin());
+  const double len = line.s[k] - line.s[k - 1];
+  const double t = len > 0 ? (s - line.s[k - 1]) / len : 0.0;
+  return line.p[k - 1] + t * (line.p[k] - line.p[k - 1]);
+}
+
+namespace {
+
+double mean_radius(const Polyline& l) {
+  double r = 0;
+  for (double x : l.radius) r += x;
+  return l.radius.empty() ? 0.0 : r / static_cast<double>(l.radius.size());
+}
+
+double box_distance(const Polyline& a, const Polyline& b) {
+  const Vec3 gap = (a.lo - b.hi).cwiseMax(b.lo - a.hi).cwiseMax(Vec3::Zero());
+  return gap.norm();
+}
+
+// Overlap of [a0, a1] and [b0, b1] relative to the shorter one (1 for two
+// points at the same place, 0 when apart).
+double overlap(double a0, double a1, double b0, double b1) {
+  const double inter = std::min(a1, b1) - std::max(a0, b0);
+  const double shorter = std::min(a1 - a0, b1 - b0);
+  if (shorter <= 0) return inter >= 0 ? 1.0 : 0.0;
+  return std::max(0.0, inter) / shorter;
+}
+
+}  // namespace
+
+std::vector<StrokePairing> register_strokes(const std::vector<Polyline>& source, const std::vector<Polyline>& current,
+                                            const std::vector<std::vector<double>>& prior, double residual,
+                                            const StrokeRegistrationOptions& o) {
+  std::vector<double> src_radius(source.size());
+  for (std::size_t j = 0; j < source.size(); ++j) src_radius[j] = mean_radius(source[j]);
+  const double res_tol = o.residual_factor * (std::isfinite(residual) ? std::max(0.0, residual) : 0.0);
+
+  std::vector<StrokePairing> pairs;
+  std::vector<std::pair<int, double>> in;  // (sample, source arc length) of the inliers
+  for (std::size_t c = 0; c < current.size(); ++c) {
+    const Polyline& C = current[c];
+    const int n = static_cast<int>(C.p.size());
+    if (n == 0) continue;
+    double c_radius_max = 0;
+    for (double r : C.radius) c_radius_max = std::max(c_radius_max, r);
+    const int need = std::max(1, static_cast<int>(std::ceil(o.min_inliers * n - 1e-9)));
+    for (std::size_t j = 0; j < source.size(); ++j) {
+      const Polyline& J = source[j];
+      if (J.p.empty() || J.brush != C.brush) continue;
+      const double tol_max = std::max(o.inlier_radius * std::max(c_radius_max, src_radius[j]), res_tol);
+      if (!(box_distance(C, J) <= tol_max)) continue;
+      in.clear();
+      double cost_d = 0;
+      for (int i = 0; i < n; ++i) {
+        const PolylineProjection pr = project(J, C.p[static_cast<std::size_t>(i)]);
+        const double tol = std::max(o.inlier_radius * std::max(C.radius[static_cast<std::size_t>(i)], src_radius[j]), res_tol);
+        if (!(tol > 0) || !(pr.distance <= tol)) continue;
+        cost_d += (pr.distance / tol) * (pr.distance / tol);
+        in.push_back({i, pr.s});
+      }
+      const int k = static_cast<int>(in.size());
+      if (k < need) continue;
+      StrokePairing p;
+      p.current = static_cast<int>(c);
+      p.source = static_cast<int>(j);
+      p.inliers = k;
+      p.c_first = in.front().first;
+      p.c_last = in.back().first;
+      const double s_first = in.front().second, s_last = in.back().second;
+      const double ca = C.s[static_cast<std::size_t>(p.c_first)], cb = C.s[static_cast<std::size_t>(p.c_last)];
+      p.u0 = std::min(s_first, s_last);
+      p.u1 = std::max(s_first, s_last);
+      // An end of the source within the inlier distance of the part's end is
+      // where that part ends (a whole stroke re-brushed maps end to end).
+      const double tol_end = tol_max;
+      if (p.u0 <= tol_end) p.u0 = 0;
+      if (p.u1 >= J.length() - tol_end) p.u1 = J.length();
+      // The current stroke's first inlier meets u0 unless it was brushed the other way.
+      const bool first_at_u0 = s_first <= s_last;
+      p.c_at_u0 = first_at_u0 ? ca : cb;
+      p.c_at_u1 = first_at_u0 ? cb : ca;
+      // Chords over the same part of both.
+      const Vec3 cc = C.p[static_cast<std::size_t>(p.c_last)] - C.p[static_cast<std::size_t>(p.c_first)];
+      const Vec3 cj = point_at(J, s_last) - point_at(J, s_first);
+      const double rr = std::max(c_radius_max, src_radius[j]);
+      p.along = p.u1 - p.u0 > 0.5 * rr && std::abs(cb - ca) > 0.5 * rr;
+      double cosine = 1.0;
+      if (cc.norm() > 0.5 * rr && cj.norm() > 0.5 * rr) cosine = std::abs(cc.dot(cj)) / (cc.norm() * cj.norm());
+      const double share_c = static_cast<double>(k) / n;
+      const double share_j = J.length() > 0 ? std::clamp((p.u1 - p.u0) / J.length(), 0.0, 1.0) : 1.0;
+      double pr = 0;
+      if (c < prior.size() && j < prior[c].size()) pr = std::clamp(prior[c][j], 0.0, 1.0);
+      p.share_current = share_c;
+      p.share_source = share_j;
+      p.cosine = cosine;
+      p.cost = cost_d / k + o.direction_weight * (1.0 - cosine) + o.extent_weight * (1.0 - std::max(share_c, share_j)) +
+               o.prior_weight * (1.0 - pr);
+      pairs.push_back(p);
+    }
+  }
+  std::sort(pairs.begin(), pairs.end(), [](const StrokePairing& a, const StrokePairing& b) {
+    return std::tie(a.cost, a.current, a.source) < std::tie(b.cost, b.current, b.source);
+  });
+  std::vector<std::vector<const StrokePairing*>> by_current(current.size()), by_source(source.size());
+  std::vector<StrokePairing> out;
+  out.reserve(pairs.size());
+  for (const StrokePairing& p : pairs) {
+    bool ok = by_current[static_cast<std::size_t>(p.current)].empty() || (p.share_source >= 0.5 && p.cosine >= 0.7);
+    for (const StrokePairing* q : by_current[static_cast<std::size_t>(p.current)])
+      ok = ok && overlap(p.c_first, p.c_last + 1, q->c_first, q->c_last + 1) <= o.max_overlap;
+    for (const StrokePairing* q : by_source[static_cast<std::size_t>(p.source)])
+      ok = ok && overlap(p.u0, p.u1, q->u0, q->u1) <= o.max_overlap;
+    if (!ok) continue;
+    out.push_back(p);
+    StrokePairing& a = out.back();
+    a.margin = std::numeric_limits<double>::infinity();
+    for (const StrokePairing& q : pairs)
+      if (q.current == p.current && q.source != p.source &&
+          overlap(p.c_first, p.c_last + 1, q.c_first, q.c_last + 1) > o.max_overlap)
+        a.margin = std::min(a.margin, q.cost - p.cost);
+    by_current[static_cast<std::size_t>(p.current)].push_back(&p);
+    by_source[static_cast<std::size_t>(p.source)].push_back(&p);
+  }
+  std::sort(out.begin(), out.end(), [](const StrokePairing& a, const StrokePairing& b) {
+    return std::tie(a.current, a.source) < std::tie(b.current, b.source);
+  });
+  return out;
+}
+
+double registration_residual(const std::vector<Polyline>& source, const std::vector<Polyline>& current,
+                             double quantile) {
+  struct BrushIndex {
+    std::vector<Vec3> p;
+    std::vector<std::pair<int, int>> ref;  // (polyline, point)
+    PointIndex index;
+  };
+  std::map<int, BrushIndex> by_brush;
+  for (std::size_t j = 0; j < source.size(); ++j)
+    for (std::size_t k = 0; k < source[j].p.size(); ++k) {
+      BrushIndex& b = by_brush[source[j].brush];
+      b.p.push_back(source[j].p[k]);
+      b.ref.push_back({static_cast<int>(j), static_cast<int>(k)});
+    }
+  for (auto& [brush, b] : by_brush) b.index.build(b.p);
+  std::vector<double> d;
+  for (const Polyline& c : current) {
+    const auto it = by_brush.find(c.brush);
+    if (it == by_brush.end()) continue;
+    const BrushIndex& b = it->second;
+    for (const Vec3& q : c.p) {
+      double best = std::numeric_limits<double>::infinity();
+      const int k = b.index.nearest_one(q, &best);
+      if (k < 0) continue;
+      const auto [j, i] = b.ref[static_cast<std::size_t>(k)];
+      const std::vector<Vec3>& P = source[static_cast<std::size_t>(j)].p;
+      for (int o : {i - 1, i + 1}) {
+        if (o < 0 || o >= static_cast<int>(P.size())) continue;
+        const Vec3& a = P[static_cast<std::size_t>(i)];
+        const Vec3 e = P[static_cast<std::size_t>(o)] - a;
+        const double e2 = e.squaredNorm();
+        const double t = e2 > 0 ? std::clamp((q - a).dot(e) / e2, 0.0, 1.0) : 0.0;
+        best = std::min(best, (a + t * e - q).norm());
+      }
+      d.push_back(best);
+    }
+  }
+  if (d.empty()) return 0.0;
+  const std::size_t at = std::min(d.size() - 1, static_cast<std::size_t>(std::clamp(quantile, 0.0, 1.0) * static_cast<double>(d.size())));
+  std::nth_element(d.begin(), d.begin() + static_cast<long>(at), d.end());
+  return d[at];
+}
+
+Vec3 pairing_target(const StrokePairing& p, const Polyline& current, double u, const Vec3& fallback) {
+  const double span = p.u1 - p.u0;
+  if (!p.along || !(span > 0) || current.p.size() < 2) {
+    if (current.p.size() == 1) return current.p[0];
+    return point_at(current, project(current, fallback).s);
+  }
+  const double t = std::clamp((u - p.u0) / span, 0.0, 1.0);
+  return point_at(current, p.c_at_u0 + t * (p.c_at_u1 - p.c_at_u0));
+}
+
+}  // namespace autosculpt::detail
