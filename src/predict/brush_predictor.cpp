@@ -108,6 +108,7 @@ struct BrushPredictor::Impl {
   DeformationSolver forward;
   Eigen::Affine3d forward_manip = Eigen::Affine3d::Identity();
   bool forward_ready = false;
+  std::size_t cold_strokes = 0;  // F(k)'s stroke count at the last registration from scratch
 
   // Backward deformation F(k) -> F(k-1), kept while F(k)'s strokes are appended.
   DeformationSolver backward;
@@ -270,6 +271,19 @@ Hints BrushPredictor::predict(const Keyframe& target) {
   // explain what is not rigid, and wrongly matched strokes are dropped.
   t = Clock::now();
   Eigen::Affine3d align = manip;
+  // Verified against the strokes themselves: of the alignment and the other
+  // candidates (and the manipulations alone), the one that puts F(k)'s
+  // samples nearest F(k-1)'s samples of their brush (the similarity picks
+  // look-alike strokes, so its best fit can be a wrong one).
+  std::vector<Eigen::Affine3d> align_hypotheses;
+  auto verify_alignment = [&]() {
+    double best = std::numeric_limits<double>::infinity();
+    for (const Eigen::Affine3d& T : align_hypotheses) {
+      const double r = s.alignment_residual(T, cur);
+      if (r < best) best = r, align = T;
+    }
+    return best;
+  };
   if (!fitness.empty()) {
     std::vector<Vec3> a, b;
     for (const PointTarget& f : fitness) {
@@ -281,19 +295,9 @@ Hints BrushPredictor::predict(const Keyframe& target) {
         detail::robust_similarity(a, b, fit_group, static_cast<int>(group_of.size()), tau);
     const std::vector<double>& gres = ra.group_residual;
     align = ra.transform * manip;
-    if (registration && !s.forward_ready_for(manip)) {
-      // Verified against the strokes themselves: of the alignment and the
-      // other candidates (and the manipulations alone), the one that puts
-      // F(k)'s samples nearest F(k-1)'s samples of their brush (the similarity
-      // picks look-alike strokes, so its best fit can be a wrong one).
-      std::vector<Eigen::Affine3d> hyp = {align, manip};
-      for (const Eigen::Affine3d& c : ra.candidates) hyp.push_back(c * manip);
-      double best = std::numeric_limits<double>::infinity();
-      for (const Eigen::Affine3d& T : hyp) {
-        const double r = s.alignment_residual(T, cur);
-        if (r < best) best = r, align = T;
-      }
-    }
+    align_hypotheses = {align, manip};
+    for (const Eigen::Affine3d& c : ra.candidates) align_hypotheses.push_back(c * manip);
+    if (registration && !s.forward_ready_for(manip)) verify_alignment();
     // Drop correspondences the alignment cannot explain at all.
     std::vector<PointTarget> kept;
     for (std::size_t c = 0; c < fitness.size(); ++c) {
@@ -597,24 +601,66 @@ Hints BrushPredictor::predict(const Keyframe& target) {
     // strokes are told apart once the rest is registered); warm: the state is
     // registered already.
     int level = warm ? -1 : 0;
-    const int max_rounds = warm ? ro.rounds : final_level + ro.rounds;
+    if (!warm) s.cold_strokes = cur.size();
+    int max_rounds = warm ? ro.rounds : final_level + ro.rounds;
     std::vector<std::pair<int, int>> last;  // the (current, source) pairs of the last solve
+    std::vector<double> radii;
+    for (const detail::Polyline& c : cur_lines)
+      for (double r : c.radius) radii.push_back(r);
+    double median_radius = 0;
+    if (!radii.empty()) {
+      std::nth_element(radii.begin(), radii.begin() + static_cast<long>(radii.size() / 2), radii.end());
+      median_radius = radii[radii.size() / 2];
+    }
+    std::vector<Vec3> paired_at;  // the deformed source points the last pairs were found on
     for (int round = 0; round <= max_rounds; ++round) {
       tm = Clock::now();
       make_source_lines();
+      const bool fine = level < 0 || level >= final_level;
+      if (level < 0 && round > 0) {
+        // Warm: the last solve barely moved the source strokes, the pairs stand.
+        double moved = 0;
+        std::size_t k = 0;
+        for (const detail::Polyline& l : src_lines)
+          for (const Vec3& q : l.p) moved = std::max(moved, (q - paired_at[k++]).norm());
+        if (moved < ro.settled * median_radius) {
+          s.timings.matching += ms_since(tm);
+          break;
+        }
+      }
       // While coarse, the tolerance follows the worse-registered parts (the
       // registration error varies over the shape), then the median.
       const bool coarse_level = level >= 0 && level < final_level;
+      const detail::PolylineIndex src_index(src_lines);
       const double residual =
-          detail::registration_residual(src_lines, cur_lines, coarse_level ? ro.coarse_quantile : 0.5);
-      std::vector<detail::StrokePairing> next = detail::register_strokes(src_lines, cur_lines, prior, residual, so);
+          detail::registration_residual(src_lines, src_index, cur_lines, coarse_level ? ro.coarse_quantile : 0.5);
+      std::vector<detail::StrokePairing> next =
+          detail::register_strokes(src_lines, src_index, cur_lines, prior, residual, so);
+      // The warm state was registered on fewer strokes: register afresh when
+      // it is now worse than a plain similarity fitted to them all, or still
+      // coarse while the strokes have grown by half since the last time.
+      const bool coarse_now = ro.residual_factor * residual > ro.inlier_radius * median_radius;
+      if (level < 0 && round == 0 && !align_hypotheses.empty() && residual > ro.settled * median_radius &&
+          ((coarse_now && static_cast<double>(cur.size()) >= 1.5 * static_cast<double>(s.cold_strokes)) ||
+           s.alignment_residual(align_hypotheses.front(), cur) < ro.restart_ratio * residual)) {
+        verify_alignment();
+        s.forward.set_similarity(align);
+        warm = false;
+        level = 0;
+        max_rounds = final_level + ro.rounds;
+        s.cold_strokes = cur.size();
+        round = -1;
+        s.timings.matching += ms_since(tm);
+        continue;
+      }
       std::vector<std::pair<int, int>> key;
       for (const detail::StrokePairing& p : next) key.push_back({p.current, p.source});
       s.timings.matching += ms_since(tm);
-      const bool fine = level < 0 || level >= final_level;
       if (round == max_rounds || (fine && round > 0 && key == last)) break;  // the last solve used `pairs`
       pairs = std::move(next);
       last = key;
+      paired_at.clear();
+      for (const detail::Polyline& l : src_lines) paired_at.insert(paired_at.end(), l.p.begin(), l.p.end());
       // Fitness targets: each pair's covered part of the source stroke mapped
       // by arc length onto the current stroke.
       tm = Clock::now();
@@ -622,11 +668,7 @@ Hints BrushPredictor::predict(const Keyframe& target) {
       std::vector<char> has(s.src_pts.size(), 0);
       std::vector<char> matched(s.src_strokes.size(), 0);
       // Coarse: the residual tolerance exceeds the inlier radius of most strokes.
-      std::vector<double> radii;
-      for (const detail::Polyline& c : cur_lines)
-        for (double r : c.radius) radii.push_back(r);
-      std::nth_element(radii.begin(), radii.begin() + static_cast<long>(radii.size() / 2), radii.end());
-      const bool coarse = !radii.empty() && ro.residual_factor * residual > ro.inlier_radius * radii[radii.size() / 2];
+      const bool coarse = ro.residual_factor * residual > ro.inlier_radius * median_radius;
       for (const detail::StrokePairing& p : pairs) {
         const std::size_t j = static_cast<std::size_t>(p.source);
         matched[j] = 1;

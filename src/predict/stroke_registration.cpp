@@ -55,6 +55,17 @@ Vec3 point_at(const Polyline& line, double s) {
   return line.p[k - 1] + t * (line.p[k] - line.p[k - 1]);
 }
 
+PolylineIndex::PolylineIndex(const std::vector<Polyline>& lines) {
+  std::map<int, std::vector<Vec3>> pts;
+  for (std::size_t j = 0; j < lines.size(); ++j)
+    for (std::size_t k = 0; k < lines[j].p.size(); ++k) {
+      pts[lines[j].brush].push_back(lines[j].p[k]);
+      by_brush[lines[j].brush].ref.push_back({static_cast<int>(j), static_cast<int>(k)});
+      if (k > 0) max_segment = std::max(max_segment, lines[j].s[k] - lines[j].s[k - 1]);
+    }
+  for (auto& [b, p] : pts) by_brush[b].index.build(std::move(p));
+}
+
 namespace {
 
 double mean_radius(const Polyline& l) {
@@ -63,10 +74,6 @@ double mean_radius(const Polyline& l) {
   return l.radius.empty() ? 0.0 : r / static_cast<double>(l.radius.size());
 }
 
-double box_distance(const Polyline& a, const Polyline& b) {
-  const Vec3 gap = (a.lo - b.hi).cwiseMax(b.lo - a.hi).cwiseMax(Vec3::Zero());
-  return gap.norm();
-}
 
 // Overlap of [a0, a1] and [b0, b1] relative to the shorter one (1 for two
 // points at the same place, 0 when apart).
@@ -79,12 +86,29 @@ double overlap(double a0, double a1, double b0, double b1) {
 
 }  // namespace
 
-std::vector<StrokePairing> register_strokes(const std::vector<Polyline>& source, const std::vector<Polyline>& current,
+std::vector<StrokePairing> register_strokes(const std::vector<Polyline>& source, const PolylineIndex& sindex,
+                                            const std::vector<Polyline>& current,
                                             const std::vector<std::vector<double>>& prior, double residual,
                                             const StrokeRegistrationOptions& o) {
   std::vector<double> src_radius(source.size());
   for (std::size_t j = 0; j < source.size(); ++j) src_radius[j] = mean_radius(source[j]);
   const double res_tol = o.residual_factor * (std::isfinite(residual) ? std::max(0.0, residual) : 0.0);
+
+  // A current sample's candidates are the source strokes of its brush with a
+  // point within reach, each projected onto the two segments at its nearest
+  // point (not the whole polyline).
+  double max_src_radius = 0;
+  for (double r : src_radius) max_src_radius = std::max(max_src_radius, r);
+  const double max_seg = sindex.max_segment;
+  struct Hit {
+    int sample;
+    double d2;  // (distance / tolerance)^2
+    double s;   // source arc length
+  };
+  std::vector<std::vector<Hit>> hits(source.size());
+  std::vector<int> touched;
+  std::vector<long> seen(source.size(), -1);
+  long stamp = -1;
 
   std::vector<StrokePairing> pairs;
   std::vector<std::pair<int, double>> in;  // (sample, source arc length) of the inliers
@@ -95,19 +119,51 @@ std::vector<StrokePairing> register_strokes(const std::vector<Polyline>& source,
     double c_radius_max = 0;
     for (double r : C.radius) c_radius_max = std::max(c_radius_max, r);
     const int need = std::max(1, static_cast<int>(std::ceil(o.min_inliers * n - 1e-9)));
-    for (std::size_t j = 0; j < source.size(); ++j) {
+    for (int j : touched) hits[static_cast<std::size_t>(j)].clear();
+    touched.clear();
+    const auto bi = sindex.by_brush.find(C.brush);
+    if (bi == sindex.by_brush.end()) continue;
+    const PolylineIndex::Brush& B = bi->second;
+    for (int i = 0; i < n; ++i) {
+      const Vec3& q = C.p[static_cast<std::size_t>(i)];
+      const double rq = C.radius[static_cast<std::size_t>(i)];
+      const double reach = std::max(o.inlier_radius * std::max(rq, max_src_radius), res_tol) + 0.5 * max_seg;
+      if (!(reach > 0) || !std::isfinite(reach)) continue;
+      ++stamp;  // one per current sample: each source stroke once, at its nearest point
+      for (int id : B.index.within(q, reach)) {
+        const auto [j, k] = B.ref[static_cast<std::size_t>(id)];
+        const Polyline& J = source[static_cast<std::size_t>(j)];
+        if (seen[static_cast<std::size_t>(j)] == stamp) continue;
+        seen[static_cast<std::size_t>(j)] = stamp;  // the nearest point of j comes first
+        double best = (J.p[static_cast<std::size_t>(k)] - q).norm(), best_s = J.s[static_cast<std::size_t>(k)];
+        for (int o2 : {k - 1, k}) {
+          if (o2 < 0 || o2 + 1 >= static_cast<int>(J.p.size())) continue;
+          const Vec3& a = J.p[static_cast<std::size_t>(o2)];
+          const Vec3 e = J.p[static_cast<std::size_t>(o2) + 1] - a;
+          const double e2 = e.squaredNorm();
+          const double t = e2 > 0 ? std::clamp((q - a).dot(e) / e2, 0.0, 1.0) : 0.0;
+          const double d = (a + t * e - q).norm();
+          if (d < best) {
+            best = d;
+            best_s = J.s[static_cast<std::size_t>(o2)] + t * (J.s[static_cast<std::size_t>(o2) + 1] - J.s[static_cast<std::size_t>(o2)]);
+          }
+        }
+        const double tol = std::max(o.inlier_radius * std::max(rq, src_radius[static_cast<std::size_t>(j)]), res_tol);
+        if (!(tol > 0) || !(best <= tol)) continue;
+        if (hits[static_cast<std::size_t>(j)].empty()) touched.push_back(j);
+        hits[static_cast<std::size_t>(j)].push_back({i, (best / tol) * (best / tol), best_s});
+      }
+    }
+    std::sort(touched.begin(), touched.end());
+    for (int jj : touched) {
+      const std::size_t j = static_cast<std::size_t>(jj);
       const Polyline& J = source[j];
-      if (J.p.empty() || J.brush != C.brush) continue;
       const double tol_max = std::max(o.inlier_radius * std::max(c_radius_max, src_radius[j]), res_tol);
-      if (!(box_distance(C, J) <= tol_max)) continue;
       in.clear();
       double cost_d = 0;
-      for (int i = 0; i < n; ++i) {
-        const PolylineProjection pr = project(J, C.p[static_cast<std::size_t>(i)]);
-        const double tol = std::max(o.inlier_radius * std::max(C.radius[static_cast<std::size_t>(i)], src_radius[j]), res_tol);
-        if (!(tol > 0) || !(pr.distance <= tol)) continue;
-        cost_d += (pr.distance / tol) * (pr.distance / tol);
-        in.push_back({i, pr.s});
+      for (const Hit& h : hits[j]) {
+        cost_d += h.d2;
+        in.push_back({h.sample, h.s});
       }
       const int k = static_cast<int>(in.size());
       if (k < need) continue;
@@ -178,21 +234,10 @@ std::vector<StrokePairing> register_strokes(const std::vector<Polyline>& source,
   return out;
 }
 
-double registration_residual(const std::vector<Polyline>& source, const std::vector<Polyline>& current,
-                             double quantile) {
-  struct BrushIndex {
-    std::vector<Vec3> p;
-    std::vector<std::pair<int, int>> ref;  // (polyline, point)
-    PointIndex index;
-  };
-  std::map<int, BrushIndex> by_brush;
-  for (std::size_t j = 0; j < source.size(); ++j)
-    for (std::size_t k = 0; k < source[j].p.size(); ++k) {
-      BrushIndex& b = by_brush[source[j].brush];
-      b.p.push_back(source[j].p[k]);
-      b.ref.push_back({static_cast<int>(j), static_cast<int>(k)});
-    }
-  for (auto& [brush, b] : by_brush) b.index.build(b.p);
+double registration_residual(const std::vector<Polyline>& source, const PolylineIndex& index,
+                             const std::vector<Polyline>& current, double quantile) {
+  using BrushIndex = PolylineIndex::Brush;
+  const auto& by_brush = index.by_brush;
   std::vector<double> d;
   for (const Polyline& c : current) {
     const auto it = by_brush.find(c.brush);

@@ -28,8 +28,11 @@
 //
 // Scale-free: every length is relative to the brush radii or the residual.
 // Deterministic. O(sum over candidate pairs of |c| |j|).
+#include <map>
+#include <memory>
 #include <vector>
 
+#include "autosculpt/core/point_index.h"
 #include "autosculpt/core/types.h"
 
 namespace autosculpt::detail {
@@ -53,6 +56,18 @@ struct PolylineProjection {
 PolylineProjection project(const Polyline& line, const Vec3& q);
 /// The point at arc length s (clamped to the ends).
 Vec3 point_at(const Polyline& line, double s);
+
+/// The points of a set of polylines in one KD-tree per brush, built once and
+/// shared by register_strokes and registration_residual.
+struct PolylineIndex {
+  struct Brush {
+    std::vector<std::pair<int, int>> ref;  ///< (polyline, point) of each indexed point
+    PointIndex index;
+  };
+  std::map<int, Brush> by_brush;
+  double max_segment = 0;  ///< longest segment of any polyline
+  explicit PolylineIndex(const std::vector<Polyline>& lines);
+};
 
 struct StrokeRegistrationOptions {
   double inlier_radius = 0.75;
@@ -91,7 +106,9 @@ struct StrokePairing {
 
 /// prior[c][j]: the similarity's score of (c, j) in [0, 1] (0 where absent);
 /// may be empty (no prior). residual >= 0, in scene units.
-std::vector<StrokePairing> register_strokes(const std::vector<Polyline>& source, const std::vector<Polyline>& current,
+/// `index` is PolylineIndex(source).
+std::vector<StrokePairing> register_strokes(const std::vector<Polyline>& source, const PolylineIndex& index,
+                                            const std::vector<Polyline>& current,
                                             const std::vector<std::vector<double>>& prior, double residual,
                                             const StrokeRegistrationOptions& options = {});
 
@@ -100,8 +117,8 @@ std::vector<StrokePairing> register_strokes(const std::vector<Polyline>& source,
 /// of their brush (its nearest point and the two segments at it); 0 when there
 /// is nothing to compare. Independent of any pairing (a deformation fitted to
 /// wrong pairs fits them well but leaves F(k)'s strokes off its source strokes).
-double registration_residual(const std::vector<Polyline>& source, const std::vector<Polyline>& current,
-                             double quantile = 0.5);
+double registration_residual(const std::vector<Polyline>& source, const PolylineIndex& index,
+                             const std::vector<Polyline>& current, double quantile = 0.5);
 
 /// Where source arc length u lies on the current stroke for pairing `p`: the
 /// linear map of [u0, u1] onto [c_at_u0, c_at_u1]; for a part too short to

@@ -118,6 +118,15 @@ struct BrushPredictorOptions {
     /// -> 84/75/54/56/64% (rigid, bend, twist, growth, wave).
     int steps_per_level = 3;
     double coarse_quantile = 0.85;
+    /// A warm update's pairs stand when its last solve moved no source sample
+    /// by this many (median) brush radii: re-pairing could not change them much.
+    double settled = 0.1;
+    /// A warm update registers afresh (annealed, from the verified
+    /// alignment) when the similarity fitted to all of F(k)'s strokes leaves
+    /// them nearer F(k-1)'s than the warm state does, by this factor, or when
+    /// the warm state is still coarse and F(k) has 1.5 times the strokes it had
+    /// at the last fresh registration.
+    double restart_ratio = 0.5;
     double covered_fraction = 0.8;  ///< a source stroke this much within inlier_radius of F(k)'s strokes is covered
     double min_hint_part = 0.3;
   } registration;
