@@ -4,11 +4,13 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <map>
 #include <set>
 #include <tuple>
 #include <cstdlib>
+#include <cstdio>
 
 #include "autosculpt/core/error.h"
 #include "autosculpt/core/frame_index.h"
@@ -127,24 +129,60 @@ struct BrushPredictor::Impl {
   }
 
   // How far F(k)'s samples are from F(k-1)'s under the alignment T (F(k-1) ->
-  // F(k)): the median over F(k)'s samples of the distance from T^-1 q to the
-  // nearest source sample of its brush, times T's scale; +inf for none.
-  double alignment_residual(const Eigen::Affine3d& T, const std::vector<const Stroke*>& cur) const {
+  // F(k)), direction included: per current sample, among the 4 source
+  // samples of its brush nearest T^-1 q, the least distance plus one stroke
+  // radius per unit of 1 - |cos| between the two strokes' directions there
+  // (strokes are dense on a sculpture: a wrong pose finds some sample near
+  // most points, rarely one running the same way); the median, in F(k)'s
+  // units, +inf for none. With `pairs`, the (source sample, current sample)
+  // of each current sample within 2.5 medians.
+  double alignment_residual(const Eigen::Affine3d& T, const std::vector<const Stroke*>& cur,
+                            std::pair<std::vector<Vec3>, std::vector<Vec3>>* pairs = nullptr) const {
     const Eigen::Affine3d inv = T.inverse();
     if (!inv.matrix().allFinite()) return std::numeric_limits<double>::infinity();
     const double scale = std::cbrt(std::abs(T.linear().determinant()));
+    auto direction = [](const std::vector<Sample>& sm, std::size_t i) {
+      const std::size_t a = i > 0 ? i - 1 : i, b = i + 1 < sm.size() ? i + 1 : i;
+      const Vec3 e = sm[b].p - sm[a].p;
+      return e.allFinite() && e.norm() > 0 ? Vec3(e.normalized()) : Vec3(Vec3::Zero());
+    };
     std::vector<double> d;
+    std::vector<std::pair<const Vec3*, const Vec3*>> match;
     for (const Stroke* st : cur)
-      for (const Sample& x : st->samples) {
+      for (std::size_t i = 0; i < st->samples.size(); ++i) {
+        const Sample& x = st->samples[i];
         if (!x.p.allFinite()) continue;
         const Vec3 q = inv * x.p;
-        const std::vector<SampleRef> nn = src_index->nearest(st->brush, q, 1);
-        if (nn.empty()) continue;
-        d.push_back((source_sample(nn[0]) - q).norm() * scale);
+        Vec3 t = inv.linear() * direction(st->samples, i);
+        if (t.norm() > 0) t.normalize();
+        const double r = (x.radius > 0 ? x.radius : st->radius) / (scale > 0 ? scale : 1.0);
+        double best = std::numeric_limits<double>::infinity();
+        const Vec3* at = nullptr;
+        for (const SampleRef& nr : src_index->nearest(st->brush, q, 4)) {
+          const std::vector<Sample>& sm = src_strokes[static_cast<std::size_t>(nr.stroke)]->samples;
+          const Vec3 u = direction(sm, static_cast<std::size_t>(nr.sample));
+          const double c = (t.norm() > 0 && u.norm() > 0) ? std::abs(t.dot(u)) : 1.0;
+          const double e = (source_sample(nr) - q).norm() + r * (1.0 - c);
+          if (e < best) best = e, at = &source_sample(nr);
+        }
+        if (!std::isfinite(best)) continue;
+        d.push_back(best * scale);
+        match.push_back({at, &x.p});
       }
     if (d.empty()) return std::numeric_limits<double>::infinity();
-    std::nth_element(d.begin(), d.begin() + static_cast<long>(d.size() / 2), d.end());
-    return d[d.size() / 2];
+    std::vector<double> sorted = d;
+    std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(sorted.size() / 2), sorted.end());
+    const double med = sorted[sorted.size() / 2];
+    if (pairs) {
+      pairs->first.clear();
+      pairs->second.clear();
+      for (std::size_t k = 0; k < d.size(); ++k)
+        if (d[k] <= 2.5 * med) {
+          pairs->first.push_back(*match[k].first);
+          pairs->second.push_back(*match[k].second);
+        }
+    }
+    return med;
   }
   const Vec3& source_sample(const SampleRef& r) const {
     return src_strokes[static_cast<std::size_t>(r.stroke)]->samples[static_cast<std::size_t>(r.sample)].p;
@@ -245,6 +283,7 @@ Hints BrushPredictor::predict(const Keyframe& target) {
   // grouped by correspondence.
   std::vector<PointTarget> fitness;
   std::vector<int> fit_group;
+  std::vector<Vec3> fit_reversed;
   std::vector<char> has_target(s.src_pts.size(), 0);
   std::map<std::pair<int, int>, int> group_of;
   for (std::size_t j = 0; j < s.src_strokes.size(); ++j) {
@@ -262,6 +301,9 @@ Hints BrushPredictor::predict(const Keyframe& target) {
       auto g = group_of.emplace(key, static_cast<int>(group_of.size())).first->second;
       fitness.push_back({pi, q});
       fit_group.push_back(g);
+      // The same sample of the current stroke counted from its other end
+      // (for alignment hypotheses of strokes brushed the other way).
+      fit_reversed.push_back(cs.samples[cs.samples.size() - 1 - static_cast<std::size_t>(m.current.sample)].p);
       has_target[static_cast<std::size_t>(pi)] = 1;
     }
   }
@@ -276,10 +318,28 @@ Hints BrushPredictor::predict(const Keyframe& target) {
   // samples nearest F(k-1)'s samples of their brush (the similarity picks
   // look-alike strokes, so its best fit can be a wrong one).
   std::vector<Eigen::Affine3d> align_hypotheses;
+  std::function<void()> add_reversed;
   auto verify_alignment = [&]() {
+    if (add_reversed) {
+      add_reversed();
+      add_reversed = nullptr;
+    }
     double best = std::numeric_limits<double>::infinity();
-    for (const Eigen::Affine3d& T : align_hypotheses) {
-      const double r = s.alignment_residual(T, cur);
+    std::pair<std::vector<Vec3>, std::vector<Vec3>> pairs;
+    for (Eigen::Affine3d T : align_hypotheses) {
+      // Each hypothesis refined by a few steps of ICP (a similarity fitted to
+      // the nearest, like-directed samples): the similarity's candidates only
+      // need to start in the right basin.
+      double r = s.alignment_residual(T, cur, &pairs);
+      for (int it = 0; it < ro.alignment_icp_steps && pairs.first.size() >= 3; ++it) {
+        const Eigen::Affine3d U = detail::fit_similarity(pairs.first, pairs.second, std::vector<double>(pairs.first.size(), 1.0));
+        std::pair<std::vector<Vec3>, std::vector<Vec3>> next;
+        const double rn = s.alignment_residual(U, cur, &next);
+        if (!(rn < r)) break;
+        r = rn;
+        T = U;
+        pairs.swap(next);
+      }
       if (r < best) best = r, align = T;
     }
     return best;
@@ -291,8 +351,16 @@ Hints BrushPredictor::predict(const Keyframe& target) {
       b.push_back(f.target);
     }
     const double tau = 0.1 * s.scene_length * manip_scale;
-    const detail::RobustAlignmentResult ra =
-        detail::robust_similarity(a, b, fit_group, static_cast<int>(group_of.size()), tau);
+    const int group_count = static_cast<int>(group_of.size());
+    const detail::RobustAlignmentResult ra = detail::robust_similarity(a, b, fit_group, group_count, tau);
+    // The similarity's sample order follows the brushing direction: for the
+    // verification, also the candidates of every correspondence brushed the
+    // other way (a frame re-brushed mostly backwards); computed when verifying.
+    add_reversed = [&, a, tau, group_count]() {
+      const detail::RobustAlignmentResult rb = detail::robust_similarity(a, fit_reversed, fit_group, group_count, tau);
+      align_hypotheses.push_back(rb.transform * manip);
+      for (const Eigen::Affine3d& c : rb.candidates) align_hypotheses.push_back(c * manip);
+    };
     const std::vector<double>& gres = ra.group_residual;
     align = ra.transform * manip;
     align_hypotheses = {align, manip};

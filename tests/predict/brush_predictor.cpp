@@ -455,3 +455,207 @@ TEST_CASE("warm updates stroke by stroke end as accurate as one cold prediction"
     CHECK(e_warm < 1.5 * e_cold + 0.002);
   }
 }
+
+namespace {
+
+// The frame pair of `fo` (creature seed `seed`), F(k-1) at timeline 0 and F(k) at 1.
+syn::FramePair noisy_pair(syn::FramePairOptions fo, std::uint32_t seed) {
+  syn::CreatureOptions co;
+  co.seed = seed;
+  fo.shuffle = true;
+  fo.seed = 100 + seed;
+  syn::FramePair pair = syn::make_frame_pair(co, fo);
+  pair.source.index = 0;
+  pair.current.index = 1;
+  return pair;
+}
+
+struct PairScore {
+  int right = 0, strokes = 0;     // F(k) strokes whose primary pair is one they re-brush
+  int new_unpaired = 0, news = 0;  // strokes that re-brush nothing, left without a pair
+};
+
+PairScore score_pairs(const syn::FramePair& pair, const BrushPredictor& bp) {
+  const auto src = static_cast<const Keyframe&>(pair.source).strokes();
+  const auto cur = static_cast<const Keyframe&>(pair.current).strokes();
+  PairScore sc;
+  for (std::size_t c = 0; c < cur.size(); ++c) {
+    int primary = -1;
+    for (const StrokeMatch& m : bp.stroke_pairs())
+      if (m.stroke == cur[c]->id) {
+        for (std::size_t j = 0; j < src.size(); ++j)
+          if (src[j]->id == m.source) primary = static_cast<int>(j);
+        break;  // the primary pair comes first
+      }
+    const std::vector<int>& truth = pair.truth[c];
+    if (truth.empty()) {
+      ++sc.news;
+      sc.new_unpaired += primary < 0;
+      continue;
+    }
+    ++sc.strokes;
+    for (int t : truth) sc.right += t == primary;
+  }
+  return sc;
+}
+
+}  // namespace
+
+TEST_CASE("registration: reversed, trimmed, jittered, split and merged strokes pair with what they re-brush",
+          "[predict][registration]") {
+  struct Case {
+    const char* name;
+    syn::FramePairOptions fo;
+    double min_share;
+  };
+  std::vector<Case> cases;
+  syn::FramePairOptions a;
+  a.reverse = 1.0;
+  cases.push_back({"all brushed the other way", a, 0.95});
+  syn::FramePairOptions b;
+  b.trim = 0.5;
+  cases.push_back({"ends trimmed or extended", b, 0.9});
+  syn::FramePairOptions c;
+  c.noise = 0.1;
+  cases.push_back({"0.1-radius jitter", c, 0.9});
+  syn::FramePairOptions d;
+  d.split = 0.3;
+  d.merge = true;
+  cases.push_back({"split and merged", d, 0.95});
+  syn::FramePairOptions e;
+  e.radius_change = 0.3;
+  cases.push_back({"radius and pressure +-30%", e, 0.95});
+  for (const Case& k : cases) {
+    PairScore total;
+    for (std::uint32_t seed = 1; seed <= 3; ++seed) {
+      const syn::FramePair pair = noisy_pair(k.fo, seed);
+      BrushPredictor bp;
+      bp.set_source(pair.source);
+      bp.predict(pair.current);
+      const PairScore sc = score_pairs(pair, bp);
+      total.right += sc.right;
+      total.strokes += sc.strokes;
+    }
+    INFO(k.name << ": " << total.right << " of " << total.strokes << " strokes paired right (rigid motion)");
+    REQUIRE(total.strokes > 20);
+    CHECK(total.right >= k.min_share * total.strokes);
+  }
+}
+
+TEST_CASE("registration: strokes that re-brush nothing pull no handle", "[predict][registration]") {
+  syn::FramePairOptions fo;
+  fo.new_strokes = 4;
+  PairScore total;
+  for (std::uint32_t seed = 1; seed <= 3; ++seed) {
+    const syn::FramePair pair = noisy_pair(fo, seed);
+    BrushPredictor bp;
+    bp.set_source(pair.source);
+    const Hints h = bp.predict(pair.current);
+    const PairScore sc = score_pairs(pair, bp);
+    total.new_unpaired += sc.new_unpaired;
+    total.news += sc.news;
+    // Hints::matches never names a new stroke either.
+    const auto cur = static_cast<const Keyframe&>(pair.current).strokes();
+    for (std::size_t c = 0; c < cur.size(); ++c)
+      if (pair.truth[c].empty())
+        for (const StrokeMatch& m : h.matches) CHECK(m.stroke != cur[c]->id);
+  }
+  INFO(total.new_unpaired << " of " << total.news << " new strokes without a pair");
+  REQUIRE(total.news >= 10);
+  CHECK(total.new_unpaired == total.news);
+}
+
+TEST_CASE("registration: no hint lies over a stroke the user has brushed; a half-brushed stroke gets its other half",
+          "[predict][registration]") {
+  // 0.3-radius jitter: the hard case for coverage.
+  syn::FramePairOptions fo;
+  fo.noise = 0.3;
+  int over = 0, hints = 0;
+  for (std::uint32_t seed = 1; seed <= 3; ++seed) {
+    const syn::FramePair pair = noisy_pair(fo, seed);
+    BrushPredictor bp;
+    bp.set_source(pair.source);
+    const Hints h = bp.predict(pair.current);
+    const auto cur = static_cast<const Keyframe&>(pair.current).strokes();
+    for (const StrokeHint& hint : h.hints) {
+      ++hints;
+      int near = 0;
+      for (const Sample& x : hint.samples) {
+        double best = std::numeric_limits<double>::infinity();
+        for (const Stroke* c : cur)
+          if (c->brush == hint.brush)
+            for (const Sample& y : c->samples) best = std::min(best, (x.p - y.p).norm());
+        near += best <= 0.5 * hint.radius;
+      }
+      over += near * 2 > static_cast<int>(hint.samples.size());
+    }
+  }
+  INFO(over << " of " << hints << " hints mostly over F(k)'s strokes");
+  REQUIRE(hints > 30);
+  CHECK(over == 0);
+
+  // One long stroke of F(k-1) brushed again over its first half only.
+  Keyframe a, b;
+  a.index = 0;
+  b.index = 1;
+  for (int k = 0; k < 4; ++k) {
+    Stroke s;
+    s.id = static_cast<StrokeId>(k + 1);
+    s.radius = 0.1;
+    for (int i = 0; i <= 40; ++i) {
+      Sample x;
+      x.p = Vec3(0.05 * i, 0.4 * k, 0.05 * k * k);
+      x.n = Vec3(0, 0, 1);
+      x.radius = 0.1;
+      s.samples.push_back(x);
+    }
+    a.operations.emplace_back(s);
+    if (k == 0) continue;  // never brushed again
+    Stroke t = s;
+    t.id = static_cast<StrokeId>(k + 100);
+    if (k == 2) t.samples.resize(21);  // its first half
+    b.operations.emplace_back(t);
+  }
+  BrushPredictor bp;
+  bp.set_source(a);
+  const Hints h = bp.predict(b);
+  const StrokeHint* half = nullptr;
+  const StrokeHint* whole = nullptr;
+  for (const StrokeHint& x : h.hints) {
+    if (x.source == 3) half = &x;
+    if (x.source == 1) whole = &x;
+    CHECK(x.source != 2);
+    CHECK(x.source != 4);
+  }
+  REQUIRE(whole != nullptr);
+  CHECK(whole->samples.size() == 41);
+  REQUIRE(half != nullptr);
+  INFO("the hint for the half-brushed stroke has " << half->samples.size() << " samples");
+  CHECK(half->samples.size() >= 15);
+  CHECK(half->samples.size() <= 22);
+  for (const Sample& x : half->samples) CHECK(x.p.x() >= 0.9);  // the second half, not the first
+  for (const StrokeMatch& m : h.matches) CHECK(m.source != 3);  // a source with a hint is not reported matched
+}
+
+TEST_CASE("registration: the same input gives the same pairs and hints", "[predict][registration]") {
+  syn::FramePairOptions fo;
+  fo.motion = syn::Motion::Bend;
+  fo.noise = 0.1;
+  fo.reverse = 0.5;
+  const syn::FramePair pair = noisy_pair(fo, 2);
+  BrushPredictor p1, p2;
+  p1.set_source(pair.source);
+  p2.set_source(pair.source);
+  const Hints h1 = p1.predict(pair.current), h2 = p2.predict(pair.current);
+  REQUIRE(h1.hints.size() == h2.hints.size());
+  for (std::size_t i = 0; i < h1.hints.size(); ++i) {
+    CHECK(h1.hints[i].source == h2.hints[i].source);
+    REQUIRE(h1.hints[i].samples.size() == h2.hints[i].samples.size());
+    for (std::size_t k = 0; k < h1.hints[i].samples.size(); ++k) CHECK(h1.hints[i].samples[k].p == h2.hints[i].samples[k].p);
+  }
+  REQUIRE(p1.stroke_pairs().size() == p2.stroke_pairs().size());
+  for (std::size_t i = 0; i < p1.stroke_pairs().size(); ++i) {
+    CHECK(p1.stroke_pairs()[i].stroke == p2.stroke_pairs()[i].stroke);
+    CHECK(p1.stroke_pairs()[i].source == p2.stroke_pairs()[i].source);
+  }
+}

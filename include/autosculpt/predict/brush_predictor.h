@@ -127,6 +127,8 @@ struct BrushPredictorOptions {
     /// the warm state is still coarse and F(k) has 1.5 times the strokes it had
     /// at the last fresh registration.
     double restart_ratio = 0.5;
+    /// ICP steps refining each alignment hypothesis before it is verified.
+    int alignment_icp_steps = 4;
     double covered_fraction = 0.8;  ///< a source stroke this much within inlier_radius of F(k)'s strokes is covered
     double min_hint_part = 0.3;
   } registration;
