@@ -7,7 +7,11 @@
 //   bench_similarity_accuracy [--seeds N] [--family rigid|bend|twist|growth|wave]
 //
 // Accuracy: the fraction of F(k)'s strokes whose primary correspondence is one
-// of the source strokes it re-brushes (an unmatched stroke counts as wrong).
+// of the source strokes it re-brushes (an unmatched stroke counts as wrong;
+// a stroke that re-brushes nothing, the "new strokes" rows, is right only
+// when left unmatched). "semi-causal + registration" is the predictor's
+// matching (BrushPredictor::stroke_pairs after one cold update), the others
+// the similarity alone.
 // Each cell pools N frame pairs (creature seed s, frame-pair seed 1000 + s).
 #include <cstdio>
 #include <cstdlib>
@@ -158,7 +162,7 @@ std::vector<Tally> evaluate(syn::Motion m, const Variant& v, int seeds, const st
     if (strokes) *strokes += static_cast<long>(cur.size());
     for (std::size_t k = 0; k < methods.size(); ++k) {
       const std::vector<int> primary = methods[k](src, cur);
-      for (std::size_t c = 0; c < cur.size(); ++c) t[k].add(primary[c] >= 0 && correct(fp.truth[c], primary[c]));
+      for (std::size_t c = 0; c < cur.size(); ++c) t[k].add(correct(fp.truth[c], primary[c]));
     }
   }
   return t;
