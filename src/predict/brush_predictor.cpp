@@ -133,7 +133,8 @@ struct BrushPredictor::Impl {
   // samples of its brush nearest T^-1 q, the least distance plus one stroke
   // radius per unit of 1 - |cos| between the two strokes' directions there
   // (strokes are dense on a sculpture: a wrong pose finds some sample near
-  // most points, rarely one running the same way); the median, in F(k)'s
+  // most points, rarely one running the same way); the median (over at most
+  // about 256 of F(k)'s samples), in F(k)'s
   // units, +inf for none. With `pairs`, the (source sample, current sample)
   // of each current sample within 2.5 medians.
   double alignment_residual(const Eigen::Affine3d& T, const std::vector<const Stroke*>& cur,
@@ -148,10 +149,15 @@ struct BrushPredictor::Impl {
     };
     std::vector<double> d;
     std::vector<std::pair<const Vec3*, const Vec3*>> match;
+    // At most about 256 samples, evenly spread over F(k)'s strokes.
+    std::size_t total = 0;
+    for (const Stroke* st : cur) total += st->samples.size();
+    const std::size_t stride = std::max<std::size_t>(1, total / 256);
+    std::size_t counter = 0;
     for (const Stroke* st : cur)
       for (std::size_t i = 0; i < st->samples.size(); ++i) {
         const Sample& x = st->samples[i];
-        if (!x.p.allFinite()) continue;
+        if (counter++ % stride != 0 || !x.p.allFinite()) continue;
         const Vec3 q = inv * x.p;
         Vec3 t = inv.linear() * direction(st->samples, i);
         if (t.norm() > 0) t.normalize();
