@@ -152,9 +152,11 @@ Method centroid_method() {
   };
 }
 
+// `fresh` (optional, one per method): the strokes that re-brush nothing, right when unmatched.
 std::vector<Tally> evaluate(syn::Motion m, const Variant& v, int seeds, const std::vector<Method>& methods,
-                            long* strokes) {
+                            long* strokes, std::vector<Tally>* fresh = nullptr) {
   std::vector<Tally> t(methods.size());
+  if (fresh) fresh->resize(methods.size());
   for (int seed = 1; seed <= seeds; ++seed) {
     const syn::FramePair fp = make_pair(m, v, seed);
     const auto src = fp.source.strokes();
@@ -162,7 +164,10 @@ std::vector<Tally> evaluate(syn::Motion m, const Variant& v, int seeds, const st
     if (strokes) *strokes += static_cast<long>(cur.size());
     for (std::size_t k = 0; k < methods.size(); ++k) {
       const std::vector<int> primary = methods[k](src, cur);
-      for (std::size_t c = 0; c < cur.size(); ++c) t[k].add(correct(fp.truth[c], primary[c]));
+      for (std::size_t c = 0; c < cur.size(); ++c) {
+        t[k].add(correct(fp.truth[c], primary[c]));
+        if (fresh && fp.truth[c].empty()) (*fresh)[k].add(primary[c] < 0);
+      }
     }
   }
   return t;
@@ -197,11 +202,13 @@ int main(int argc, char** argv) {
     std::printf("#### %s\n\n", syn::to_string(m).c_str());
     std::printf("| F(k) | strokes | semi-causal + registration | semi-causal | causal | nearest centroid |\n"
                 "|---|---:|---:|---:|---:|---:|\n");
-    std::vector<Tally> all(methods.size());
+    std::vector<Tally> all(methods.size()), fresh_all(methods.size());
     long total = 0;
     for (const Variant& v : kVariants) {
       long strokes = 0;
-      const std::vector<Tally> t = evaluate(m, v, seeds, methods, &strokes);
+      std::vector<Tally> fresh;
+      const std::vector<Tally> t = evaluate(m, v, seeds, methods, &strokes, &fresh);
+      for (std::size_t k = 0; k < fresh.size(); ++k) fresh_all[k].add(fresh[k]);
       total += strokes;
       std::printf("| %s | %ld | %.1f | %.1f | %.1f | %.1f |\n", v.name, strokes, t[0].pct(), t[1].pct(), t[2].pct(),
                   t[3].pct());
@@ -209,6 +216,8 @@ int main(int argc, char** argv) {
     }
     std::printf("| **all rows** | %ld | **%.1f** | **%.1f** | **%.1f** | **%.1f** |\n\n", total, all[0].pct(),
                 all[1].pct(), all[2].pct(), all[3].pct());
+    std::printf("Strokes that re-brush nothing left unmatched (%ld strokes): %.1f / %.1f / %.1f / %.1f%%\n\n",
+                fresh_all[0].total, fresh_all[0].pct(), fresh_all[1].pct(), fresh_all[2].pct(), fresh_all[3].pct());
     std::fflush(stdout);
   }
 

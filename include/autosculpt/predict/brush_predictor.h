@@ -4,28 +4,38 @@
 // has brushed in F(k) as implicit handles, the strokes of F(k-1) are deformed
 // (deformation_graph.h) to predict the ones still missing in F(k):
 //
-//  1. matching (frame_matcher.h): semi-causal (the paper) or causal ([53])
-//     sample and stroke correspondences between F(k-1) and F(k);
-//  2. backward pass: F(k)'s samples deformed onto F(k-1)'s, correspondences by
-//     ICP (closest source sample of the same brush), giving initial
-//     correspondences for the source samples that Eq. 16 leaves unmatched;
-//  3. forward pass: F(k-1)'s samples deformed onto F(k), fitness targets from
-//     Eq. 16 (duplicates allowed) on the accepted stroke correspondences,
-//     E_sculpt pulling the first samples of freeform strokes onto F(k)'s
-//     surface at their registered positions, and, when F(k) has a shape of its
-//     own, surface targets from registering F(k-1)'s surface onto F(k)'s;
-//  4. output: the source strokes not matched yet, deformed; surface strokes
+//  1. similarity (frame_matcher.h): semi-causal (the paper) or causal ([53])
+//     sample and stroke correspondences between F(k-1) and F(k): the prior;
+//  2. alignment: a robust similarity fitted to those correspondences (and to
+//     them brushed the other way), each candidate refined by ICP and the one
+//     that puts F(k)'s strokes nearest F(k-1)'s kept (first update only);
+//  3. matching and registration in one loop (Registration): every F(k)
+//     stroke paired with the source strokes it lies on where the current
+//     deformation (or, when F(k) shares F(k-1)'s topology and has a shape of
+//     its own, F(k)'s registered surface) puts them, the prior breaking ties;
+//     the pairs' covered parts mapped by arc length onto the current strokes
+//     are the fitness targets of the forward deformation F(k-1) -> F(k)
+//     (deformation_graph.h), with E_sculpt pulling the first samples of
+//     freeform strokes onto F(k)'s surface and surface targets from F(k)'s
+//     registered surface for the rest; repeated until the pairs are stable,
+//     annealed on the first update (stiff first: look-alike strokes are told
+//     apart once the rest is registered);
+//  4. output: each source stroke not covered by F(k)'s strokes, deformed (only
+//     its uncovered part when F(k) re-brushed part of it); surface strokes
 //     projected onto F(k)'s surface, freeform strokes starting on it.
+// Registration::rounds = 0 gives the paper's passes instead: the similarity's
+// stroke correspondences as the matching, Eq. 16 targets, the backward ICP
+// pass (F(k)'s samples deformed onto F(k-1)'s) for the samples Eq. 16 leaves
+// unmatched, one forward solve and the coverage_* check.
 //
 // Stateful: keeps the matcher (F(k-1)'s neighbourhoods and KD-trees), the
-// surface queries and caches, the forward deformation (warm-started) and the
-// backward one (grown as strokes are added) between updates, so while the
-// user keeps brushing in one frame an update costs the new stroke's matching
-// and a few warm Gauss-Newton steps (bench_prediction_latency: 8-9 ms p50 at
-// 2,000 source samples). The first update of a frame pair runs the paper's
-// weight schedule to convergence (careful_cold_start), later ones the fast
-// per-step schedule; every caller (viewer, BrushHintTool, predict()) runs
-// the same options.
+// surface queries and caches and the forward deformation (warm-started)
+// between updates, so while the user keeps brushing in one frame an update
+// costs the new stroke's similarity, one or two pairings and a few warm
+// Gauss-Newton steps (bench_prediction_latency: about 7 ms p50 at 2,000
+// source samples). A warm state registered on the first few strokes is
+// redone from scratch when it falls behind (Registration::restart_ratio).
+// Every caller (viewer, BrushHintTool, predict()) runs the same options.
 #include <memory>
 #include <string>
 
@@ -62,14 +72,17 @@ struct BrushPredictorOptions {
   /// starts the per-step schedule this many steps in (weights x decay^k).
   int warm_skip_steps = 2;
   /// The first solve of a source/target pair (from the pre-alignment, no warm
-  /// state) runs the paper's WhenFlat schedule to convergence.
+  /// state) runs the paper's WhenFlat schedule to convergence (the paper's
+  /// passes only: the registration loop anneals instead).
   bool careful_cold_start = true;
-  /// Run the backward ICP pass (paper: yes), with at most this many steps.
+  /// Run the backward ICP pass (paper: yes), with at most this many steps
+  /// (the paper's passes only).
   bool backward_pass = true;
   int backward_iterations = 2;
   /// Use F(k)'s own shape, when it has one, as surface targets.
   bool use_target_shape = true;
-  /// A source stroke the matcher paired with F(k) still gets a hint unless at
+  /// The paper's passes only (Registration::rounds = 0):
+  /// a source stroke the matcher paired with F(k) still gets a hint unless at
   /// least this fraction of its samples, deformed, lies within coverage_radius
   /// brush radii of F(k)'s strokes of its brush (0: trust the matcher alone).
   /// Measured when introduced (session 3, bench_prediction_accuracy, 3 seeds,
