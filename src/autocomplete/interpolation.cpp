@@ -339,7 +339,10 @@ WorkflowInterpolator::WorkflowInterpolator(const Session& session, int pos_a, in
   m.predictor = std::make_unique<BrushPredictor>(options.predictor);
   m.predictor->set_source(m.a);
   const Hints h = m.predictor->predict(m.b);
-  for (const StrokeMatch& x : h.matches) {
+  // Every pair counts as a stroke present in both frames (the second source
+  // of a merged stroke, a stroke B re-brushed in part); the snapping below
+  // uses the whole-stroke matches only.
+  for (const StrokeMatch& x : m.predictor->stroke_pairs()) {
     m.b_matched.insert(x.stroke);
     m.a_matched.insert(x.source);
   }
