@@ -632,6 +632,7 @@ Hints BrushPredictor::predict(const Keyframe& target) {
         // Where F(k)'s registered surface puts a surface stroke, when F(k)
         // shares F(k-1)'s topology; else where the deformation puts it.
         Vec3 q = s.forward.deformed_point(pi);
+        if (!q.allFinite()) q = align * s.src_pts[static_cast<std::size_t>(pi)];  // never a NaN in the KD-tree
         if (transfer && own_shape && st.mode == StrokeMode::Surface) registered(pi, q, &q);
         p.push_back(q);
         r.push_back((st.samples[i].radius > 0 ? st.samples[i].radius : st.radius) * align_scale);
