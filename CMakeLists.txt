@@ -76,6 +76,8 @@ target_link_libraries(autosculpt
   PRIVATE Ceres::ceres nanoflann::nanoflann nlohmann_json::nlohmann_json)
 set(AUTOSCULPT_WARNINGS -Wall -Wextra)
 target_compile_options(autosculpt PRIVATE ${AUTOSCULPT_WARNINGS})
+# The keyframe mesh cache keys on the library version (src/sculpt/frame_cache.cpp).
+target_compile_definitions(autosculpt PRIVATE AUTOSCULPT_VERSION_STRING="${PROJECT_VERSION}")
 set_target_properties(autosculpt PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0)
 
 # ---------------------------------------------------------------- command-line tool

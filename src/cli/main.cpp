@@ -24,6 +24,7 @@
 #include "autosculpt/io/session_io.h"
 #include "autosculpt/predict/predictor.h"
 #include "autosculpt/sculpt/animation_export.h"
+#include "autosculpt/sculpt/frame_cache.h"
 #include "autosculpt/sculpt/replay.h"
 #include "cli/args.h"
 #include "cli/commands.h"
@@ -42,7 +43,9 @@ constexpr const char* kMainUsage =
     "                      predict the strokes still missing from frame K\n"
     "  replay SESSION -o OUT.glb [--obj-dir DIR] [--fps F]\n"
     "                      replay every frame and export the animation (glTF 2.0)\n"
-    "  demo SESSION        predict the last frame and print what was predicted\n";
+    "  demo SESSION        predict the last frame and print what was predicted\n"
+    "  cache SESSION [--clear]\n"
+    "                      write (or delete) the keyframe mesh cache SESSION.cache/\n";
 constexpr const char* kMainUsageTail =
     "\n"
     "Run 'autosculpt <command> --help' for a command's options.\n"
@@ -59,6 +62,18 @@ std::string main_usage() {
 }
 
 Session load(const std::string& path) { return cli::load_session(path); }
+
+// Every frame replayed, the cache not consulted: what `validate` checks.
+Session load_without_cache(const std::string& path) {
+  Session s = read_session(path);
+  try {
+    replay_session(s);
+  } catch (const Error& e) {
+    if (!e.file().empty()) throw;
+    throw Error(path, e.path(), e.message());
+  }
+  return s;
+}
 
 std::string method_list() {
   std::string s;
@@ -136,7 +151,7 @@ int cmd_validate(const std::vector<std::string>& argv) {
   if (a.help()) return 0;
   a.expect_positionals(1, "SESSION");
   a.finish();
-  const Session s = load(a.positional(0));
+  const Session s = load_without_cache(a.positional(0));
   std::size_t strokes = 0;
   for (const Keyframe& f : s.frames) strokes += f.strokes().size();
   std::printf("valid: %s (%zu frames, %zu strokes)\n", a.positional(0).c_str(), s.frames.size(), strokes);
@@ -169,7 +184,19 @@ int cmd_predict(const std::vector<std::string>& argv) {
     if (std::find(ms.begin(), ms.end(), opt.method) == ms.end())
       throw cli::UsageError("--method: unknown method '" + opt.method + "' (available: " + method_list() + ")");
   }
-  const Session s = load(a.positional(0));
+  // Only frame K and the frame before it (and what they start from) are loaded.
+  const Session s = cli::load_session(a.positional(0), nullptr, [frame](const Session& read) {
+    std::vector<int> need;
+    const int pos = read.find_frame(frame);
+    if (pos < 0) return need;  // predict() says so
+    need.push_back(pos);
+    int src = -1;
+    for (std::size_t i = 0; i < read.frames.size(); ++i)
+      if (read.frames[i].index < frame && (src < 0 || read.frames[i].index > read.frames[static_cast<std::size_t>(src)].index))
+        src = static_cast<int>(i);
+    if (src >= 0) need.push_back(src);
+    return need;
+  });
   const Hints h = predict(s, frame, opt);
   const std::string text = serialize_hints(h);
   if (output.empty()) {
@@ -206,15 +233,48 @@ int cmd_replay(const std::vector<std::string>& argv) {
     if (!(o.frame_rate > 0)) throw cli::UsageError("--fps: must be > 0");
   }
   const auto t0 = std::chrono::steady_clock::now();
-  const Session s = load(a.positional(0));
+  cli::LoadInfo info;
+  const Session s = cli::load_session(a.positional(0), &info);
   if (s.frames.empty()) throw Error(a.positional(0), "frames", "the session has no frames to export");
   write_animation_glb(s, out, o);
+  // The frames just replayed go to the mesh cache, so the next load is fast.
+  if (info.replayed > 0) cli::save_mesh_cache(s, a.positional(0), info);
   std::size_t objs = 0;
   if (!obj_dir.empty()) objs = write_frame_objs(s, obj_dir).size();
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   std::printf("replayed %zu frames in %.0f ms: wrote %s", s.frames.size(), ms, out.c_str());
   if (!obj_dir.empty()) std::printf(" and %zu OBJ files in %s", objs, obj_dir.c_str());
   std::printf("\n");
+  return 0;
+}
+
+// ------------------------------------------------------------------ cache
+int cmd_cache(const std::vector<std::string>& argv) {
+  cli::Args a(argv, "cache",
+              "usage: autosculpt cache SESSION [--clear]\n"
+              "Replays the frames of SESSION whose mesh is not cached yet (or whose cache is\n"
+              "out of date or damaged) and writes each frame's final mesh to SESSION.cache/,\n"
+              "so that later loads (info, predict, the viewer) skip the replay. The session\n"
+              "file is never changed; deleting SESSION.cache/ is always safe.\n"
+              "  --clear   delete SESSION.cache/ instead\n");
+  if (a.help()) return 0;
+  const bool clear = a.flag("--clear");
+  a.expect_positionals(1, "SESSION");
+  a.finish();
+  const std::string path = a.positional(0);
+  if (clear) {
+    const int n = clear_frame_cache(path);
+    std::printf("removed %s (%d files)\n", frame_cache_dir(path).c_str(), n);
+    return 0;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  cli::LoadInfo info;
+  const Session s = cli::load_session(path, &info);
+  const FrameCacheWriteResult r = write_frame_cache(s, path, {}, info.from_cache);  // errors: exit 2
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("cache %s: %d frames written (%.1f MB), %d up to date, %d removed, %d replayed, in %.0f ms\n",
+              frame_cache_dir(path).c_str(), r.written, static_cast<double>(r.bytes) / 1e6, r.up_to_date, r.removed,
+              info.replayed, ms);
   return 0;
 }
 
@@ -313,7 +373,8 @@ int main(int argc, char** argv) {
       return 0;
     }
     std::map<std::string, std::function<int(const std::vector<std::string>&)>> commands = {
-        {"info", cmd_info}, {"validate", cmd_validate}, {"predict", cmd_predict}, {"replay", cmd_replay}, {"demo", cmd_demo}};
+        {"info", cmd_info}, {"validate", cmd_validate}, {"predict", cmd_predict}, {"replay", cmd_replay}, {"demo", cmd_demo},
+        {"cache", cmd_cache}};
     for (const cli::Command& c : cli::commands()) commands.emplace(c.name, c.run);
     auto it = commands.find(cmd);
     if (it == commands.end()) throw cli::UsageError("unknown command '" + cmd + "' (try autosculpt --help)");
