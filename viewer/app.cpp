@@ -30,6 +30,7 @@ extern "C" unsigned long glfwGetX11Window(GLFWwindow* window);
 #include "autosculpt/mesh/closest_point.h"
 #include "autosculpt/mesh/mesh_io.h"
 #include "autosculpt/sculpt/animation_export.h"
+#include "autosculpt/sculpt/frame_cache.h"
 #include "autosculpt/sculpt/replay.h"
 #include "suggestion_actions.h"
 #include "ui_panels.h"
@@ -133,7 +134,21 @@ void App::load() {
   const std::string bytes = read_file_bytes(session_path_);
   Session s = parse_session(bytes, session_path_, dir_of(session_path_));
   read_settings();
-  doc_ = std::make_unique<SculptDocument>(std::move(s), session_options());
+  // Frames from the mesh cache (SESSION.cache/) where it is valid, replayed
+  // otherwise; the document then replays none of them again.
+  std::vector<bool> replayed;
+  try {
+    ReplayOptions ro;
+    ro.sculpt = session_options();
+    FrameLoader loader(s, session_path_, ro);
+    loader.load_all();
+    replayed.assign(s.frames.size(), true);
+    const std::string note = loader.report().summary(session_path_);
+    if (!note.empty()) std::cerr << "autosculpt-viewer: " << note << "\n";
+  } catch (const Error&) {
+    replayed.clear();  // the document says what is wrong when it replays the frame
+  }
+  doc_ = std::make_unique<SculptDocument>(std::move(s), session_options(), replayed);
   if (doc_->frame_count() > 0) doc_->set_current_frame(doc_->frame_count() - 1);
   base_hash_ = fingerprint(bytes);
   journal_.set_path(journal_path(session_path_));
@@ -420,6 +435,15 @@ void App::save(const std::string& path) {
   const std::string bytes = serialize_session(doc_->session());
   write_file_atomically(target, bytes);
   write_settings(target);
+  // The frames' meshes to SESSION.cache/ (only the changed ones are written).
+  // A failure loses nothing: the session is saved, the next load replays.
+  std::string cache_note;
+  try {
+    write_frame_cache(doc_->session(), target, doc_->options());
+  } catch (const Error& e) {
+    cache_note = std::string(" (the mesh cache was not written: ") + e.what() + ")";
+    std::cerr << "autosculpt-viewer: mesh cache not written: " << e.what() << "\n";
+  }
   if (target == session_path_) {
     base_hash_ = fingerprint(bytes);
     journal_.remove("session", base_hash_);
@@ -428,7 +452,7 @@ void App::save(const std::string& path) {
     unsaved_ = false;
     ops_since_autosave_ = 0;
   }
-  status_ = "saved " + target;
+  status_ = "saved " + target + cache_note;
 }
 
 void App::save_as(const std::string& path) {

@@ -355,6 +355,16 @@ FrameCacheWriteResult write_frame_cache(const Session& s, const std::string& ses
       ++r.up_to_date;
       continue;
     }
+    if (is_file(file)) {  // a file that holds this key and is intact stays
+      try {
+        const MeshCacheEntry old = decode_mesh_cache(read_file_bytes(file), file);
+        if (old.key == keys[i] && old.frame_index == f.index) {
+          ++r.up_to_date;
+          continue;
+        }
+      } catch (const Error&) {
+      }
+    }
     MeshCacheEntry e;
     e.frame_index = f.index;
     e.key = keys[i];

@@ -11,7 +11,7 @@ namespace {
 inline std::size_t z(int i) { return static_cast<std::size_t>(i); }
 }  // namespace
 
-SculptDocument::SculptDocument(Session session, const SculptOptions& options)
+SculptDocument::SculptDocument(Session session, const SculptOptions& options, const std::vector<bool>& replayed)
     : session_(std::move(session)), options_(options) {
   live_.resize(session_.frames.size());
   for (std::size_t i = 0; i < session_.frames.size(); ++i) {
@@ -24,6 +24,9 @@ SculptDocument::SculptDocument(Session session, const SculptOptions& options)
                     "frame " + std::to_string(f.start.copy_of) + " is not an earlier frame");
     }
     live_[i].from_stored = f.mesh.present() && f.mesh.mesh != nullptr;
+    live_[i].prebuilt = i < replayed.size() && replayed[i] && !live_[i].from_stored && f.current_mesh &&
+                        f.start_mesh;
+    live_[i].synced = live_[i].prebuilt;
   }
   next_id_ = session_.next_id();
   current_ = session_.frames.empty() ? -1 : static_cast<int>(session_.frames.size()) - 1;
@@ -47,7 +50,8 @@ void SculptDocument::rebuild(int pos, bool use_stored) const {
   Keyframe& f = session_.frames[z(pos)];
   Live& l = live_[z(pos)];
   std::shared_ptr<const TriangleMesh> start;
-  switch (f.start.kind) {
+  if (l.prebuilt) start = f.start_mesh;
+  else switch (f.start.kind) {
     case StartShape::Kind::Base: start = session_.base_mesh(); break;
     case StartShape::Kind::Copy: {
       int src = -1;
@@ -64,7 +68,11 @@ void SculptDocument::rebuild(int pos, bool use_stored) const {
   if (!start) throw Error("", "frames[" + std::to_string(pos) + "].start", "the start mesh is not loaded");
   f.start_mesh = start;
   std::unique_ptr<SculptMesh> m;
-  if (use_stored && f.mesh.present() && f.mesh.mesh) {
+  if (l.prebuilt) {
+    // current_mesh is this frame's replay already (the mesh cache): shown as
+    // it is; apply() replays the frame before its first edit.
+    m = std::make_unique<SculptMesh>(*f.current_mesh);
+  } else if (use_stored && f.mesh.present() && f.mesh.mesh) {
     m = std::make_unique<SculptMesh>(*f.mesh.mesh);
   } else {
     m = std::make_unique<SculptMesh>(*start);
@@ -83,7 +91,7 @@ void SculptDocument::rebuild(int pos, bool use_stored) const {
   l.undo.clear();
   l.redo.clear();
   l.stale = false;
-  l.synced = false;
+  l.synced = l.prebuilt;
 }
 
 void SculptDocument::ensure_live(int pos) const {
@@ -92,8 +100,9 @@ void SculptDocument::ensure_live(int pos) const {
 }
 
 void SculptDocument::sync(int pos) const {
-  ensure_live(pos);
   Live& l = live_[z(pos)];
+  if (l.prebuilt && l.synced && !l.stale) return;  // no live mesh needed to know the shape
+  ensure_live(pos);
   if (l.synced) return;
   Keyframe& f = session_.frames[z(pos)];
   // The same shapes replay_session() gives: the stored mesh, the start shape
@@ -126,6 +135,7 @@ void SculptDocument::mark_dependents_stale(int pos) {
   for (int q = pos + 1; q < frame_count(); ++q) {
     const Keyframe& f = session_.frames[z(q)];
     if (f.start.kind == StartShape::Kind::Copy && f.start.copy_of == index) {
+      live_[z(q)].prebuilt = false;
       live_[z(q)].stale = true;
       live_[z(q)].synced = false;
       mark_dependents_stale(q);
@@ -214,6 +224,7 @@ std::vector<StrokeId> SculptDocument::apply_step(Step& step, std::vector<Operati
   }
   step.ops = std::move(ops);
   session_.reindex();
+  l.prebuilt = false;  // the live mesh is the truth from now on
   l.synced = false;
   mark_dependents_stale(current_);
   return ids;
@@ -224,6 +235,27 @@ std::vector<StrokeId> SculptDocument::apply(Operation op) {
   if (const Stroke* s = std::get_if<Stroke>(&op)) validate_stroke(*s);
   else validate_manipulation(std::get<Manipulation>(op));
   ensure_live(current_);
+  if (live_[z(current_)].prebuilt) {
+    // The cached mesh has the replay's shape, but not the engine state a
+    // replay leaves (adjacency order, octree), which later dynamic topology
+    // depends on: sculpt on from a real replay of this frame (its start is
+    // exact), so the session keeps replaying bit for bit.
+    Live& l = live_[z(current_)];
+    std::unique_ptr<SculptMesh> shown = std::move(l.mesh);
+    l.prebuilt = false;
+    rebuild(current_, false);
+    // Same positions and triangles (the usual case: the cache is the replay):
+    // keep the object a renderer already shows, so the stroke uploads only
+    // what it changes. The normals a renderer has are then the recomputed
+    // ones, which differ from the engine's incrementally refreshed ones by
+    // rounding only (measured: 3.5e-16), until the vertices are touched.
+    if (shown && shown->positions() == l.mesh->positions() &&
+        shown->corner_vertices() == l.mesh->corner_vertices()) {
+      l.mesh->take_dirty();
+      *shown = std::move(*l.mesh);
+      l.mesh = std::move(shown);
+    }
+  }
   drop_stored_mesh(current_);
   std::vector<Operation> ops;
   const std::vector<StrokeId> used = session_.operation_ids();
@@ -395,6 +427,7 @@ void SculptDocument::replay_all() {
   for (int pos = 0; pos < frame_count(); ++pos) {
     session_.frames[z(pos)].mesh = MeshRef();
     live_[z(pos)].from_stored = false;
+    live_[z(pos)].prebuilt = false;
     live_[z(pos)].stale = true;
     live_[z(pos)].synced = false;
   }

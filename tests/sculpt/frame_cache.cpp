@@ -259,19 +259,36 @@ TEST_CASE("frame cache: a folder that cannot be written is an Error and changes 
   CHECK(r.replayed == 4);
 }
 
-TEST_CASE("frame cache: sculpting on from a cached mesh gives what sculpting on after a replay gives", "[cache]") {
-  // What a document relies on when it starts a frame's live mesh from its
-  // cached mesh instead of replaying: the engine's next result depends only on
-  // the mesh, not on how the engine got there.
-  const Session s = sample_session();
-  for (const Keyframe& f : s.frames) {
-    if (f.operations.size() < 1) continue;
-    INFO("frame " << f.index);
-    std::vector<Operation> more = {arc_stroke(BrushType::Draw, Vec3(0, 1, 0.2), Vec3(0.3, 1, 0.5), 6, 0.35, 0.7, 1.0, 99),
-                                   line_stroke(BrushType::SnakeHook, Vec3(0, -1, 0), Vec3(0, -1.5, 0.2), 5, 0.3, 0.5, 100)};
-    std::vector<Operation> all = f.operations;
-    all.insert(all.end(), more.begin(), more.end());
-    const TriangleMesh cached = replay_operations(*f.start_mesh, f.operations);
-    CHECK(replay_operations(cached, more) == replay_operations(*f.start_mesh, all));
-  }
+TEST_CASE("frame cache: a document opened from cached meshes edits, undoes and replays like one that replayed", "[cache][document]") {
+  Fixture fx("document");
+  fx.write_cache();
+  Session s = read_session(fx.path);
+  FrameLoader l(s, fx.path);
+  l.load_all();
+  REQUIRE(l.report().from_cache == 4);
+  std::vector<bool> replayed(s.frames.size(), true);
+  SculptDocument doc(s, {}, replayed);
+  // Nothing is replayed to answer session(): the cached meshes are the shapes.
+  CHECK(doc.session().frames[0].current_mesh == s.frames[0].current_mesh);
+  // Edit frame 0 (frames 2 and 8 copy it), undo one step in frame 2, add a frame.
+  auto edit = [](SculptDocument& d) {
+    d.set_current_frame(0);
+    d.apply(arc_stroke(BrushType::Draw, Vec3(0, -1, 0), Vec3(0, -1, 1), 5, 0.3, 0.6, 1.0, 0));
+    d.set_current_frame(1);
+    d.apply(arc_stroke(BrushType::Inflate, Vec3(-1, 0, 0), Vec3(-1, 1, 0), 5, 0.3, 0.6, 1.0, 0));
+    d.apply(arc_stroke(BrushType::Smooth, Vec3(-1, 0, 0), Vec3(-1, 0, 1), 5, 0.3, 0.6, 1.0, 0));
+    CHECK(d.undo());
+    d.set_current_frame(2);  // frame 5: from its own mesh, a cache hit, edited with dynamic topology
+    d.apply(arc_stroke(BrushType::Clay, Vec3(0.5, 0, 0), Vec3(0, 0.5, 0), 4, 0.1, 0.5, 0.5, 0));
+    d.apply(arc_stroke(BrushType::Draw, Vec3(0, 0.5, 0), Vec3(0, 0, 0.5), 4, 0.1, 0.5, 0.5, 0));
+  };
+  edit(doc);
+  const Session edited = doc.session();
+  Session replayed_all = edited;
+  replay_session(replayed_all);
+  check_same_meshes(edited, replayed_all);
+  // And the same through a document that replayed everything itself.
+  SculptDocument plain(read_session(fx.path));
+  edit(plain);
+  check_same_meshes(plain.session(), edited);
 }

@@ -110,8 +110,9 @@ struct FrameCacheWriteResult {
 /// Writes the cache of every frame whose current mesh is a replay (no stored
 /// mesh used, at least one operation) and is loaded, each file atomically
 /// (temporary file + rename), and removes the files of frames that are gone.
-/// Frames with skip[pos] true (their file was just read and matched) are not
-/// rewritten. Throws Error naming the folder or file when it cannot write
+/// A file that already holds the frame's key and passes its integrity check
+/// is kept; frames with skip[pos] true (their file was just read and matched)
+/// are not even read. Throws Error naming the folder or file when it cannot write
 /// (read-only folder, full disk): nothing already in the session is touched.
 FrameCacheWriteResult write_frame_cache(const Session& session, const std::string& session_path,
                                         const SculptOptions& options = {},

@@ -28,7 +28,14 @@ class SculptDocument {
 public:
   /// Takes a session (meshes resolved, e.g. from read_session) or an empty one.
   /// `options` are the engine settings for every operation and every replay.
-  explicit SculptDocument(Session session = {}, const SculptOptions& options = {});
+  /// `replayed[i]` true says frames[i].start_mesh and current_mesh already
+  /// hold its start and the replay of its operations with these options (as
+  /// FrameLoader gives them, from the mesh cache or a replay): that frame is
+  /// shown, and copied by later frames, without replaying it; its first edit
+  /// replays it (only it: its start is exact), because dynamic topology
+  /// depends on engine state a mesh alone does not carry.
+  explicit SculptDocument(Session session = {}, const SculptOptions& options = {},
+                          const std::vector<bool>& replayed = {});
   ~SculptDocument();
   SculptDocument(SculptDocument&&) noexcept;
   SculptDocument& operator=(SculptDocument&&) noexcept;
@@ -109,6 +116,7 @@ private:
     bool stale = true;      // must be rebuilt from start + operations
     bool synced = false;    // Keyframe::current_mesh matches the live mesh
     bool from_stored = false;
+    bool prebuilt = false;  // current_mesh is the replay already (see the constructor)
     std::vector<Step> undo, redo;
   };
 

@@ -1,0 +1,184 @@
+// Opening a long session with and without the keyframe mesh cache
+// (include/autosculpt/sculpt/frame_cache.h). Issue 16's target: a 5,000-stroke,
+// 30-keyframe session opens (`autosculpt info`) in <= 1 s with its cache.
+//
+// The session is generated here: 30 keyframes on the default sphere, frame 0
+// from the base and each later one a copy of the one before, strokes of 12
+// samples on the unit sphere with surface brushes (draw, clay, inflate,
+// crease, flatten, smooth) of radius 0.05-0.12 and a few drags, spread over
+// the frames as a user adds detail frame by frame.
+//
+//   bench_session_cache [--benchmark_...]      Google Benchmark, on a
+//       smaller session (AUTOSCULPT_BENCH_STROKES strokes, default 600) so a
+//       run takes about a minute: replaying every frame (the baseline, one
+//       iteration) against loading every frame from the cache, same run.
+//   bench_session_cache --make-session DIR [STROKES] [FRAMES]
+//       writes DIR/long.autosculpt.json (default 5000 strokes, 30 frames) and
+//       exits: time `autosculpt info` on it with and without `autosculpt cache`.
+#include <benchmark/benchmark.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <random>
+#include <string>
+#include <unistd.h>
+
+#include "autosculpt/io/session_io.h"
+#include "autosculpt/sculpt/frame_cache.h"
+
+using namespace autosculpt;
+namespace fs = std::filesystem;
+
+namespace {
+
+Session make_long_session(int strokes, int frames) {
+  std::mt19937 rng(16);
+  std::uniform_real_distribution<double> u(-1, 1), u01(0, 1);
+  const BrushType surface[] = {BrushType::Draw, BrushType::Clay, BrushType::Inflate,
+                               BrushType::Crease, BrushType::Flatten, BrushType::Smooth};
+  Session s;
+  StrokeId id = 1;
+  // The first frame gets 3x the strokes of each later one (blocking out, then details).
+  const double per = static_cast<double>(strokes) / (frames + 2);
+  int made = 0;
+  for (int f = 0; f < frames; ++f) {
+    Keyframe k;
+    k.index = f;
+    if (f > 0) {
+      k.start.kind = StartShape::Kind::Copy;
+      k.start.copy_of = f - 1;
+    }
+    const int want = f == frames - 1 ? strokes - made : static_cast<int>((f == 0 ? 3 : 1) * per);
+    for (int i = 0; i < want; ++i, ++made) {
+      Stroke st;
+      st.id = id++;
+      const bool drag = i % 25 == 24;
+      st.brush = drag ? BrushType::Drag : surface[static_cast<std::size_t>(i) % 6];
+      st.mode = default_mode(st.brush);
+      st.radius = 0.05 + 0.07 * u01(rng);
+      st.strength = 0.3 + 0.4 * u01(rng);
+      const Vec3 a = Vec3(u(rng), u(rng), u(rng)).normalized();
+      const Vec3 step = Vec3(u(rng), u(rng), u(rng)).cross(a).normalized() * (drag ? 0.02 : 0.03);
+      for (int j = 0; j < 12; ++j) {
+        Sample smp;
+        const Vec3 d = drag ? a : (a + j * step).normalized();
+        smp.p = drag ? a * (1.0 + 0.01 * j) : d;
+        smp.n = d;
+        smp.pressure = 0.6 + 0.4 * u01(rng);
+        smp.radius = st.radius;
+        st.samples.push_back(smp);
+      }
+      k.operations.emplace_back(std::move(st));
+    }
+    s.frames.push_back(std::move(k));
+  }
+  return s;
+}
+
+int env_int(const char* name, int fallback) {
+  const char* v = std::getenv(name);
+  return v && *v ? std::atoi(v) : fallback;
+}
+
+struct Fixture {
+  std::string dir, path;
+  Fixture() {
+    const char* env = std::getenv("AUTOSCULPT_TMP");
+    const fs::path root = env && *env ? fs::path(env) : fs::temp_directory_path();
+    dir = (root / ("autosculpt-bench-cache-" + std::to_string(::getpid()))).string();
+    fs::create_directories(dir);
+    path = dir + "/long.autosculpt.json";
+    write_session(make_long_session(env_int("AUTOSCULPT_BENCH_STROKES", 600), 30), path);
+    Session s = read_session(path);
+    FrameLoader l(s, path, {}, false);
+    l.load_all();
+    write_frame_cache(s, path);
+  }
+  ~Fixture() {
+    std::error_code ec;
+    fs::remove_all(dir, ec);
+  }
+};
+
+Fixture& fixture() {
+  static Fixture f;
+  return f;
+}
+
+void count_triangles(benchmark::State& state, const Session& s) {
+  double tris = 0;
+  for (const Keyframe& k : s.frames) tris += k.current_mesh ? static_cast<double>(k.current_mesh->triangle_count()) : 0;
+  state.counters["triangles"] = tris;
+}
+
+// The baseline: read the session, replay every frame (what every load did before the cache).
+void BM_OpenReplayAll(benchmark::State& state) {
+  const Fixture& f = fixture();
+  for (auto _ : state) {
+    Session s = read_session(f.path);
+    FrameLoader l(s, f.path, {}, false);
+    l.load_all();
+    benchmark::DoNotOptimize(s.frames.back().current_mesh);
+    state.PauseTiming();
+    count_triangles(state, s);
+    state.ResumeTiming();
+  }
+}
+BENCHMARK(BM_OpenReplayAll)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+// Read the session, every frame from its cache file (keys, integrity checks included).
+void BM_OpenFromCache(benchmark::State& state) {
+  const Fixture& f = fixture();
+  for (auto _ : state) {
+    Session s = read_session(f.path);
+    FrameLoader l(s, f.path);
+    l.load_all();
+    if (l.report().from_cache != static_cast<int>(s.frames.size())) state.SkipWithError("cache missed");
+    benchmark::DoNotOptimize(s.frames.back().current_mesh);
+  }
+}
+BENCHMARK(BM_OpenFromCache)->Unit(benchmark::kMillisecond);
+
+// Only the last frame (what a viewer shows first, or predict --frame K needs).
+void BM_OpenLastFrameFromCache(benchmark::State& state) {
+  const Fixture& f = fixture();
+  for (auto _ : state) {
+    Session s = read_session(f.path);
+    FrameLoader l(s, f.path);
+    l.load(static_cast<int>(s.frames.size()) - 1);
+    benchmark::DoNotOptimize(s.frames.back().current_mesh);
+  }
+}
+BENCHMARK(BM_OpenLastFrameFromCache)->Unit(benchmark::kMillisecond);
+
+// The parse alone, for scale.
+void BM_ReadSessionOnly(benchmark::State& state) {
+  const Fixture& f = fixture();
+  for (auto _ : state) benchmark::DoNotOptimize(read_session(f.path));
+}
+BENCHMARK(BM_ReadSessionOnly)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc >= 3 && std::strcmp(argv[1], "--make-session") == 0) {
+    const int strokes = argc >= 4 ? std::atoi(argv[3]) : 5000;
+    const int frames = argc >= 5 ? std::atoi(argv[4]) : 30;
+    if (strokes < 1 || frames < 1) {
+      std::fprintf(stderr, "bench_session_cache: STROKES and FRAMES must be >= 1\n");
+      return 2;
+    }
+    fs::create_directories(argv[2]);
+    const std::string path = std::string(argv[2]) + "/long.autosculpt.json";
+    write_session(make_long_session(strokes, frames), path);
+    std::printf("wrote %s: %d strokes over %d frames\n", path.c_str(), strokes, frames);
+    return 0;
+  }
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
