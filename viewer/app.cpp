@@ -170,7 +170,7 @@ void App::load() {
   for (const auto& r : j->records) strokes += r.type == JournalRecord::Type::Op;
   recovery_text_ = "An unfinished session: " + std::to_string(j->records.size()) + " journal records (" +
                    std::to_string(strokes) + " operations)" + (j->base != "session" ? " on top of the autosave " + j->base : "") +
-                   (j->bad_lines ? " and an incomplete last record" : "") + ". Recover them?";
+                   (j->bad_lines ? "; " + j->problem : std::string()) + ". Recover them?";
   if (j->base == "session" && j->records.empty()) {  // nothing to recover
     journal_.remove("session", base_hash_);
     return;
@@ -230,6 +230,8 @@ void App::recover(bool yes) {
     autosave_seq_ = std::atoi(j.base.substr(j.base.rfind(".autosave-") + 10).c_str());
   }
   replay_journal(*doc_, j);
+  // Appending after a torn or damaged line would lose the new records: cut it off first.
+  if (j.bad_lines) repair_journal(journal_.path(), j);
   // Keep appending to the same journal: it still describes everything since its base.
   journal_.set_base(j.base, j.base_hash);
   unsaved_ = true;
@@ -238,6 +240,10 @@ void App::recover(bool yes) {
   for (const auto& r : j.records) ops += r.type == JournalRecord::Type::Op;
   status_ = "recovered " + std::to_string(ops) + " operations";
   std::cerr << "autosculpt-viewer: " << status_ << " from " << journal_.path() << "\n";
+  if (j.bad_lines) {
+    status_ += " (" + j.problem + ")";
+    std::cerr << "autosculpt-viewer: " << journal_.path() << ": " << j.problem << "\n";
+  }
   frame_selected();
   request_suggestions();
 }

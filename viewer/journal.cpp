@@ -7,6 +7,8 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <limits>
+#include <type_traits>
 #include <nlohmann/json.hpp>
 
 #include "autosculpt/core/error.h"
@@ -71,14 +73,31 @@ json encode_op(const Operation& op) {
   return o;
 }
 
+// An integer of type T from a JSON integer in T's range (nlohmann's get<int>
+// of 1e300 or of 2^40 is undefined behaviour or wraps: refused instead).
+template <class T>
+T integer_value(const json& v, const char* key) {
+  bool ok = false;
+  if (v.is_number_unsigned()) ok = v.get<std::uint64_t>() <= static_cast<std::uint64_t>(std::numeric_limits<T>::max());
+  else if (v.is_number_integer())
+    ok = v.get<std::int64_t>() >= static_cast<std::int64_t>(std::numeric_limits<T>::min()) &&
+         v.get<std::int64_t>() <= static_cast<std::int64_t>(std::numeric_limits<T>::max());
+  if (!ok) throw Error(std::string("journal: field '") + key + "' is not an integer in range");
+  return static_cast<T>(v.get<std::int64_t>());
+}
+
 template <class T>
 T field(const json& j, const char* key) {
   auto it = j.find(key);
   if (it == j.end()) throw Error(std::string("journal: missing field '") + key + "'");
-  try {
-    return it->get<T>();
-  } catch (const json::exception&) {
-    throw Error(std::string("journal: field '") + key + "' has the wrong type");
+  if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>) {
+    return integer_value<T>(*it, key);
+  } else {
+    try {
+      return it->get<T>();
+    } catch (const json::exception&) {
+      throw Error(std::string("journal: field '") + key + "' has the wrong type");
+    }
   }
 }
 
@@ -240,7 +259,9 @@ JournalRecord decode_record(const std::string& line) {
       else if (r.start != "base") throw Error("journal: unknown frame start '" + r.start + "'");
     } else if (type == "remove_frames") {
       r.type = JournalRecord::Type::RemoveFrames;
-      r.frames = j.at("frames").get<std::vector<int>>();
+      const json& fs = j.at("frames");
+      if (!fs.is_array()) throw Error("journal: frames is not an array");
+      for (const json& v : fs) r.frames.push_back(integer_value<int>(v, "frames"));
       if (r.frames.empty()) throw Error("journal: remove_frames names no frame");
     } else if (type == "options") {
       r.type = JournalRecord::Type::Options;
@@ -260,6 +281,10 @@ std::optional<JournalContents> read_journal(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return std::nullopt;
   std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return parse_journal(bytes, path);
+}
+
+JournalContents parse_journal(const std::string& bytes, const std::string& path) {
   JournalContents c;
   std::size_t pos = 0;
   int line_no = 0;
@@ -268,8 +293,11 @@ std::optional<JournalContents> read_journal(const std::string& path) {
     const std::size_t nl = bytes.find('\n', pos);
     ++line_no;
     if (nl == std::string::npos) {  // torn last write
+      if (!header) break;  // a torn header: as if the journal had not been started
       c.bad_lines = 1;
-      c.problem = "line " + std::to_string(line_no) + " is incomplete (the write was interrupted)";
+      c.dropped_bytes = bytes.size() - pos;
+      c.problem = "the last record (line " + std::to_string(line_no) + ", " + std::to_string(c.dropped_bytes) +
+                  " bytes) is incomplete: the write was interrupted; it is dropped";
       break;
     }
     const std::string line = bytes.substr(pos, nl - pos);
@@ -281,8 +309,17 @@ std::optional<JournalContents> read_journal(const std::string& path) {
       } catch (const json::exception&) {
         throw Error(path, "line 1", "not an autosculpt journal");
       }
-      if (!h.is_object() || h.value("journal", "") != "autosculpt" || h.value("version", 0) != 1)
+      if (!h.is_object() || !h.contains("journal") || !h["journal"].is_string() ||
+          h["journal"].get<std::string>() != "autosculpt")
+        throw Error(path, "line 1", "not an autosculpt journal");
+      const json& v = h.contains("version") ? h["version"] : json();
+      if (v.is_number_integer() && v.get<long long>() > 1)
+        throw Error(path, "line 1", "written by a newer version (journal version " + v.dump() +
+                                        "; this viewer reads version 1); the journal is left as it is");
+      if (!v.is_number_integer() || v.get<long long>() != 1)
         throw Error(path, "line 1", "not an autosculpt journal (version 1)");
+      if ((h.contains("base") && !h["base"].is_string()) || (h.contains("base_hash") && !h["base_hash"].is_string()))
+        throw Error(path, "line 1", "the journal header's base is not a string");
       c.base = h.value("base", "session");
       c.base_hash = h.value("base_hash", "");
       if (!valid_base(c.base)) throw Error(path, "line 1", "unknown base '" + c.base + "'");
@@ -292,13 +329,33 @@ std::optional<JournalContents> read_journal(const std::string& path) {
     try {
       c.records.push_back(decode_record(line));
     } catch (const Error& e) {
-      c.bad_lines = 1;
-      c.problem = "line " + std::to_string(line_no) + ": " + e.what();
+      int after = 0;
+      for (std::size_t at = pos; at < bytes.size(); ++after) {
+        const std::size_t next = bytes.find('\n', at);
+        at = next == std::string::npos ? bytes.size() : next + 1;
+      }
+      c.bad_lines = 1 + after;
+      c.dropped_bytes = bytes.size() - (pos - line.size() - 1);
+      const bool last = after == 0;
+      c.problem = "line " + std::to_string(line_no) + " is not a journal record (" + e.what() + "): " +
+                  (last ? std::string("it is dropped")
+                        : "it and the " + std::to_string(after) + (after == 1 ? " line" : " lines") +
+                              " after it are dropped");
       break;
     }
   }
   if (!header) throw Error(path, "line 1", "an empty journal (no header)");
   return c;
+}
+
+void repair_journal(const std::string& path, const JournalContents& journal) {
+  if (journal.bad_lines == 0 || journal.dropped_bytes == 0) return;
+  const std::string bytes = read_file_bytes(path);
+  if (journal.dropped_bytes > bytes.size()) throw Error(path, "", "the journal changed since it was read");
+  const std::size_t keep = bytes.size() - journal.dropped_bytes;
+  write_file_atomically(path + ".dropped", bytes.substr(keep));
+  // The good part, atomically: a crash now leaves the old journal or the cut one.
+  write_file_atomically(path, bytes.substr(0, keep));
 }
 
 void replay_journal(SculptDocument& doc, const JournalContents& journal) {

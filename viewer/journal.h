@@ -55,10 +55,16 @@ struct JournalContents {
   std::string base = "session";  ///< "session" or an autosave's file name
   std::string base_hash;         ///< fingerprint of the base file's bytes
   std::vector<JournalRecord> records;
-  /// Lines that could not be read (a torn last line after a crash); reading
-  /// stops at the first.
+  /// Lines not used: the first line that could not be read (a torn last
+  /// line after a crash) and every line after it (reading stops there, as
+  /// later records may depend on the lost one).
   int bad_lines = 0;
-  std::string problem;  ///< what was wrong with the first bad line
+  /// What was dropped and why, one sentence for the user ("" when nothing
+  /// was): "the last record (line 7, 53 bytes) is incomplete: the write was
+  /// interrupted; it is dropped", or for a damaged line in the middle,
+  /// "line 5 is not a journal record (...): it and the 3 lines after it are dropped".
+  std::string problem;
+  std::size_t dropped_bytes = 0;  ///< bytes of the lines not used
 };
 
 /// The journal of a session, its n-th autosave, and the file a journal's
@@ -75,6 +81,15 @@ JournalRecord decode_record(const std::string& line);
 /// Reads a journal. Throws Error when the file exists but its header is not a
 /// journal header; returns std::nullopt when there is no journal file.
 std::optional<JournalContents> read_journal(const std::string& path);
+/// The same from the journal's bytes; `path` names it in errors.
+JournalContents parse_journal(const std::string& bytes, const std::string& path);
+
+/// Cuts a journal read with bad lines back to its good records, so that
+/// appending to it again continues after the last good record (appending
+/// after a torn line would glue the next record onto it, and lose it and
+/// everything after). The dropped bytes are kept in PATH + ".dropped" (for
+/// a person to look at; never read back). Throws Error when it cannot.
+void repair_journal(const std::string& path, const JournalContents& journal);
 
 /// Applies the records to `doc` in order, as the viewer did when it wrote them.
 /// Throws Error naming the record (1-based line) that cannot be applied.

@@ -119,6 +119,9 @@ public:
     const JsonPath ver_p = top.child("version");
     if (!f[kVersion]) r_.fail(ver_p, "required field is missing");
     const std::int64_t version = r_.integer(*f[kVersion], ver_p, kIdMin, kIdMax);
+    if (version > kSessionVersion)
+      r_.fail(ver_p, "unsupported version " + std::to_string(version) +
+                         ": written by a newer version of autosculpt (this reader knows version 1); the file is left as it is");
     if (version != kSessionVersion)
       r_.fail(ver_p, "unsupported version " + std::to_string(version) + " (this reader knows version 1)");
 

@@ -7,6 +7,7 @@
 #include <fstream>
 
 #include "autosculpt/core/error.h"
+#include "autosculpt/io/atomic_file.h"
 #include "autosculpt/io/session_io.h"
 #include "autosculpt/sculpt/sculpt_document.h"
 #include "viewer_test_util.h"
@@ -201,4 +202,135 @@ TEST_CASE("remove_frames and options records round-trip and replay; bad ones are
   REQUIRE(doc.frame_count() == 1);
   CHECK(doc.session().frames[0].index == 0);
   CHECK(doc.options().dyntopo.detail == 0.1);
+}
+
+namespace {
+// A journal of an added frame and n strokes; returns its path.
+std::string journal_of(const std::string& name, int n) {
+  const std::string dir = viewer_test::scratch_dir(name);
+  const std::string jpath = dir + "/s.autosculpt.json.journal";
+  std::remove(jpath.c_str());
+  Journal j(jpath);
+  j.set_base("session", "h");
+  JournalRecord fr;
+  fr.type = JournalRecord::Type::AddFrame;
+  fr.frame = 0;
+  fr.start = "base";
+  j.append(fr);
+  for (int i = 0; i < n; ++i) {
+    JournalRecord r;
+    r.type = JournalRecord::Type::Op;
+    r.frame = 0;
+    r.op = viewer_test::sphere_stroke(-0.5 + 0.2 * i);
+    j.append(r);
+  }
+  return jpath;
+}
+}  // namespace
+
+TEST_CASE("a journal torn at any byte of its last record recovers every record before it and says what was dropped", "[journal][torn]") {
+  const std::string jpath = journal_of("journal_torn_any", 3);
+  const std::string full = read_file_bytes(jpath);
+  const std::size_t last_start = full.rfind('\n', full.size() - 2) + 1;
+  for (std::size_t cut = last_start; cut < full.size(); ++cut) {
+    INFO("cut at " << cut << " of " << full.size());
+    write_file_atomically(jpath, full.substr(0, cut));
+    const std::optional<JournalContents> c = read_journal(jpath);
+    REQUIRE(c);
+    CHECK(c->records.size() == 3);  // the frame and two of the three strokes
+    if (cut == last_start) {
+      CHECK(c->bad_lines == 0);
+      CHECK(c->problem.empty());
+    } else {
+      CHECK(c->bad_lines == 1);
+      CHECK(c->dropped_bytes == cut - last_start);
+      CHECK(c->problem.find("is incomplete") != std::string::npos);
+      CHECK(c->problem.find(std::to_string(cut - last_start) + " bytes") != std::string::npos);
+    }
+  }
+}
+
+TEST_CASE("after a torn record is repaired, new records append after the last good one", "[journal][torn]") {
+  const std::string jpath = journal_of("journal_repair", 2);
+  std::string bytes = read_file_bytes(jpath);
+  const std::string torn = R"({"type":"op","frame":0,"op":{"type":"str)";
+  write_file_atomically(jpath, bytes + torn);
+  std::optional<JournalContents> c = read_journal(jpath);
+  REQUIRE(c);
+  REQUIRE(c->records.size() == 3);
+  repair_journal(jpath, *c);
+  CHECK(read_file_bytes(jpath) == bytes);
+  CHECK(read_file_bytes(jpath + ".dropped") == torn);
+  // Without the repair this record would be glued to the torn line and lost.
+  Journal j(jpath);
+  JournalRecord u{JournalRecord::Type::Undo, 0, std::nullopt, {}, -1, {}};
+  j.append(u);
+  c = read_journal(jpath);
+  REQUIRE(c);
+  CHECK(c->bad_lines == 0);
+  REQUIRE(c->records.size() == 4);
+  CHECK(c->records.back().type == JournalRecord::Type::Undo);
+}
+
+TEST_CASE("a damaged line in the middle drops it and the lines after it, and says how many", "[journal][torn]") {
+  const std::string jpath = journal_of("journal_middle", 4);
+  std::string bytes = read_file_bytes(jpath);
+  // Line 4 (the third stroke) gets a flipped byte inside its JSON.
+  std::size_t at = 0;
+  for (int i = 0; i < 3; ++i) at = bytes.find('\n', at) + 1;
+  bytes[at + 1] = '#';
+  write_file_atomically(jpath, bytes);
+  const std::optional<JournalContents> c = read_journal(jpath);
+  REQUIRE(c);
+  CHECK(c->records.size() == 2);
+  CHECK(c->bad_lines == 3);
+  CHECK(c->problem.find("line 4 is not a journal record") != std::string::npos);
+  CHECK(c->problem.find("the 2 lines after it are dropped") != std::string::npos);
+  CHECK(c->dropped_bytes == bytes.size() - at);
+}
+
+TEST_CASE("a journal of a newer version, or with a malformed header, is refused by name, never a crash", "[journal][torn]") {
+  const std::string dir = viewer_test::scratch_dir("journal_header");
+  const std::string jpath = dir + "/x.journal";
+  auto why = [&](const std::string& text) {
+    write_file_atomically(jpath, text);
+    try {
+      read_journal(jpath);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  CHECK(why("{\"journal\":\"autosculpt\",\"version\":2,\"base\":\"session\"}\n").find("newer version (journal version 2") !=
+        std::string::npos);
+  CHECK(why("{\"journal\":\"autosculpt\",\"version\":1,\"base\":7}\n").find("not a string") != std::string::npos);
+  CHECK(!why("{\"journal\":3,\"version\":1}\n").empty());
+  CHECK(!why("{\"journal\":\"autosculpt\",\"version\":\"1\"}\n").empty());
+  CHECK(!why("").empty());
+  // A torn header (the crash came while the journal was being started): no records, no error.
+  write_file_atomically(jpath, "{\"journal\":\"autos");
+  CHECK(why("{\"journal\":\"autos").find("empty journal") != std::string::npos);
+}
+
+TEST_CASE("a journal on a full disk fails the append with one clear error and counts nothing", "[journal][torn]") {
+  // /dev/full takes the open and refuses every write with ENOSPC.
+  Journal j("/dev/full");
+  JournalRecord u{JournalRecord::Type::Undo, 0, std::nullopt, {}, -1, {}};
+  try {
+    j.append(u);
+    FAIL("no error");
+  } catch (const Error& e) {
+    CHECK(std::string(e.what()).find("No space left on device") != std::string::npos);
+    CHECK(std::string(e.what()).find("/dev/full") != std::string::npos);
+  }
+  CHECK(j.records() == 0);
+}
+
+TEST_CASE("integers out of range in a record are errors, not wrapped values", "[journal][torn]") {
+  // Found by fuzz_journal_reader: a frame of 8.9e43 was converted to int (undefined behaviour).
+  CHECK_THROWS_AS(decode_record(R"({"type":"undo","frame":88888888888888888888888888888888888888888880})"), Error);
+  CHECK_THROWS_AS(decode_record(R"({"type":"undo","frame":1099511627776})"), Error);
+  CHECK_THROWS_AS(decode_record(R"({"type":"undo","frame":1.5})"), Error);
+  CHECK_THROWS_AS(decode_record(R"({"type":"remove_frames","frame":1,"frames":[1,4294967296]})"), Error);
+  CHECK(decode_record(R"({"type":"undo","frame":-3})").frame == -3);
 }
