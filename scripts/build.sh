@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Configures and builds libautosculpt in a build folder (incremental).
-#   scripts/build.sh [--sanitize] [--dir DIR] [--type TYPE] [targets...]
+#   scripts/build.sh [--sanitize | --tsan] [--dir DIR] [--type TYPE] [targets...]
 # Default: build/ in Release with tests, examples, benchmarks and (when GLFW and
 # ImGui are present) the viewer.
 set -euo pipefail
@@ -14,6 +14,8 @@ while [ $# -gt 0 ]; do
     --sanitize) dir="$here/build-asan"; type="RelWithDebInfo"
                 extra+=(-DAUTOSCULPT_SANITIZE=ON -DAUTOSCULPT_BUILD_BENCHMARKS=OFF -DAUTOSCULPT_BUILD_EXAMPLES=OFF
                         -DAUTOSCULPT_BUILD_VIEWER=OFF); shift ;;
+    --tsan) dir="$here/build-tsan"; type="RelWithDebInfo"
+            extra+=(-DAUTOSCULPT_TSAN=ON -DAUTOSCULPT_BUILD_BENCHMARKS=OFF -DAUTOSCULPT_BUILD_EXAMPLES=OFF); shift ;;
     --dir) dir="$2"; shift 2 ;;
     --type) type="$2"; shift 2 ;;
     *) targets+=("$1"); shift ;;

@@ -2,9 +2,29 @@
 # Quick start 2: install what is missing, build, run the whole test suite with ctest.
 #   scripts/test.sh             Release build in build/
 #   scripts/test.sh --sanitize  ASan + UBSan build in build-asan/
+#   scripts/test.sh --tsan      ThreadSanitizer build in build-tsan/: the library's
+#                               test programs, the CLI tests and test_viewer (the
+#                               worker, suggestion lifecycle, journal); not the
+#                               display tests (Mesa's llvmpipe threads are not
+#                               instrumented) nor the install test. Any report fails.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 bash "$here/scripts/install-deps.sh"
+if [ "${1:-}" = "--tsan" ]; then
+  dir="$here/build-tsan"
+  bash "$here/scripts/build.sh" --tsan test_core test_mesh test_io test_predict test_similarity test_sculpt \
+    test_autocomplete test_cli test_viewer autosculpt_cli
+  if command -v npm >/dev/null 2>&1 && [ ! -f "$dir/node/node_modules/gltf-validator/package.json" ]; then
+    npm install --silent --no-audit --no-fund --prefix "$dir/node" gltf-validator@2.0.0-dev.3.10 >/dev/null 2>&1 \
+      || echo "test.sh: could not install gltf-validator; the tests that need it will say so" >&2
+  fi
+  # halt_on_error: a report fails its test; history for the second stack of a race.
+  export TSAN_OPTIONS="${TSAN_OPTIONS:-halt_on_error=1:second_deadlock_stack=1:history_size=4}"
+  cd "$dir"
+  ctest --output-on-failure -j "$(nproc 2>/dev/null || echo 2)" --timeout 1800 \
+    -E "^viewer display|install_consumer|_NOT_BUILT"
+  exit $?
+fi
 dir="$here/build"
 if [ "${1:-}" = "--sanitize" ]; then dir="$here/build-asan"; fi
 bash "$here/scripts/build.sh" "$@"

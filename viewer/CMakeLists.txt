@@ -61,6 +61,16 @@ if(AUTOSCULPT_BUILD_TESTS)
   catch_discover_tests(test_viewer TEST_PREFIX "viewer: "
     PROPERTIES ENVIRONMENT "AUTOSCULPT_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp")
 
+  # The kill -9 soak (tests/viewer/soak.cpp): a short run in ctest, the long
+  # one by scripts/soak.sh.
+  add_executable(viewer_soak ${_vt}/soak.cpp)
+  target_link_libraries(viewer_soak PRIVATE autosculpt_viewer_logic nlohmann_json::nlohmann_json)
+  target_compile_options(viewer_soak PRIVATE ${AUTOSCULPT_WARNINGS})
+  set_target_properties(viewer_soak PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+  add_test(NAME "viewer soak: short"
+    COMMAND viewer_soak ${CMAKE_CURRENT_BINARY_DIR}/tmp-soak --ops 200 --kills 5 --seed 7 --frames 8)
+  set_tests_properties("viewer soak: short" PROPERTIES TIMEOUT 600)
+
   # In a real X server (Xvfb, Mesa llvmpipe): pixels, scripts, kill -9 recovery.
   add_executable(test_viewer_display ${_vt}/display.cpp)
   target_link_libraries(test_viewer_display PRIVATE autosculpt autosculpt_viewer_logic autosculpt_viewer_tablet autosculpt_test_main

@@ -326,8 +326,11 @@ void App::undo() {
   }
   const int n = g.empty() ? 1 : g.back();
   int done = 0;
-  for (int i = 0; i < n && doc_->undo(); ++i) {
-    journal_append(JournalRecord{JournalRecord::Type::Undo, index, std::nullopt, {}, -1, {}});
+  for (int i = 0; i < n; ++i) {
+    JournalRecord r{JournalRecord::Type::Undo, index, std::nullopt, {}, -1, {}};
+    r.undo_ops = static_cast<int>(doc_->undo_size());
+    if (!doc_->undo()) break;
+    journal_append(r);
     ++done;
   }
   if (!g.empty()) g.pop_back();
@@ -1897,8 +1900,12 @@ void App::undo_redo_multi(int index, bool undo) {
     stacks[fi].pop_back();
     doc_->set_current_frame(doc_->session().find_frame(fi));
     int done = 0;
-    for (; done < steps && (undo ? doc_->undo() : doc_->redo()); ++done)
-      journal_append(JournalRecord{undo ? JournalRecord::Type::Undo : JournalRecord::Type::Redo, fi, std::nullopt, {}, -1, {}});
+    for (; done < steps; ++done) {
+      JournalRecord r{undo ? JournalRecord::Type::Undo : JournalRecord::Type::Redo, fi, std::nullopt, {}, -1, {}};
+      if (undo) r.undo_ops = static_cast<int>(doc_->undo_size());
+      if (!(undo ? doc_->undo() : doc_->redo())) break;
+      journal_append(r);
+    }
     steps = done;
     other[fi].push_back(kMultiFrameGroup + id);
   }

@@ -227,6 +227,7 @@ std::string encode_record(const JournalRecord& r) {
     if (r.start == "copy") j["copy_of"] = r.copy_of;
     if (r.start == "mesh") j["path"] = r.path;
   }
+  if (r.type == JournalRecord::Type::Undo && r.undo_ops > 0) j["ops"] = r.undo_ops;
   if (r.type == JournalRecord::Type::RemoveFrames) j["frames"] = r.frames;
   if (r.type == JournalRecord::Type::Options) j["dyntopo_detail"] = r.dyntopo_detail;
   return j.dump();
@@ -249,6 +250,10 @@ JournalRecord decode_record(const std::string& line) {
       r.op = decode_op(j.at("op"));
     } else if (type == "undo") {
       r.type = JournalRecord::Type::Undo;
+      if (j.contains("ops")) {
+        r.undo_ops = integer_value<int>(j["ops"], "ops");
+        if (r.undo_ops < 0) throw Error("journal: ops must be >= 0");
+      }
     } else if (type == "redo") {
       r.type = JournalRecord::Type::Redo;
     } else if (type == "add_frame") {
@@ -376,7 +381,10 @@ void replay_journal(SculptDocument& doc, const JournalContents& journal) {
           const int pos = doc.session().find_frame(r.frame);
           if (pos < 0) throw Error("no frame with index " + std::to_string(r.frame));
           doc.set_current_frame(pos);
-          const bool ok = r.type == JournalRecord::Type::Undo ? doc.undo() : doc.redo();
+          bool ok = r.type == JournalRecord::Type::Undo ? doc.undo() : doc.redo();
+          // Replayed onto an autosave, an undo may name a step from before it.
+          if (!ok && r.type == JournalRecord::Type::Undo && r.undo_ops > 0)
+            ok = doc.undo_by_replay(static_cast<std::size_t>(r.undo_ops));
           if (!ok) throw Error("nothing to undo or redo");
           break;
         }

@@ -7,7 +7,7 @@
 // holds one JSON object per line:
 //   {"journal":"autosculpt","version":1,"base":"session"|AUTOSAVE,"base_hash":"..."}   (header)
 //   {"type":"op","frame":4,"op":{...stroke or manipulation...}}
-//   {"type":"undo","frame":4}   {"type":"redo","frame":4}
+//   {"type":"undo","frame":4,"ops":1}   {"type":"redo","frame":4}   ("ops": the operations the step held)
 //   {"type":"add_frame","start":"base"|"copy"|"mesh","index":8,"copy_of":4,"path":"..."}
 //   {"type":"remove_frames","frame":1,"frames":[1,2,3]}   (undoing added in-betweens: one record)
 //   {"type":"options","frame":-1,"dyntopo_detail":0.25}  (the engine settings changed; every frame rebuilt)
@@ -49,6 +49,10 @@ struct JournalRecord {
   std::string path;   ///< AddFrame mesh: the mesh file imported
   std::vector<int> frames = {};  ///< RemoveFrames: timeline indices of the frames removed together
   double dyntopo_detail = 0;  ///< Options: DyntopoOptions::detail (relative to the brush radius)
+  /// Undo: the operations the undone step held (SculptDocument::undo_size()),
+  /// so that the undo replays onto a base without history (an autosave) as
+  /// SculptDocument::undo_by_replay(). 0: not recorded (older journals).
+  int undo_ops = 0;
 };
 
 struct JournalContents {

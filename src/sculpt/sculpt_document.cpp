@@ -322,6 +322,38 @@ bool SculptDocument::undo() {
   return true;
 }
 
+std::size_t SculptDocument::undo_size() const {
+  if (!can_undo()) return 0;
+  return live_[z(current_)].undo.back().ops.size();
+}
+
+bool SculptDocument::undo_by_replay(std::size_t n) {
+  if (current_ < 0 || n == 0) return false;
+  Keyframe& f = session_.frames[z(current_)];
+  if (f.operations.size() < n) return false;
+  Live& l = live_[z(current_)];
+  Step step;
+  step.ops.assign(f.operations.end() - static_cast<std::ptrdiff_t>(n), f.operations.end());
+  f.operations.resize(f.operations.size() - n);
+  drop_stored_mesh(current_);
+  std::vector<Step> redo = std::move(l.redo), undo = std::move(l.undo);
+  l.prebuilt = false;
+  try {
+    rebuild(current_, false);
+  } catch (...) {
+    f.operations.insert(f.operations.end(), step.ops.begin(), step.ops.end());
+    l.stale = true;
+    throw;
+  }
+  l.undo = std::move(undo);  // older steps (none, when called as documented) stay undoable
+  l.redo = std::move(redo);
+  l.redo.push_back(std::move(step));
+  l.synced = false;
+  session_.reindex();
+  mark_dependents_stale(current_);
+  return true;
+}
+
 bool SculptDocument::redo() {
   if (!can_redo()) return false;
   Live& l = live_[z(current_)];

@@ -334,3 +334,40 @@ TEST_CASE("integers out of range in a record are errors, not wrapped values", "[
   CHECK_THROWS_AS(decode_record(R"({"type":"remove_frames","frame":1,"frames":[1,4294967296]})"), Error);
   CHECK(decode_record(R"({"type":"undo","frame":-3})").frame == -3);
 }
+
+TEST_CASE("an undo journalled after an autosave replays onto the autosave, which holds no history", "[journal][torn]") {
+  // Found while writing viewer_soak: the autosave restarts the journal on a file without
+  // undo history, so a later "undo" of an earlier step could not be replayed
+  // and the whole recovery failed. The record carries the step's size now.
+  const std::string dir = viewer_test::scratch_dir("journal_undo_autosave");
+  SculptDocument doc{Session()};
+  doc.add_frame_from_base(0);
+  doc.apply(viewer_test::sphere_stroke(-0.2));
+  doc.apply(viewer_test::sphere_stroke(0.2));
+  doc.add_frame_copy(3, 0);
+  doc.set_current_frame(0);
+  // The autosave: the document as it is, no history.
+  const std::string autosave = serialize_session(doc.session());
+  std::vector<JournalRecord> after;
+  for (int k = 0; k < 2; ++k) {
+    JournalRecord u{JournalRecord::Type::Undo, 0, std::nullopt, {}, -1, {}};
+    u.undo_ops = static_cast<int>(doc.undo_size());
+    CHECK(u.undo_ops == 1);
+    REQUIRE(doc.undo());
+    after.push_back(decode_record(encode_record(u)));  // through the journal's text
+  }
+  REQUIRE(doc.redo());
+  after.push_back(JournalRecord{JournalRecord::Type::Redo, 0, std::nullopt, {}, -1, {}});
+  SculptDocument recovered(parse_session(autosave, "autosave", dir));
+  replay_journal(recovered, JournalContents{"autosave", "", after, 0, {}});
+  std::string why;
+  CHECK(sessions_equal(recovered.session(), doc.session(), &why));
+  INFO(why);
+  for (int p = 0; p < 2; ++p)
+    CHECK(*recovered.session().frames[static_cast<std::size_t>(p)].current_mesh ==
+          *doc.session().frames[static_cast<std::size_t>(p)].current_mesh);
+  // A journal of before this change (no "ops") still says which line cannot be replayed.
+  SculptDocument old(parse_session(autosave, "autosave", dir));
+  JournalRecord bare{JournalRecord::Type::Undo, 0, std::nullopt, {}, -1, {}};
+  CHECK_THROWS_AS(replay_journal(old, JournalContents{"autosave", "", {bare}, 0, {}}), Error);
+}

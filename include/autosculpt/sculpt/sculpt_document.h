@@ -101,6 +101,14 @@ public:
   /// Undoes / redoes the last step of the current frame; false when none.
   bool undo();
   bool redo();
+  /// Operations in the step undo() would undo now (0 when there is none).
+  std::size_t undo_size() const;
+  /// Undo without history: removes the current frame's last `n` operations
+  /// as one step (redo() puts them back) and rebuilds the frame by replay.
+  /// For a journal replayed onto a file that holds no undo history (an
+  /// autosave): "undo" there names a step made before the file was written.
+  /// False, changing nothing, when the frame has fewer than n operations.
+  bool undo_by_replay(std::size_t n);
 
   /// Rebuilds every frame from its start shape and operations (drops the
   /// stored meshes' references and every undo history).
