@@ -20,6 +20,11 @@ if [ "${1:-}" = "--tsan" ]; then
   fi
   # halt_on_error: a report fails its test; history for the second stack of a race.
   export TSAN_OPTIONS="${TSAN_OPTIONS:-halt_on_error=1:second_deadlock_stack=1:history_size=4}"
+  # CHOLMOD (under Ceres and the deformation solver) parallelises with OpenMP;
+  # Debian's libgomp is not instrumented, so TSan cannot see its barriers and
+  # reports races inside cholmod_* that are not ours. One OpenMP thread: our
+  # own threads (the viewer's worker, the journal) are still all checked.
+  export OMP_NUM_THREADS=1 OMP_THREAD_LIMIT=1
   cd "$dir"
   ctest --output-on-failure -j "$(nproc 2>/dev/null || echo 2)" --timeout 1800 \
     -E "^viewer display|install_consumer|_NOT_BUILT"

@@ -40,7 +40,8 @@ autosculpt::Session load_session(const std::string& path, LoadInfo* info, const 
     if (!e.file().empty()) throw;
     throw autosculpt::Error(path, e.path(), e.message());
   }
-  const std::string said = loader.report().summary(path);
+  const bool hint_only = !loader.report().cache_present;
+  const std::string said = info && info->writes_cache && hint_only ? std::string() : loader.report().summary(path);
   if (!said.empty()) std::fprintf(stderr, "autosculpt: %s\n", said.c_str());
   if (info) {
     info->from_cache.assign(s.frames.size(), false);

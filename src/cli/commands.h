@@ -30,6 +30,8 @@ struct Registrar {
 
 /// What load_session() did with the keyframe mesh cache (SESSION.cache/).
 struct LoadInfo {
+  /// In: the command writes the cache itself (no hint to run `autosculpt cache`).
+  bool writes_cache = false;
   std::vector<bool> from_cache;  ///< per frame position: its mesh came from a valid cache file
   int replayed = 0;
 };

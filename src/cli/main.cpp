@@ -234,6 +234,7 @@ int cmd_replay(const std::vector<std::string>& argv) {
   }
   const auto t0 = std::chrono::steady_clock::now();
   cli::LoadInfo info;
+  info.writes_cache = true;
   const Session s = cli::load_session(a.positional(0), &info);
   if (s.frames.empty()) throw Error(a.positional(0), "frames", "the session has no frames to export");
   write_animation_glb(s, out, o);
@@ -269,6 +270,7 @@ int cmd_cache(const std::vector<std::string>& argv) {
   }
   const auto t0 = std::chrono::steady_clock::now();
   cli::LoadInfo info;
+  info.writes_cache = true;
   const Session s = cli::load_session(path, &info);
   const FrameCacheWriteResult r = write_frame_cache(s, path, {}, info.from_cache);  // errors: exit 2
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

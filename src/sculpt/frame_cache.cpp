@@ -348,9 +348,10 @@ FrameCacheWriteResult write_frame_cache(const Session& s, const std::string& ses
   std::set<std::string> keep;
   for (std::size_t i = 0; i < s.frames.size(); ++i) {
     const Keyframe& f = s.frames[i];
-    if ((f.mesh.present() && f.mesh.mesh) || f.operations.empty() || !f.current_mesh) continue;
+    if ((f.mesh.present() && f.mesh.mesh) || f.operations.empty()) continue;
     const std::string file = frame_cache_file(session_path, f.index);
-    keep.insert(fs::path(file).filename().string());
+    keep.insert(fs::path(file).filename().string());  // a frame not loaded keeps its file
+    if (!f.current_mesh) continue;
     if (i < skip.size() && skip[i]) {
       ++r.up_to_date;
       continue;

@@ -30,13 +30,26 @@ std::string demo_copy(const std::string& name) {
   fs::copy_file(kDemo, p);
   return p.string();
 }
+
+// Standard error without the hint a slow replay adds (its 2 s threshold is
+// crossed under the sanitizers): the checks below are about everything else.
+std::string without_hint(const std::string& err) {
+  std::string out, line;
+  for (char ch : err) {
+    line += ch;
+    if (ch != '\n') continue;
+    if (line.find("keeps their meshes for the next load") == std::string::npos) out += line;
+    line.clear();
+  }
+  return out + line;
+}
 }  // namespace
 
 TEST_CASE("cache: info and predict print the same with and without the cache", "[cli][cache]") {
   const std::string s = demo_copy("same");
   const Run plain = run("info " + quote(s));
   REQUIRE(plain.code == 0);
-  CHECK(plain.err.empty());  // no cache folder, quick replay: nothing said
+  CHECK(without_hint(plain.err).empty());  // no cache folder: at most the hint
   const Run hints = run("predict " + quote(s) + " --frame 4");
   REQUIRE(hints.code == 0);
 

@@ -213,6 +213,14 @@ TEST_CASE("frame cache: deleting it is always safe", "[cache]") {
   const FrameCacheWriteResult w = write_frame_cache(l, fx.path);
   CHECK(w.removed == 1);
   CHECK(!fs::exists(frame_cache_file(fx.path, 5)));
+  // A frame a lazy load did not touch keeps its file.
+  Session lazy = read_session(fx.path);
+  FrameLoader ll(lazy, fx.path);
+  ll.load(0);
+  const FrameCacheWriteResult w2 = write_frame_cache(lazy, fx.path);
+  CHECK(w2.removed == 0);
+  CHECK(w2.written == 0);
+  CHECK(fs::exists(frame_cache_file(fx.path, 8)));
 }
 
 TEST_CASE("frame cache: loads are lazy, touching only the frames a caller needs", "[cache]") {

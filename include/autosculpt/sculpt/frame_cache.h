@@ -16,7 +16,7 @@
 //   - the engine version: the library version, kSculptEngineRevision, the
 //     compiler, and a fingerprint of the engine itself (a fixed probe of
 //     every brush and a manipulation sculpted on a small sphere with the same
-//     settings, hashed; computed once per process and settings, a few ms), so
+//     settings, hashed; computed once per process and settings: about 20 ms), so
 //     a change to the engine's arithmetic misses the cache instead of showing
 //     a stale shape.
 // Anything else (a torn, truncated, corrupted, foreign or newer-format file)
