@@ -40,15 +40,19 @@ autosculpt::Session load_session(const std::string& path, LoadInfo* info, const 
     if (!e.file().empty()) throw;
     throw autosculpt::Error(path, e.path(), e.message());
   }
-  const bool hint_only = !loader.report().cache_present;
-  const std::string said = info && info->writes_cache && hint_only ? std::string() : loader.report().summary(path);
-  if (!said.empty()) std::fprintf(stderr, "autosculpt: %s\n", said.c_str());
+  const std::string said = loader.report().summary(path);
+  if (!said.empty()) pending_note() = said;
   if (info) {
     info->from_cache.assign(s.frames.size(), false);
     for (std::size_t i = 0; i < s.frames.size(); ++i) info->from_cache[i] = loader.from_cache(static_cast<int>(i));
     info->replayed = loader.report().replayed;
   }
   return s;
+}
+
+std::string& pending_note() {
+  static std::string note;
+  return note;
 }
 
 int save_mesh_cache(const autosculpt::Session& session, const std::string& path, const LoadInfo& info, bool quiet) {

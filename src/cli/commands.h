@@ -30,8 +30,6 @@ struct Registrar {
 
 /// What load_session() did with the keyframe mesh cache (SESSION.cache/).
 struct LoadInfo {
-  /// In: the command writes the cache itself (no hint to run `autosculpt cache`).
-  bool writes_cache = false;
   std::vector<bool> from_cache;  ///< per frame position: its mesh came from a valid cache file
   int replayed = 0;
 };
@@ -39,13 +37,19 @@ struct LoadInfo {
 /// Reads a session and gives its frames their real shape: a frame whose file
 /// gave no `mesh` takes its mesh from the cache (sculpt/frame_cache.h) when a
 /// valid one is there, and is replayed with the sculpting engine otherwise;
-/// when frames were replayed although a cache exists, one line on stderr says
+/// when frames were replayed although a cache exists, pending_note() says
 /// which and why. With `which`, only the frame positions it returns for the
 /// session as read (and what they need) are loaded; the others keep null
 /// meshes. Errors name `path`.
 using FrameSelector = std::function<std::vector<int>(const autosculpt::Session&)>;
 autosculpt::Session load_session(const std::string& path, LoadInfo* info = nullptr,
                                  const FrameSelector& which = {});
+
+/// What load_session() has to say about the cache (which frames were
+/// replayed and why), printed by main() on stderr when the command succeeds:
+/// a failing command prints only its one error line, as the format's command
+/// line contract asks.
+std::string& pending_note();
 
 /// Writes the mesh cache of a loaded session (the frames not taken from it);
 /// a failure (read-only folder, full disk) is one warning on stderr, never an

@@ -234,7 +234,6 @@ int cmd_replay(const std::vector<std::string>& argv) {
   }
   const auto t0 = std::chrono::steady_clock::now();
   cli::LoadInfo info;
-  info.writes_cache = true;
   const Session s = cli::load_session(a.positional(0), &info);
   if (s.frames.empty()) throw Error(a.positional(0), "frames", "the session has no frames to export");
   write_animation_glb(s, out, o);
@@ -270,7 +269,6 @@ int cmd_cache(const std::vector<std::string>& argv) {
   }
   const auto t0 = std::chrono::steady_clock::now();
   cli::LoadInfo info;
-  info.writes_cache = true;
   const Session s = cli::load_session(path, &info);
   const FrameCacheWriteResult r = write_frame_cache(s, path, {}, info.from_cache);  // errors: exit 2
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -380,7 +378,10 @@ int main(int argc, char** argv) {
     for (const cli::Command& c : cli::commands()) commands.emplace(c.name, c.run);
     auto it = commands.find(cmd);
     if (it == commands.end()) throw cli::UsageError("unknown command '" + cmd + "' (try autosculpt --help)");
-    return it->second(args);
+    const int code = it->second(args);
+    if (code == 0 && !cli::pending_note().empty())
+      std::fprintf(stderr, "autosculpt: %s\n", cli::pending_note().c_str());
+    return code;
   } catch (const cli::UsageError& e) {
     std::fprintf(stderr, "autosculpt: %s\n", e.what());
     return 2;

@@ -211,15 +211,7 @@ std::vector<std::uint64_t> frame_cache_keys(const Session& s, const SculptOption
 }
 
 std::string FrameCacheReport::summary(const std::string& session_path) const {
-  if (!cache_present) {
-    if (replay_ms < 2000 || replayed == 0) return "";
-    char buf[256];
-    std::snprintf(buf, sizeof buf,
-                  "replayed %d frames in %.1f s; 'autosculpt cache %s' keeps their meshes for the next load",
-                  replayed, replay_ms / 1000.0, session_path.c_str());
-    return buf;
-  }
-  if (misses.empty()) return "";
+  if (!cache_present || misses.empty()) return "";
   std::string s = "mesh cache " + frame_cache_dir(session_path) + ": replayed " +
                   std::to_string(misses.size()) + (misses.size() == 1 ? " frame" : " frames") + " (";
   const std::size_t shown = std::min<std::size_t>(misses.size(), 4);

@@ -31,25 +31,13 @@ std::string demo_copy(const std::string& name) {
   return p.string();
 }
 
-// Standard error without the hint a slow replay adds (its 2 s threshold is
-// crossed under the sanitizers): the checks below are about everything else.
-std::string without_hint(const std::string& err) {
-  std::string out, line;
-  for (char ch : err) {
-    line += ch;
-    if (ch != '\n') continue;
-    if (line.find("keeps their meshes for the next load") == std::string::npos) out += line;
-    line.clear();
-  }
-  return out + line;
-}
 }  // namespace
 
 TEST_CASE("cache: info and predict print the same with and without the cache", "[cli][cache]") {
   const std::string s = demo_copy("same");
   const Run plain = run("info " + quote(s));
   REQUIRE(plain.code == 0);
-  CHECK(without_hint(plain.err).empty());  // no cache folder: at most the hint
+  CHECK(plain.err.empty());  // no cache folder: nothing to say
   const Run hints = run("predict " + quote(s) + " --frame 4");
   REQUIRE(hints.code == 0);
 
@@ -84,6 +72,15 @@ TEST_CASE("cache: info and predict print the same with and without the cache", "
   CHECK(damaged.out == plain.out);
   CHECK(lines(damaged.err) == 1);
   CHECK(damaged.err.find("integrity checksum mismatch") != std::string::npos);
+
+  // A command that fails prints its one error line only, not the cache's note.
+  const Run failed = run("predict " + quote(s) + " --frame 4 --method nonsense");
+  CHECK(failed.code == 2);
+  CHECK(lines(failed.err) == 1);
+  const Run failed2 = run("interpolate " + quote(s) + " --between 0 9 --count 1 -o " +
+                          quote(fs::path(s).parent_path().string() + "/x.glb"));
+  CHECK(failed2.code == 2);
+  CHECK(lines(failed2.err) == 1);
 
   const Run cleared = run("cache " + quote(s) + " --clear");
   CHECK(cleared.code == 0);

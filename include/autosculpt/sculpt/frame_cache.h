@@ -62,9 +62,9 @@ struct FrameCacheReport {
   double replay_ms = 0;         ///< time spent replaying
   /// Frames replayed although the cache folder existed: timeline index and why.
   std::vector<std::pair<int, std::string>> misses;
-  /// One line saying which frames were replayed and why ("" when there is
-  /// nothing worth saying: every needed frame came from the cache, or there
-  /// is no cache folder and replay took under 2 s).
+  /// One line saying which frames were replayed although a cache folder
+  /// exists, and why ("" when every needed frame came from the cache, or
+  /// there is no cache folder: a session never cached is the normal case).
   std::string summary(const std::string& session_path) const;
 };
 
