@@ -12,6 +12,7 @@ option(AUTOSCULPT_BUILD_BENCHMARKS "Build the Google Benchmark programs"    ${_t
 option(AUTOSCULPT_BUILD_VIEWER     "Build the GLFW + Dear ImGui viewer"     ${_top})
 option(AUTOSCULPT_BUILD_FUZZERS    "Build libFuzzer harnesses (clang only)" OFF)
 option(AUTOSCULPT_SANITIZE         "Build everything with ASan + UBSan"     OFF)
+option(AUTOSCULPT_TSAN             "Build everything with ThreadSanitizer"  OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -36,6 +37,13 @@ if(AUTOSCULPT_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
                       -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+endif()
+if(AUTOSCULPT_TSAN)
+  if(AUTOSCULPT_SANITIZE)
+    message(FATAL_ERROR "AUTOSCULPT_TSAN and AUTOSCULPT_SANITIZE cannot be combined")
+  endif()
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
 endif()
 if(AUTOSCULPT_BUILD_FUZZERS)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
@@ -76,6 +84,8 @@ target_link_libraries(autosculpt
   PRIVATE Ceres::ceres nanoflann::nanoflann nlohmann_json::nlohmann_json)
 set(AUTOSCULPT_WARNINGS -Wall -Wextra)
 target_compile_options(autosculpt PRIVATE ${AUTOSCULPT_WARNINGS})
+# The keyframe mesh cache keys on the library version (src/sculpt/frame_cache.cpp).
+target_compile_definitions(autosculpt PRIVATE AUTOSCULPT_VERSION_STRING="${PROJECT_VERSION}")
 set_target_properties(autosculpt PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0)
 
 # ---------------------------------------------------------------- command-line tool

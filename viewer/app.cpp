@@ -30,6 +30,7 @@ extern "C" unsigned long glfwGetX11Window(GLFWwindow* window);
 #include "autosculpt/mesh/closest_point.h"
 #include "autosculpt/mesh/mesh_io.h"
 #include "autosculpt/sculpt/animation_export.h"
+#include "autosculpt/sculpt/frame_cache.h"
 #include "autosculpt/sculpt/replay.h"
 #include "suggestion_actions.h"
 #include "ui_panels.h"
@@ -133,7 +134,21 @@ void App::load() {
   const std::string bytes = read_file_bytes(session_path_);
   Session s = parse_session(bytes, session_path_, dir_of(session_path_));
   read_settings();
-  doc_ = std::make_unique<SculptDocument>(std::move(s), session_options());
+  // Frames from the mesh cache (SESSION.cache/) where it is valid, replayed
+  // otherwise; the document then replays none of them again.
+  std::vector<bool> replayed;
+  try {
+    ReplayOptions ro;
+    ro.sculpt = session_options();
+    FrameLoader loader(s, session_path_, ro);
+    loader.load_all();
+    replayed.assign(s.frames.size(), true);
+    const std::string note = loader.report().summary(session_path_);
+    if (!note.empty()) std::cerr << "autosculpt-viewer: " << note << "\n";
+  } catch (const Error&) {
+    replayed.clear();  // the document says what is wrong when it replays the frame
+  }
+  doc_ = std::make_unique<SculptDocument>(std::move(s), session_options(), replayed);
   if (doc_->frame_count() > 0) doc_->set_current_frame(doc_->frame_count() - 1);
   base_hash_ = fingerprint(bytes);
   journal_.set_path(journal_path(session_path_));
@@ -155,7 +170,7 @@ void App::load() {
   for (const auto& r : j->records) strokes += r.type == JournalRecord::Type::Op;
   recovery_text_ = "An unfinished session: " + std::to_string(j->records.size()) + " journal records (" +
                    std::to_string(strokes) + " operations)" + (j->base != "session" ? " on top of the autosave " + j->base : "") +
-                   (j->bad_lines ? " and an incomplete last record" : "") + ". Recover them?";
+                   (j->bad_lines ? "; " + j->problem : std::string()) + ". Recover them?";
   if (j->base == "session" && j->records.empty()) {  // nothing to recover
     journal_.remove("session", base_hash_);
     return;
@@ -215,6 +230,8 @@ void App::recover(bool yes) {
     autosave_seq_ = std::atoi(j.base.substr(j.base.rfind(".autosave-") + 10).c_str());
   }
   replay_journal(*doc_, j);
+  // Appending after a torn or damaged line would lose the new records: cut it off first.
+  if (j.bad_lines) repair_journal(journal_.path(), j);
   // Keep appending to the same journal: it still describes everything since its base.
   journal_.set_base(j.base, j.base_hash);
   unsaved_ = true;
@@ -223,6 +240,10 @@ void App::recover(bool yes) {
   for (const auto& r : j.records) ops += r.type == JournalRecord::Type::Op;
   status_ = "recovered " + std::to_string(ops) + " operations";
   std::cerr << "autosculpt-viewer: " << status_ << " from " << journal_.path() << "\n";
+  if (j.bad_lines) {
+    status_ += " (" + j.problem + ")";
+    std::cerr << "autosculpt-viewer: " << journal_.path() << ": " << j.problem << "\n";
+  }
   frame_selected();
   request_suggestions();
 }
@@ -305,8 +326,11 @@ void App::undo() {
   }
   const int n = g.empty() ? 1 : g.back();
   int done = 0;
-  for (int i = 0; i < n && doc_->undo(); ++i) {
-    journal_append(JournalRecord{JournalRecord::Type::Undo, index, std::nullopt, {}, -1, {}});
+  for (int i = 0; i < n; ++i) {
+    JournalRecord r{JournalRecord::Type::Undo, index, std::nullopt, {}, -1, {}};
+    r.undo_ops = static_cast<int>(doc_->undo_size());
+    if (!doc_->undo()) break;
+    journal_append(r);
     ++done;
   }
   if (!g.empty()) g.pop_back();
@@ -420,6 +444,15 @@ void App::save(const std::string& path) {
   const std::string bytes = serialize_session(doc_->session());
   write_file_atomically(target, bytes);
   write_settings(target);
+  // The frames' meshes to SESSION.cache/ (only the changed ones are written).
+  // A failure loses nothing: the session is saved, the next load replays.
+  std::string cache_note;
+  try {
+    write_frame_cache(doc_->session(), target, doc_->options());
+  } catch (const Error& e) {
+    cache_note = std::string(" (the mesh cache was not written: ") + e.what() + ")";
+    std::cerr << "autosculpt-viewer: mesh cache not written: " << e.what() << "\n";
+  }
   if (target == session_path_) {
     base_hash_ = fingerprint(bytes);
     journal_.remove("session", base_hash_);
@@ -428,7 +461,7 @@ void App::save(const std::string& path) {
     unsaved_ = false;
     ops_since_autosave_ = 0;
   }
-  status_ = "saved " + target;
+  status_ = "saved " + target + cache_note;
 }
 
 void App::save_as(const std::string& path) {
@@ -1867,8 +1900,12 @@ void App::undo_redo_multi(int index, bool undo) {
     stacks[fi].pop_back();
     doc_->set_current_frame(doc_->session().find_frame(fi));
     int done = 0;
-    for (; done < steps && (undo ? doc_->undo() : doc_->redo()); ++done)
-      journal_append(JournalRecord{undo ? JournalRecord::Type::Undo : JournalRecord::Type::Redo, fi, std::nullopt, {}, -1, {}});
+    for (; done < steps; ++done) {
+      JournalRecord r{undo ? JournalRecord::Type::Undo : JournalRecord::Type::Redo, fi, std::nullopt, {}, -1, {}};
+      if (undo) r.undo_ops = static_cast<int>(doc_->undo_size());
+      if (!(undo ? doc_->undo() : doc_->redo())) break;
+      journal_append(r);
+    }
     steps = done;
     other[fi].push_back(kMultiFrameGroup + id);
   }
