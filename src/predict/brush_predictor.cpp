@@ -826,10 +826,7 @@ Hints BrushPredictor::predict(const Keyframe& target) {
     *radius = sm[static_cast<std::size_t>(i)].radius > 0 ? sm[static_cast<std::size_t>(i)].radius : cur[static_cast<std::size_t>(c)]->radius;
     for (int o : {i - 1, i + 1}) {
       if (o < 0 || o >= static_cast<int>(sm.size()) || !sm[static_cast<std::size_t>(o)].p.allFinite()) continue;
-      const Vec3 a = sm[static_cast<std::size_t>(i)].p, e = sm[static_cast<std::size_t>(o)].p - a;
-      const double t2 = e.squaredNorm();
-      const double u = t2 > 0 ? std::clamp((q - a).dot(e) / t2, 0.0, 1.0) : 0.0;
-      d = std::min(d, (a + u * e - q).norm());
+      d = std::min(d, detail::closest_on_segment(sm[static_cast<std::size_t>(i)].p, sm[static_cast<std::size_t>(o)].p, q).distance);
     }
     return d;
   };

@@ -18,14 +18,16 @@ Polyline make_polyline(std::vector<Vec3> points, std::vector<double> radius, int
   l.brush = brush;
   l.s.assign(l.p.size(), 0.0);
   for (std::size_t i = 1; i < l.p.size(); ++i) l.s[i] = l.s[i - 1] + (l.p[i] - l.p[i - 1]).norm();
-  if (!l.p.empty()) {
-    l.lo = l.hi = l.p[0];
-    for (const Vec3& q : l.p) {
-      l.lo = l.lo.cwiseMin(q);
-      l.hi = l.hi.cwiseMax(q);
-    }
-  }
   return l;
+}
+
+SegmentPoint closest_on_segment(const Vec3& a, const Vec3& b, const Vec3& q) {
+  const Vec3 e = b - a;
+  const double e2 = e.squaredNorm();
+  SegmentPoint sp;
+  sp.t = e2 > 0 ? std::clamp((q - a).dot(e) / e2, 0.0, 1.0) : 0.0;
+  sp.distance = (a + sp.t * e - q).norm();
+  return sp;
 }
 
 PolylineProjection project(const Polyline& line, const Vec3& q) {
@@ -33,14 +35,10 @@ PolylineProjection project(const Polyline& line, const Vec3& q) {
   best.distance = (line.p[0] - q).norm();
   best.s = 0;
   for (std::size_t i = 1; i < line.p.size(); ++i) {
-    const Vec3& a = line.p[i - 1];
-    const Vec3 e = line.p[i] - a;
-    const double e2 = e.squaredNorm();
-    const double t = e2 > 0 ? std::clamp((q - a).dot(e) / e2, 0.0, 1.0) : 0.0;
-    const double d = (a + t * e - q).norm();
-    if (d < best.distance) {
-      best.distance = d;
-      best.s = line.s[i - 1] + t * (line.s[i] - line.s[i - 1]);
+    const SegmentPoint sp = closest_on_segment(line.p[i - 1], line.p[i], q);
+    if (sp.distance < best.distance) {
+      best.distance = sp.distance;
+      best.s = line.s[i - 1] + sp.t * (line.s[i] - line.s[i - 1]);
     }
   }
   return best;
@@ -138,14 +136,11 @@ std::vector<StrokePairing> register_strokes(const std::vector<Polyline>& source,
         double best = (J.p[static_cast<std::size_t>(k)] - q).norm(), best_s = J.s[static_cast<std::size_t>(k)];
         for (int o2 : {k - 1, k}) {
           if (o2 < 0 || o2 + 1 >= static_cast<int>(J.p.size())) continue;
-          const Vec3& a = J.p[static_cast<std::size_t>(o2)];
-          const Vec3 e = J.p[static_cast<std::size_t>(o2) + 1] - a;
-          const double e2 = e.squaredNorm();
-          const double t = e2 > 0 ? std::clamp((q - a).dot(e) / e2, 0.0, 1.0) : 0.0;
-          const double d = (a + t * e - q).norm();
-          if (d < best) {
-            best = d;
-            best_s = J.s[static_cast<std::size_t>(o2)] + t * (J.s[static_cast<std::size_t>(o2) + 1] - J.s[static_cast<std::size_t>(o2)]);
+          const std::size_t a = static_cast<std::size_t>(o2);
+          const SegmentPoint sp = closest_on_segment(J.p[a], J.p[a + 1], q);
+          if (sp.distance < best) {
+            best = sp.distance;
+            best_s = J.s[a] + sp.t * (J.s[a + 1] - J.s[a]);
           }
         }
         const double tol = std::max(o.inlier_radius * std::max(rq, src_radius[static_cast<std::size_t>(j)]), res_tol);
@@ -251,11 +246,7 @@ double registration_residual(const std::vector<Polyline>& source, const Polyline
       const std::vector<Vec3>& P = source[static_cast<std::size_t>(j)].p;
       for (int o : {i - 1, i + 1}) {
         if (o < 0 || o >= static_cast<int>(P.size())) continue;
-        const Vec3& a = P[static_cast<std::size_t>(i)];
-        const Vec3 e = P[static_cast<std::size_t>(o)] - a;
-        const double e2 = e.squaredNorm();
-        const double t = e2 > 0 ? std::clamp((q - a).dot(e) / e2, 0.0, 1.0) : 0.0;
-        best = std::min(best, (a + t * e - q).norm());
+        best = std::min(best, closest_on_segment(P[static_cast<std::size_t>(i)], P[static_cast<std::size_t>(o)], q).distance);
       }
       d.push_back(best);
     }

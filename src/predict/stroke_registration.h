@@ -43,10 +43,17 @@ struct Polyline {
   std::vector<double> s;
   std::vector<double> radius;  ///< per point
   int brush = 0;
-  Vec3 lo = Vec3::Zero(), hi = Vec3::Zero();  ///< bounding box
   double length() const { return s.empty() ? 0.0 : s.back(); }
 };
 Polyline make_polyline(std::vector<Vec3> points, std::vector<double> radius, int brush);
+
+/// The point of segment [a, b] closest to q: its distance, and its parameter
+/// t in [0, 1] (0 for a degenerate segment).
+struct SegmentPoint {
+  double distance = 0;
+  double t = 0;
+};
+SegmentPoint closest_on_segment(const Vec3& a, const Vec3& b, const Vec3& q);
 
 struct PolylineProjection {
   double distance = 0;
