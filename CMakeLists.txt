@@ -104,6 +104,8 @@ install(TARGETS autosculpt EXPORT autosculptTargets
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(TARGETS autosculpt_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/autosculpt DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+# The file format the headers refer to, beside them.
+install(FILES docs/session-format.md DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/autosculpt)
 install(EXPORT autosculptTargets NAMESPACE autosculpt::
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/autosculpt)
 configure_package_config_file(cmake/autosculptConfig.cmake.in

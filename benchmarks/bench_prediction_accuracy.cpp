@@ -318,10 +318,11 @@ int main(int argc, char** argv) {
             }
           } else {
             PredictOptions po;
-            po.method = method;
             if (method == "semi-causal --refine") {
-              po.method = "semi-causal";
+              po.method = PredictMethod::SemiCausal;
               po.refine = true;
+            } else {
+              po.method = *parse_prediction_method(method);
             }
             h = predict(session, 1, po);
           }

@@ -180,7 +180,7 @@ void App::load() {
 
 void App::open_session(const std::string& path) {
   if (recovery_) throw Error("recover or discard the unfinished session first");
-  if (gesture_.kind != Gesture::Kind::None) finish_gesture(gesture_.lx, gesture_.ly);
+  if (gesture_.kind != PointerGesture::Kind::None) finish_gesture(gesture_.lx, gesture_.ly);
   // Check the file before letting go of the open one (a bad file changes nothing).
   const std::string bytes = read_file_bytes(path);
   parse_session(bytes, path, dir_of(path));
@@ -567,7 +567,7 @@ void App::set_dyntopo_detail(double detail) {
   if (!(detail >= kMinDyntopoDetail && detail <= kMaxDyntopoDetail))
     throw Error("the dynamic-topology detail must be in [0.02, 2] (relative to the brush radius)");
   if (detail == doc_->options().dyntopo.detail) return;
-  if (gesture_.kind != Gesture::Kind::None) finish_gesture(gesture_.lx, gesture_.ly);
+  if (gesture_.kind != PointerGesture::Kind::None) finish_gesture(gesture_.lx, gesture_.ly);
   const SculptOptions before = doc_->options();
   SculptOptions o = before;
   o.dyntopo.detail = detail;
@@ -605,7 +605,7 @@ void App::export_gltf(const std::string& path) {
 
 // ====================================================================== suggestions
 
-void App::set_autocomplete(std::optional<Tool> tool) {
+void App::set_autocomplete(std::optional<SuggestionTool> tool) {
   tools.autocomplete = tool;
   suggestions_ = SuggestionSet();
   request_suggestions();
@@ -617,7 +617,7 @@ void App::request_suggestions() {
     SuggestionRequest r;
     r.session = std::make_shared<const Session>(doc_->session());
     r.frame_pos = doc_->session().find_frame(*manipulation_pending_);
-    r.tool = Tool::ManipulationHint;
+    r.tool = SuggestionTool::ManipulationHint;
     r.generation = generation_;
     worker_->request(std::move(r));
     suggestion_status_ = "computing the manipulation hint...";
@@ -636,12 +636,12 @@ void App::request_suggestions() {
   r.method = opt_.method;
   r.inbetweens = timeline.inbetweens;
   r.generation = generation_;
-  if (r.tool == Tool::Clone) {
+  if (r.tool == SuggestionTool::Clone) {
     r.clone_source = clone_gesture_at(clone.source);
     r.clone_target = r.clone_source ? clone_gesture_at(clone.target) : std::nullopt;
     r.clone = clone.options;
   }
-  if (r.tool == Tool::Propagation && push.push) {
+  if (r.tool == SuggestionTool::Propagation && push.push) {
     r.push = true;
     for (int index : push.frames) r.push_to.push_back(doc_->session().find_frame(index));
     r.push_within = push.within;
@@ -743,13 +743,13 @@ void App::accept_interpolation() {
     const int index = ia + static_cast<int>(std::lround(static_cast<double>(k + 1) * (ib - ia) / (n + 1)));
     add_frame(start, index, start == "copy" ? source : -1);
     Suggestion one;  // one operation at a time: the replay's order mixes strokes and manipulations
-    one.tool = Tool::Interpolation;
+    one.tool = SuggestionTool::Interpolation;
     one.frame = doc_->session().find_frame(index);
     for (const Operation& op : in.frames[static_cast<std::size_t>(k)].operations) {
       one.strokes.clear();
       one.manipulations.clear();
-      if (const auto* st = std::get_if<Stroke>(&op)) one.strokes.push_back({*st, {Tool::Interpolation, in.pos_a, {}}, 1.0});
-      else one.manipulations.push_back({std::get<Manipulation>(op), {Tool::Interpolation, in.pos_a, {}}, 1.0});
+      if (const auto* st = std::get_if<Stroke>(&op)) one.strokes.push_back({*st, {SuggestionTool::Interpolation, in.pos_a, {}}, 1.0});
+      else one.manipulations.push_back({std::get<Manipulation>(op), {SuggestionTool::Interpolation, in.pos_a, {}}, 1.0});
       accept_indices(one, one.strokes.empty() ? std::vector<std::size_t>{} : std::vector<std::size_t>{0}, true);
     }
   }
@@ -881,7 +881,7 @@ void App::accept_all() {
     accept_interpolation();
     return;
   }
-  if (!push_.empty() && tools.autocomplete == Tool::Propagation && push.push) {
+  if (!push_.empty() && tools.autocomplete == SuggestionTool::Propagation && push.push) {
     if (push_generation_ == generation_) accept_push();
     else status_ = "edit propagation: the push is being recomputed for the last change; A again when it is shown";
     return;
@@ -890,10 +890,10 @@ void App::accept_all() {
   if (!s || s->frame != doc_->current_frame()) return;
   const Suggestion copy = *s;
   suggestions_ = SuggestionSet();
-  if (copy.tool == Tool::Clone) clone.target.reset();  // accepted: the next target gesture clones again
+  if (copy.tool == SuggestionTool::Clone) clone.target.reset();  // accepted: the next target gesture clones again
   accept_indices(copy, all_strokes(copy), true);
   status_ = "accepted " + std::to_string(copy.strokes.size()) + " hinted strokes";
-  if (copy.tool == Tool::Clone) status_ += " (cloned); drag another target gesture to clone again, Escape clears";
+  if (copy.tool == SuggestionTool::Clone) status_ += " (cloned); drag another target gesture to clone again, Escape clears";
 }
 
 void App::accept_indices(const Suggestion& s, const std::vector<std::size_t>& indices, bool with_manipulations) {
@@ -960,41 +960,41 @@ std::optional<Sample> App::surface_sample(double x, double y) const {
 }
 
 void App::pointer_down(double x, double y, int button, int mods) {
-  if (gesture_.kind != Gesture::Kind::None) finish_gesture(gesture_.lx, gesture_.ly);  // a missed release
+  if (gesture_.kind != PointerGesture::Kind::None) finish_gesture(gesture_.lx, gesture_.ly);  // a missed release
   tablet.on_mouse_move(x, y);
   x -= canvas_x_;
   y -= canvas_y_;
-  gesture_ = Gesture();
+  gesture_ = PointerGesture();
   gesture_.x0 = gesture_.lx = x;
   gesture_.y0 = gesture_.ly = y;
   const bool alt = mods & GLFW_MOD_ALT;
   if (button == GLFW_MOUSE_BUTTON_MIDDLE || button == GLFW_MOUSE_BUTTON_RIGHT || (button == GLFW_MOUSE_BUTTON_LEFT && alt)) {
-    gesture_.kind = (mods & GLFW_MOD_SHIFT) ? Gesture::Kind::Pan : Gesture::Kind::Orbit;
+    gesture_.kind = (mods & GLFW_MOD_SHIFT) ? PointerGesture::Kind::Pan : PointerGesture::Kind::Orbit;
     return;
   }
   if (button != GLFW_MOUSE_BUTTON_LEFT || doc_->current_frame() < 0 || recovery_) return;
   if (tools.pointer == PointerTool::Translate || tools.pointer == PointerTool::Rotate ||
       tools.pointer == PointerTool::Scale) {
-    gesture_.kind = Gesture::Kind::Manipulate;
+    gesture_.kind = PointerGesture::Kind::Manipulate;
     gesture_.anchor = doc_->mesh().centroid();
     return;
   }
   std::optional<Sample> s = surface_sample(x, y);
   if (!s) {  // off the shape: turn the view, as the sculpting tools of Blender do with a modifier
-    if (tools.autocomplete == Tool::Clone && tools.pointer == PointerTool::Brush)
+    if (tools.autocomplete == SuggestionTool::Clone && tools.pointer == PointerTool::Brush)
       status_ = "workflow clone: a gesture starts on the shape (this drag off it turns the view)";
-    gesture_.kind = Gesture::Kind::Orbit;
+    gesture_.kind = PointerGesture::Kind::Orbit;
     return;
   }
   if (start_clone_gesture(*s, mods)) return;
-  gesture_.kind = tools.pointer == PointerTool::Select ? Gesture::Kind::Select : Gesture::Kind::Stroke;
+  gesture_.kind = tools.pointer == PointerTool::Select ? PointerGesture::Kind::Select : PointerGesture::Kind::Stroke;
   gesture_.anchor = s->p;
   Stroke& st = gesture_.stroke;
   st.brush = tools.pointer == PointerTool::Select ? BrushType::Draw : tools.brush;
   st.mode = default_mode(st.brush);
   st.radius = world_radius();
   st.strength = tools.strength;
-  st.origin = Origin::Manual;
+  st.origin = StrokeOrigin::Manual;
   st.samples.push_back(*s);
 }
 
@@ -1006,14 +1006,14 @@ void App::pointer_move(double x, double y) {
   gesture_.lx = x;
   gesture_.ly = y;
   switch (gesture_.kind) {
-    case Gesture::Kind::Orbit: camera_.orbit(dx, dy); break;
-    case Gesture::Kind::Pan: camera_.pan(dx, dy, height_); break;
-    case Gesture::Kind::Stroke:
-    case Gesture::Kind::Select:
-    case Gesture::Kind::CloneGesture: {
+    case PointerGesture::Kind::Orbit: camera_.orbit(dx, dy); break;
+    case PointerGesture::Kind::Pan: camera_.pan(dx, dy, height_); break;
+    case PointerGesture::Kind::Stroke:
+    case PointerGesture::Kind::Select:
+    case PointerGesture::Kind::Clone: {
       Stroke& st = gesture_.stroke;
       std::optional<Sample> s;
-      if (gesture_.kind == Gesture::Kind::Stroke && is_freeform_brush(st.brush)) {
+      if (gesture_.kind == PointerGesture::Kind::Stroke && is_freeform_brush(st.brush)) {
         // Freeform: the stroke leaves the surface in the view plane through its first sample.
         Sample f = st.samples.front();
         f.p = camera_.unproject_on_plane(x, y, width_, height_, gesture_.anchor);
@@ -1025,8 +1025,8 @@ void App::pointer_move(double x, double y) {
       if (!s) break;
       if ((s->p - st.samples.back().p).norm() < 0.1 * st.radius) break;  // sample spacing
       st.samples.push_back(*s);
-      if (gesture_.kind == Gesture::Kind::Select) update_selection_hover();
-      else if (gesture_.kind == Gesture::Kind::Stroke) preview_segment();
+      if (gesture_.kind == PointerGesture::Kind::Select) update_selection_hover();
+      else if (gesture_.kind == PointerGesture::Kind::Stroke) preview_segment();
       break;
     }
     default: break;
@@ -1071,7 +1071,7 @@ void App::update_selection_hover() {
 }
 
 void App::pointer_up(double x, double y, int button) {
-  if (gesture_.kind == Gesture::Kind::None) return;
+  if (gesture_.kind == PointerGesture::Kind::None) return;
   (void)button;
   pointer_move(x, y);
   finish_gesture(x - canvas_x_, y - canvas_y_);
@@ -1079,10 +1079,10 @@ void App::pointer_up(double x, double y, int button) {
 
 void App::finish_gesture(double x, double y) {
   cancel_preview();
-  Gesture g = std::move(gesture_);
-  gesture_ = Gesture();
+  PointerGesture g = std::move(gesture_);
+  gesture_ = PointerGesture();
   switch (g.kind) {
-    case Gesture::Kind::Stroke: {
+    case PointerGesture::Kind::Stroke: {
       if (g.stroke.samples.size() < 2) return;
       for (Sample& s : g.stroke.samples) s.pressure = std::clamp(s.pressure, 0.0, 1.0);
       std::vector<Operation> ops{g.stroke};
@@ -1093,7 +1093,7 @@ void App::finish_gesture(double x, double y) {
                 std::to_string(g.stroke.samples.size()) + " samples)";
       return;
     }
-    case Gesture::Kind::Select: {
+    case PointerGesture::Kind::Select: {
       // The selection brush accepts the hinted strokes it passed over.
       const Suggestion* s = suggestions_.active();
       if (!s || s->frame != doc_->current_frame()) return;
@@ -1101,15 +1101,15 @@ void App::finish_gesture(double x, double y) {
       if (picked.empty()) return;
       const Suggestion copy = *s;
       suggestions_ = SuggestionSet();
-      if (copy.tool == Tool::Clone) clone.target.reset();
+      if (copy.tool == SuggestionTool::Clone) clone.target.reset();
       push_.clear();  // a part of the within-frame push accepted: the rest is recomputed
       accept_indices(copy, picked, false);
       status_ = "accepted " + std::to_string(picked.size()) + " of " + std::to_string(copy.strokes.size()) +
                 " hinted strokes";
       return;
     }
-    case Gesture::Kind::CloneGesture: finish_clone_gesture(g.stroke); return;
-    case Gesture::Kind::Manipulate: {
+    case PointerGesture::Kind::Clone: finish_clone_gesture(g.stroke); return;
+    case PointerGesture::Kind::Manipulate: {
       Manipulation m;
       if (tools.pointer == PointerTool::Translate) {
         m.op = ManipulationOp::Translate;
@@ -1151,17 +1151,17 @@ void App::pen(const PenEvent& e) {
 }
 
 void App::key(int k, int mods) {
-  if (k == GLFW_KEY_ESCAPE && gesture_.kind == Gesture::Kind::CloneGesture) {  // drops the gesture being drawn
-    gesture_ = Gesture();
+  if (k == GLFW_KEY_ESCAPE && gesture_.kind == PointerGesture::Kind::Clone) {  // drops the gesture being drawn
+    gesture_ = PointerGesture();
     status_ = "workflow clone: gesture dropped";
     return;
   }
-  if (k == GLFW_KEY_ESCAPE && gesture_.kind == Gesture::Kind::None && tools.autocomplete == Tool::Clone) {
+  if (k == GLFW_KEY_ESCAPE && gesture_.kind == PointerGesture::Kind::None && tools.autocomplete == SuggestionTool::Clone) {
     clear_clone_gestures();
     return;
   }
   // A key during a drag ends the drag first (as a release), so nothing acts on a half-made stroke.
-  if (gesture_.kind != Gesture::Kind::None) finish_gesture(gesture_.lx, gesture_.ly);
+  if (gesture_.kind != PointerGesture::Kind::None) finish_gesture(gesture_.lx, gesture_.ly);
   const bool ctrl = mods & GLFW_MOD_CONTROL, shift = mods & GLFW_MOD_SHIFT;
   switch (k) {
     case GLFW_KEY_A: if (!ctrl) accept_all(); break;
@@ -1189,7 +1189,7 @@ void App::key(int k, int mods) {
 }
 
 void App::tick_playback(double dt) {
-  if (!timeline.playing || doc_->frame_count() < 2 || gesture_.kind != Gesture::Kind::None) return;
+  if (!timeline.playing || doc_->frame_count() < 2 || gesture_.kind != PointerGesture::Kind::None) return;
   const auto& f = doc_->session().frames;
   const double span = f.back().index + 1;
   timeline.play_time = std::fmod(timeline.play_time + dt * timeline.fps, span);
@@ -1206,8 +1206,8 @@ bool App::interpolated_frame(int pos) const {
   const Keyframe& f = doc_->session().frames[static_cast<std::size_t>(pos)];
   if (f.operations.empty()) return false;
   for (const Operation& op : f.operations) {
-    const Origin o = std::visit([](const auto& x) { return x.origin; }, op);
-    if (o != Origin::Interpolation) return false;
+    const StrokeOrigin o = std::visit([](const auto& x) { return x.origin; }, op);
+    if (o != StrokeOrigin::Interpolation) return false;
   }
   return true;
 }
@@ -1267,7 +1267,7 @@ void App::render_scene() {
       Rgba c = colors::kHint;  // the clone's preview too (the paper's Fig. 7): green and red are its gestures
       if (sel) c = colors::kSelectedHint;
       append_ribbon(st.samples, st.radius, view, c, ribbons);
-      if (s->tool == Tool::Clone) {  // the gesture's source strokes in red
+      if (s->tool == SuggestionTool::Clone) {  // the gesture's source strokes in red
         const int src = doc_->session().find_frame(s->strokes[i].provenance.source_frame);
         if (src >= 0)
           for (const Stroke* o : doc_->session().frames[static_cast<std::size_t>(src)].strokes())
@@ -1276,7 +1276,7 @@ void App::render_scene() {
       }
     }
   }
-  if (gesture_.kind == Gesture::Kind::Stroke || gesture_.kind == Gesture::Kind::Select)
+  if (gesture_.kind == PointerGesture::Kind::Stroke || gesture_.kind == PointerGesture::Kind::Select)
     append_ribbon(gesture_.stroke.samples, gesture_.stroke.radius, view, colors::kBrushing, ribbons, 0.25, 0.3);
   append_clone_ribbons(ribbons);
   renderer_->draw_ribbons(ribbons);
@@ -1356,7 +1356,7 @@ void App::dump_hints(const std::string& path) {
   {  // the clone gestures drawn on this frame (screen positions, as the hints) and what a push would add
     const int here = pos >= 0 ? doc_->session().frames[static_cast<std::size_t>(pos)].index : -1;
     json gestures = json::object();
-    for (const auto& [name, g] : {std::pair<const char*, const std::optional<autosculpt::Gesture>*>{"source", &clone.source},
+    for (const auto& [name, g] : {std::pair<const char*, const std::optional<autosculpt::CloneGesture>*>{"source", &clone.source},
                                   {"target", &clone.target}}) {
       if (!*g || (*g)->frame != here) continue;
       json pts = json::array();
@@ -1480,7 +1480,7 @@ void App::shutdown_window() {
 void App::run_action(const ScriptAction& a) {
   using V = ScriptAction::Verb;
   // Anything but pointer, pen, camera and waiting ends a drag the script left open.
-  if (gesture_.kind != Gesture::Kind::None && a.verb != V::Mouse && a.verb != V::Pen && a.verb != V::Camera &&
+  if (gesture_.kind != PointerGesture::Kind::None && a.verb != V::Mouse && a.verb != V::Pen && a.verb != V::Camera &&
       a.verb != V::Sleep && a.verb != V::PenAxis && a.verb != V::Screenshot && a.verb != V::DumpHints)
     finish_gesture(gesture_.lx, gesture_.ly);
   switch (a.verb) {
@@ -1555,8 +1555,8 @@ void App::run_action(const ScriptAction& a) {
         s.pressure = 1.0;
         st.samples.push_back(s);
       }
-      gesture_ = Gesture();
-      gesture_.kind = tools.pointer == PointerTool::Select ? Gesture::Kind::Select : Gesture::Kind::Stroke;
+      gesture_ = PointerGesture();
+      gesture_.kind = tools.pointer == PointerTool::Select ? PointerGesture::Kind::Select : PointerGesture::Kind::Stroke;
       gesture_.stroke = st;
       finish_gesture(0, 0);
       break;
@@ -1608,10 +1608,10 @@ void App::run_action(const ScriptAction& a) {
       else frame_selected();
       break;
     case V::Tool: {
-      static const std::pair<const char*, Tool> names[] = {
-          {"across", Tool::BrushHintAcross}, {"within", Tool::BrushHintWithin}, {"manipulation", Tool::ManipulationHint},
-          {"propagation", Tool::Propagation}, {"clone", Tool::Clone}, {"interpolation", Tool::Interpolation}};
-      std::optional<Tool> t;
+      static const std::pair<const char*, SuggestionTool> names[] = {
+          {"across", SuggestionTool::BrushHintAcross}, {"within", SuggestionTool::BrushHintWithin}, {"manipulation", SuggestionTool::ManipulationHint},
+          {"propagation", SuggestionTool::Propagation}, {"clone", SuggestionTool::Clone}, {"interpolation", SuggestionTool::Interpolation}};
+      std::optional<SuggestionTool> t;
       for (const auto& [n, v] : names)
         if (a.word == n) t = v;
       set_autocomplete(t);
@@ -1717,9 +1717,9 @@ int App::run() {
 
 // ====================================================================== workflow clone and edit propagation push
 
-std::optional<autosculpt::Gesture> App::clone_gesture_at(const std::optional<autosculpt::Gesture>& g) const {
+std::optional<autosculpt::CloneGesture> App::clone_gesture_at(const std::optional<autosculpt::CloneGesture>& g) const {
   if (!g) return std::nullopt;
-  autosculpt::Gesture out = *g;
+  autosculpt::CloneGesture out = *g;
   out.frame = doc_->session().find_frame(g->frame);  // timeline index -> position
   if (out.frame < 0) return std::nullopt;
   return out;
@@ -1744,8 +1744,8 @@ void App::clear_clone_gestures() {
 }
 
 bool App::start_clone_gesture(const Sample& first, int mods) {
-  if (tools.autocomplete != Tool::Clone || tools.pointer != PointerTool::Brush) return false;
-  gesture_.kind = Gesture::Kind::CloneGesture;
+  if (tools.autocomplete != SuggestionTool::Clone || tools.pointer != PointerTool::Brush) return false;
+  gesture_.kind = PointerGesture::Kind::Clone;
   gesture_.anchor = first.p;
   // The first drag draws the source, later ones the target; shift+drag a new source.
   clone_drawing_source_ = clone_role_override_ ? *clone_role_override_
@@ -1774,7 +1774,7 @@ void App::set_clone_gesture(bool source, const std::vector<Sample>& samples, dou
     status_ = "workflow clone: the gesture is too short (drag along the surface, at least half a brush radius)";
     return;
   }
-  autosculpt::Gesture g;
+  autosculpt::CloneGesture g;
   g.frame = doc_->session().frames[static_cast<std::size_t>(pos)].index;
   for (const Sample& s : samples) {
     g.points.push_back(s.p);
@@ -1797,10 +1797,10 @@ void App::set_clone_gesture(bool source, const std::vector<Sample>& samples, dou
 
 void App::append_clone_ribbons(std::vector<RibbonVertex>& ribbons) const {
   const int pos = doc_->current_frame();
-  if (tools.autocomplete != Tool::Clone || pos < 0) return;
+  if (tools.autocomplete != SuggestionTool::Clone || pos < 0) return;
   const Keyframe& frame = doc_->session().frames[static_cast<std::size_t>(pos)];
   const Vec3 view = camera_.forward();
-  auto draw = [&](const autosculpt::Gesture& g, const Rgba& c) {
+  auto draw = [&](const autosculpt::CloneGesture& g, const Rgba& c) {
     std::vector<Sample> samples(g.points.size());
     for (std::size_t i = 0; i < samples.size(); ++i) {
       samples[i].p = g.points[i];
@@ -1815,7 +1815,7 @@ void App::append_clone_ribbons(std::vector<RibbonVertex>& ribbons) const {
         append_ribbon(o->samples, o->radius, view, colors::kCloneSource, ribbons, 0.25);
   }
   if (clone.target && clone.target->frame == frame.index) draw(*clone.target, colors::kCloneTarget);
-  if (gesture_.kind == Gesture::Kind::CloneGesture)  // the gesture being drawn
+  if (gesture_.kind == PointerGesture::Kind::Clone)  // the gesture being drawn
     append_ribbon(gesture_.stroke.samples, gesture_.stroke.radius, view,
                   clone_drawing_source_ ? colors::kCloneSource : colors::kCloneTarget, ribbons, 0.3, 0.35);
 }
@@ -1944,7 +1944,7 @@ void App::run_clone_action(const ScriptAction& a) {
     clear_clone_gestures();
     return;
   }
-  if (tools.autocomplete != Tool::Clone) throw Error("gesture: choose the clone tool first (tool clone)");
+  if (tools.autocomplete != SuggestionTool::Clone) throw Error("gesture: choose the clone tool first (tool clone)");
   const bool source = a.word == "source";
   if (!a.on) {  // through the pointer handlers, as a drag in the window
     if (!surface_sample(a.points[0].x() - canvas_x_, a.points[0].y() - canvas_y_)) {  // (a drag would turn the view)

@@ -40,13 +40,13 @@ struct ToolSettings {
   double radius = 0.06;   ///< relative to the shape's bounding-box diagonal
   double strength = 0.5;
   uint8_t symmetry = 0;   ///< SymmetryAxis bits
-  std::optional<Tool> autocomplete = Tool::BrushHintAcross;  ///< one active at a time, or none
+  std::optional<SuggestionTool> autocomplete = SuggestionTool::BrushHintAcross;  ///< one active at a time, or none
 };
 
 /// The workflow clone's gestures as the user drew them (frames by timeline
 /// index, so adding frames does not move them) and the map's options.
 struct CloneGestures {
-  std::optional<autosculpt::Gesture> source, target;  ///< Gesture::frame holds a timeline index here
+  std::optional<autosculpt::CloneGesture> source, target;  ///< CloneGesture::frame holds a timeline index here
   CloneOptions options;
 };
 
@@ -109,7 +109,7 @@ public:
   void export_gltf(const std::string& path);
   void import_mesh(const std::string& path);
   void frame_selected();
-  void set_autocomplete(std::optional<Tool> tool);
+  void set_autocomplete(std::optional<SuggestionTool> tool);
   /// The dynamic-topology detail the brushes use (the longest edge a stroke
   /// leaves, relative to the brush radius: scale-free). The session format
   /// stores no engine settings, so it lives in SESSION + ".viewer.json"
@@ -193,8 +193,8 @@ private:
   std::map<int, std::vector<int>> undo_groups_, redo_groups_;  // by timeline index
 
   // the gesture in progress
-  struct Gesture {
-    enum class Kind { None, Stroke, Select, Manipulate, Orbit, Pan, CloneGesture } kind = Kind::None;
+  struct PointerGesture {
+    enum class Kind { None, Stroke, Select, Manipulate, Orbit, Pan, Clone } kind = Kind::None;
     Stroke stroke;
     Vec3 anchor = Vec3::Zero();
     double x0 = 0, y0 = 0, lx = 0, ly = 0;
@@ -239,7 +239,7 @@ private:
   bool start_clone_gesture(const Sample& first, int mods);
   void finish_clone_gesture(const Stroke& drawn);
   void append_clone_ribbons(std::vector<RibbonVertex>& ribbons) const;
-  std::optional<autosculpt::Gesture> clone_gesture_at(const std::optional<autosculpt::Gesture>& g) const;
+  std::optional<autosculpt::CloneGesture> clone_gesture_at(const std::optional<autosculpt::CloneGesture>& g) const;
   // Edit propagation push: the worker's per-frame suggestions for generation push_generation_.
   std::vector<Suggestion> push_;
   long push_generation_ = -1;

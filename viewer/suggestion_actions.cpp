@@ -23,7 +23,7 @@ std::vector<Operation> accept_suggestion(SculptDocument& doc, const Suggestion& 
   for (std::size_t i : indices)
     if (i >= suggestion.strokes.size())
       throw Error("accept: stroke index " + std::to_string(i) + " is out of range");
-  const Origin origin = origin_of(suggestion.tool);
+  const StrokeOrigin origin = origin_of(suggestion.tool);
   std::vector<Operation> done;
   // The library accepts a whole suggestion; a one-operation suggestion per
   // call lets the journal see each operation before the next is applied.

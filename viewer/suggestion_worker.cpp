@@ -84,7 +84,7 @@ SuggestionResult SuggestionWorker::predict_across(const SuggestionRequest& r) {
     res.error = "no frame to suggest for";
     return res;
   }
-  if (r.tool != Tool::BrushHintAcross) {
+  if (r.tool != SuggestionTool::BrushHintAcross) {
     res.error = std::string(to_string(r.tool)) + " is not in this build";
     return res;
   }
@@ -99,8 +99,8 @@ SuggestionResult SuggestionWorker::predict_across(const SuggestionRequest& r) {
   Suggestion best = suggestion_from_hints(predict(*r.session, index, o), r.frame_pos, r.tool);
   best.score = 1.0;
   if (!best.empty()) res.suggestions.alternatives.push_back(std::move(best));
-  if (r.method != "identity") {
-    o.method = "identity";
+  if (r.method != PredictMethod::Identity) {
+    o.method = PredictMethod::Identity;
     Suggestion alt = suggestion_from_hints(predict(*r.session, index, o), r.frame_pos, r.tool);
     alt.score = 0.5;
     if (!alt.empty()) res.suggestions.alternatives.push_back(std::move(alt));
@@ -335,11 +335,11 @@ SuggestionResult SuggestionWorker::interpolation(const SuggestionRequest& r) {
 
 SuggestionResult SuggestionWorker::compute(const SuggestionRequest& r) {
   switch (r.tool) {
-    case Tool::ManipulationHint: return manipulation(r);
-    case Tool::Interpolation: return interpolation(r);
-    case Tool::BrushHintWithin: return within_frame(r);
-    case Tool::Propagation: return r.push ? propagation_push(r) : propagation(r);
-    case Tool::Clone: return clone(r);
+    case SuggestionTool::ManipulationHint: return manipulation(r);
+    case SuggestionTool::Interpolation: return interpolation(r);
+    case SuggestionTool::BrushHintWithin: return within_frame(r);
+    case SuggestionTool::Propagation: return r.push ? propagation_push(r) : propagation(r);
+    case SuggestionTool::Clone: return clone(r);
     default: return predict_across(r);
   }
 }

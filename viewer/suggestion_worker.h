@@ -17,20 +17,21 @@
 #include "autosculpt/autocomplete/suggestion.h"
 #include "autosculpt/autocomplete/workflow_clone.h"
 #include "autosculpt/core/session.h"
+#include "autosculpt/predict/predictor.h"
 
 namespace autosculpt::viewer {
 
 struct SuggestionRequest {
   std::shared_ptr<const Session> session;  ///< immutable snapshot
   int frame_pos = -1;                      ///< position in session->frames
-  Tool tool = Tool::BrushHintAcross;
-  std::string method = "semi-causal";
+  SuggestionTool tool = SuggestionTool::BrushHintAcross;
+  PredictMethod method = PredictMethod::SemiCausal;
   int inbetweens = 3;  ///< interpolation: how many in-betweens
   long generation = 0;
 
-  // The workflow clone: the gestures (Gesture::frame is a position in
+  // The workflow clone: the gestures (CloneGesture::frame is a position in
   // session->frames) and the map's options. No source: nothing to clone yet.
-  std::optional<Gesture> clone_source, clone_target;
+  std::optional<CloneGesture> clone_source, clone_target;
   CloneOptions clone;
 
   // Edit propagation: push the request's frame's strokes (instead of pulling

@@ -160,7 +160,7 @@ void path_dialog(App& app) {
 
 // The workflow clone's and edit propagation's own settings, under the tool list.
 void clone_and_push_options(App& app) {
-  if (app.tools.autocomplete == Tool::Clone) {
+  if (app.tools.autocomplete == SuggestionTool::Clone) {
     ImGui::TextWrapped("Drag on the shape: the first drag is the source gesture (red) over the strokes to clone, "
                        "each later drag a target gesture (green) where they go. Shift+drag: a new source. "
                        "Escape clears. (The left button draws gestures while this tool is on.)");
@@ -183,7 +183,7 @@ void clone_and_push_options(App& app) {
                 app.clone.target ? ("frame " + std::to_string(app.clone.target->frame)).c_str() : "none");
     if (ImGui::Button("clear gestures (Esc)")) act([&] { app.clear_clone_gestures(); });
   }
-  if (app.tools.autocomplete == Tool::Propagation) {
+  if (app.tools.autocomplete == SuggestionTool::Propagation) {
     PushSettings& p = app.push;
     int mode = p.push ? 1 : 0;
     bool changed = ImGui::RadioButton("pull previous frame", &mode, 0);
@@ -288,14 +288,14 @@ void tools_panel(App& app) {
   }
 
   if (ImGui::CollapsingHeader("Autocomplete", ImGuiTreeNodeFlags_DefaultOpen)) {
-    static const std::pair<const char*, Tool> tools[] = {
-        {"brush hint across frames", Tool::BrushHintAcross}, {"brush hint within a frame", Tool::BrushHintWithin},
-        {"manipulation hint", Tool::ManipulationHint},      {"edit propagation", Tool::Propagation},
-        {"workflow clone", Tool::Clone},                     {"interpolation", Tool::Interpolation}};
+    static const std::pair<const char*, SuggestionTool> tools[] = {
+        {"brush hint across frames", SuggestionTool::BrushHintAcross}, {"brush hint within a frame", SuggestionTool::BrushHintWithin},
+        {"manipulation hint", SuggestionTool::ManipulationHint},      {"edit propagation", SuggestionTool::Propagation},
+        {"workflow clone", SuggestionTool::Clone},                     {"interpolation", SuggestionTool::Interpolation}};
     if (ImGui::RadioButton("off", !t.autocomplete)) act([&] { app.set_autocomplete(std::nullopt); });
     for (const auto& [name, tool] : tools) {
-      const bool available = tool == Tool::BrushHintAcross || tool == Tool::BrushHintWithin || tool == Tool::ManipulationHint ||
-                             tool == Tool::Interpolation || tool == Tool::Propagation || tool == Tool::Clone;
+      const bool available = tool == SuggestionTool::BrushHintAcross || tool == SuggestionTool::BrushHintWithin || tool == SuggestionTool::ManipulationHint ||
+                             tool == SuggestionTool::Interpolation || tool == SuggestionTool::Propagation || tool == SuggestionTool::Clone;
       if (!available) ImGui::BeginDisabled();
       if (ImGui::RadioButton(name, t.autocomplete == tool)) act([&] { app.set_autocomplete(tool); });
       if (!available) {
@@ -341,7 +341,7 @@ void timeline_panel(App& app) {
     const bool current = static_cast<int>(i) == app.doc().current_frame();
     bool interpolated = !frames[i].operations.empty();
     for (const Operation& op : frames[i].operations)
-      interpolated &= std::visit([](const auto& o) { return o.origin == Origin::Interpolation; }, op);
+      interpolated &= std::visit([](const auto& o) { return o.origin == StrokeOrigin::Interpolation; }, op);
     if (current) ImGui::PushStyleColor(ImGuiCol_Button, ImVec4(0.85f, 0.55f, 0.1f, 1));
     else if (interpolated) ImGui::PushStyleColor(ImGuiCol_Button, ImVec4(0.62f, 0.5f, 0.8f, 1));
     const std::string label = std::to_string(frames[i].index);

@@ -4,6 +4,7 @@
 #include <cstdlib>
 
 #include "autosculpt/core/error.h"
+#include "autosculpt/predict/predictor.h"
 
 namespace autosculpt::viewer {
 
@@ -42,7 +43,12 @@ ViewerOptions parse_viewer_options(int argc, const char* const* argv) {
     else if (a == "--recover") o.recover = true;
     else if (a == "--discard-journal") o.discard_journal = true;
     else if (a == "--hide-ui") o.hide_ui = true;
-    else if (a == "--method") o.method = value(i);
+    else if (a == "--method") {
+      const std::string s = value(i);
+      const auto m = parse_prediction_method(s);
+      if (!m) throw Error("--method must be semi-causal, causal or identity, got '" + s + "'");
+      o.method = *m;
+    }
     else if (a == "--autosave") {
       const std::string s = value(i);
       char* end = nullptr;

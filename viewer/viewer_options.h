@@ -5,6 +5,8 @@
 //                     [--autosave SECONDS] [--method NAME]
 #include <string>
 
+#include "autosculpt/predict/predictor.h"
+
 namespace autosculpt::viewer {
 
 struct ViewerOptions {
@@ -17,7 +19,7 @@ struct ViewerOptions {
   int width = 1280, height = 800;
   bool hide_ui = false;    ///< no panels (pixel tests)
   double autosave_seconds = 60.0;
-  std::string method = "semi-causal";
+  PredictMethod method = PredictMethod::SemiCausal;
   bool help = false;
 
   bool headless() const { return !screenshot.empty() || !script.empty(); }

@@ -64,7 +64,7 @@ const Suggestion& BrushHintTool::update(const SculptDocument& doc) {
   m.hints = m.predictor.predict(target);
   m.hints.frame = target.index;
   m.hints.source_frame = source.index;
-  m.suggestion = suggestion_from_hints(m.hints, pos, Tool::BrushHintAcross);
+  m.suggestion = suggestion_from_hints(m.hints, pos, SuggestionTool::BrushHintAcross);
   return m.suggestion;
 }
 
@@ -117,7 +117,7 @@ SuggestionSet alternative_brush_hints(const Session& session, int pos, int n, co
     if (h.hints.empty()) return;
     h.frame = target.index;
     h.source_frame = session.frames[static_cast<std::size_t>(source_pos)].index;
-    Suggestion sg = suggestion_from_hints(h, pos, Tool::BrushHintAcross);
+    Suggestion sg = suggestion_from_hints(h, pos, SuggestionTool::BrushHintAcross);
     const double matched = brushed == 0 ? 1.0 : static_cast<double>(std::min(h.matches.size(), brushed)) /
                                                      static_cast<double>(brushed);
     sg.score *= matched;
@@ -135,7 +135,7 @@ SuggestionSet alternative_brush_hints(const Session& session, int pos, int n, co
   for (int k = 2; k <= options.max_earlier_frames + 1 && pos - k >= 0; ++k) run(pos - k, Neighbourhood::SemiCausal);
   if (options.include_identity) {
     PredictOptions po;
-    po.method = "identity";
+    po.method = PredictMethod::Identity;
     add(predict(session, target.index, po), pos - 1);
   }
   std::stable_sort(candidates.begin(), candidates.end(),

@@ -272,7 +272,7 @@ Suggestion propagate_one(const Session& session, int from, int to, const Propaga
 
   const std::vector<const Stroke*> target_strokes = dst.strokes();
   Suggestion out;
-  out.tool = Tool::Propagation;
+  out.tool = SuggestionTool::Propagation;
   out.frame = to;
   for (StrokeId id : lacking) {
     if (!o.strokes.empty() && !contains(o.strokes, id)) continue;
@@ -297,7 +297,7 @@ Suggestion propagate_one(const Session& session, int from, int to, const Propaga
         ss.stroke.samples[i].has_pressure = source->samples[i].has_pressure;
     }
     ss.stroke.id = 0;
-    ss.stroke.origin = Origin::Propagation;
+    ss.stroke.origin = StrokeOrigin::Propagation;
     ss.stroke.has_origin = true;
     for (Sample& x : ss.stroke.samples) {
       x.frame = dst.index;
@@ -307,7 +307,7 @@ Suggestion propagate_one(const Session& session, int from, int to, const Propaga
     const double moved_by = detail::place_on_surface(ss.stroke, surface);
     if (detail::overlaps_existing(ss.stroke, target_strokes)) continue;  // already brushed there
     ss.confidence = std::clamp(confidence, 0.0, 1.0) * detail::placement_confidence(moved_by);
-    ss.provenance.tool = Tool::Propagation;
+    ss.provenance.tool = SuggestionTool::Propagation;
     ss.provenance.source_frame = src.index;
     ss.provenance.source_strokes = {id};
     out.strokes.push_back(std::move(ss));
@@ -338,8 +338,8 @@ detail::PolylineFrame stroke_line(const Stroke& s) {
   return detail::PolylineFrame(p, n);
 }
 
-Gesture stroke_gesture(const Stroke& s, int frame) {
-  Gesture g;
+CloneGesture stroke_gesture(const Stroke& s, int frame) {
+  CloneGesture g;
   g.frame = frame;
   for (const Sample& smp : s.samples)
     if (smp.p.allFinite()) {
@@ -392,7 +392,7 @@ std::vector<Suggestion> propagate_to_frames(const Session& session, int from, co
     const int t = to[i];
     require_position(session, t, "propagation target");
     if (copied_ancestor(session, t, givers) >= 0 || copied_ancestor(session, from, {t}) >= 0) {
-      out[i].tool = Tool::Propagation;
+      out[i].tool = SuggestionTool::Propagation;
       out[i].frame = t;
       continue;
     }
@@ -407,7 +407,7 @@ Suggestion propagate_within_frame(const Session& session, int frame, const Propa
   const Keyframe& f = session.frames[static_cast<std::size_t>(frame)];
   const std::vector<const Stroke*> strokes = f.strokes();
   Suggestion out;
-  out.tool = Tool::Propagation;
+  out.tool = SuggestionTool::Propagation;
   out.frame = frame;
   if (strokes.empty()) return out;
   require_ids(f, o.strokes);
@@ -462,8 +462,8 @@ Suggestion propagate_within_frame(const Session& session, int frame, const Propa
     for (const SuggestedStroke& ss : p.strokes) {
       if (detail::overlaps_existing(ss.stroke, strokes)) continue;
       SuggestedStroke t = ss;
-      t.stroke.origin = Origin::Propagation;
-      t.provenance.tool = Tool::Propagation;
+      t.stroke.origin = StrokeOrigin::Propagation;
+      t.provenance.tool = SuggestionTool::Propagation;
       out.strokes.push_back(std::move(t));
     }
   }

@@ -217,7 +217,7 @@ struct WorkflowInterpolator::Impl {
     auto push = [&](const Operation& op, double f) {
       std::optional<Operation> p = partial_operation(op, f);
       if (!p) return;
-      std::visit([](auto& x) { x.origin = Origin::Interpolation; x.id = 0; }, *p);
+      std::visit([](auto& x) { x.origin = StrokeOrigin::Interpolation; x.id = 0; }, *p);
       ops.push_back(std::move(*p));
     };
     if (t <= 1.0) {
@@ -268,7 +268,7 @@ struct WorkflowInterpolator::Impl {
     auto push = [&](Operation op, double f) {
       std::optional<Operation> p = partial_operation(op, f);
       if (!p) return;
-      std::visit([](auto& x) { x.origin = Origin::Interpolation; x.id = 0; }, *p);
+      std::visit([](auto& x) { x.origin = StrokeOrigin::Interpolation; x.id = 0; }, *p);
       ops.push_back(std::move(*p));
     };
     for (const Operation& op : a.operations) {

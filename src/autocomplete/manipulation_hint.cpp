@@ -181,7 +181,7 @@ std::vector<Manipulation> combine(const std::vector<std::vector<Manipulation>>& 
     m.factor = logf.array().exp().matrix();
     if (m.center) m.center = center;
     m.id = 0;
-    m.origin = Origin::Hint;
+    m.origin = StrokeOrigin::Hint;
   }
   return out;
 }
@@ -209,7 +209,7 @@ ManipulationHintResult manipulation_hint(const Session& session, int pos, const 
                 std::to_string(session.frames.size()) + " frames)");
   const Keyframe& f = session.frames[static_cast<std::size_t>(pos)];
   ManipulationHintResult r;
-  r.suggestion.tool = Tool::ManipulationHint;
+  r.suggestion.tool = SuggestionTool::ManipulationHint;
   r.suggestion.frame = pos;
   if (f.start_mesh) r.initial_shape = *f.start_mesh;
   if (pos < 2 || !f.start_mesh) return r;
@@ -295,8 +295,8 @@ ManipulationHintResult manipulation_hint(const Session& session, int pos, const 
   for (const Manipulation& x : suggested) {
     SuggestedManipulation sm;
     sm.manipulation = x;
-    sm.manipulation.origin = Origin::Hint;
-    sm.provenance.tool = Tool::ManipulationHint;
+    sm.manipulation.origin = StrokeOrigin::Hint;
+    sm.provenance.tool = SuggestionTool::ManipulationHint;
     sm.provenance.source_frame = prev.index;
     for (int k = first; k < pos; ++k)
       for (const Manipulation* pm : session.frames[static_cast<std::size_t>(k)].manipulations())

@@ -8,31 +8,31 @@
 
 namespace autosculpt {
 
-std::string_view to_string(Tool t) {
+std::string_view to_string(SuggestionTool t) {
   switch (t) {
-    case Tool::BrushHintAcross: return "brush_hint_across";
-    case Tool::BrushHintWithin: return "brush_hint_within";
-    case Tool::ManipulationHint: return "manipulation_hint";
-    case Tool::Propagation: return "propagation";
-    case Tool::Clone: return "clone";
-    case Tool::Interpolation: return "interpolation";
+    case SuggestionTool::BrushHintAcross: return "brush_hint_across";
+    case SuggestionTool::BrushHintWithin: return "brush_hint_within";
+    case SuggestionTool::ManipulationHint: return "manipulation_hint";
+    case SuggestionTool::Propagation: return "propagation";
+    case SuggestionTool::Clone: return "clone";
+    case SuggestionTool::Interpolation: return "interpolation";
   }
   return "unknown";
 }
 
-Origin origin_of(Tool t) {
+StrokeOrigin origin_of(SuggestionTool t) {
   switch (t) {
-    case Tool::BrushHintAcross:
-    case Tool::BrushHintWithin:
-    case Tool::ManipulationHint: return Origin::Hint;
-    case Tool::Propagation: return Origin::Propagation;
-    case Tool::Clone: return Origin::Clone;
-    case Tool::Interpolation: return Origin::Interpolation;
+    case SuggestionTool::BrushHintAcross:
+    case SuggestionTool::BrushHintWithin:
+    case SuggestionTool::ManipulationHint: return StrokeOrigin::Hint;
+    case SuggestionTool::Propagation: return StrokeOrigin::Propagation;
+    case SuggestionTool::Clone: return StrokeOrigin::Clone;
+    case SuggestionTool::Interpolation: return StrokeOrigin::Interpolation;
   }
-  return Origin::Hint;
+  return StrokeOrigin::Hint;
 }
 
-Suggestion suggestion_from_hints(const Hints& hints, int frame, Tool tool) {
+Suggestion suggestion_from_hints(const Hints& hints, int frame, SuggestionTool tool) {
   Suggestion s;
   s.tool = tool;
   s.frame = frame;
@@ -113,7 +113,7 @@ std::vector<StrokeId> accept(SculptDocument& doc, const Suggestion& suggestion,
     if (i >= suggestion.strokes.size())
       throw Error("accept: stroke index " + std::to_string(i) + " is out of range (the suggestion has " +
                   std::to_string(suggestion.strokes.size()) + " strokes)");
-  const Origin origin = origin_of(suggestion.tool);
+  const StrokeOrigin origin = origin_of(suggestion.tool);
   const int previous = doc.current_frame();
   doc.set_current_frame(suggestion.frame);
   std::vector<StrokeId> ids;

@@ -118,7 +118,7 @@ struct WithinFrameHint::Impl {
 
 WithinFrameHint::WithinFrameHint(const WithinFrameHintOptions& options) : impl_(std::make_unique<Impl>()) {
   impl_->opt = options;
-  impl_->suggestion.tool = Tool::BrushHintWithin;
+  impl_->suggestion.tool = SuggestionTool::BrushHintWithin;
 }
 WithinFrameHint::~WithinFrameHint() = default;
 WithinFrameHint::WithinFrameHint(WithinFrameHint&&) noexcept = default;
@@ -134,7 +134,7 @@ Suggestion WithinFrameHint::Impl::compute(const Session& session, int frame, int
                 std::to_string(session.frames.size()) + " frames)");
   const Keyframe& f = session.frames[static_cast<std::size_t>(frame)];
   Suggestion out;
-  out.tool = Tool::BrushHintWithin;
+  out.tool = SuggestionTool::BrushHintWithin;
   out.frame = frame;
 
   // The recent strokes of the last stroke's brush and mode, in brushing order.
@@ -201,7 +201,7 @@ Suggestion WithinFrameHint::Impl::compute(const Session& session, int frame, int
     SuggestedStroke ss;
     ss.stroke = next.stroke;
     ss.stroke.id = 0;
-    ss.stroke.origin = Origin::Hint;
+    ss.stroke.origin = StrokeOrigin::Hint;
     ss.stroke.has_origin = true;
     ss.stroke.radius = next.stroke.radius * g;
     for (std::size_t i = 0; i < ss.stroke.samples.size(); ++i) {
@@ -214,7 +214,7 @@ Suggestion WithinFrameHint::Impl::compute(const Session& session, int frame, int
     }
     const double moved = detail::place_on_surface(ss.stroke, surface);
     ss.confidence = std::clamp(best, 0.0, 1.0) * detail::placement_confidence(moved);
-    ss.provenance.tool = Tool::BrushHintWithin;
+    ss.provenance.tool = SuggestionTool::BrushHintWithin;
     ss.provenance.source_frame = f.index;
     // Sources: the stroke whose shape is repeated, then the one it is placed from.
     for (StrokeId id : {next.shape_of, cur.id})

@@ -35,7 +35,7 @@ double median_radius(const Keyframe& f) {
   return r[r.size() / 2];
 }
 
-void check_gesture(const Session& session, const Gesture& g, const std::string& what) {
+void check_gesture(const Session& session, const CloneGesture& g, const std::string& what) {
   if (g.frame < 0 || g.frame >= static_cast<int>(session.frames.size()))
     throw Error(what + ": frame position " + std::to_string(g.frame) + " is not in the session (it has " +
                 std::to_string(session.frames.size()) + " frames)");
@@ -55,7 +55,7 @@ void check_gesture(const Session& session, const Gesture& g, const std::string& 
     throw Error(what + ": its points are too far apart to measure (squared distances overflow)");
 }
 
-detail::PolylineFrame gesture_frame(const Gesture& g, const SurfaceQuery* surface, bool project, const std::string& what) {
+detail::PolylineFrame gesture_frame(const CloneGesture& g, const SurfaceQuery* surface, bool project, const std::string& what) {
   std::vector<Vec3> pts = g.points, nrm = g.normals;
   const bool given_normals = !nrm.empty();
   if (!given_normals) nrm.assign(pts.size(), Vec3::Zero());
@@ -79,7 +79,7 @@ struct CloneTool::Impl {
   detail::SurfaceCache surfaces;
 
   bool has_source = false;
-  Gesture source_gesture;
+  CloneGesture source_gesture;
   bool explicit_strokes = false;
   std::vector<StrokeId> explicit_ids;
   int source_pos = -1, source_index = -1;
@@ -88,7 +88,7 @@ struct CloneTool::Impl {
   std::vector<StrokeId> marked_ids;
 
   bool has_target = false;
-  Gesture target;
+  CloneGesture target;
   Suggestion preview;
 
   void compute(const Session& session);
@@ -106,16 +106,16 @@ const Suggestion& CloneTool::preview() const { return impl_->preview; }
 void CloneTool::clear_target() {
   impl_->has_target = false;
   impl_->preview = Suggestion{};
-  impl_->preview.tool = Tool::Clone;
+  impl_->preview.tool = SuggestionTool::Clone;
 }
 
-void CloneTool::set_source(const Session& session, const Gesture& gesture) { set_source(session, gesture, {}, false); }
+void CloneTool::set_source(const Session& session, const CloneGesture& gesture) { set_source(session, gesture, {}, false); }
 
-void CloneTool::set_source(const Session& session, const Gesture& gesture, const std::vector<StrokeId>& strokes) {
+void CloneTool::set_source(const Session& session, const CloneGesture& gesture, const std::vector<StrokeId>& strokes) {
   set_source(session, gesture, strokes, true);
 }
 
-void CloneTool::set_source(const Session& session, const Gesture& gesture, const std::vector<StrokeId>& strokes,
+void CloneTool::set_source(const Session& session, const CloneGesture& gesture, const std::vector<StrokeId>& strokes,
                            bool explicit_strokes) {
   Impl& s = *impl_;
   check_gesture(session, gesture, "source gesture");
@@ -179,13 +179,13 @@ void CloneTool::Impl::compute(const Session& session) {
   const bool follow = opt.orientation == CloneOrientation::FollowGesture;
 
   Suggestion out;
-  out.tool = Tool::Clone;
+  out.tool = SuggestionTool::Clone;
   out.frame = target.frame;
   for (const Marked& m : marked) {
     SuggestedStroke ss;
     ss.stroke = m.stroke;
     ss.stroke.id = 0;
-    ss.stroke.origin = Origin::Clone;
+    ss.stroke.origin = StrokeOrigin::Clone;
     ss.stroke.has_origin = true;
     ss.stroke.radius = m.stroke.radius * k;
     for (std::size_t i = 0; i < ss.stroke.samples.size(); ++i) {
@@ -207,7 +207,7 @@ void CloneTool::Impl::compute(const Session& session) {
       if (!smp.p.allFinite() || !smp.n.allFinite() || !std::isfinite(smp.radius))
         throw Error("target gesture: the cloned strokes are not finite (a gesture too far out or too long)");
     ss.confidence = detail::placement_confidence(moved);
-    ss.provenance.tool = Tool::Clone;
+    ss.provenance.tool = SuggestionTool::Clone;
     ss.provenance.source_frame = source_index;
     ss.provenance.source_strokes = {m.stroke.id};
     out.strokes.push_back(std::move(ss));
@@ -218,12 +218,12 @@ void CloneTool::Impl::compute(const Session& session) {
   preview = std::move(out);
 }
 
-const Suggestion& CloneTool::set_target(const Session& session, const Gesture& gesture) {
+const Suggestion& CloneTool::set_target(const Session& session, const CloneGesture& gesture) {
   Impl& s = *impl_;
   if (!s.has_source) throw Error("clone: set a source gesture before a target gesture");
   if (s.source_pos >= static_cast<int>(session.frames.size()))
     throw Error("clone: the source frame is no longer in the session");
-  const Gesture previous = s.target;
+  const CloneGesture previous = s.target;
   const bool had = s.has_target;
   s.target = gesture;
   try {
@@ -242,12 +242,12 @@ void CloneTool::set_options(const Session& session, const CloneOptions& options)
   s.opt = options;
   if (!s.has_source) return;
   const bool had_target = s.has_target;
-  const Gesture target = s.target;
-  set_source(session, Gesture(s.source_gesture), std::vector<StrokeId>(s.explicit_ids), s.explicit_strokes);  // the marked set depends on the options too
+  const CloneGesture target = s.target;
+  set_source(session, CloneGesture(s.source_gesture), std::vector<StrokeId>(s.explicit_ids), s.explicit_strokes);  // the marked set depends on the options too
   if (had_target) set_target(session, target);
 }
 
-Suggestion clone_workflow(const Session& session, const Gesture& source, const Gesture& target,
+Suggestion clone_workflow(const Session& session, const CloneGesture& source, const CloneGesture& target,
                           const CloneOptions& options) {
   CloneTool tool(options);
   tool.set_source(session, source);

@@ -51,7 +51,7 @@ constexpr const char* kUsage =
 
 struct ParsedGesture {
   long long frame = -1;
-  Gesture g;
+  CloneGesture g;
 };
 
 std::string trimmed(const std::string& s) {
@@ -134,7 +134,7 @@ ParsedGesture parse_gesture(const std::string& spec, const std::string& what) {
   return out;
 }
 
-Gesture resolve(const Session& s, ParsedGesture p, const std::string& what) {
+CloneGesture resolve(const Session& s, ParsedGesture p, const std::string& what) {
   const int pos = p.frame < 0 || p.frame > INT_MAX ? -1 : s.find_frame(static_cast<int>(p.frame));
   if (pos < 0) throw cli::UsageError(what + ": frame " + std::to_string(p.frame) + " is not in the session");
   if (p.g.points.size() < 2)
@@ -176,8 +176,8 @@ int run(const std::vector<std::string>& argv) {
 
   const std::string& in = a.positional(0);
   const Session session = cli::load_session(in);
-  const Gesture source = resolve(session, ps, "--source-gesture");
-  const Gesture target = resolve(session, pt, "--target-gesture");
+  const CloneGesture source = resolve(session, ps, "--source-gesture");
+  const CloneGesture target = resolve(session, pt, "--target-gesture");
 
   CloneTool tool(opt);
   try {
@@ -202,7 +202,7 @@ int run(const std::vector<std::string>& argv) {
   for (const SuggestedStroke& ss : clone.strokes) {
     Stroke st = ss.stroke;
     st.id = 0;
-    st.origin = Origin::Clone;
+    st.origin = StrokeOrigin::Clone;
     st.has_origin = true;
     doc.apply(st);
     conf += ss.confidence;

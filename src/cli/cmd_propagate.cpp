@@ -145,7 +145,7 @@ int run(const std::vector<std::string>& argv) {
       if (ss.confidence < min_confidence) continue;
       Stroke st = ss.stroke;
       st.id = 0;  // a fresh session-unique id
-      st.origin = Origin::Propagation;
+      st.origin = StrokeOrigin::Propagation;
       st.has_origin = true;
       doc.apply(st);
       ++n;

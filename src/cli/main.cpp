@@ -81,6 +81,11 @@ std::string method_list() {
   return s;
 }
 
+PredictMethod parse_method_or_throw(const std::string& name) {
+  if (const auto m = parse_prediction_method(name)) return *m;
+  throw cli::UsageError("--method: unknown method '" + name + "' (available: " + method_list() + ")");
+}
+
 // ------------------------------------------------------------------ info
 int cmd_info(const std::vector<std::string>& argv) {
   cli::Args a(argv, "info", "usage: autosculpt info SESSION\n"
@@ -92,7 +97,7 @@ int cmd_info(const std::vector<std::string>& argv) {
   const Session s = load(a.positional(0));
 
   std::map<BrushType, int> by_brush;
-  std::map<Origin, int> by_origin;
+  std::map<StrokeOrigin, int> by_origin;
   std::size_t strokes = 0, samples = 0, manips = 0;
   std::printf("session: %s\n", a.positional(0).c_str());
   const auto base = s.base_mesh();
@@ -112,7 +117,7 @@ int cmd_info(const std::vector<std::string>& argv) {
         fsmp += st->samples.size();
         ++by_brush[st->brush];
         ++by_origin[st->origin];
-        (st->origin == Origin::Manual ? manual : auto_)++;
+        (st->origin == StrokeOrigin::Manual ? manual : auto_)++;
       } else {
         ++fm;
       }
@@ -136,7 +141,7 @@ int cmd_info(const std::vector<std::string>& argv) {
   for (const auto& [b, n] : by_brush) std::printf(" %s=%d", std::string(to_string(b)).c_str(), n);
   std::printf("\nstrokes per origin:");
   for (const auto& [o, n] : by_origin) std::printf(" %s=%d", std::string(to_string(o)).c_str(), n);
-  const int manual = by_origin.count(Origin::Manual) ? by_origin[Origin::Manual] : 0;
+  const int manual = by_origin.count(StrokeOrigin::Manual) ? by_origin[StrokeOrigin::Manual] : 0;
   std::printf("\nmanual/autocomplete strokes: %d/%zu\n", manual, strokes - static_cast<std::size_t>(manual));
   return 0;
 }
@@ -167,23 +172,18 @@ int cmd_predict(const std::vector<std::string>& argv) {
               "  --frame K        the frame to predict (required)\n"
               "  --output FILE    write the hints here (atomically: never a partial file)\n"
               "  --method NAME    prediction method: " +
-                  method_list() + " (default: " + PredictOptions{}.method + ")\n"
+                  method_list() + " (default: " + std::string(to_string(PredictOptions{}.method)) + ")\n"
               "  --refine         the paper's weight schedule (halve when flat) to convergence\n                   instead of the per-step schedule every update uses\n");
   if (a.help()) return 0;
   const std::string frame_s = a.value("--frame", /*required=*/true);
   const std::string output = a.value("--output");
   PredictOptions opt;
   const std::string method = a.value("--method");
-  if (!method.empty()) opt.method = method;
   opt.refine = a.flag("--refine");
   a.expect_positionals(1, "SESSION");
   a.finish();
   const int frame = cli::parse_int(frame_s, "--frame");
-  {
-    const std::vector<std::string> ms = prediction_methods();
-    if (std::find(ms.begin(), ms.end(), opt.method) == ms.end())
-      throw cli::UsageError("--method: unknown method '" + opt.method + "' (available: " + method_list() + ")");
-  }
+  if (!method.empty()) opt.method = parse_method_or_throw(method);
   // Only frame K and the frame before it (and what they start from) are loaded.
   const Session s = cli::load_session(a.positional(0), nullptr, [frame](const Session& read) {
     std::vector<int> need;
@@ -287,7 +287,7 @@ int cmd_demo(const std::vector<std::string>& argv) {
   if (a.help()) return 0;
   PredictOptions opt;
   const std::string method = a.value("--method");
-  if (!method.empty()) opt.method = method;
+  if (!method.empty()) opt.method = parse_method_or_throw(method);
   a.expect_positionals(1, "SESSION");
   a.finish();
   const auto t0 = std::chrono::steady_clock::now();

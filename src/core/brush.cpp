@@ -14,7 +14,7 @@ std::string_view to_string(BrushType b) { return kBrushNames[static_cast<std::si
 std::string_view to_string(StrokeMode m) {
   return m == StrokeMode::Surface ? "surface" : "freeform";
 }
-std::string_view to_string(Origin o) { return kOriginNames[static_cast<std::size_t>(o)]; }
+std::string_view to_string(StrokeOrigin o) { return kOriginNames[static_cast<std::size_t>(o)]; }
 
 std::optional<BrushType> parse_brush_type(std::string_view s) {
   for (std::size_t i = 0; i < kBrushNames.size(); ++i)
@@ -26,9 +26,9 @@ std::optional<StrokeMode> parse_stroke_mode(std::string_view s) {
   if (s == "freeform") return StrokeMode::Freeform;
   return std::nullopt;
 }
-std::optional<Origin> parse_origin(std::string_view s) {
+std::optional<StrokeOrigin> parse_origin(std::string_view s) {
   for (std::size_t i = 0; i < kOriginNames.size(); ++i)
-    if (kOriginNames[i] == s) return static_cast<Origin>(i);
+    if (kOriginNames[i] == s) return static_cast<StrokeOrigin>(i);
   return std::nullopt;
 }
 

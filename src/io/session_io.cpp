@@ -380,7 +380,7 @@ private:
     return x;
   }
 
-  Origin read_origin(const JsonNode& n, const JsonPath& p) const {
+  StrokeOrigin read_origin(const JsonNode& n, const JsonPath& p) const {
     const std::string_view s = r_.string(n, p);
     const auto o = parse_origin(s);
     if (!o)
@@ -420,7 +420,7 @@ private:
     s.strength = s.has_strength ? unit_interval(*f[kStrength], p.child("strength")) : 0.5;
 
     s.has_origin = f[kOrigin] != nullptr;
-    s.origin = s.has_origin ? read_origin(*f[kOrigin], p.child("origin")) : Origin::Manual;
+    s.origin = s.has_origin ? read_origin(*f[kOrigin], p.child("origin")) : StrokeOrigin::Manual;
 
     const JsonPath sp = p.child("samples");
     if (!f[kSamples]) r_.fail(sp, "required field is missing");
@@ -500,7 +500,7 @@ private:
       }
     }
     if (f[kCenter]) m.center = r_.vec3(*f[kCenter], p.child("center"));
-    m.origin = f[kOrigin] ? read_origin(*f[kOrigin], p.child("origin")) : Origin::Manual;
+    m.origin = f[kOrigin] ? read_origin(*f[kOrigin], p.child("origin")) : StrokeOrigin::Manual;
     return m;
   }
 
@@ -824,7 +824,7 @@ private:
       line(5, "center");
       vec(*m.center, p.child("center"));
     }
-    if (m.origin != Origin::Manual) {
+    if (m.origin != StrokeOrigin::Manual) {
       out_ += ",\n";
       line(5, "origin");
       io_detail::append_json_string(out_, to_string(m.origin));

@@ -10,7 +10,27 @@
 
 namespace autosculpt {
 
-std::vector<std::string> prediction_methods() { return {"semi-causal", "causal", "identity"}; }
+std::string_view to_string(PredictMethod m) {
+  switch (m) {
+    case PredictMethod::SemiCausal: return "semi-causal";
+    case PredictMethod::Causal: return "causal";
+    case PredictMethod::Identity: return "identity";
+  }
+  return "unknown";
+}
+
+std::optional<PredictMethod> parse_prediction_method(std::string_view s) {
+  for (PredictMethod m : {PredictMethod::SemiCausal, PredictMethod::Causal, PredictMethod::Identity})
+    if (s == to_string(m)) return m;
+  return std::nullopt;
+}
+
+std::vector<std::string> prediction_methods() {
+  std::vector<std::string> out;
+  for (PredictMethod m : {PredictMethod::SemiCausal, PredictMethod::Causal, PredictMethod::Identity})
+    out.emplace_back(to_string(m));
+  return out;
+}
 
 Keyframe source_as_seen_by(const Keyframe& source, const Keyframe& target) {
   const bool copies = target.start.kind == StartShape::Kind::Copy && target.start.copy_of == source.index;
@@ -163,24 +183,20 @@ Hints predict(const Session& session, int frame, const PredictOptions& options) 
   const Keyframe& target = session.frames[static_cast<std::size_t>(pos)];
   const Keyframe source = source_as_seen_by(session.frames[static_cast<std::size_t>(src_pos)], target);
   Hints h;
-  if (options.method == "identity") {
+  if (options.method == PredictMethod::Identity) {
     h = predict_identity(target, source);
-  } else if (options.method == "semi-causal" || options.method == "causal") {
+  } else {
     BrushPredictorOptions bo;
     bo.similarity.neighbourhood =
-        options.method == "causal" ? Neighbourhood::Causal : Neighbourhood::SemiCausal;
+        options.method == PredictMethod::Causal ? Neighbourhood::Causal : Neighbourhood::SemiCausal;
     bo.refine = options.refine;
     BrushPredictor bp(bo);
     bp.set_source(source);
     h = bp.predict(target);
-  } else {
-    std::string names;
-    for (const std::string& m : prediction_methods()) names += (names.empty() ? "" : ", ") + m;
-    throw Error("unknown prediction method '" + options.method + "' (available: " + names + ")");
   }
   h.frame = target.index;
   h.source_frame = source.index;
-  h.method = options.method;
+  h.method = std::string(to_string(options.method));
   h.elapsed_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return h;
 }

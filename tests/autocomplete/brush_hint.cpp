@@ -33,7 +33,7 @@ TEST_CASE("brush hint: the suggestion follows each new stroke", "[brush_hint]") 
   const Suggestion first = tool.update(doc);
   REQUIRE(first.strokes.size() == 3);  // the three ridges not brushed yet
   CHECK(first.frame == 1);
-  CHECK(first.tool == Tool::BrushHintAcross);
+  CHECK(first.tool == SuggestionTool::BrushHintAcross);
   for (const SuggestedStroke& s : first.strokes) {
     CHECK(s.provenance.source_frame == 0);
     CHECK(s.provenance.source_strokes.size() == 1);

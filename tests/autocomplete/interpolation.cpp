@@ -119,7 +119,7 @@ TEST_CASE("interpolation: t = 0 and t = 1 give the keyframes bit for bit, t = 1/
     CHECK(same_topology(a, b) == false);  // the new limb changed the topology
     const InBetween mid = w.at(0.5);
     for (const Operation& op : mid.operations)
-      std::visit([](const auto& x) { CHECK(x.origin == Origin::Interpolation); }, op);
+      std::visit([](const auto& x) { CHECK(x.origin == StrokeOrigin::Interpolation); }, op);
     // Halfway: the body moved half as far, the new limb reaches about halfway.
     const double ya = reach_y(a), yb = reach_y(b), ym = reach_y(mid.mesh);
     INFO("reach " << ya << " " << ym << " " << yb);

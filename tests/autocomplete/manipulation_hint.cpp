@@ -87,7 +87,7 @@ TEST_CASE("manipulation hint: a constant-velocity rotation is recovered exactly"
     // Accepting the suggestion gives the suggested shape.
     accept(doc, h.suggestion);
     CHECK(max_vertex_distance(doc.mesh(3).to_triangle_mesh(), expected) <= 1e-9 * diagonal(prev));
-    CHECK(doc.session().frames[3].manipulations().front()->origin == Origin::Hint);
+    CHECK(doc.session().frames[3].manipulations().front()->origin == StrokeOrigin::Hint);
   }
 }
 

@@ -31,7 +31,7 @@ SculptDocument two_frame_document() {
 
 Suggestion manual_suggestion(double scale) {
   Suggestion s;
-  s.tool = Tool::Clone;
+  s.tool = SuggestionTool::Clone;
   s.frame = 0;
   for (int k = 0; k < 3; ++k) {
     SuggestedStroke ss;
@@ -50,15 +50,15 @@ Suggestion manual_suggestion(double scale) {
 }  // namespace
 
 TEST_CASE("suggestion: tools map to the origins the session records", "[suggestion]") {
-  CHECK(origin_of(Tool::BrushHintAcross) == Origin::Hint);
-  CHECK(origin_of(Tool::BrushHintWithin) == Origin::Hint);
-  CHECK(origin_of(Tool::ManipulationHint) == Origin::Hint);
-  CHECK(origin_of(Tool::Propagation) == Origin::Propagation);
-  CHECK(origin_of(Tool::Clone) == Origin::Clone);
-  CHECK(origin_of(Tool::Interpolation) == Origin::Interpolation);
+  CHECK(origin_of(SuggestionTool::BrushHintAcross) == StrokeOrigin::Hint);
+  CHECK(origin_of(SuggestionTool::BrushHintWithin) == StrokeOrigin::Hint);
+  CHECK(origin_of(SuggestionTool::ManipulationHint) == StrokeOrigin::Hint);
+  CHECK(origin_of(SuggestionTool::Propagation) == StrokeOrigin::Propagation);
+  CHECK(origin_of(SuggestionTool::Clone) == StrokeOrigin::Clone);
+  CHECK(origin_of(SuggestionTool::Interpolation) == StrokeOrigin::Interpolation);
   std::set<std::string> names;
-  for (Tool t : {Tool::BrushHintAcross, Tool::BrushHintWithin, Tool::ManipulationHint, Tool::Propagation, Tool::Clone,
-                 Tool::Interpolation})
+  for (SuggestionTool t : {SuggestionTool::BrushHintAcross, SuggestionTool::BrushHintWithin, SuggestionTool::ManipulationHint, SuggestionTool::Propagation, SuggestionTool::Clone,
+                 SuggestionTool::Interpolation})
     names.insert(std::string(to_string(t)));
   CHECK(names.size() == 6);
 }
@@ -81,7 +81,7 @@ TEST_CASE("suggestion: hints become suggested strokes with their provenance", "[
   const Suggestion s = suggestion_from_hints(h, 1);
   REQUIRE(s.strokes.size() == 1);
   CHECK(s.frame == 1);
-  CHECK(s.tool == Tool::BrushHintAcross);
+  CHECK(s.tool == SuggestionTool::BrushHintAcross);
   CHECK(s.strokes[0].stroke.brush == BrushType::Crease);
   CHECK(s.strokes[0].stroke.radius == 0.3);
   CHECK(s.strokes[0].stroke.strength == 0.7);
@@ -143,7 +143,7 @@ TEST_CASE("suggestion: accepting all hints applies exactly the predicted strokes
   REQUIRE(strokes.size() == before + kept.strokes.size());
   for (std::size_t k = 0; k < kept.strokes.size(); ++k) {
     const Stroke& got = *strokes[before + k];
-    CHECK(got.origin == Origin::Hint);
+    CHECK(got.origin == StrokeOrigin::Hint);
     CHECK(got.id == ids[k]);
     CHECK(got.brush == kept.strokes[k].stroke.brush);
     REQUIRE(got.samples.size() == kept.strokes[k].stroke.samples.size());
@@ -198,5 +198,5 @@ TEST_CASE("suggestion: accepting rejects a missing frame or stroke and changes n
   accept(doc, s, {0});
   CHECK(doc.current_frame() == 0);
   CHECK(doc.session().frames[1].strokes().size() == 2);
-  CHECK(doc.session().frames[1].strokes().back()->origin == Origin::Clone);
+  CHECK(doc.session().frames[1].strokes().back()->origin == StrokeOrigin::Clone);
 }

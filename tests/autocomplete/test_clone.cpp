@@ -62,8 +62,8 @@ Scene make_scene(const Eigen::Affine3d& motion) {
   return sc;
 }
 
-Gesture gesture(int frame, std::vector<Vec3> points) {
-  Gesture g;
+CloneGesture gesture(int frame, std::vector<Vec3> points) {
+  CloneGesture g;
   g.frame = frame;
   g.points = std::move(points);
   return g;
@@ -81,7 +81,7 @@ const Stroke& source_stroke(const Session& s, StrokeId id) {
 TEST_CASE("clone: onto a rigidly moved copy reproduces the source strokes moved", "[autocomplete][clone]") {
   const Scene sc = make_scene(rigid_motion());
   const Suggestion sg = clone_workflow(sc.session, gesture(0, sc.gesture), gesture(1, moved_points(sc.motion, sc.gesture)));
-  CHECK(sg.tool == Tool::Clone);
+  CHECK(sg.tool == SuggestionTool::Clone);
   CHECK(sg.frame == 1);
   // The four ribs and the dab are under the gesture; stroke 99 is not.
   REQUIRE(sg.strokes.size() == 5);
@@ -90,9 +90,9 @@ TEST_CASE("clone: onto a rigidly moved copy reproduces the source strokes moved"
     REQUIRE(ss.provenance.source_strokes.size() == 1);
     const StrokeId src = ss.provenance.source_strokes[0];
     CHECK(src != 99);
-    CHECK(ss.provenance.tool == Tool::Clone);
+    CHECK(ss.provenance.tool == SuggestionTool::Clone);
     CHECK(ss.provenance.source_frame == 0);
-    CHECK(ss.stroke.origin == Origin::Clone);
+    CHECK(ss.stroke.origin == StrokeOrigin::Clone);
     const Stroke expected = moved(source_stroke(sc.session, src), sc.motion, 0);
     CHECK(max_sample_distance(ss.stroke, expected) < 1e-6 * kRadius);
     CHECK(max_surface_distance(ss.stroke, target) < 1e-9 * kRadius);
@@ -206,7 +206,7 @@ TEST_CASE("clone: bad gestures are errors, an empty region is an empty clone", "
   CHECK_THROWS_AS(tool.set_source(sc.session, gesture(0, {Vec3(1, 0, 0), Vec3(std::nan(""), 0, 0)})), Error);
   CHECK_THROWS_AS(tool.set_source(sc.session, gesture(2, sc.gesture)), Error);
   CHECK_THROWS_AS(tool.set_source(sc.session, gesture(-1, sc.gesture)), Error);
-  Gesture bad_normals = gesture(0, sc.gesture);
+  CloneGesture bad_normals = gesture(0, sc.gesture);
   bad_normals.normals = {Vec3::UnitZ()};
   CHECK_THROWS_AS(tool.set_source(sc.session, bad_normals), Error);
   try {

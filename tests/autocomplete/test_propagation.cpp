@@ -85,16 +85,16 @@ TEST_CASE("propagation: details follow a rigid motion onto the other frame's sur
   auto move = [&](const Vec3& p) { return Vec3(t * p); };
   const Scene sc = make_scene(Vec3(0.9, 0.7, 1.4), move);
   const Suggestion sg = propagate_to_frame(sc.session, 0, 1);
-  CHECK(sg.tool == Tool::Propagation);
+  CHECK(sg.tool == SuggestionTool::Propagation);
   CHECK(sg.frame == 1);
   // The outline is in both frames: only the details are propagated.
   REQUIRE(sg.strokes.size() == 3);
   std::vector<StrokeId> got;
   for (const SuggestedStroke& ss : sg.strokes) {
     got.push_back(ss.provenance.source_strokes.at(0));
-    CHECK(ss.provenance.tool == Tool::Propagation);
+    CHECK(ss.provenance.tool == SuggestionTool::Propagation);
     CHECK(ss.provenance.source_frame == 0);
-    CHECK(ss.stroke.origin == Origin::Propagation);
+    CHECK(ss.stroke.origin == StrokeOrigin::Propagation);
     CHECK(ss.stroke.brush == BrushType::Clay);
     // A similarity explains a rigid motion exactly: full confidence.
     CHECK(ss.confidence > 0.99);

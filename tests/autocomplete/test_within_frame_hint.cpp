@@ -51,7 +51,7 @@ TEST_CASE("within-frame hint: a row of bumps along a curved path is continued", 
     const Session s = one_frame(mesh, row);
     const Suggestion sg = hint_within_frame(s, 0);
     INFO(n << " bumps");
-    CHECK(sg.tool == Tool::BrushHintWithin);
+    CHECK(sg.tool == SuggestionTool::BrushHintWithin);
     REQUIRE(sg.strokes.size() == 1);
     const SuggestedStroke& h = sg.strokes[0];
     const Vec3 expected = q.closest(on_ellipsoid(axes, lat, n * step)).point;
@@ -61,11 +61,11 @@ TEST_CASE("within-frame hint: a row of bumps along a curved path is continued", 
     CHECK(err < 0.15 * spacing);
     CHECK(q.closest(h.stroke.samples[0].p).distance < 1e-9 * kR);
     CHECK(h.stroke.brush == BrushType::Clay);
-    CHECK(h.stroke.origin == Origin::Hint);
+    CHECK(h.stroke.origin == StrokeOrigin::Hint);
     CHECK(h.stroke.radius == Approx(kR));
     CHECK(h.confidence > 0.5);
     CHECK(h.confidence <= 1.0);
-    CHECK(h.provenance.tool == Tool::BrushHintWithin);
+    CHECK(h.provenance.tool == SuggestionTool::BrushHintWithin);
     CHECK_FALSE(h.provenance.source_strokes.empty());
   }
 }

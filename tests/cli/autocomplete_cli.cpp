@@ -47,7 +47,7 @@ Sample surface(const SculptDocument& doc, const Vec3& dir, double radius) {
   return s;
 }
 
-Stroke drag(const SculptDocument& doc, const Vec3& dir, double length, double radius, Origin origin = Origin::Manual) {
+Stroke drag(const SculptDocument& doc, const Vec3& dir, double length, double radius, StrokeOrigin origin = StrokeOrigin::Manual) {
   Stroke s;
   s.brush = BrushType::Drag;
   s.mode = StrokeMode::Freeform;
@@ -78,8 +78,8 @@ std::string growing_session() {
   doc.apply(drag(doc, Vec3(0, 1, 0), 0.8, 0.3));
   doc.add_frame_copy(8, 4);
   doc.apply(t);
-  doc.apply(drag(doc, Vec3(0, -1, 0), 0.8, 0.3, Origin::Hint));
-  doc.apply(drag(doc, Vec3(0, 0, 1), 0.5, 0.3, Origin::Interpolation));
+  doc.apply(drag(doc, Vec3(0, -1, 0), 0.8, 0.3, StrokeOrigin::Hint));
+  doc.apply(drag(doc, Vec3(0, 0, 1), 0.5, 0.3, StrokeOrigin::Interpolation));
   path = scratch_dir() + "/growing.autosculpt.json";
   write_session(doc.session(), path);
   return path;

@@ -31,7 +31,7 @@ using cli_test::Run;
 using cli_test::scratch_dir;
 using cli_test::slurp;
 
-int count_origin(const autosculpt::Keyframe& f, autosculpt::Origin o) {
+int count_origin(const autosculpt::Keyframe& f, autosculpt::StrokeOrigin o) {
   int n = 0;
   for (const autosculpt::Stroke* s : f.strokes()) n += s->origin == o;
   return n;
@@ -81,9 +81,9 @@ TEST_CASE("propagate writes a valid session with the strokes recorded as propaga
   const autosculpt::Session s = autosculpt::read_session(out);
   REQUIRE(s.frames.size() == 2);
   // Frame 4 re-brushed strokes 1, 2 and 5 of frame 0: 3, 4 and 6 are propagated.
-  CHECK(count_origin(s.frames[1], autosculpt::Origin::Propagation) == 3);
+  CHECK(count_origin(s.frames[1], autosculpt::StrokeOrigin::Propagation) == 3);
   CHECK(s.frames[1].strokes().size() == in.frames[1].strokes().size() + 3);
-  CHECK(count_origin(s.frames[0], autosculpt::Origin::Propagation) == 0);
+  CHECK(count_origin(s.frames[0], autosculpt::StrokeOrigin::Propagation) == 0);
   CHECK(s.frames[0].strokes().size() == in.frames[0].strokes().size());
   const Run info = run("info " + quote(out));
   CHECK(info.out.find("propagation=3") != std::string::npos);
@@ -93,14 +93,14 @@ TEST_CASE("propagate writes a valid session with the strokes recorded as propaga
   INFO(one.err);
   REQUIRE(one.code == 0);
   CHECK(one.err.find("autosculpt propagate: frame") != std::string::npos);
-  CHECK(count_origin(autosculpt::read_session(out).frames[1], autosculpt::Origin::Propagation) == 1);
+  CHECK(count_origin(autosculpt::read_session(out).frames[1], autosculpt::StrokeOrigin::Propagation) == 1);
 
   // In the demo itself frame 4 copies frame 0: it is left alone.
   const Run copy = run("propagate " + quote(kDemo) + " --from 0 --quiet -o " + quote(out));
   INFO(copy.err);
   REQUIRE(copy.code == 0);
   CHECK(copy.out.find("frame 4: left alone") != std::string::npos);
-  CHECK(count_origin(autosculpt::read_session(out).frames[1], autosculpt::Origin::Propagation) == 0);
+  CHECK(count_origin(autosculpt::read_session(out).frames[1], autosculpt::StrokeOrigin::Propagation) == 0);
 
   // Within the frame only: a valid session, frame 4 untouched.
   const Run w = run("propagate " + quote(kDemo) + " --from 0 --within --quiet -o " + quote(out));
@@ -108,7 +108,7 @@ TEST_CASE("propagate writes a valid session with the strokes recorded as propaga
   REQUIRE(w.code == 0);
   CHECK(w.out.find("within the frame") != std::string::npos);
   CHECK(run("validate " + quote(out)).code == 0);
-  CHECK(count_origin(autosculpt::read_session(out).frames[1], autosculpt::Origin::Propagation) == 0);
+  CHECK(count_origin(autosculpt::read_session(out).frames[1], autosculpt::StrokeOrigin::Propagation) == 0);
 }
 
 TEST_CASE("propagate into another folder inlines the mesh files it cannot reference", "[cli][autocomplete]") {
@@ -138,9 +138,9 @@ TEST_CASE("clone writes a valid session with the strokes recorded as clone", "[c
   REQUIRE(r.code == 0);
   CHECK(run("validate " + quote(out)).code == 0);
   const autosculpt::Session s = autosculpt::read_session(out);
-  REQUIRE(count_origin(s.frames[0], autosculpt::Origin::Clone) == 1);
+  REQUIRE(count_origin(s.frames[0], autosculpt::StrokeOrigin::Clone) == 1);
   for (const autosculpt::Stroke* st : s.frames[0].strokes())
-    if (st->origin == autosculpt::Origin::Clone)
+    if (st->origin == autosculpt::StrokeOrigin::Clone)
       for (const autosculpt::Sample& x : st->samples) CHECK(x.p.x() < 0.0);  // on the far side
   // Spaces around the numbers are fine.
   const Run sp = run("clone " + quote(kDemo) + " --source-gesture '0: 0.99, 0, 0.12 ; 0.92,0.38,0.12' --target-gesture " +
@@ -156,8 +156,8 @@ TEST_CASE("clone writes a valid session with the strokes recorded as clone", "[c
   INFO(r2.err);
   REQUIRE(r2.code == 0);
   const autosculpt::Session s2 = autosculpt::read_session(out);
-  CHECK(count_origin(s2.frames[1], autosculpt::Origin::Clone) == 3);  // rows z = 0.36, 0.12, -0.13
-  CHECK(count_origin(s2.frames[0], autosculpt::Origin::Clone) == 0);
+  CHECK(count_origin(s2.frames[1], autosculpt::StrokeOrigin::Clone) == 3);  // rows z = 0.36, 0.12, -0.13
+  CHECK(count_origin(s2.frames[0], autosculpt::StrokeOrigin::Clone) == 0);
 }
 
 TEST_CASE("propagate and clone on bad input exit 2 with one line and leave the output alone", "[cli][autocomplete]") {

@@ -28,7 +28,7 @@ TEST_CASE("freeform brushes are drag, grab and snake_hook", "[core][brush]") {
 
 TEST_CASE("origins and modes round-trip", "[core][brush]") {
   for (int i = 0; i < kOriginCount; ++i) {
-    const auto o = static_cast<Origin>(i);
+    const auto o = static_cast<StrokeOrigin>(i);
     CHECK(parse_origin(to_string(o)) == o);
   }
   CHECK(parse_stroke_mode("surface") == StrokeMode::Surface);

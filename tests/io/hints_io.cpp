@@ -1,4 +1,4 @@
-// Tests of autosculpt/io/hints_io.h: the hints file of shared/spec/session-format.md.
+// Tests of autosculpt/io/hints_io.h: the hints file of docs/session-format.md.
 #include "autosculpt/io/hints_io.h"
 
 #include <catch2/catch.hpp>

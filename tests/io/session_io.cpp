@@ -1,5 +1,5 @@
 // Tests of autosculpt/io/session_io.h: the session file format of
-// shared/spec/session-format.md, read and written exactly.
+// docs/session-format.md, read and written exactly.
 #include "autosculpt/io/session_io.h"
 
 #include <catch2/catch.hpp>
@@ -132,7 +132,7 @@ Session generated_session(unsigned seed, int frames, int ops_per_frame) {
         m.uniform_factor = o % 2 == 0;
         m.factor = m.uniform_factor ? Vec3::Constant(0.5 + u01(rng)) : Vec3(0.5 + u01(rng), 1 + u01(rng), 2.5);
         if (o % 3 != 0) m.center = random_vec(rng, 2);
-        m.origin = static_cast<Origin>(o % kOriginCount);
+        m.origin = static_cast<StrokeOrigin>(o % kOriginCount);
         k.operations.emplace_back(m);
         continue;
       }
@@ -144,9 +144,9 @@ Session generated_session(unsigned seed, int frames, int ops_per_frame) {
       st.strength = u01(rng);
       st.has_strength = o % 2 == 0;
       if (!st.has_strength) st.strength = 0.5;
-      st.origin = static_cast<Origin>(o % kOriginCount);
+      st.origin = static_cast<StrokeOrigin>(o % kOriginCount);
       st.has_origin = o % 3 != 0;
-      if (!st.has_origin) st.origin = Origin::Manual;
+      if (!st.has_origin) st.origin = StrokeOrigin::Manual;
       const int n = 1 + static_cast<int>(u01(rng) * 20);
       for (int i = 0; i < n; ++i) {
         Sample smp;
@@ -224,7 +224,7 @@ TEST_CASE("the spec's example session loads with every field as written", "[sess
   CHECK(st.strength == 0.5);
   CHECK(st.has_strength);
   CHECK_FALSE(st.has_origin);
-  CHECK(st.origin == Origin::Manual);
+  CHECK(st.origin == StrokeOrigin::Manual);
   REQUIRE(st.samples.size() == 2);
   CHECK(st.samples[0].p == Vec3(0, 1, 0));
   CHECK(st.samples[0].n == Vec3(0, 1, 0));
@@ -253,7 +253,7 @@ TEST_CASE("the spec's example session loads with every field as written", "[sess
   CHECK(m.angle == 0.3);
   REQUIRE(m.center);
   CHECK(*m.center == Vec3(0, 0, 0));
-  CHECK(m.origin == Origin::Manual);
+  CHECK(m.origin == StrokeOrigin::Manual);
 }
 
 TEST_CASE("the spec's example: load -> save -> load is equal, save -> load -> save is byte-identical",
@@ -371,7 +371,7 @@ TEST_CASE("defaults are filled and the has_* flags record what the file omitted"
   const Stroke& st = std::get<Stroke>(f.operations[0]);
   CHECK(st.strength == 0.5);
   CHECK_FALSE(st.has_strength);
-  CHECK(st.origin == Origin::Manual);
+  CHECK(st.origin == StrokeOrigin::Manual);
   CHECK_FALSE(st.has_origin);
   const Sample& smp = st.samples[0];
   CHECK(smp.pressure == 1.0);

@@ -227,7 +227,7 @@ TEST_CASE("semi-causal: an empty F(k) gets F(k-1)'s strokes moved by its manipul
   const Eigen::Affine3d M = m.transform(Vec3::Zero());
   for (const char* method : {"semi-causal", "causal", "identity"}) {
     PredictOptions o;
-    o.method = method;
+    o.method = *parse_prediction_method(method);
     const Hints h = predict(s, 1, o);
     INFO(method);
     REQUIRE(h.hints.size() == 4);
@@ -357,7 +357,7 @@ TEST_CASE("frames posed afresh from the base: hints carry the relative pose, not
   const Eigen::Affine3d relative = Mb * Ma.inverse();
   for (const char* method : {"semi-causal", "identity"}) {
     PredictOptions o;
-    o.method = method;
+    o.method = *parse_prediction_method(method);
     const Hints h = predict(s, 1, o);
     INFO(method);
     REQUIRE(h.hints.size() == 3);

@@ -38,7 +38,7 @@ Session two_frames() {
 TEST_CASE("identity copies the unmatched source strokes and reports matches", "[predict]") {
   const Session s = two_frames();
   PredictOptions o;
-  o.method = "identity";
+  o.method = PredictMethod::Identity;
   const Hints h = predict(s, 5, o);
   CHECK(h.method == "identity");
   CHECK(h.frame == 5);
@@ -65,18 +65,27 @@ TEST_CASE("identity moves hints by the frame's manipulations", "[predict]") {
   s.frames[1].operations.insert(s.frames[1].operations.begin(), m);
   s.resolve_meshes();
   PredictOptions o;
-  o.method = "identity";
+  o.method = PredictMethod::Identity;
   const Hints h = predict(s, 5, o);
   REQUIRE(!h.hints.empty());
   for (const StrokeHint& hint : h.hints)
     for (const Sample& smp : hint.samples) CHECK(smp.p.z() == Approx(4.0));
 }
 
-TEST_CASE("predict rejects a missing frame, a first frame and an unknown method", "[predict]") {
+TEST_CASE("predict rejects a missing frame and a first frame", "[predict]") {
   const Session s = two_frames();
   CHECK_THROWS_WITH(predict(s, 4), Catch::Contains("not in the session"));
   CHECK_THROWS_WITH(predict(s, 0), Catch::Contains("no earlier frame"));
-  PredictOptions o;
-  o.method = "magic";
-  CHECK_THROWS_WITH(predict(s, 5, o), Catch::Contains("unknown prediction method"));
+}
+
+TEST_CASE("prediction method names round-trip and unknown names are refused", "[predict]") {
+  for (const std::string& name : prediction_methods()) {
+    const auto m = parse_prediction_method(name);
+    REQUIRE(m);
+    CHECK(to_string(*m) == name);
+  }
+  CHECK(prediction_methods().size() == 3);
+  CHECK_FALSE(parse_prediction_method("magic"));
+  CHECK_FALSE(parse_prediction_method("Semi-Causal"));
+  CHECK_FALSE(parse_prediction_method(""));
 }

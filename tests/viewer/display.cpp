@@ -209,7 +209,7 @@ TEST_CASE("hints appear yellow where predicted after a scripted stroke and A tur
   const Session out = read_session(dir + "/out.autosculpt.json");
   const auto strokes = out.frames.back().strokes();
   int hinted = 0;
-  for (const Stroke* s : strokes) hinted += s->origin == Origin::Hint;
+  for (const Stroke* s : strokes) hinted += s->origin == StrokeOrigin::Hint;
   CHECK(hinted == static_cast<int>(hints["hints"].size()));
   CHECK(strokes.size() == 3 + 1 + hints["hints"].size());
   // The stroke went to the GPU as a partial update.
@@ -269,7 +269,7 @@ TEST_CASE("the selection brush accepts only the hints it passes over and undo an
   auto hinted = [](const std::string& path) {
     int n = 0;
     const Session session = read_session(path);  // the strokes point into it
-    for (const Stroke* s : session.frames.back().strokes()) n += s->origin == Origin::Hint;
+    for (const Stroke* s : session.frames.back().strokes()) n += s->origin == StrokeOrigin::Hint;
     return n;
   };
   const int selected = hinted(dir + "/selected.autosculpt.json");
@@ -366,7 +366,7 @@ TEST_CASE("add frame from the manipulation hint repeats the frames' constant mot
   }
   const double size = (hi - lo).norm();
   for (const Manipulation* m : manips) {
-    CHECK(m->origin == Origin::Hint);
+    CHECK(m->origin == StrokeOrigin::Hint);
     map = m->transform(map * c) * map;
   }
   for (const Vec3& p : {c, Vec3(c + Vec3(size, 0, 0)), Vec3(c + Vec3(0, 0, size))})
@@ -400,7 +400,7 @@ TEST_CASE("the in-betweens slider gives that many light-purple interpolated fram
     CHECK(f.start.copy_of == 0);
     REQUIRE_FALSE(f.operations.empty());
     for (const Operation& op : f.operations)
-      CHECK(std::visit([](const auto& o) { return o.origin; }, op) == Origin::Interpolation);
+      CHECK(std::visit([](const auto& o) { return o.origin; }, op) == StrokeOrigin::Interpolation);
   }
   // The middle in-between did part of frame 4's work: its shape lies between frames 0 and 4.
   const auto& p0 = s.frames[0].current_mesh->positions;
@@ -470,8 +470,8 @@ TEST_CASE("the within-frame hint continues a row of strokes in yellow and A acce
   const Session before = read_session(kDemo), s = read_session(session);
   const auto strokes = s.frames[0].strokes();
   REQUIRE(strokes.size() == before.frames[0].strokes().size() + 4 + hints["hints"].size());
-  CHECK(strokes.back()->origin == Origin::Hint);
-  CHECK(strokes[strokes.size() - hints["hints"].size() - 1]->origin == Origin::Manual);
+  CHECK(strokes.back()->origin == StrokeOrigin::Hint);
+  CHECK(strokes[strokes.size() - hints["hints"].size() - 1]->origin == StrokeOrigin::Manual);
 }
 
 TEST_CASE("edit propagation carries the previous frame's strokes onto a frame that does not copy it", "[propagation]") {
@@ -497,7 +497,7 @@ TEST_CASE("edit propagation carries the previous frame's strokes onto a frame th
   REQUIRE(s.frames.size() == 3);
   const auto strokes = s.frames[2].strokes();
   REQUIRE(strokes.size() == base["hints"].size());
-  for (const Stroke* st : strokes) CHECK(st->origin == Origin::Propagation);
+  for (const Stroke* st : strokes) CHECK(st->origin == StrokeOrigin::Propagation);
 }
 
 TEST_CASE("scale-free: a scene 1000 times larger looks the same and gets strokes 1000 times larger", "[scale]") {
@@ -742,10 +742,10 @@ TEST_CASE("the interactive viewer takes real X input: a mouse drag sculpts, A ac
   REQUIRE(r.size() == after_a);
   REQUIRE(r.size() >= 2);
   const Stroke& manual = std::get<Stroke>(*r[0].op);
-  CHECK(manual.origin == Origin::Manual);
+  CHECK(manual.origin == StrokeOrigin::Manual);
   CHECK(manual.brush == BrushType::Clay);
   CHECK(manual.samples.size() >= 3);
-  for (std::size_t i = 1; i < r.size(); ++i) CHECK(std::visit([](const auto& o) { return o.origin; }, *r[i].op) == Origin::Hint);
+  for (std::size_t i = 1; i < r.size(); ++i) CHECK(std::visit([](const auto& o) { return o.origin; }, *r[i].op) == StrokeOrigin::Hint);
 }
 
 TEST_CASE("the interactive viewer offers recovery of an unfinished session; Enter recovers", "[gui]") {
@@ -988,7 +988,7 @@ double fraction_at_gesture(const Image& im, const json& dump, const char* which,
   return fraction_at_hints(im, as_hints, test);
 }
 
-int count_origin(const Keyframe& f, Origin o) {
+int count_origin(const Keyframe& f, StrokeOrigin o) {
   int n = 0;
   for (const Stroke* s : f.strokes()) n += s->origin == o;
   return n;
@@ -1069,7 +1069,7 @@ TEST_CASE("workflow clone: a source gesture over a row of strokes and a target g
   const int f8 = accepted.find_frame(8);
   REQUIRE(f8 >= 0);
   CHECK(accepted.frames[f8].strokes().size() == 8);
-  CHECK(count_origin(accepted.frames[f8], Origin::Clone) == 4);
+  CHECK(count_origin(accepted.frames[f8], StrokeOrigin::Clone) == 4);
   const json after = read_json(dir + "/after.json");
   CHECK(after["hints"].empty());
   CHECK(after["clone_gestures"].contains("source"));
@@ -1077,7 +1077,7 @@ TEST_CASE("workflow clone: a source gesture over a row of strokes and a target g
   // One undo takes all four back.
   const Session undone = read_session(dir + "/undone.autosculpt.json");
   CHECK(undone.frames[undone.find_frame(8)].strokes().size() == 4);
-  CHECK(count_origin(undone.frames[undone.find_frame(8)], Origin::Clone) == 0);
+  CHECK(count_origin(undone.frames[undone.find_frame(8)], StrokeOrigin::Clone) == 0);
 }
 
 TEST_CASE("workflow clone: a new target replaces the preview, the selection brush accepts part, bad gestures only say why", "[clone]") {
@@ -1156,7 +1156,7 @@ TEST_CASE("workflow clone: a new target replaces the preview, the selection brus
   const std::string saved = dir + "/demo.autosculpt.json";
   REQUIRE(run_viewer({session, "--script", dir + "/s.script", "--size", "480x360", "--hide-ui"}, &err, dir) == 0);
   const Session s = read_session(saved);
-  const int cloned = count_origin(s.frames[s.find_frame(8)], Origin::Clone);
+  const int cloned = count_origin(s.frames[s.find_frame(8)], StrokeOrigin::Clone);
   CHECK(cloned >= 1);
   CHECK(cloned < 4);
   // Plain mouse drags (the window system's path) with the clone tool: the first
@@ -1192,7 +1192,7 @@ TEST_CASE("workflow clone: a new target replaces the preview, the selection brus
 TEST_CASE("edit propagation push: the frame's new strokes go to two other frames, and one undo takes both back", "[push]") {
   const std::string dir = viewer_test::scratch_dir("push");
   const std::string session = copy_demo(dir);  // frames 0 (base) and 4 (a copy of 0, 3 strokes)
-  auto f = [](const std::string& path, int index, Origin o) {
+  auto f = [](const std::string& path, int index, StrokeOrigin o) {
     const Session s = read_session(path);
     return count_origin(s.frames[static_cast<std::size_t>(s.find_frame(index))], o);
   };
@@ -1228,25 +1228,25 @@ TEST_CASE("edit propagation push: the frame's new strokes go to two other frames
   CHECK(push["push"][1]["frame"] == 12);
   CHECK(push["push"][1]["strokes"] == 2);
   const std::string pushed = dir + "/pushed.autosculpt.json";
-  CHECK(f(pushed, 8, Origin::Propagation) == 2);
-  CHECK(f(pushed, 12, Origin::Propagation) == 2);
-  CHECK(f(pushed, 4, Origin::Manual) == static_cast<int>(read_session(kDemo).frames[1].strokes().size()) + 2);
+  CHECK(f(pushed, 8, StrokeOrigin::Propagation) == 2);
+  CHECK(f(pushed, 12, StrokeOrigin::Propagation) == 2);
+  CHECK(f(pushed, 4, StrokeOrigin::Manual) == static_cast<int>(read_session(kDemo).frames[1].strokes().size()) + 2);
   CHECK(read_session(pushed).frames[static_cast<std::size_t>(read_session(pushed).find_frame(8))].strokes().size() == 2);
   // One undo on frame 4 removes the push from both frames; redo brings both back; undo on frame 12 takes the whole push.
-  CHECK(f(dir + "/undone.autosculpt.json", 8, Origin::Propagation) == 0);
-  CHECK(f(dir + "/undone.autosculpt.json", 12, Origin::Propagation) == 0);
-  CHECK(f(dir + "/undone.autosculpt.json", 4, Origin::Manual) == f(pushed, 4, Origin::Manual));  // its own strokes stay
-  CHECK(f(dir + "/redone.autosculpt.json", 8, Origin::Propagation) == 2);
-  CHECK(f(dir + "/redone.autosculpt.json", 12, Origin::Propagation) == 2);
-  CHECK(f(dir + "/undone-there.autosculpt.json", 8, Origin::Propagation) == 0);
-  CHECK(f(dir + "/undone-there.autosculpt.json", 12, Origin::Propagation) == 0);
+  CHECK(f(dir + "/undone.autosculpt.json", 8, StrokeOrigin::Propagation) == 0);
+  CHECK(f(dir + "/undone.autosculpt.json", 12, StrokeOrigin::Propagation) == 0);
+  CHECK(f(dir + "/undone.autosculpt.json", 4, StrokeOrigin::Manual) == f(pushed, 4, StrokeOrigin::Manual));  // its own strokes stay
+  CHECK(f(dir + "/redone.autosculpt.json", 8, StrokeOrigin::Propagation) == 2);
+  CHECK(f(dir + "/redone.autosculpt.json", 12, StrokeOrigin::Propagation) == 2);
+  CHECK(f(dir + "/undone-there.autosculpt.json", 8, StrokeOrigin::Propagation) == 0);
+  CHECK(f(dir + "/undone-there.autosculpt.json", 12, StrokeOrigin::Propagation) == 0);
   CHECK(read_json(dir + "/refused.json")["status"].get<std::string>().find("other changes since") != std::string::npos);
-  CHECK(f(dir + "/refused.autosculpt.json", 8, Origin::Propagation) == 2);
-  CHECK(f(dir + "/refused.autosculpt.json", 8, Origin::Manual) == 1);
-  CHECK(f(dir + "/refused.autosculpt.json", 12, Origin::Propagation) == 2);
-  CHECK(f(dir + "/finally.autosculpt.json", 8, Origin::Propagation) == 0);
-  CHECK(f(dir + "/finally.autosculpt.json", 8, Origin::Manual) == 0);
-  CHECK(f(dir + "/finally.autosculpt.json", 12, Origin::Propagation) == 0);
+  CHECK(f(dir + "/refused.autosculpt.json", 8, StrokeOrigin::Propagation) == 2);
+  CHECK(f(dir + "/refused.autosculpt.json", 8, StrokeOrigin::Manual) == 1);
+  CHECK(f(dir + "/refused.autosculpt.json", 12, StrokeOrigin::Propagation) == 2);
+  CHECK(f(dir + "/finally.autosculpt.json", 8, StrokeOrigin::Propagation) == 0);
+  CHECK(f(dir + "/finally.autosculpt.json", 8, StrokeOrigin::Manual) == 0);
+  CHECK(f(dir + "/finally.autosculpt.json", 12, StrokeOrigin::Propagation) == 0);
   // The journal saw every operation, undo and redo, each on its own frame: replaying it gives the last state.
   const auto j = viewer::read_journal(viewer::journal_path(session));
   REQUIRE(j);
@@ -1298,8 +1298,8 @@ TEST_CASE("edit propagation push within the frame: details beside one rib are su
   CHECK(beside[0] == 2);
   CHECK(beside[1] == 2);
   const Session accepted = read_session(dir + "/accepted.autosculpt.json"), undone = read_session(dir + "/undone.autosculpt.json");
-  CHECK(count_origin(accepted.frames[accepted.find_frame(8)], Origin::Propagation) == 4);
-  CHECK(count_origin(undone.frames[undone.find_frame(8)], Origin::Propagation) == 0);
+  CHECK(count_origin(accepted.frames[accepted.find_frame(8)], StrokeOrigin::Propagation) == 4);
+  CHECK(count_origin(undone.frames[undone.find_frame(8)], StrokeOrigin::Propagation) == 0);
   CHECK(undone.frames[undone.find_frame(8)].strokes().size() == 5);
 }
 
@@ -1323,7 +1323,7 @@ TEST_CASE("workflow clone to another frame: the source drawn on one frame, the t
   CHECK(!target["clone_gestures"].contains("source"));  // drawn on frame 8, shown there
   CHECK(source["clone_gestures"].contains("source"));
   const Session s = read_session(session);
-  CHECK(count_origin(s.frames[s.find_frame(12)], Origin::Clone) == 4);
+  CHECK(count_origin(s.frames[s.find_frame(12)], StrokeOrigin::Clone) == 4);
   CHECK(s.frames[s.find_frame(12)].strokes().size() == 4);
   CHECK(s.frames[s.find_frame(8)].strokes().size() == 4);
 }

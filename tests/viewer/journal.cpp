@@ -18,7 +18,7 @@ using namespace autosculpt::viewer;
 TEST_CASE("records round-trip exactly", "[journal]") {
   Stroke s = viewer_test::sphere_stroke(0.1);
   s.id = 42;
-  s.origin = Origin::Hint;
+  s.origin = StrokeOrigin::Hint;
   s.samples[3].p.x() = 0.1 + 0.2;  // not representable in few digits
   s.samples[2].has_pressure = false;
   JournalRecord r;
@@ -30,7 +30,7 @@ TEST_CASE("records round-trip exactly", "[journal]") {
   const Stroke& t = std::get<Stroke>(*back.op);
   CHECK(back.frame == 4);
   CHECK(t.id == 42);
-  CHECK(t.origin == Origin::Hint);
+  CHECK(t.origin == StrokeOrigin::Hint);
   REQUIRE(t.samples.size() == s.samples.size());
   for (std::size_t i = 0; i < s.samples.size(); ++i) {
     CHECK(t.samples[i].p == s.samples[i].p);

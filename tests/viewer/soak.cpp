@@ -64,7 +64,7 @@ std::string fingerprint(const std::string& bytes) {
 }
 
 // A stroke across the sphere around direction `d` (the shapes stay near the unit sphere).
-Stroke stroke_at(std::mt19937& rng, const Vec3& d, Origin origin) {
+Stroke stroke_at(std::mt19937& rng, const Vec3& d, StrokeOrigin origin) {
   static const BrushType brushes[] = {BrushType::Draw, BrushType::Clay, BrushType::Inflate, BrushType::Smooth,
                                       BrushType::Crease, BrushType::Flatten, BrushType::Drag};
   std::uniform_real_distribution<double> u(-1, 1), u01(0, 1);
@@ -139,7 +139,7 @@ std::vector<JournalRecord> step_records(const Config& c, int i, const SculptDocu
     bool copied = false;
     for (const Keyframe& f : s.frames) copied |= f.start.kind == StartShape::Kind::Copy && f.start.copy_of == r.frame;
     if (!copied) out.push_back(r);
-    else op(stroke_at(rng, Vec3(u(rng), u(rng), u(rng)), Origin::Manual));
+    else op(stroke_at(rng, Vec3(u(rng), u(rng), u(rng)), StrokeOrigin::Manual));
   } else if (roll < 18 && can_undo) {
     JournalRecord r{JournalRecord::Type::Undo, frame, std::nullopt, {}, -1, {}};
     r.undo_ops = undo_ops;  // as App::undo records it
@@ -158,11 +158,11 @@ std::vector<JournalRecord> step_records(const Config& c, int i, const SculptDocu
     // Accepting hints (all or part): a few strokes of origin hint, one record each, as accept() does.
     const Vec3 d0(u(rng), u(rng), u(rng));
     const int n = 1 + static_cast<int>(rng() % 3);
-    for (int k = 0; k < n; ++k) op(stroke_at(rng, d0 + 0.2 * k * Vec3(u(rng), u(rng), u(rng)), Origin::Hint));
+    for (int k = 0; k < n; ++k) op(stroke_at(rng, d0 + 0.2 * k * Vec3(u(rng), u(rng), u(rng)), StrokeOrigin::Hint));
   } else {
-    op(stroke_at(rng, Vec3(u(rng), u(rng), u(rng)), Origin::Manual));
+    op(stroke_at(rng, Vec3(u(rng), u(rng), u(rng)), StrokeOrigin::Manual));
   }
-  if (out.empty()) op(stroke_at(rng, Vec3(u(rng), u(rng), u(rng)), Origin::Manual));
+  if (out.empty()) op(stroke_at(rng, Vec3(u(rng), u(rng), u(rng)), StrokeOrigin::Manual));
   return out;
 }
 

@@ -45,12 +45,12 @@ TEST_CASE("accept_suggestion applies the chosen strokes as hints with fresh ids"
   REQUIRE(done.size() == 2);
   const auto strokes = doc.session().frames[0].strokes();
   REQUIRE(strokes.size() == 3);
-  CHECK(strokes[1]->origin == Origin::Hint);
-  CHECK(strokes[2]->origin == Origin::Hint);
+  CHECK(strokes[1]->origin == StrokeOrigin::Hint);
+  CHECK(strokes[2]->origin == StrokeOrigin::Hint);
   CHECK(strokes[1]->id != strokes[0]->id);
   CHECK(strokes[2]->id != strokes[1]->id);
   CHECK(std::get<Stroke>(done[1]).id == strokes[2]->id);
-  CHECK(std::get<Stroke>(done[0]).origin == Origin::Hint);
+  CHECK(std::get<Stroke>(done[0]).origin == StrokeOrigin::Hint);
   CHECK(doc.mesh().positions() != before);
   // One step each.
   CHECK(doc.undo());

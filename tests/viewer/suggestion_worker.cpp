@@ -87,8 +87,8 @@ std::shared_ptr<Session> demo_session() {
 }
 
 // A gesture through the samples of `s` turned by `angle` about +Z (the demo's base is a sphere about the origin).
-Gesture gesture_along(const Stroke& s, int frame, double angle) {
-  Gesture g;
+CloneGesture gesture_along(const Stroke& s, int frame, double angle) {
+  CloneGesture g;
   g.frame = frame;
   const Eigen::AngleAxisd turn(angle, Vec3::UnitZ());
   for (const Sample& x : s.samples) g.points.push_back(turn * x.p);
@@ -104,7 +104,7 @@ TEST_CASE("the workflow clone on the worker: marks the strokes under the source,
   SuggestionRequest r;
   r.session = s;
   r.frame_pos = 0;
-  r.tool = Tool::Clone;
+  r.tool = SuggestionTool::Clone;
   // No gesture yet.
   SuggestionResult res = SuggestionWorker::compute(r);
   CHECK(res.suggestions.empty());
@@ -123,7 +123,7 @@ TEST_CASE("the workflow clone on the worker: marks the strokes under the source,
   CHECK(res.error.empty());
   REQUIRE(res.suggestions.alternatives.size() == 1);
   const Suggestion& c = res.suggestions.alternatives[0];
-  CHECK(c.tool == Tool::Clone);
+  CHECK(c.tool == SuggestionTool::Clone);
   CHECK(c.frame == 1);
   CHECK(c.strokes.size() == res.clone_marked.size());
   CHECK(res.summary.find("cloned") != std::string::npos);
@@ -154,7 +154,7 @@ TEST_CASE("edit propagation push on the worker: chosen frames get the strokes, c
   SuggestionRequest r;
   r.session = s;
   r.frame_pos = 1;
-  r.tool = Tool::Propagation;
+  r.tool = SuggestionTool::Propagation;
   r.push = true;
   SuggestionResult res = SuggestionWorker::compute(r);
   CHECK(res.push.empty());
@@ -166,7 +166,7 @@ TEST_CASE("edit propagation push on the worker: chosen frames get the strokes, c
   INFO(res.error << res.summary);
   REQUIRE(res.push.size() == 1);
   CHECK(res.push[0].frame == 2);
-  CHECK(res.push[0].tool == Tool::Propagation);
+  CHECK(res.push[0].tool == SuggestionTool::Propagation);
   CHECK(res.push[0].strokes.size() == 1);
   CHECK(res.summary.find("1 to frame 8") != std::string::npos);
   CHECK(res.summary.find("copies or is copied") != std::string::npos);

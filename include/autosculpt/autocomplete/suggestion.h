@@ -25,7 +25,7 @@ namespace autosculpt {
 class SculptDocument;
 
 /// The autocomplete tool that made a suggestion.
-enum class Tool : std::uint8_t {
+enum class SuggestionTool : std::uint8_t {
   BrushHintAcross,   ///< brush hint across frames (the predictor)
   BrushHintWithin,   ///< brush hint within a frame (spatial repetition)
   ManipulationHint,  ///< extrapolated manipulations for a new frame
@@ -33,13 +33,13 @@ enum class Tool : std::uint8_t {
   Clone,             ///< workflow clone
   Interpolation,     ///< in-betweens and extrapolation
 };
-std::string_view to_string(Tool t);
+std::string_view to_string(SuggestionTool t);
 /// The stroke origin recorded when a suggestion of tool `t` is accepted.
-Origin origin_of(Tool t);
+StrokeOrigin origin_of(SuggestionTool t);
 
 /// Where a suggested operation came from.
 struct Provenance {
-  Tool tool = Tool::BrushHintAcross;
+  SuggestionTool tool = SuggestionTool::BrushHintAcross;
   int source_frame = -1;                ///< timeline index of the frame its sources are in (-1: none)
   std::vector<StrokeId> source_strokes;  ///< the strokes (or manipulations) it was derived from
 };
@@ -57,7 +57,7 @@ struct SuggestedManipulation {
 };
 
 struct Suggestion {
-  Tool tool = Tool::BrushHintAcross;
+  SuggestionTool tool = SuggestionTool::BrushHintAcross;
   int frame = -1;  ///< position in SculptDocument / Session::frames the suggestion is for
   std::vector<SuggestedManipulation> manipulations;  ///< applied before the strokes
   std::vector<SuggestedStroke> strokes;
@@ -78,7 +78,7 @@ struct SuggestionSet {
 };
 
 /// The predictor's hints as a suggestion of tool `tool` for frame `frame`.
-Suggestion suggestion_from_hints(const Hints& hints, int frame, Tool tool = Tool::BrushHintAcross);
+Suggestion suggestion_from_hints(const Hints& hints, int frame, SuggestionTool tool = SuggestionTool::BrushHintAcross);
 
 /// The indices of the suggested strokes a selection-brush stroke passes over:
 /// a suggested stroke is selected when one of its samples lies within the

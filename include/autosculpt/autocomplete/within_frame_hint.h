@@ -57,7 +57,7 @@ public:
   WithinFrameHint(WithinFrameHint&&) noexcept;
   WithinFrameHint& operator=(WithinFrameHint&&) noexcept;
 
-  /// The hint for frames[frame] in its current state (Tool::BrushHintWithin;
+  /// The hint for frames[frame] in its current state (SuggestionTool::BrushHintWithin;
   /// empty when there is no repetition). Throws Error when the position is
   /// not a frame of `session`.
   const Suggestion& update(const Session& session, int frame);

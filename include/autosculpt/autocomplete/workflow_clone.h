@@ -29,7 +29,7 @@
 namespace autosculpt {
 
 /// A gesture: a polyline brushed on the surface of frame `frame`.
-struct Gesture {
+struct CloneGesture {
   int frame = -1;              ///< position in Session::frames
   std::vector<Vec3> points;    ///< #P >= 2 positions, scene units, in brushing order
   std::vector<Vec3> normals;   ///< empty, or #P unit normals (empty: the surface's)
@@ -78,11 +78,11 @@ public:
   /// preview. Throws Error when the frame is not in `session`, or the gesture
   /// has fewer than two distinct points, non-finite values, or normals of the
   /// wrong count. No stroke under the gesture is not an error: marked() is empty.
-  void set_source(const Session& session, const Gesture& gesture);
+  void set_source(const Session& session, const CloneGesture& gesture);
   /// As above, but marks exactly the strokes of the frame with ids in
   /// `strokes` (wherever they are), parameterised by the gesture: e.g. the
   /// details brushed along one rib, cloned onto the others.
-  void set_source(const Session& session, const Gesture& gesture, const std::vector<StrokeId>& strokes);
+  void set_source(const Session& session, const CloneGesture& gesture, const std::vector<StrokeId>& strokes);
   /// Ids of the marked source strokes, in operation order.
   const std::vector<StrokeId>& marked() const;
 
@@ -90,7 +90,7 @@ public:
   /// preview, replacing the previous one. Throws Error as set_source does, or
   /// when no source was set. The session must be the one given to set_source
   /// (or an edited copy that still holds the source frame).
-  const Suggestion& set_target(const Session& session, const Gesture& gesture);
+  const Suggestion& set_target(const Session& session, const CloneGesture& gesture);
   /// Changes the options and recomputes the preview for the last target.
   void set_options(const Session& session, const CloneOptions& options);
   const CloneOptions& options() const;
@@ -102,12 +102,12 @@ public:
 private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
-  void set_source(const Session& session, const Gesture& gesture, const std::vector<StrokeId>& strokes,
+  void set_source(const Session& session, const CloneGesture& gesture, const std::vector<StrokeId>& strokes,
                   bool explicit_strokes);
 };
 
 /// One-shot: the clone of the strokes under `source` onto `target`.
-Suggestion clone_workflow(const Session& session, const Gesture& source, const Gesture& target,
+Suggestion clone_workflow(const Session& session, const CloneGesture& source, const CloneGesture& target,
                           const CloneOptions& options = {});
 
 }  // namespace autosculpt

@@ -1,6 +1,6 @@
 #pragma once
 // Brush types, stroke modes and stroke origins, with their spec names
-// (../shared/spec/session-format.md): "draw", "clay", ..., "snake_hook".
+// (autosculpt/session-format.md, installed beside these headers; docs/ in the source tree): "draw", "clay", ..., "snake_hook".
 #include <cstdint>
 #include <optional>
 #include <string_view>
@@ -17,18 +17,18 @@ inline constexpr int kBrushTypeCount = 9;
 enum class StrokeMode : std::uint8_t { Surface, Freeform };
 
 /// Who made an operation: lets a session count manual against autocompleted strokes.
-enum class Origin : std::uint8_t { Manual, Hint, Propagation, Clone, Interpolation };
+enum class StrokeOrigin : std::uint8_t { Manual, Hint, Propagation, Clone, Interpolation };
 inline constexpr int kOriginCount = 5;
 
 /// The spec's name of a brush ("snake_hook" for SnakeHook).
 std::string_view to_string(BrushType b);
 std::string_view to_string(StrokeMode m);
-std::string_view to_string(Origin o);
+std::string_view to_string(StrokeOrigin o);
 
 /// Parses a spec name; std::nullopt for anything else (names are case-sensitive).
 std::optional<BrushType> parse_brush_type(std::string_view s);
 std::optional<StrokeMode> parse_stroke_mode(std::string_view s);
-std::optional<Origin> parse_origin(std::string_view s);
+std::optional<StrokeOrigin> parse_origin(std::string_view s);
 
 /// True for drag, grab and snake_hook.
 constexpr bool is_freeform_brush(BrushType b) {

@@ -1,6 +1,6 @@
 #pragma once
 // Hints: what a predictor suggests for a frame: the hints file of
-// ../shared/spec/session-format.md.
+// autosculpt/session-format.md (installed beside these headers; docs/ in the source tree).
 #include <string>
 #include <vector>
 

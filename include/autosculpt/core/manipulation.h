@@ -23,7 +23,7 @@ struct Manipulation {
   Vec3 factor = Vec3::Ones();       ///< scale: per-axis factors, each > 0
   bool uniform_factor = true;       ///< scale: the file gave one number
   std::optional<Vec3> center;       ///< pivot of rotate/scale; absent: the shape's centroid
-  Origin origin = Origin::Manual;
+  StrokeOrigin origin = StrokeOrigin::Manual;
 
   /// The affine map x -> M x this manipulation applies, with `centroid` used as
   /// the pivot when `center` is absent.

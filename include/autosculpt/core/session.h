@@ -1,6 +1,6 @@
 #pragma once
 // Session: the base shape and the keyframes in timeline order: the document a
-// user sculpts, and what session files (../shared/spec/session-format.md) hold.
+// user sculpts, and what session files (autosculpt/session-format.md, installed beside these headers; docs/ in the source tree) hold.
 #include <map>
 #include <memory>
 #include <string>

@@ -16,7 +16,7 @@ struct Stroke {
   StrokeMode mode = StrokeMode::Surface;
   double radius = 0.0;    ///< > 0, scene units; a sample may override it
   double strength = 0.5;  ///< in [0, 1]
-  Origin origin = Origin::Manual;
+  StrokeOrigin origin = StrokeOrigin::Manual;
   std::vector<Sample> samples;  ///< at least one, in brushing order
 
   // Whether the file gave these optional fields (see Sample::has_normal).

@@ -1,5 +1,5 @@
 #pragma once
-// Reading and writing hints files (*.hints.json): ../shared/spec/session-format.md.
+// Reading and writing hints files (*.hints.json): autosculpt/session-format.md (installed beside these headers; docs/ in the source tree).
 #include <string>
 
 #include "autosculpt/core/hints.h"

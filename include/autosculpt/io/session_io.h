@@ -1,6 +1,6 @@
 #pragma once
 // Reading and writing session files (*.autosculpt.json) exactly as
-// ../shared/spec/session-format.md says.
+// autosculpt/session-format.md (installed beside these headers; docs/ in the source tree) says.
 //
 // A read validates every field and every rule of the spec (types, ranges,
 // finite numbers, unique ids, strictly increasing frame indices, resolvable

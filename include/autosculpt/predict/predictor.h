@@ -14,7 +14,10 @@
 //    overlaps a source stroke of the same brush when at least half of the
 //    samples of one lie within the larger of the two radii of the other's
 //    polyline; it is then reported in `matches`.
+#include <cstdint>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "autosculpt/core/hints.h"
@@ -22,19 +25,28 @@
 
 namespace autosculpt {
 
+/// The prediction methods (see the top of this header).
+enum class PredictMethod : std::uint8_t { SemiCausal, Causal, Identity };
+
+/// The spec's name of a method ("semi-causal", "causal", "identity"): the name
+/// `autosculpt predict --method` takes and the hints file's "method" records.
+std::string_view to_string(PredictMethod m);
+/// Parses a method's name; std::nullopt for anything else (case-sensitive).
+std::optional<PredictMethod> parse_prediction_method(std::string_view s);
+
 struct PredictOptions {
-  std::string method = "semi-causal";
+  PredictMethod method = PredictMethod::SemiCausal;
   /// The paper's weight schedule (halve after a flat step) to convergence
   /// instead of the per-step schedule every update uses (BrushPredictorOptions::refine).
   bool refine = false;
 };
 
-/// The names `method` accepts, in the order `autosculpt predict --help` lists them.
+/// The names parse_prediction_method accepts, in the order `autosculpt predict --help` lists them.
 std::vector<std::string> prediction_methods();
 
 /// Predicts the strokes still missing from the frame with timeline index
 /// `frame`, from the frame just before it on the timeline. Throws Error when
-/// the frame is not in the session, has no earlier frame, or the method is unknown.
+/// the frame is not in the session or has no earlier frame.
 /// Hints::elapsed_ms is the wall time of the prediction itself.
 Hints predict(const Session& session, int frame, const PredictOptions& options = {});
 
