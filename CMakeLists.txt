@@ -67,7 +67,10 @@ set(AUTOSCULPT_AREAS core mesh io predict similarity sculpt autocomplete)
 set(AUTOSCULPT_SOURCES)
 foreach(area ${AUTOSCULPT_AREAS})
   file(GLOB _src CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/${area}/*.cpp)
-  list(APPEND AUTOSCULPT_SOURCES ${_src})
+  # The header-only parts' implementations (include/autosculpt/config.h),
+  # compiled once here for the static library.
+  file(GLOB _hdr_src CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/include/autosculpt/${area}/*.cpp)
+  list(APPEND AUTOSCULPT_SOURCES ${_src} ${_hdr_src})
 endforeach()
 
 add_library(autosculpt ${AUTOSCULPT_SOURCES})
@@ -77,6 +80,8 @@ target_include_directories(autosculpt
           $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${PROJECT_SOURCE_DIR}/src ${TINYGLTF_INCLUDE_DIR})
 target_compile_features(autosculpt PUBLIC cxx_std_17)
+# Users of the library get the header-only parts' definitions from it, not inline.
+target_compile_definitions(autosculpt PUBLIC AUTOSCULPT_STATIC_LIBRARY)
 # Eigen is part of the public interface (Vec3 in every type); Ceres, nanoflann,
 # tinygltf and nlohmann-json stay private to src/.
 target_link_libraries(autosculpt
@@ -88,6 +93,17 @@ target_compile_options(autosculpt PRIVATE ${AUTOSCULPT_WARNINGS})
 target_compile_definitions(autosculpt PRIVATE AUTOSCULPT_VERSION_STRING="${PROJECT_VERSION}")
 set_target_properties(autosculpt PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0)
 
+# The header-only parts alone: the include folder and Eigen, nothing to link
+# (include/autosculpt/config.h lists what they are).
+add_library(autosculpt_headers INTERFACE)
+add_library(autosculpt::headers ALIAS autosculpt_headers)
+set_target_properties(autosculpt_headers PROPERTIES EXPORT_NAME headers)
+target_include_directories(autosculpt_headers
+  INTERFACE $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+            $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_features(autosculpt_headers INTERFACE cxx_std_17)
+target_link_libraries(autosculpt_headers INTERFACE Eigen3::Eigen)
+
 # ---------------------------------------------------------------- command-line tool
 file(GLOB AUTOSCULPT_CLI_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/cli/*.cpp)
 add_executable(autosculpt_cli ${AUTOSCULPT_CLI_SOURCES})
@@ -98,7 +114,7 @@ target_include_directories(autosculpt_cli PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_compile_options(autosculpt_cli PRIVATE ${AUTOSCULPT_WARNINGS})
 
 # ---------------------------------------------------------------- install
-install(TARGETS autosculpt EXPORT autosculptTargets
+install(TARGETS autosculpt autosculpt_headers EXPORT autosculptTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "autosculpt/core/types.h"
+#include "autosculpt/predict/deformation_energy.h"
 
 namespace autosculpt::detail {
 
@@ -242,15 +243,7 @@ struct NaiveRigid {
   const double* w;
   template <typename T>
   bool operator()(const T* a, T* r) const {
-    const T s(*w);
-    auto dot = [&](int i, int j) { return a[i] * a[j] + a[i + 1] * a[j + 1] + a[i + 2] * a[j + 2]; };
-    r[0] = s * dot(0, 3);
-    r[1] = s * dot(0, 6);
-    r[2] = s * dot(3, 6);
-    r[3] = s * (T(1) - dot(0, 0));
-    r[4] = s * (T(1) - dot(3, 3));
-    r[5] = s * (T(1) - dot(6, 6));
-    return true;
+    return RigidTerm{*w}(a, r);
   }
 };
 
@@ -260,12 +253,7 @@ struct NaiveReg {
   const double* w;
   template <typename T>
   bool operator()(const T* A, const T* di, const T* dj, T* r) const {
-    const T s(*w);
-    for (int row = 0; row < 3; ++row) {
-      T ad = A[row] * d[0] + A[3 + row] * d[1] + A[6 + row] * d[2];
-      r[row] = s * (ad - T(d[row]) + di[row] - dj[row]);
-    }
-    return true;
+    return RegTerm{d, *w}(A, di, dj, r);
   }
 };
 
@@ -282,14 +270,13 @@ struct NaivePoint {
   template <typename T>
   bool operator()(T const* const* params, T* r) const {
     const std::size_t n = g.size();
-    T q[3] = {T(0), T(0), T(0)};
+    std::vector<const T*> A(n), d(n);
     for (std::size_t m = 0; m < n; ++m) {
-      const T* A = params[2 * m];
-      const T* d = params[2 * m + 1];
-      const Vec3 e = p - g[m];
-      for (int row = 0; row < 3; ++row)
-        q[row] += T(wm[m]) * (A[row] * e[0] + A[3 + row] * e[1] + A[6 + row] * e[2] + T(g[m][row]) + d[row]);
+      A[m] = params[2 * m];
+      d[m] = params[2 * m + 1];
     }
+    T q[3];
+    deformed_point(p, wm, g, A.data(), d.data(), q);
     // Eigen quaternion order (x, y, z, w): ceres::QuaternionRotatePoint wants (w, x, y, z).
     const T* qx = params[2 * n];
     const T wxyz[4] = {qx[3], qx[0], qx[1], qx[2]};
@@ -309,8 +296,7 @@ struct NaiveConf {
   double mult;
   template <typename T>
   bool operator()(const T* phi, T* r) const {
-    r[0] = T(*w * std::sqrt(mult)) * (T(1) - phi[0] * phi[0]);
-    return true;
+    return ConfTerm{*w * std::sqrt(mult)}(phi, r);
   }
 };
 

@@ -1,4 +1,5 @@
 #include "autosculpt/predict/deformation_graph.h"
+#include "autosculpt/predict/deformation_energy.h"
 
 #include <algorithm>
 #include <chrono>
@@ -78,9 +79,9 @@ using Clock = std::chrono::steady_clock;
 // Rot(A) of Eq. 8 as 6 residuals [a1.a2, a1.a3, a2.a3, 1 - a1.a1, 1 - a2.a2,
 // 1 - a3.a3] and their Jacobian over vec(A) (column-major: k = 3 col + row).
 void rigid_residuals(const Mat3& A, Eigen::Matrix<double, 6, 1>& f, Eigen::Matrix<double, 6, 9>* J) {
-  const Vec3 a1 = A.col(0), a2 = A.col(1), a3 = A.col(2);
-  f << a1.dot(a2), a1.dot(a3), a2.dot(a3), 1.0 - a1.dot(a1), 1.0 - a2.dot(a2), 1.0 - a3.dot(a3);
+  autosculpt::rigid_residuals<double>(A.data(), f.data());  // deformation_energy.h
   if (!J) return;
+  const Vec3 a1 = A.col(0), a2 = A.col(1), a3 = A.col(2);
   J->setZero();
   J->block<1, 3>(0, 0) = a2.transpose();
   J->block<1, 3>(0, 3) = a1.transpose();
@@ -161,21 +162,8 @@ struct DeformationSolver::Impl {
     const int ell = std::max(1, gopt.ell);
     std::vector<double> d;
     const std::vector<int> nn = node_index.nearest(pn, ell + 1, &d);
-    const std::size_t k = std::min<std::size_t>(static_cast<std::size_t>(ell), nn.size());
-    double theta = nn.size() > k ? d[k] : (d.empty() ? 0.0 : d.back() * 1.5);
-    double sum = 0;
-    for (std::size_t i = 0; i < k; ++i) {
-      const double wi = theta > 0 ? std::max(0.0, 1.0 - d[i] / theta) : 1.0;
-      s.node.push_back(nn[i]);
-      s.w.push_back(wi);
-      sum += wi;
-    }
-    if (!(sum > 0)) {
-      // All nodes at the same distance as the (ell+1)-th: weigh them equally.
-      for (double& w : s.w) w = 1.0;
-      sum = static_cast<double>(s.w.size());
-    }
-    for (double& w : s.w) w /= sum;
+    s.w = skinning_weights(d, ell);  // Eq. 4
+    s.node.assign(nn.begin(), nn.begin() + static_cast<std::ptrdiff_t>(s.w.size()));
     return s;
   }
 

@@ -1,6 +1,7 @@
 #pragma once
 // Brush types, stroke modes and stroke origins, with their spec names
 // (autosculpt/session-format.md, installed beside these headers; docs/ in the source tree): "draw", "clay", ..., "snake_hook".
+#include "autosculpt/config.h"
 #include <cstdint>
 #include <optional>
 #include <string_view>
@@ -40,3 +41,7 @@ constexpr StrokeMode default_mode(BrushType b) {
 }
 
 }  // namespace autosculpt
+
+#ifndef AUTOSCULPT_STATIC_LIBRARY
+#include "autosculpt/core/brush.cpp"
+#endif

@@ -3,6 +3,7 @@
 // frame's strokes, precomputed: every sample flattened with a SampleRef, the
 // strokes by brush type, predecessor samples v(s), and KD-trees over the
 // samples of each brush type.
+#include "autosculpt/config.h"
 #include <array>
 #include <vector>
 
@@ -63,3 +64,7 @@ private:
 };
 
 }  // namespace autosculpt
+
+#ifndef AUTOSCULPT_STATIC_LIBRARY
+#include "autosculpt/core/frame_index.cpp"
+#endif

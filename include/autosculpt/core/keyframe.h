@@ -1,6 +1,7 @@
 #pragma once
 // Keyframe: a timeline position, the shape it started from, the operations
 // performed in it, and its current shape.
+#include "autosculpt/config.h"
 #include <memory>
 #include <string>
 #include <variant>
@@ -54,3 +55,7 @@ struct Keyframe {
 };
 
 }  // namespace autosculpt
+
+#ifndef AUTOSCULPT_STATIC_LIBRARY
+#include "autosculpt/core/keyframe.cpp"
+#endif

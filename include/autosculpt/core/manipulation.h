@@ -1,6 +1,7 @@
 #pragma once
 // Manipulation: translate, rotate or scale a frame's whole shape, recorded as an
 // operation like a stroke.
+#include "autosculpt/config.h"
 #include <optional>
 #include <string_view>
 
@@ -31,3 +32,7 @@ struct Manipulation {
 };
 
 }  // namespace autosculpt
+
+#ifndef AUTOSCULPT_STATIC_LIBRARY
+#include "autosculpt/core/manipulation.cpp"
+#endif

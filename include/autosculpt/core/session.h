@@ -1,6 +1,7 @@
 #pragma once
 // Session: the base shape and the keyframes in timeline order: the document a
 // user sculpts, and what session files (autosculpt/session-format.md, installed beside these headers; docs/ in the source tree) hold.
+#include "autosculpt/config.h"
 #include <map>
 #include <memory>
 #include <string>
@@ -68,3 +69,7 @@ std::shared_ptr<const TriangleMesh> default_base_mesh();
 StrokeId operation_id(const Operation& op);
 
 }  // namespace autosculpt
+
+#ifndef AUTOSCULPT_STATIC_LIBRARY
+#include "autosculpt/core/session.cpp"
+#endif

@@ -1,5 +1,6 @@
 #pragma once
 // Stroke: an ordered list of samples brushed with one brush.
+#include "autosculpt/config.h"
 #include <cstdint>
 #include <vector>
 
@@ -30,3 +31,7 @@ struct Stroke {
 };
 
 }  // namespace autosculpt
+
+#ifndef AUTOSCULPT_STATIC_LIBRARY
+#include "autosculpt/core/stroke.cpp"
+#endif

@@ -4,6 +4,7 @@
 // surface and to register one frame's surface onto another's.
 //
 // Thread safety: queries are const and may run concurrently.
+#include "autosculpt/config.h"
 #include <memory>
 #include <vector>
 
@@ -49,3 +50,7 @@ private:
 Vec3 closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c, Vec3* barycentric);
 
 }  // namespace autosculpt
+
+#ifndef AUTOSCULPT_STATIC_LIBRARY
+#include "autosculpt/mesh/closest_point.cpp"
+#endif

@@ -1,4 +1,5 @@
 #pragma once
+#include "autosculpt/config.h"
 #include "autosculpt/mesh/triangle_mesh.h"
 
 namespace autosculpt {
@@ -16,3 +17,7 @@ TriangleMesh make_icosphere(int subdivisions, double radius = 1.0,
                             const Vec3& center = Vec3::Zero());
 
 }  // namespace autosculpt
+
+#ifndef AUTOSCULPT_STATIC_LIBRARY
+#include "autosculpt/mesh/icosphere.cpp"
+#endif

@@ -3,6 +3,7 @@
 // normals). This is the exchange type of the library: readers produce it,
 // writers consume it, sessions reference it. The sculpting engine keeps its own
 // editable structure and converts to/from this type.
+#include "autosculpt/config.h"
 #include <array>
 #include <cstdint>
 #include <string>
@@ -45,3 +46,7 @@ struct TriangleMesh {
 };
 
 }  // namespace autosculpt
+
+#ifndef AUTOSCULPT_STATIC_LIBRARY
+#include "autosculpt/mesh/triangle_mesh.cpp"
+#endif

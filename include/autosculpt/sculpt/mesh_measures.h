@@ -1,6 +1,7 @@
 #pragma once
 // Measures of a triangle mesh that the sculpting tests and benchmarks check
 // (and a viewer may show): enclosed volume, topology, edge lengths, quality.
+#include "autosculpt/config.h"
 #include <string>
 #include <vector>
 
@@ -53,3 +54,7 @@ double roughness(const TriangleMesh& mesh);
 double roughness(const TriangleMesh& mesh, const std::vector<int>& vertices);
 
 }  // namespace autosculpt
+
+#ifndef AUTOSCULPT_STATIC_LIBRARY
+#include "autosculpt/sculpt/mesh_measures.cpp"
+#endif

@@ -1,5 +1,6 @@
 #pragma once
 // The local neighbourhood similarity Delta(s', s) of Eq. 14.
+#include "autosculpt/config.h"
 #include <vector>
 
 #include "autosculpt/similarity/sample_differential.h"
@@ -21,3 +22,7 @@ double local_neighbourhood_similarity(const std::vector<Differential>& source,
                                       std::vector<int>* pairing = nullptr);
 
 }  // namespace autosculpt
+
+#ifndef AUTOSCULPT_STATIC_LIBRARY
+#include "autosculpt/similarity/local_similarity.cpp"
+#endif

@@ -2,6 +2,7 @@
 // A baseline for stroke-level matching (not the paper's method): each stroke
 // of F(k) corresponds to the stroke of F(k-1), of the same brush type, whose
 // centroid is nearest its own, in scene coordinates, with no alignment.
+#include "autosculpt/config.h"
 #include <vector>
 
 #include "autosculpt/core/stroke.h"
@@ -17,3 +18,7 @@ std::vector<StrokeCorrespondence> nearest_centroid_matching(const std::vector<co
                                                             const std::vector<const Stroke*>& current);
 
 }  // namespace autosculpt
+
+#ifndef AUTOSCULPT_STATIC_LIBRARY
+#include "autosculpt/similarity/nearest_centroid_matching.cpp"
+#endif

@@ -21,6 +21,7 @@
 //   m-hat (2)  |A(s_a) - A(s_b)|_F and |delta(s_a) - delta(s_b)| / radius(s_b):
 //              rotation-invariant magnitudes of the difference of the local
 //              deformations m(s) = (A, delta) (Eq. 2); zero for undeformed samples.
+#include "autosculpt/config.h"
 #include <Eigen/Core>
 #include <vector>
 
@@ -68,3 +69,7 @@ Differential sample_differential(const Sample& a, const Sample& b, const LocalFr
                                  bool same_stroke, const SimilarityOptions& options);
 
 }  // namespace autosculpt
+
+#ifndef AUTOSCULPT_STATIC_LIBRARY
+#include "autosculpt/similarity/sample_differential.cpp"
+#endif

@@ -2,6 +2,7 @@
 // Sample matching ("Sample matching": normalisation, candidates, Eq. 16) and
 // the stroke-level correspondences derived from it, as computed by
 // FrameMatcher (frame_matcher.h).
+#include "autosculpt/config.h"
 #include <vector>
 
 #include "autosculpt/core/frame_index.h"
@@ -75,3 +76,7 @@ void match_strokes(MatchResult& result, const std::vector<const Stroke*>& source
 std::vector<StrokeMatch> to_stroke_matches(const MatchResult& result, bool primary_only = false);
 
 }  // namespace autosculpt
+
+#ifndef AUTOSCULPT_STATIC_LIBRARY
+#include "autosculpt/similarity/sample_matching.cpp"
+#endif

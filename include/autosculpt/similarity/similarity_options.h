@@ -2,6 +2,7 @@
 // SimilarityOptions: the knobs of the global similarity and sample matching
 // ("Sample similarity measurement" and "Sample matching", Eq. 13-16), with the
 // paper's values ("Implementation") as defaults and the paper's names.
+#include "autosculpt/config.h"
 #include <string>
 
 namespace autosculpt {
@@ -78,3 +79,7 @@ inline constexpr int kMaxNeighbourhoodSize = 16;
 std::string to_string(Neighbourhood n);
 
 }  // namespace autosculpt
+
+#ifndef AUTOSCULPT_STATIC_LIBRARY
+#include "autosculpt/similarity/similarity_options.cpp"
+#endif

@@ -5,13 +5,13 @@
 
 namespace autosculpt {
 
-const StrokeCorrespondence* MatchResult::primary(int current_stroke) const {
+AUTOSCULPT_INLINE const StrokeCorrespondence* MatchResult::primary(int current_stroke) const {
   for (const StrokeCorrespondence& c : strokes)
     if (c.current == current_stroke && c.primary) return &c;
   return nullptr;
 }
 
-void match_strokes(MatchResult& r, const std::vector<const Stroke*>& source,
+AUTOSCULPT_INLINE void match_strokes(MatchResult& r, const std::vector<const Stroke*>& source,
                    const std::vector<const Stroke*>& current, const SimilarityOptions& o) {
   r.strokes.clear();
   // coverage[(source stroke, current stroke)] = source samples matched into it (Eq. 16).
@@ -69,7 +69,7 @@ void match_strokes(MatchResult& r, const std::vector<const Stroke*>& source,
   }
 }
 
-std::vector<StrokeMatch> to_stroke_matches(const MatchResult& r, bool primary_only) {
+AUTOSCULPT_INLINE std::vector<StrokeMatch> to_stroke_matches(const MatchResult& r, bool primary_only) {
   std::vector<StrokeMatch> out;
   for (const StrokeCorrespondence& c : r.strokes) {
     if (primary_only && !c.primary) continue;

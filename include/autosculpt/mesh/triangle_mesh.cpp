@@ -6,13 +6,13 @@
 
 namespace autosculpt {
 
-Box3 TriangleMesh::bounding_box() const {
+AUTOSCULPT_INLINE Box3 TriangleMesh::bounding_box() const {
   Box3 box;  // default-constructed AlignedBox is empty
   for (const Vec3& p : positions) box.extend(p);
   return box;
 }
 
-void TriangleMesh::compute_vertex_normals() {
+AUTOSCULPT_INLINE void TriangleMesh::compute_vertex_normals() {
   const std::size_t n = positions.size();
   for (std::size_t t = 0; t < triangles.size(); ++t) {
     for (int32_t v : triangles[t]) {
@@ -43,7 +43,7 @@ void TriangleMesh::compute_vertex_normals() {
   normals = std::move(sum);
 }
 
-std::string TriangleMesh::check() const {
+AUTOSCULPT_INLINE std::string TriangleMesh::check() const {
   for (std::size_t i = 0; i < positions.size(); ++i) {
     if (!positions[i].allFinite())
       return "vertex " + std::to_string(i) + " has a non-finite coordinate";

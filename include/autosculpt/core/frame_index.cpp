@@ -2,7 +2,7 @@
 
 namespace autosculpt {
 
-FrameIndex::FrameIndex(const Keyframe& frame) : strokes_(frame.strokes()) {
+AUTOSCULPT_INLINE FrameIndex::FrameIndex(const Keyframe& frame) : strokes_(frame.strokes()) {
   std::array<std::vector<Vec3>, kBrushTypeCount> pts;
   for (std::size_t s = 0; s < strokes_.size(); ++s) {
     const Stroke& st = *strokes_[s];
@@ -18,7 +18,7 @@ FrameIndex::FrameIndex(const Keyframe& frame) : strokes_(frame.strokes()) {
   for (int b = 0; b < kBrushTypeCount; ++b) trees_[b].build(std::move(pts[b]));
 }
 
-std::vector<SampleRef> FrameIndex::predecessors(SampleRef s) const {
+AUTOSCULPT_INLINE std::vector<SampleRef> FrameIndex::predecessors(SampleRef s) const {
   std::vector<SampleRef> out;
   if (s.stroke < 0 || s.stroke >= static_cast<int>(strokes_.size())) return out;
   const int n = static_cast<int>(stroke(s.stroke).samples.size());
@@ -28,7 +28,7 @@ std::vector<SampleRef> FrameIndex::predecessors(SampleRef s) const {
   return out;
 }
 
-std::vector<SampleRef> FrameIndex::nearest(BrushType b, const Vec3& q, int k,
+AUTOSCULPT_INLINE std::vector<SampleRef> FrameIndex::nearest(BrushType b, const Vec3& q, int k,
                                            std::vector<double>* distances) const {
   const int bi = static_cast<int>(b);
   std::vector<int> idx = trees_[bi].nearest(q, k, distances);
@@ -38,7 +38,7 @@ std::vector<SampleRef> FrameIndex::nearest(BrushType b, const Vec3& q, int k,
   return out;
 }
 
-std::vector<SampleRef> FrameIndex::within(BrushType b, const Vec3& q, double radius,
+AUTOSCULPT_INLINE std::vector<SampleRef> FrameIndex::within(BrushType b, const Vec3& q, double radius,
                                           std::vector<double>* distances) const {
   const int bi = static_cast<int>(b);
   std::vector<int> idx = trees_[bi].within(q, radius, distances);

@@ -7,22 +7,22 @@
 
 namespace autosculpt {
 
-namespace {
+namespace detail {
 inline std::size_t z(int32_t i) { return static_cast<std::size_t>(i); }
 }  // namespace
 
-double enclosed_volume(const TriangleMesh& m) {
+AUTOSCULPT_INLINE double enclosed_volume(const TriangleMesh& m) {
   double v = 0.0;
   for (const auto& t : m.triangles) {
-    const Vec3& a = m.positions[z(t[0])];
-    const Vec3& b = m.positions[z(t[1])];
-    const Vec3& c = m.positions[z(t[2])];
+    const Vec3& a = m.positions[detail::z(t[0])];
+    const Vec3& b = m.positions[detail::z(t[1])];
+    const Vec3& c = m.positions[detail::z(t[2])];
     v += a.dot(b.cross(c));
   }
   return v / 6.0;
 }
 
-std::string TopologyReport::summary() const {
+AUTOSCULPT_INLINE std::string TopologyReport::summary() const {
   return "V " + std::to_string(vertices) + " E " + std::to_string(edges) + " F " +
          std::to_string(faces) + " chi " + std::to_string(euler()) + " boundary " +
          std::to_string(boundary_edges) + " nonmanifold edges " + std::to_string(nonmanifold_edges) +
@@ -30,7 +30,7 @@ std::string TopologyReport::summary() const {
          std::to_string(nonmanifold_vertices) + " degenerate " + std::to_string(degenerate_triangles);
 }
 
-TopologyReport topology_report(const TriangleMesh& m) {
+AUTOSCULPT_INLINE TopologyReport topology_report(const TriangleMesh& m) {
   TopologyReport r;
   r.faces = static_cast<int>(m.triangles.size());
   const std::size_t nv = m.positions.size();
@@ -44,7 +44,7 @@ TopologyReport topology_report(const TriangleMesh& m) {
   for (const auto& t : m.triangles) {
     if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) ++r.degenerate_triangles;
     for (int k = 0; k < 3; ++k) {
-      const uint32_t a = static_cast<uint32_t>(t[z(k)]), b = static_cast<uint32_t>(t[z((k + 1) % 3)]);
+      const uint32_t a = static_cast<uint32_t>(t[detail::z(k)]), b = static_cast<uint32_t>(t[detail::z((k + 1) % 3)]);
       used[a] = 1;
       e.push_back({(static_cast<uint64_t>(std::min(a, b)) << 32) | std::max(a, b), a < b ? 1 : -1});
     }
@@ -66,38 +66,38 @@ TopologyReport topology_report(const TriangleMesh& m) {
   // and count connected pieces with a union-find over the corners.
   std::vector<int32_t> start(nv + 1, 0);
   for (const auto& t : m.triangles)
-    for (int32_t v : t) ++start[z(v) + 1];
+    for (int32_t v : t) ++start[detail::z(v) + 1];
   for (std::size_t v = 0; v < nv; ++v) start[v + 1] += start[v];
   std::vector<int32_t> fill(start.begin(), start.end() - 1);
   std::vector<int32_t> corner_tri(m.triangles.size() * 3), corner_k(m.triangles.size() * 3);
   for (std::size_t t = 0; t < m.triangles.size(); ++t)
     for (int k = 0; k < 3; ++k) {
-      const int32_t v = m.triangles[t][z(k)];
-      const int32_t slot = fill[z(v)]++;
-      corner_tri[z(slot)] = static_cast<int32_t>(t);
-      corner_k[z(slot)] = k;
+      const int32_t v = m.triangles[t][detail::z(k)];
+      const int32_t slot = fill[detail::z(v)]++;
+      corner_tri[detail::z(slot)] = static_cast<int32_t>(t);
+      corner_k[detail::z(slot)] = k;
     }
   std::vector<int32_t> parent;
   for (std::size_t v = 0; v < nv; ++v) {
     const int32_t b = start[v], n = start[v + 1] - b;
     if (n <= 1) continue;
-    parent.resize(z(n));
-    for (int32_t i = 0; i < n; ++i) parent[z(i)] = i;
+    parent.resize(detail::z(n));
+    for (int32_t i = 0; i < n; ++i) parent[detail::z(i)] = i;
     auto find = [&](int32_t x) {
-      while (parent[z(x)] != x) x = parent[z(x)] = parent[z(parent[z(x)])];
+      while (parent[detail::z(x)] != x) x = parent[detail::z(x)] = parent[detail::z(parent[detail::z(x)])];
       return x;
     };
     // two corners of v are in one fan when their triangles share an edge at v
     std::vector<std::pair<int32_t, int32_t>> nb;  // (neighbour vertex, corner)
     for (int32_t i = 0; i < n; ++i) {
-      const auto& t = m.triangles[z(corner_tri[z(b + i)])];
-      const int k = corner_k[z(b + i)];
-      nb.push_back({t[z((k + 1) % 3)], i});
-      nb.push_back({t[z((k + 2) % 3)], i});
+      const auto& t = m.triangles[detail::z(corner_tri[detail::z(b + i)])];
+      const int k = corner_k[detail::z(b + i)];
+      nb.push_back({t[detail::z((k + 1) % 3)], i});
+      nb.push_back({t[detail::z((k + 2) % 3)], i});
     }
     std::sort(nb.begin(), nb.end());
     for (std::size_t i = 1; i < nb.size(); ++i)
-      if (nb[i].first == nb[i - 1].first) parent[z(find(nb[i].second))] = find(nb[i - 1].second);
+      if (nb[i].first == nb[i - 1].first) parent[detail::z(find(nb[i].second))] = find(nb[i - 1].second);
     int roots = 0;
     for (int32_t i = 0; i < n; ++i) roots += find(i) == i ? 1 : 0;
     if (roots > 1) ++r.nonmanifold_vertices;
@@ -105,7 +105,7 @@ TopologyReport topology_report(const TriangleMesh& m) {
   return r;
 }
 
-QualityReport quality_report(const TriangleMesh& m) {
+AUTOSCULPT_INLINE QualityReport quality_report(const TriangleMesh& m) {
   QualityReport q;
   q.min_edge = std::numeric_limits<double>::infinity();
   q.min_quality = 1.0;
@@ -113,7 +113,7 @@ QualityReport quality_report(const TriangleMesh& m) {
   std::size_t ne = 0, below = 0;
   for (const Vec3& p : m.positions) q.all_finite = q.all_finite && p.allFinite();
   for (const auto& t : m.triangles) {
-    const Vec3 p[3] = {m.positions[z(t[0])], m.positions[z(t[1])], m.positions[z(t[2])]};
+    const Vec3 p[3] = {m.positions[detail::z(t[0])], m.positions[detail::z(t[1])], m.positions[detail::z(t[2])]};
     double s2 = 0.0;
     for (int k = 0; k < 3; ++k) {
       const double l = (p[(k + 1) % 3] - p[k]).norm();
@@ -139,8 +139,8 @@ QualityReport quality_report(const TriangleMesh& m) {
   return q;
 }
 
-namespace {
-double roughness_impl(const TriangleMesh& m, const std::vector<int>* only) {
+namespace detail {
+AUTOSCULPT_INLINE double roughness_impl(const TriangleMesh& m, const std::vector<int>* only) {
   const std::size_t nv = m.positions.size();
   std::vector<Vec3> sum(nv, Vec3::Zero());
   std::vector<int> cnt(nv, 0);
@@ -175,9 +175,9 @@ double roughness_impl(const TriangleMesh& m, const std::vector<int>* only) {
 }
 }  // namespace
 
-double roughness(const TriangleMesh& m) { return roughness_impl(m, nullptr); }
-double roughness(const TriangleMesh& m, const std::vector<int>& vertices) {
-  return roughness_impl(m, &vertices);
+AUTOSCULPT_INLINE double roughness(const TriangleMesh& m) { return detail::roughness_impl(m, nullptr); }
+AUTOSCULPT_INLINE double roughness(const TriangleMesh& m, const std::vector<int>& vertices) {
+  return detail::roughness_impl(m, &vertices);
 }
 
 }  // namespace autosculpt

@@ -4,12 +4,12 @@
 
 namespace autosculpt {
 
-namespace {
-bool finite_nonzero(const Vec3& v) { return v.allFinite() && v.squaredNorm() > 0.0; }
+namespace detail {
+AUTOSCULPT_INLINE bool finite_nonzero(const Vec3& v) { return v.allFinite() && v.squaredNorm() > 0.0; }
 
 // A unit vector perpendicular to `v` (unit), chosen from the world axis least
 // aligned with it: deterministic, used only for degenerate input.
-Vec3 any_perpendicular(const Vec3& v) {
+AUTOSCULPT_INLINE Vec3 any_perpendicular(const Vec3& v) {
   const Vec3 a = std::abs(v.x()) <= std::abs(v.y()) && std::abs(v.x()) <= std::abs(v.z()) ? Vec3::UnitX()
                  : std::abs(v.y()) <= std::abs(v.z())                                      ? Vec3::UnitY()
                                                                                            : Vec3::UnitZ();
@@ -17,7 +17,7 @@ Vec3 any_perpendicular(const Vec3& v) {
 }
 }  // namespace
 
-Vec3 stroke_tangent(const std::vector<Vec3>& positions, int i) {
+AUTOSCULPT_INLINE Vec3 stroke_tangent(const std::vector<Vec3>& positions, int i) {
   const int n = static_cast<int>(positions.size());
   if (i < 0 || i >= n) return Vec3::Zero();
   const Vec3& p = positions[static_cast<std::size_t>(i)];
@@ -36,17 +36,17 @@ Vec3 stroke_tangent(const std::vector<Vec3>& positions, int i) {
   return fwd.squaredNorm() > 0.0 ? fwd : bwd;  // a hairpin: fwd = -bwd
 }
 
-LocalFrame make_local_frame(const Vec3& tangent, const Vec3& normal, double scale,
+AUTOSCULPT_INLINE LocalFrame make_local_frame(const Vec3& tangent, const Vec3& normal, double scale,
                             const Vec3& fallback_tangent) {
   LocalFrame f;
   f.scale = std::isfinite(scale) && scale > 0.0 ? scale : 1.0;
-  const bool has_n = finite_nonzero(normal);
+  const bool has_n = detail::finite_nonzero(normal);
   const Vec3 n = has_n ? Vec3(normal.normalized()) : Vec3::Zero();
   // The stroke's tangent is kept exact and the normal bent to it: the stroke
   // direction is the more reliable of the two (freeform strokes leave the
   // surface). A fallback direction is only a hint: the normal stays exact.
   Vec3 t = Vec3::Zero();
-  if (finite_nonzero(tangent)) {
+  if (detail::finite_nonzero(tangent)) {
     const Vec3 c = tangent.normalized();
     const Vec3 np = has_n ? Vec3(n - n.dot(c) * c) : Vec3::Zero();
     if (np.norm() > 1e-6) {
@@ -56,7 +56,7 @@ LocalFrame make_local_frame(const Vec3& tangent, const Vec3& normal, double scal
       return f;
     }
     t = c;  // no normal, or parallel to it: a fixed normal below
-  } else if (finite_nonzero(fallback_tangent)) {
+  } else if (detail::finite_nonzero(fallback_tangent)) {
     const Vec3 c = fallback_tangent.normalized();
     const Vec3 tp = has_n ? Vec3(c - c.dot(n) * n) : c;
     if (tp.norm() > 1e-6) {
@@ -72,10 +72,10 @@ LocalFrame make_local_frame(const Vec3& tangent, const Vec3& normal, double scal
   }
   if (t.squaredNorm() > 0.0) {
     f.axes.col(0) = t;
-    f.axes.col(1) = any_perpendicular(t);
+    f.axes.col(1) = detail::any_perpendicular(t);
   } else if (has_n) {
     f.axes.col(1) = n;
-    f.axes.col(0) = any_perpendicular(n);
+    f.axes.col(0) = detail::any_perpendicular(n);
   } else {
     f.axes = Mat3::Identity();
     f.axes.col(0) = Vec3::UnitX();
@@ -85,13 +85,13 @@ LocalFrame make_local_frame(const Vec3& tangent, const Vec3& normal, double scal
   return f;
 }
 
-double sample_scale(const Sample& s, double stroke_radius, double fallback) {
+AUTOSCULPT_INLINE double sample_scale(const Sample& s, double stroke_radius, double fallback) {
   if (std::isfinite(s.radius) && s.radius > 0.0) return s.radius;
   if (std::isfinite(stroke_radius) && stroke_radius > 0.0) return stroke_radius;
   return std::isfinite(fallback) && fallback > 0.0 ? fallback : 1.0;
 }
 
-Differential sample_differential(const Sample& a, const Sample& b, const LocalFrame& frame_b,
+AUTOSCULPT_INLINE Differential sample_differential(const Sample& a, const Sample& b, const LocalFrame& frame_b,
                                  bool same_stroke, const SimilarityOptions& o) {
   const Mat3 rt = frame_b.axes.transpose();
   const double inv = 1.0 / frame_b.scale;

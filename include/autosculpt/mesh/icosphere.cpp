@@ -8,7 +8,7 @@
 
 namespace autosculpt {
 
-TriangleMesh make_icosphere(int subdivisions, double radius, const Vec3& center) {
+AUTOSCULPT_INLINE TriangleMesh make_icosphere(int subdivisions, double radius, const Vec3& center) {
   if (subdivisions < 0 || subdivisions > 8)
     throw Error("", "", "make_icosphere: subdivisions must be in [0, 8], got " +
                             std::to_string(subdivisions));

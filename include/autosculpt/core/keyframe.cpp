@@ -2,7 +2,7 @@
 
 namespace autosculpt {
 
-std::vector<const Stroke*> Keyframe::strokes() const {
+AUTOSCULPT_INLINE std::vector<const Stroke*> Keyframe::strokes() const {
   std::vector<const Stroke*> out;
   out.reserve(operations.size());
   for (const Operation& op : operations)
@@ -10,7 +10,7 @@ std::vector<const Stroke*> Keyframe::strokes() const {
   return out;
 }
 
-std::vector<Stroke*> Keyframe::strokes() {
+AUTOSCULPT_INLINE std::vector<Stroke*> Keyframe::strokes() {
   std::vector<Stroke*> out;
   out.reserve(operations.size());
   for (Operation& op : operations)
@@ -18,7 +18,7 @@ std::vector<Stroke*> Keyframe::strokes() {
   return out;
 }
 
-std::vector<const Manipulation*> Keyframe::manipulations() const {
+AUTOSCULPT_INLINE std::vector<const Manipulation*> Keyframe::manipulations() const {
   std::vector<const Manipulation*> out;
   for (const Operation& op : operations)
     if (const Manipulation* m = std::get_if<Manipulation>(&op)) out.push_back(m);

@@ -2,7 +2,7 @@
 
 namespace autosculpt {
 
-std::string_view to_string(ManipulationOp op) {
+AUTOSCULPT_INLINE std::string_view to_string(ManipulationOp op) {
   switch (op) {
     case ManipulationOp::Translate: return "translate";
     case ManipulationOp::Rotate: return "rotate";
@@ -11,14 +11,14 @@ std::string_view to_string(ManipulationOp op) {
   return "translate";
 }
 
-std::optional<ManipulationOp> parse_manipulation_op(std::string_view s) {
+AUTOSCULPT_INLINE std::optional<ManipulationOp> parse_manipulation_op(std::string_view s) {
   if (s == "translate") return ManipulationOp::Translate;
   if (s == "rotate") return ManipulationOp::Rotate;
   if (s == "scale") return ManipulationOp::Scale;
   return std::nullopt;
 }
 
-Eigen::Affine3d Manipulation::transform(const Vec3& centroid) const {
+AUTOSCULPT_INLINE Eigen::Affine3d Manipulation::transform(const Vec3& centroid) const {
   const Vec3 pivot = center ? *center : centroid;
   Eigen::Affine3d m = Eigen::Affine3d::Identity();
   switch (op) {

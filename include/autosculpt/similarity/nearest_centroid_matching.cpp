@@ -6,8 +6,8 @@
 
 namespace autosculpt {
 
-namespace {
-std::optional<Vec3> finite_centroid(const Stroke& s) {
+namespace detail {
+AUTOSCULPT_INLINE std::optional<Vec3> finite_centroid(const Stroke& s) {
   Vec3 c = Vec3::Zero();
   int n = 0;
   for (const Sample& x : s.samples)
@@ -17,14 +17,14 @@ std::optional<Vec3> finite_centroid(const Stroke& s) {
 }
 }  // namespace
 
-std::vector<StrokeCorrespondence> nearest_centroid_matching(const std::vector<const Stroke*>& source,
+AUTOSCULPT_INLINE std::vector<StrokeCorrespondence> nearest_centroid_matching(const std::vector<const Stroke*>& source,
                                                             const std::vector<const Stroke*>& current) {
   std::vector<std::optional<Vec3>> sc;
   sc.reserve(source.size());
-  for (const Stroke* s : source) sc.push_back(finite_centroid(*s));
+  for (const Stroke* s : source) sc.push_back(detail::finite_centroid(*s));
   std::vector<StrokeCorrespondence> out;
   for (std::size_t c = 0; c < current.size(); ++c) {
-    const std::optional<Vec3> cc = finite_centroid(*current[c]);
+    const std::optional<Vec3> cc = detail::finite_centroid(*current[c]);
     if (!cc) continue;
     double best = std::numeric_limits<double>::infinity();
     int bi = -1;

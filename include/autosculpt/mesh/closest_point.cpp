@@ -9,7 +9,7 @@
 namespace autosculpt {
 
 // Ericson, Real-Time Collision Detection, 5.1.5: Voronoi regions of the triangle.
-Vec3 closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c, Vec3* bary) {
+AUTOSCULPT_INLINE Vec3 closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c, Vec3* bary) {
   auto out = [bary](const Vec3& x, double u, double v, double w) {
     if (bary) *bary = Vec3(u, v, w);
     return x;
@@ -87,12 +87,12 @@ struct SurfaceQuery::Impl {
   }
 };
 
-SurfaceQuery::SurfaceQuery() : impl_(std::make_unique<Impl>()) {}
-SurfaceQuery::~SurfaceQuery() = default;
-SurfaceQuery::SurfaceQuery(SurfaceQuery&&) noexcept = default;
-SurfaceQuery& SurfaceQuery::operator=(SurfaceQuery&&) noexcept = default;
+AUTOSCULPT_INLINE SurfaceQuery::SurfaceQuery() : impl_(std::make_unique<Impl>()) {}
+AUTOSCULPT_INLINE SurfaceQuery::~SurfaceQuery() = default;
+AUTOSCULPT_INLINE SurfaceQuery::SurfaceQuery(SurfaceQuery&&) noexcept = default;
+AUTOSCULPT_INLINE SurfaceQuery& SurfaceQuery::operator=(SurfaceQuery&&) noexcept = default;
 
-SurfaceQuery::SurfaceQuery(const TriangleMesh& mesh) : impl_(std::make_unique<Impl>()) {
+AUTOSCULPT_INLINE SurfaceQuery::SurfaceQuery(const TriangleMesh& mesh) : impl_(std::make_unique<Impl>()) {
   Impl& s = *impl_;
   s.mesh = mesh;
   // Keep only triangles with valid indices.
@@ -120,12 +120,12 @@ SurfaceQuery::SurfaceQuery(const TriangleMesh& mesh) : impl_(std::make_unique<Im
   s.build(0, nt, centroids);
 }
 
-bool SurfaceQuery::empty() const { return impl_->order.empty(); }
-const TriangleMesh& SurfaceQuery::mesh() const { return impl_->mesh; }
+AUTOSCULPT_INLINE bool SurfaceQuery::empty() const { return impl_->order.empty(); }
+AUTOSCULPT_INLINE const TriangleMesh& SurfaceQuery::mesh() const { return impl_->mesh; }
 
-SurfacePoint SurfaceQuery::closest(const Vec3& q) const { return closest(q, -1); }
+AUTOSCULPT_INLINE SurfacePoint SurfaceQuery::closest(const Vec3& q) const { return closest(q, -1); }
 
-SurfacePoint SurfaceQuery::closest(const Vec3& q, int hint_triangle) const {
+AUTOSCULPT_INLINE SurfacePoint SurfaceQuery::closest(const Vec3& q, int hint_triangle) const {
   const Impl& s = *impl_;
   SurfacePoint best;
   if (s.order.empty() || !q.allFinite()) return best;

@@ -7,23 +7,23 @@
 
 namespace autosculpt {
 
-std::shared_ptr<const TriangleMesh> default_base_mesh() {
+AUTOSCULPT_INLINE std::shared_ptr<const TriangleMesh> default_base_mesh() {
   // Built once; immutable and shared by every session that has no base.
   static const std::shared_ptr<const TriangleMesh> mesh =
       std::make_shared<const TriangleMesh>(make_icosphere(5));
   return mesh;
 }
 
-StrokeId operation_id(const Operation& op) {
+AUTOSCULPT_INLINE StrokeId operation_id(const Operation& op) {
   return std::visit([](const auto& o) { return o.id; }, op);
 }
 
-std::shared_ptr<const TriangleMesh> Session::base_mesh() const {
+AUTOSCULPT_INLINE std::shared_ptr<const TriangleMesh> Session::base_mesh() const {
   if (base.present() && base.mesh) return base.mesh;
   return default_base_mesh();
 }
 
-int Session::find_frame(int index) const {
+AUTOSCULPT_INLINE int Session::find_frame(int index) const {
   auto it = std::lower_bound(frames.begin(), frames.end(), index,
                              [](const Keyframe& f, int i) { return f.index < i; });
   if (it != frames.end() && it->index == index) return static_cast<int>(it - frames.begin());
@@ -33,7 +33,7 @@ int Session::find_frame(int index) const {
   return -1;
 }
 
-void Session::reindex() {
+AUTOSCULPT_INLINE void Session::reindex() {
   for (Keyframe& f : frames) {
     int stroke_pos = 0;
     for (Operation& op : f.operations) {
@@ -52,8 +52,8 @@ void Session::reindex() {
   invalidate_all();
 }
 
-namespace {
-Vec3 centroid_of(const TriangleMesh& m) {
+namespace detail {
+AUTOSCULPT_INLINE Vec3 centroid_of(const TriangleMesh& m) {
   Vec3 c = Vec3::Zero();
   if (m.positions.empty()) return c;
   for (const Vec3& p : m.positions) c += p;
@@ -61,7 +61,7 @@ Vec3 centroid_of(const TriangleMesh& m) {
 }
 }  // namespace
 
-void Session::resolve_meshes() {
+AUTOSCULPT_INLINE void Session::resolve_meshes() {
   const std::shared_ptr<const TriangleMesh> basem = base_mesh();
   for (std::size_t i = 0; i < frames.size(); ++i) {
     Keyframe& f = frames[i];
@@ -92,7 +92,7 @@ void Session::resolve_meshes() {
     }
     auto m = std::make_shared<TriangleMesh>(*f.start_mesh);
     for (const Manipulation* op : manips) {
-      const Eigen::Affine3d t = op->transform(centroid_of(*m));
+      const Eigen::Affine3d t = op->transform(detail::centroid_of(*m));
       for (Vec3& p : m->positions) p = t * p;
     }
     m->compute_vertex_normals();
@@ -100,7 +100,7 @@ void Session::resolve_meshes() {
   }
 }
 
-const FrameIndex& Session::frame_index(int pos) const {
+AUTOSCULPT_INLINE const FrameIndex& Session::frame_index(int pos) const {
   if (pos < 0 || pos >= static_cast<int>(frames.size()))
     throw Error("frame position " + std::to_string(pos) + " is not in the session");
   if (index_cache_.v.size() != frames.size()) index_cache_.v.assign(frames.size(), nullptr);
@@ -109,21 +109,21 @@ const FrameIndex& Session::frame_index(int pos) const {
   return *slot;
 }
 
-void Session::invalidate(int pos) const {
+AUTOSCULPT_INLINE void Session::invalidate(int pos) const {
   if (pos >= 0 && pos < static_cast<int>(index_cache_.v.size()))
     index_cache_.v[static_cast<std::size_t>(pos)].reset();
 }
 
-void Session::invalidate_all() const { index_cache_.v.clear(); }
+AUTOSCULPT_INLINE void Session::invalidate_all() const { index_cache_.v.clear(); }
 
-std::vector<StrokeId> Session::operation_ids() const {
+AUTOSCULPT_INLINE std::vector<StrokeId> Session::operation_ids() const {
   std::vector<StrokeId> ids;
   for (const Keyframe& f : frames)
     for (const Operation& op : f.operations) ids.push_back(operation_id(op));
   return ids;
 }
 
-StrokeId Session::next_id() const {
+AUTOSCULPT_INLINE StrokeId Session::next_id() const {
   StrokeId m = 0;
   for (StrokeId id : operation_ids()) m = std::max(m, id);
   return m + 1;
