@@ -189,8 +189,8 @@ int main(int argc, char** argv) {
         syn::FramePair pair = syn::make_frame_pair(co, fo);
         Eigen::Affine3d S = Eigen::Affine3d::Identity();
         S.linear() *= v.scale;
-        for (Stroke* s : pair.source.strokes()) syn::transform_stroke(*s, S);
-        for (Stroke* s : pair.current.strokes()) syn::transform_stroke(*s, S);
+        for (Stroke* s : pair.source.strokes()) transform_stroke(*s, S);
+        for (Stroke* s : pair.current.strokes()) transform_stroke(*s, S);
 
         // Truth for every source stroke, and which ones were brushed.
         const std::vector<const Stroke*> src = static_cast<const Keyframe&>(pair.source).strokes();
@@ -204,9 +204,9 @@ int main(int argc, char** argv) {
           Stroke moved = *s;
           // Undo the scale, move, redo the scale: the motion is defined at scale 1.
           Eigen::Affine3d Si = S.inverse();
-          syn::transform_stroke(moved, Si);
+          transform_stroke(moved, Si);
           syn::move_stroke(moved, m, fo.amount);
-          syn::transform_stroke(moved, S);
+          transform_stroke(moved, S);
           truth.push_back(positions(moved.samples));
           for (const Sample& x : s->samples) box.extend(x.p), all_src.push_back(x.p);
           for (const Sample& x : moved.samples) box.extend(x.p), all_dst.push_back(x.p);

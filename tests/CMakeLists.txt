@@ -27,6 +27,16 @@ foreach(area core mesh io predict similarity sculpt autocomplete cli)
   endif()
 endforeach()
 
+# The header-only parts with nothing but the include folder and Eigen.
+get_target_property(_eigen_dirs Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
+list(GET _eigen_dirs 0 _eigen_dir)
+add_test(NAME header_only_consumer
+  COMMAND ${CMAKE_COMMAND}
+    -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/header_only
+    -DCXX=${CMAKE_CXX_COMPILER} -DEIGEN_DIR=${_eigen_dir}
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/header_only/run.cmake)
+set_tests_properties(header_only_consumer PROPERTIES TIMEOUT 600)
+
 # The consumer project builds against an install of this tree.
 add_test(NAME install_consumer
   COMMAND ${CMAKE_COMMAND}

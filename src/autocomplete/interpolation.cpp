@@ -27,30 +27,7 @@ std::string_view to_string(InterpolationMethod m) {
 
 namespace {
 
-Sample lerp_sample(const Sample& a, const Sample& b, double u) {
-  Sample s = a;
-  s.p = (1.0 - u) * a.p + u * b.p;
-  s.radius = (1.0 - u) * a.radius + u * b.radius;
-  s.pressure = (1.0 - u) * a.pressure + u * b.pressure;
-  const Vec3 n = (1.0 - u) * a.n + u * b.n;
-  s.n = n.norm() > 0 ? Vec3(n.normalized()) : a.n;
-  return s;
-}
 
-// Positions by `map`, normals by its inverse transpose, radii by the cube root of |det|.
-Stroke mapped_stroke(const Stroke& s, const Eigen::Affine3d& map) {
-  Stroke out = s;
-  const Mat3 nmap = map.linear().inverse().transpose();
-  const double rs = std::cbrt(std::abs(map.linear().determinant()));
-  out.radius = s.radius * rs;
-  for (Sample& x : out.samples) {
-    x.p = map * x.p;
-    const Vec3 n = nmap * x.n;
-    if (n.norm() > 0) x.n = n.normalized();
-    x.radius *= rs;
-  }
-  return out;
-}
 
 bool same_start(const Keyframe& a, const Keyframe& b) {
   if (a.start.kind != b.start.kind) return false;
@@ -249,7 +226,7 @@ struct WorkflowInterpolator::Impl {
       for (const Operation& op : b.operations) {
         const Stroke* s = std::get_if<Stroke>(&op);
         if (!s) continue;
-        Stroke x = mapped_stroke(*s, carry);
+        Stroke x = transformed_stroke(*s, carry);
         // A freeform stroke carried geometry from its first sample to its
         // last: repeated, it starts where the geometry went (a limb grows on,
         // a grabbed tip keeps moving).
@@ -283,7 +260,7 @@ struct WorkflowInterpolator::Impl {
     const Eigen::Affine3d back = rigid(1.0).inverse();
     for (const Operation& op : b.operations)
       if (const Stroke* s = std::get_if<Stroke>(&op))
-        if (!b_matched.count(s->id)) push(Operation(mapped_stroke(*s, back)), std::min(t, 1.0));
+        if (!b_matched.count(s->id)) push(Operation(transformed_stroke(*s, back)), std::min(t, 1.0));
     for (const Manipulation& x : manipulations_for(rigid(t), global.pivot, length_scale)) push(x, 1.0);
     return ops;
   }

@@ -37,18 +37,8 @@ Keyframe source_as_seen_by(const Keyframe& source, const Keyframe& target) {
   if (copies || source.manipulations().empty()) return source;
   const Eigen::Affine3d back = frame_manipulation_transform(source).inverse();
   if (!back.matrix().allFinite()) return source;
-  const Mat3 nmap = back.linear().inverse().transpose();
-  const double rs = std::cbrt(std::abs(back.linear().determinant()));
   Keyframe out = source;
-  for (Stroke* st : out.strokes()) {
-    st->radius *= rs;
-    for (Sample& x : st->samples) {
-      x.p = back * x.p;
-      const Vec3 n = nmap * x.n;
-      if (n.norm() > 0) x.n = n.normalized();
-      x.radius *= rs;
-    }
-  }
+  for (Stroke* st : out.strokes()) transform_stroke(*st, back);
   if (source.current_mesh) {
     auto m = std::make_shared<TriangleMesh>(*source.current_mesh);
     for (Vec3& p : m->positions) p = back * p;

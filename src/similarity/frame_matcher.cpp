@@ -89,17 +89,6 @@ bool same_samples(const Stroke& a, const Stroke& b) {
   return true;
 }
 
-Sample lerp_sample(const Sample& a, const Sample& b, double t) {
-  Sample x = a;
-  x.p = a.p + t * (b.p - a.p);
-  const Vec3 n = a.n + t * (b.n - a.n);
-  x.n = n.squaredNorm() > 0.0 ? Vec3(n.normalized()) : a.n;
-  x.radius = a.radius + t * (b.radius - a.radius);
-  x.pressure = a.pressure + t * (b.pressure - a.pressure);
-  x.A = a.A + t * (b.A - a.A);
-  x.delta = a.delta + t * (b.delta - a.delta);
-  return x;
-}
 
 // Position in `arc` (sorted) nearest `s` (the first of equals).
 int nearest_arc(const std::vector<double>& arc, double s) {

@@ -92,16 +92,7 @@ Sample sample_at(const Stroke& st, const std::vector<double>& arc, double s) {
   const double t = len > 0 ? (s - arc[k - 1]) / len : 0.0;
   const Sample& a = st.samples[k - 1];
   const Sample& b = st.samples[k];
-  Sample x = t <= 0.0 ? a : b;
-  x.p = a.p + t * (b.p - a.p);
-  const double tc = std::clamp(t, 0.0, 1.0);  // attributes are not extrapolated
-  const Vec3 nn = a.n + tc * (b.n - a.n);
-  x.n = nn.norm() > 0 ? Vec3(nn.normalized()) : a.n;
-  x.radius = a.radius + tc * (b.radius - a.radius);
-  x.pressure = a.pressure + tc * (b.pressure - a.pressure);
-  x.A = a.A + tc * (b.A - a.A);
-  x.delta = a.delta + tc * (b.delta - a.delta);
-  return x;
+  return lerp_sample(a, b, t);
 }
 
 std::vector<double> arc_lengths(const Stroke& st) {
@@ -200,17 +191,6 @@ void move_stroke(Stroke& s, Motion m, double amount) {
   }
 }
 
-void transform_stroke(Stroke& s, const Eigen::Affine3d& t) {
-  const Mat3 nm = t.linear().inverse().transpose();
-  const double rs = std::cbrt(std::abs(t.linear().determinant()));
-  s.radius *= rs;
-  for (Sample& x : s.samples) {
-    x.p = t * x.p;
-    const Vec3 n = nm * x.n;
-    if (n.norm() > 0) x.n = n.normalized();
-    x.radius *= rs;
-  }
-}
 
 Stroke resample_stroke(const Stroke& st, double spacing) {
   if (st.samples.size() < 2 || !(spacing > 0)) return st;

@@ -32,8 +32,8 @@ Session pair_session(syn::Motion motion, double brushed, bool own_shape, double 
   syn::FramePair pair = syn::make_frame_pair(co, fo);
   Eigen::Affine3d S = Eigen::Affine3d::Identity();
   S.linear() *= scale;
-  for (Stroke* s : pair.source.strokes()) syn::transform_stroke(*s, S);
-  for (Stroke* s : pair.current.strokes()) syn::transform_stroke(*s, S);
+  for (Stroke* s : pair.source.strokes()) transform_stroke(*s, S);
+  for (Stroke* s : pair.current.strokes()) transform_stroke(*s, S);
   TriangleMesh body = syn::make_body_mesh(32, 32);
   for (Vec3& p : body.positions) p = S * p;
   body.compute_vertex_normals();

@@ -77,7 +77,7 @@ TEST_CASE("Fig. 15: a frame brushed in another order is matched stroke for strok
   for (Stroke& s : moved) {
     s.id += 100;
     synthetic::move_stroke(s, synthetic::Motion::Bend, 0.1);
-    synthetic::transform_stroke(s, rigid_and_scale(1.0));
+    transform_stroke(s, rigid_and_scale(1.0));
   }
   const std::vector<int> order = {3, 0, 5, 1, 4, 2};
   const Keyframe cur = reorder(frame_of(moved, 1), order);
@@ -148,7 +148,7 @@ TEST_CASE("Fig. 9: a match ambiguous with two strokes is resolved by the third",
   m.set_source(prev);
   Stroke a2 = a, b2 = line(12, 9, Vec3(0, 0, 0)), c2 = line(13, 9, Vec3(0, 0.6, 0));
   a2.id = 11;
-  for (Stroke* s : {&a2, &b2, &c2}) synthetic::transform_stroke(*s, rigid_and_scale(1.0));
+  for (Stroke* s : {&a2, &b2, &c2}) transform_stroke(*s, rigid_and_scale(1.0));
   m.add_stroke(a2);
   m.add_stroke(b2);
   const SampleRef s5{1, 4};

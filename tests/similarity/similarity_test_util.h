@@ -69,7 +69,7 @@ inline Keyframe transformed(const Keyframe& f, const Eigen::Affine3d& t) {
   std::vector<Stroke> out;
   for (const Stroke* s : f.strokes()) {
     out.push_back(*s);
-    synthetic::transform_stroke(out.back(), t);
+    transform_stroke(out.back(), t);
   }
   return frame_of(out, f.index);
 }

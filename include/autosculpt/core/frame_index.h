@@ -3,7 +3,6 @@
 // frame's strokes, precomputed: every sample flattened with a SampleRef, the
 // strokes by brush type, predecessor samples v(s), and KD-trees over the
 // samples of each brush type.
-#include "autosculpt/config.h"
 #include <array>
 #include <vector>
 
@@ -65,6 +64,3 @@ private:
 
 }  // namespace autosculpt
 
-#ifndef AUTOSCULPT_STATIC_LIBRARY
-#include "autosculpt/core/frame_index.cpp"
-#endif

@@ -100,15 +100,6 @@ AUTOSCULPT_INLINE void Session::resolve_meshes() {
   }
 }
 
-AUTOSCULPT_INLINE const FrameIndex& Session::frame_index(int pos) const {
-  if (pos < 0 || pos >= static_cast<int>(frames.size()))
-    throw Error("frame position " + std::to_string(pos) + " is not in the session");
-  if (index_cache_.v.size() != frames.size()) index_cache_.v.assign(frames.size(), nullptr);
-  auto& slot = index_cache_.v[static_cast<std::size_t>(pos)];
-  if (!slot) slot = std::make_shared<FrameIndex>(frames[static_cast<std::size_t>(pos)]);
-  return *slot;
-}
-
 AUTOSCULPT_INLINE void Session::invalidate(int pos) const {
   if (pos >= 0 && pos < static_cast<int>(index_cache_.v.size()))
     index_cache_.v[static_cast<std::size_t>(pos)].reset();

@@ -38,6 +38,8 @@ public:
 
   /// Query structures for frames[pos]: built on first use and cached until
   /// invalidate(pos) (or invalidate_all()) is called after an edit.
+  /// Compiled (the point index is nanoflann's): needs the library, unlike the
+  /// rest of Session.
   const FrameIndex& frame_index(int pos) const;
   void invalidate(int pos) const;
   void invalidate_all() const;

@@ -30,6 +30,20 @@ struct Stroke {
   Vec3 centroid() const;
 };
 
+/// The sample a fraction t of the way from a to b: position a.p + t (b.p - a.p)
+/// (extrapolated for t outside [0, 1]); radius, pressure, normal (renormalised,
+/// a's when the blend vanishes), A and delta blended with t clamped to [0, 1];
+/// brush, frame, stroke and index are a's.
+Sample lerp_sample(const Sample& a, const Sample& b, double t);
+
+/// Maps a stroke by an affine map: positions by `map`, normals by its inverse
+/// transpose (renormalised; kept when that vanishes), the stroke's and the
+/// samples' radii by the cube root of |det|. A singular map (no normal map)
+/// leaves the normals as they are.
+void transform_stroke(Stroke& s, const Eigen::Affine3d& map);
+/// The same, on a copy.
+Stroke transformed_stroke(const Stroke& s, const Eigen::Affine3d& map);
+
 }  // namespace autosculpt
 
 #ifndef AUTOSCULPT_STATIC_LIBRARY

@@ -79,9 +79,7 @@ Vec3 move_point(Motion m, double amount, const Vec3& p);
 /// sample of `stroke`; radii are scaled by the cube root of |det| of the map.
 void move_stroke(Stroke& stroke, Motion m, double amount);
 
-/// Applies an affine map to every sample (positions, normals by the inverse
-/// transpose, radii by the cube root of |det|), e.g. a rigid motion and scale.
-void transform_stroke(Stroke& stroke, const Eigen::Affine3d& t);
+/// (transform_stroke, core/stroke.h, maps a stroke by an affine map.)
 
 /// `stroke` resampled by arc length at `spacing` (scene units) from its first
 /// sample; attributes interpolated linearly; the last sample kept.

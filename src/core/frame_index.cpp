@@ -2,7 +2,7 @@
 
 namespace autosculpt {
 
-AUTOSCULPT_INLINE FrameIndex::FrameIndex(const Keyframe& frame) : strokes_(frame.strokes()) {
+FrameIndex::FrameIndex(const Keyframe& frame) : strokes_(frame.strokes()) {
   std::array<std::vector<Vec3>, kBrushTypeCount> pts;
   for (std::size_t s = 0; s < strokes_.size(); ++s) {
     const Stroke& st = *strokes_[s];
@@ -18,7 +18,7 @@ AUTOSCULPT_INLINE FrameIndex::FrameIndex(const Keyframe& frame) : strokes_(frame
   for (int b = 0; b < kBrushTypeCount; ++b) trees_[b].build(std::move(pts[b]));
 }
 
-AUTOSCULPT_INLINE std::vector<SampleRef> FrameIndex::predecessors(SampleRef s) const {
+std::vector<SampleRef> FrameIndex::predecessors(SampleRef s) const {
   std::vector<SampleRef> out;
   if (s.stroke < 0 || s.stroke >= static_cast<int>(strokes_.size())) return out;
   const int n = static_cast<int>(stroke(s.stroke).samples.size());
@@ -28,7 +28,7 @@ AUTOSCULPT_INLINE std::vector<SampleRef> FrameIndex::predecessors(SampleRef s) c
   return out;
 }
 
-AUTOSCULPT_INLINE std::vector<SampleRef> FrameIndex::nearest(BrushType b, const Vec3& q, int k,
+std::vector<SampleRef> FrameIndex::nearest(BrushType b, const Vec3& q, int k,
                                            std::vector<double>* distances) const {
   const int bi = static_cast<int>(b);
   std::vector<int> idx = trees_[bi].nearest(q, k, distances);
@@ -38,7 +38,7 @@ AUTOSCULPT_INLINE std::vector<SampleRef> FrameIndex::nearest(BrushType b, const 
   return out;
 }
 
-AUTOSCULPT_INLINE std::vector<SampleRef> FrameIndex::within(BrushType b, const Vec3& q, double radius,
+std::vector<SampleRef> FrameIndex::within(BrushType b, const Vec3& q, double radius,
                                           std::vector<double>* distances) const {
   const int bi = static_cast<int>(b);
   std::vector<int> idx = trees_[bi].within(q, radius, distances);
