@@ -134,3 +134,12 @@ endif()
 if(AUTOSCULPT_BUILD_FUZZERS)
   add_subdirectory(fuzz)
 endif()
+
+# ---------------------------------------------------------------- Python bindings
+# python/: the pybind11 module, on by default when pybind11 and Python 3 are
+# found (python/find_python.cmake says which interpreter and why).
+include(${PROJECT_SOURCE_DIR}/python/find_python.cmake)
+option(AUTOSCULPT_BUILD_PYTHON "Build the Python module autosculpt (pybind11)" ${AUTOSCULPT_PYTHON_FOUND})
+if(AUTOSCULPT_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()

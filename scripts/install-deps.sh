@@ -16,6 +16,8 @@ packages=(
   # viewer (optional at build time; the build skips it when absent)
   libglfw3-dev libimgui-dev libgl-dev libx11-dev libxi-dev
   xvfb xauth libgl1-mesa-dri xdotool
+  # Python bindings (optional at build time; the build skips them when absent)
+  pybind11-dev python3-dev python3-numpy python3-pytest
 )
 
 missing=()
