@@ -1,6 +1,7 @@
 // The Python module `autosculpt`: the library's core types, session and hints
-// files, the predictor and the frame matcher, with NumPy arrays where a user
-// expects them (autosculpt.pyi lists the API with its types).
+// files, the predictor and the frame matcher (the autocomplete tools are in
+// autocomplete.cpp), with NumPy arrays where a user expects them
+// (autosculpt.pyi lists the API with its types).
 //
 // Conventions of the bindings:
 //  - Objects hold their values; attributes that are lists or arrays
@@ -39,6 +40,10 @@
 namespace py = pybind11;
 using namespace autosculpt;
 using namespace autosculpt_py;
+
+namespace autosculpt_py {
+void bind_autocomplete(py::module_& m);  // autocomplete.cpp
+}
 
 namespace {
 
@@ -250,8 +255,9 @@ PYBIND11_MODULE(autosculpt, m) {
         return "<autosculpt.TriangleMesh " + std::to_string(t.vertex_count()) + " vertices, " +
                std::to_string(t.triangle_count()) + " triangles>";
       });
-  m.def("make_icosphere", &make_icosphere, py::arg("subdivisions"), py::arg("radius") = 1.0,
-        py::arg("center") = Vec3::Zero(),
+  m.def("make_icosphere", [](int subdivisions, double radius, const DoubleArray& center) {
+          return make_icosphere(subdivisions, radius, to_vec3(center, "make_icosphere center"));
+        }, py::arg("subdivisions"), py::arg("radius") = 1.0, py::arg("center") = std::array<double, 3>{0.0, 0.0, 0.0},
         "A sphere made by subdividing an icosahedron `subdivisions` times (0..8): 20 * 4^s\n"
         "triangles. make_icosphere(5) is the library's default base shape.");
   py::class_<SurfaceQuery>(m, "SurfaceQuery",
@@ -369,20 +375,27 @@ PYBIND11_MODULE(autosculpt, m) {
                            "Translate, rotate or scale a frame's whole shape, recorded as an operation like a\n"
                            "stroke. Use Manipulation.translate/rotate/scale to build one.")
       .def(py::init<>())
-      .def_static("translate", [](const Vec3& t, StrokeId id) {
-        Manipulation x; x.id = id; x.op = ManipulationOp::Translate; x.translation = t; return x;
-      }, py::arg("translation"), py::arg("id") = 0)
-      .def_static("rotate", [](const Vec3& axis, double angle, std::optional<Vec3> center, StrokeId id) {
-        Manipulation x; x.id = id; x.op = ManipulationOp::Rotate; x.axis = axis; x.angle = angle; x.center = center;
+      .def_static("translate", [](const DoubleArray& t, StrokeId id) {
+        Manipulation x;
+        x.id = id, x.op = ManipulationOp::Translate, x.translation = to_vec3(t, "Manipulation.translate translation");
+        return x;
+      }, py::arg("translation"), py::arg("id") = 0, "A translation by the (3,) vector `translation`.")
+      .def_static("rotate", [](const DoubleArray& axis, double angle, const py::object& center, StrokeId id) {
+        Manipulation x;
+        x.id = id, x.op = ManipulationOp::Rotate, x.axis = to_vec3(axis, "Manipulation.rotate axis"), x.angle = angle;
+        if (!center.is_none()) x.center = to_vec3(center.cast<DoubleArray>(), "Manipulation.rotate center");
         return x;
       }, py::arg("axis"), py::arg("angle"), py::arg("center") = py::none(), py::arg("id") = 0,
          "A rotation by `angle` radians (right-handed) about the unit `axis`, about `center`\n"
          "(None: the shape's centroid).")
-      .def_static("scale", [](const Vec3& factor, std::optional<Vec3> center, StrokeId id) {
-        Manipulation x; x.id = id; x.op = ManipulationOp::Scale; x.factor = factor; x.center = center;
-        x.uniform_factor = factor.x() == factor.y() && factor.y() == factor.z();
+      .def_static("scale", [](const DoubleArray& factor, const py::object& center, StrokeId id) {
+        Manipulation x;
+        x.id = id, x.op = ManipulationOp::Scale, x.factor = to_vec3(factor, "Manipulation.scale factor");
+        if (!center.is_none()) x.center = to_vec3(center.cast<DoubleArray>(), "Manipulation.scale center");
+        x.uniform_factor = x.factor.x() == x.factor.y() && x.factor.y() == x.factor.z();
         return x;
-      }, py::arg("factor"), py::arg("center") = py::none(), py::arg("id") = 0)
+      }, py::arg("factor"), py::arg("center") = py::none(), py::arg("id") = 0,
+         "A scale by per-axis factors (each > 0) about `center` (None: the shape's centroid).")
       .def_readwrite("id", &Manipulation::id)
       .def_readwrite("op", &Manipulation::op)
       .def_property("translation", [](const Manipulation& x) { return vec3_to_array(x.translation); },
@@ -673,4 +686,6 @@ PYBIND11_MODULE(autosculpt, m) {
       .def("result", [](FrameMatcher& f) { return f.result(); }, "The matching for the current state (a copy).");
   m.def("match_frames", [](const Keyframe& source, const Keyframe& current) { return match_frames(source, current); },
         py::arg("source"), py::arg("current"), "One-shot: the matching of current's strokes against source's.");
+
+  bind_autocomplete(m);
 }

@@ -84,6 +84,12 @@ def test_manipulations():
     assert list(t.translation) == [1.0, 2.0, 3.0]
     sc = a.Manipulation.scale([2.0, 2.0, 2.0], center=[0.0, 0.0, 1.0])
     assert list(sc.center) == [0.0, 0.0, 1.0]
+    sc.center = None
+    assert sc.center is None
+    with pytest.raises(ValueError, match=r"Manipulation.rotate axis: expected an array of shape \(3,\), got \(2,\)"):
+        a.Manipulation.rotate([0, 1], 0.5)
+    with pytest.raises(ValueError, match=r"Manipulation.translation: expected an array of shape \(3,\)"):
+        t.translation = np.zeros((3, 1))
 
 
 def test_mesh_arrays():

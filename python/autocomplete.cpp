@@ -1,0 +1,192 @@
+// The autocomplete tools of the Python module: the suggestion model, the
+// within-frame hint, the manipulation hint, edit propagation, the workflow
+// clone and the workflow interpolation. Frames are addressed by their
+// position in Session.frames, as the C++ tools do (predict() alone takes a
+// timeline index). The tools release the GIL and work on a copy of the session.
+#include <pybind11/eigen.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "arrays.h"
+#include "autosculpt/autocomplete/edit_propagation.h"
+#include "autosculpt/autocomplete/interpolation.h"
+#include "autosculpt/autocomplete/manipulation_hint.h"
+#include "autosculpt/autocomplete/suggestion.h"
+#include "autosculpt/autocomplete/within_frame_hint.h"
+#include "autosculpt/autocomplete/workflow_clone.h"
+
+namespace py = pybind11;
+using namespace autosculpt;
+using namespace autosculpt_py;
+
+namespace autosculpt_py {
+
+void bind_autocomplete(py::module_& m) {
+  py::enum_<SuggestionTool>(m, "SuggestionTool", "The autocomplete tool that made a suggestion.")
+      .value("BrushHintAcross", SuggestionTool::BrushHintAcross)
+      .value("BrushHintWithin", SuggestionTool::BrushHintWithin)
+      .value("ManipulationHint", SuggestionTool::ManipulationHint)
+      .value("Propagation", SuggestionTool::Propagation)
+      .value("Clone", SuggestionTool::Clone)
+      .value("Interpolation", SuggestionTool::Interpolation);
+  m.def("origin_of", &origin_of, py::arg("tool"), "The stroke origin recorded when a suggestion of `tool` is accepted.");
+
+  py::class_<Provenance>(m, "Provenance", "Where a suggested operation came from.")
+      .def_readonly("tool", &Provenance::tool)
+      .def_readonly("source_frame", &Provenance::source_frame, "timeline index of its sources' frame (-1: none)")
+      .def_property_readonly("source_strokes", [](const Provenance& p) { return p.source_strokes; },
+                             "ids of the strokes (or manipulations) it was derived from");
+  py::class_<SuggestedStroke>(m, "SuggestedStroke", "A suggested stroke, its provenance and confidence.")
+      .def_property_readonly("stroke", [](const SuggestedStroke& s) { return s.stroke; }, "Stroke (a copy)")
+      .def_property_readonly("provenance", [](const SuggestedStroke& s) { return s.provenance; })
+      .def_readonly("confidence", &SuggestedStroke::confidence, "in [0, 1]");
+  py::class_<SuggestedManipulation>(m, "SuggestedManipulation", "A suggested manipulation.")
+      .def_property_readonly("manipulation", [](const SuggestedManipulation& s) { return s.manipulation; })
+      .def_property_readonly("provenance", [](const SuggestedManipulation& s) { return s.provenance; })
+      .def_readonly("confidence", &SuggestedManipulation::confidence);
+  py::class_<Suggestion>(m, "Suggestion",
+                         "What a tool proposes for frame `frame` (a position in Session.frames):\n"
+                         "manipulations (applied first) and strokes.")
+      .def_readonly("tool", &Suggestion::tool)
+      .def_readonly("frame", &Suggestion::frame)
+      .def_property_readonly("strokes", [](const Suggestion& s) { return s.strokes; }, "list[SuggestedStroke]")
+      .def_property_readonly("manipulations", [](const Suggestion& s) { return s.manipulations; },
+                             "list[SuggestedManipulation]")
+      .def_readonly("score", &Suggestion::score)
+      .def("empty", &Suggestion::empty)
+      .def("__len__", [](const Suggestion& s) { return s.strokes.size() + s.manipulations.size(); })
+      .def("__repr__", [](const Suggestion& s) {
+        return "<autosculpt.Suggestion " + std::string(to_string(s.tool)) + " for frame " + std::to_string(s.frame) +
+               ": " + std::to_string(s.strokes.size()) + " strokes, " + std::to_string(s.manipulations.size()) +
+               " manipulations>";
+      });
+  m.def("suggestion_from_hints", &suggestion_from_hints, py::arg("hints"), py::arg("frame"),
+        py::arg("tool") = SuggestionTool::BrushHintAcross,
+        "The predictor's hints as a suggestion for frame position `frame`.");
+
+  // ---------------------------------------------------------------- within-frame hint
+  m.def("hint_within_frame", [](const Session& session, int frame, int count, int min_elements, bool place_on_surface) {
+          WithinFrameHintOptions o;
+          o.count = count, o.min_elements = min_elements, o.place_on_surface = place_on_surface;
+          const Session work = session;
+          py::gil_scoped_release release;
+          return hint_within_frame(work, frame, o);
+        }, py::arg("session"), py::arg("frame"), py::arg("count") = 1, py::arg("min_elements") = 3,
+        py::arg("place_on_surface") = true,
+        "The next `count` elements of a pattern repeated within frame position `frame` (a row\n"
+        "of bumps, ribs): the spatial-repetition hint of the 2018 paper. Empty without repetition.");
+
+  // ---------------------------------------------------------------- manipulation hint
+  py::class_<ManipulationHintResult>(m, "ManipulationHint", "The extrapolated manipulations for a new frame.")
+      .def_property_readonly("suggestion", [](const ManipulationHintResult& r) { return r.suggestion; })
+      .def_property_readonly("initial_shape", [](const ManipulationHintResult& r) { return r.initial_shape; },
+                             "the frame's start shape with the suggestion applied")
+      .def_property_readonly("start_to_suggested", [](const ManipulationHintResult& r) {
+        return Eigen::Matrix4d(r.start_to_suggested.matrix());
+      }, "(4, 4) the suggested map of the frame's start shape")
+      .def_readonly("frames_used", &ManipulationHintResult::frames_used, "earlier frames used (0, 2 or 3)");
+  m.def("manipulation_hint", [](const Session& session, int pos, bool use_acceleration) {
+          ManipulationHintOptions o;
+          o.use_acceleration = use_acceleration;
+          const Session work = session;
+          py::gil_scoped_release release;
+          return manipulation_hint(work, pos, o);
+        }, py::arg("session"), py::arg("frame"), py::arg("use_acceleration") = true,
+        "Manipulations for frame position `frame` extrapolated from the earlier frames' poses\n"
+        "(constant velocity, or acceleration when three earlier frames allow).");
+
+  // ---------------------------------------------------------------- propagation
+  auto propagation_options = [](const std::vector<StrokeId>& strokes, const std::string& deformation) {
+    PropagationOptions o;
+    o.strokes = strokes;
+    if (deformation == "local-similarity") {
+      o.deformation = PropagationOptions::Deformation::LocalSimilarity;
+    } else if (deformation == "predictor") {
+      o.deformation = PropagationOptions::Deformation::Predictor;
+    } else {
+      throw py::value_error("unknown deformation '" + deformation + "'; expected local-similarity or predictor");
+    }
+    return o;
+  };
+  m.def("propagate_to_frame", [propagation_options](const Session& session, int from, int to,
+                                                    const std::vector<StrokeId>& strokes, const std::string& deformation) {
+          const PropagationOptions o = propagation_options(strokes, deformation);
+          const Session work = session;
+          py::gil_scoped_release release;
+          return propagate_to_frame(work, from, to, o);
+        }, py::arg("session"), py::arg("source"), py::arg("target"), py::arg("strokes") = std::vector<StrokeId>{},
+        py::arg("deformation") = "local-similarity",
+        "Propagates strokes of frame position `source` to `target` (strokes: their ids; empty:\n"
+        "the source strokes the target has no match for). deformation: local-similarity or predictor.");
+  m.def("propagate_within_frame", [propagation_options](const Session& session, int frame,
+                                                        const std::vector<StrokeId>& strokes) {
+          const PropagationOptions o = propagation_options(strokes, "local-similarity");
+          const Session work = session;
+          py::gil_scoped_release release;
+          return propagate_within_frame(work, frame, o);
+        }, py::arg("session"), py::arg("frame"), py::arg("strokes") = std::vector<StrokeId>{},
+        "Propagates details of frame position `frame` (strokes: their ids; empty: the trailing\n"
+        "run of the last brush) to the similar regions of the same frame.");
+
+  // ---------------------------------------------------------------- clone
+  py::class_<CloneGesture>(m, "CloneGesture", "A polyline brushed on the surface of frame position `frame`.")
+      .def(py::init([](int frame, const DoubleArray& points, const py::object& normals, double radius) {
+             CloneGesture g;
+             g.frame = frame;
+             g.points = to_vec3s(points, -1, "CloneGesture.points");
+             if (!normals.is_none())
+               g.normals = to_vec3s(normals.cast<DoubleArray>(), static_cast<py::ssize_t>(g.points.size()),
+                                    "CloneGesture.normals");
+             g.radius = radius;
+             return g;
+           }),
+           py::arg("frame"), py::arg("points"), py::arg("normals") = py::none(), py::arg("radius") = 0.0,
+           "points: (n >= 2, 3); normals: None (the surface's) or (n, 3); radius <= 0: automatic.")
+      .def_readwrite("frame", &CloneGesture::frame)
+      .def_readwrite("radius", &CloneGesture::radius)
+      .def_property_readonly("points", [](const CloneGesture& g) {
+        return vec3_array(g.points.size(), [&](std::size_t i) { return g.points[i]; });
+      });
+  m.def("clone_workflow", [](const Session& session, const CloneGesture& source, const CloneGesture& target,
+                             bool follow_gesture, bool scale_with_length) {
+          CloneOptions o;
+          o.orientation = follow_gesture ? CloneOrientation::FollowGesture : CloneOrientation::Keep;
+          o.size = scale_with_length ? CloneSize::ScaleWithLength : CloneSize::Keep;
+          const Session work = session;
+          py::gil_scoped_release release;
+          return clone_workflow(work, source, target, o);
+        }, py::arg("session"), py::arg("source"), py::arg("target"), py::arg("follow_gesture") = true,
+        py::arg("scale_with_length") = false,
+        "The clone of the strokes under the source gesture onto the target gesture (the paper's\n"
+        "workflow clone): offsets turn with the target gesture (follow_gesture) and scale with\n"
+        "the gestures' length ratio (scale_with_length).");
+
+  // ---------------------------------------------------------------- interpolation
+  py::enum_<InterpolationMethod>(m, "InterpolationMethod", "Auto chooses from how the second keyframe was made.")
+      .value("Auto", InterpolationMethod::Auto)
+      .value("Workflow", InterpolationMethod::Workflow)
+      .value("Deformation", InterpolationMethod::Deformation);
+  py::class_<InBetween>(m, "InBetween", "One in-between (or extrapolated, t > 1) shape.")
+      .def_readonly("t", &InBetween::t)
+      .def_property_readonly("mesh", [](const InBetween& b) { return b.mesh; }, "TriangleMesh (a copy)")
+      .def_property_readonly("operations", [](const InBetween& b) { return b.operations; },
+                             "what was replayed on the start shape, origin Interpolation");
+  m.def("interpolate", [](const Session& session, int a, int b, int count, InterpolationMethod method) {
+          InterpolationOptions o;
+          o.method = method;
+          const Session work = session;
+          py::gil_scoped_release release;
+          return interpolate(work, a, b, count, o);
+        }, py::arg("session"), py::arg("a"), py::arg("b"), py::arg("count"),
+        py::arg("method") = InterpolationMethod::Auto,
+        "`count` in-betweens of frame positions a < b at t = k / (count + 1), made by replaying\n"
+        "partial operations with the sculpting engine (they follow topology changes).");
+  m.def("blend_vertices", &blend_vertices, py::arg("a"), py::arg("b"), py::arg("t"),
+        "Linear vertex blending (1 - t) a + t b of two meshes of one topology (the baseline).");
+}
+
+}  // namespace autosculpt_py
