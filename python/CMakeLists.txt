@@ -7,7 +7,7 @@ if(NOT TARGET pybind11::module)
   find_package(pybind11 2.6 CONFIG REQUIRED)
 endif()
 
-pybind11_add_module(autosculpt_python module.cpp autocomplete.cpp)
+pybind11_add_module(autosculpt_python module.cpp autocomplete.cpp document.cpp)
 set_target_properties(autosculpt_python PROPERTIES
   OUTPUT_NAME autosculpt
   LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python)

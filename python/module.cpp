@@ -1,6 +1,6 @@
 // The Python module `autosculpt`: the library's core types, session and hints
 // files, the predictor and the frame matcher (the autocomplete tools are in
-// autocomplete.cpp), with NumPy arrays where a user expects them
+// autocomplete.cpp, SculptDocument in document.cpp), with NumPy arrays where a user expects them
 // (autosculpt.pyi lists the API with its types).
 //
 // Conventions of the bindings:
@@ -43,6 +43,7 @@ using namespace autosculpt_py;
 
 namespace autosculpt_py {
 void bind_autocomplete(py::module_& m);  // autocomplete.cpp
+void bind_document(py::module_& m);      // document.cpp
 }
 
 namespace {
@@ -688,4 +689,5 @@ PYBIND11_MODULE(autosculpt, m) {
         py::arg("source"), py::arg("current"), "One-shot: the matching of current's strokes against source's.");
 
   bind_autocomplete(m);
+  bind_document(m);
 }
