@@ -7,6 +7,8 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -24,6 +26,27 @@ using namespace autosculpt;
 using namespace autosculpt_py;
 
 namespace autosculpt_py {
+
+namespace {
+/// A stateful tool whose long calls run without the GIL: the mutex keeps two
+/// Python threads out of one tool at once.
+template <class Tool>
+struct Locked {
+  Tool tool;
+  std::mutex mutex;
+  template <class... A>
+  explicit Locked(A&&... a) : tool(std::forward<A>(a)...) {}
+};
+
+/// Runs f(tool) on a copy of `session` without the GIL, one thread at a time.
+template <class Tool, class F>
+auto run_locked(Locked<Tool>& t, const Session& session, F f) {
+  const Session work = session;
+  py::gil_scoped_release release;
+  std::lock_guard<std::mutex> lock(t.mutex);
+  return f(t.tool, work);
+}
+}  // namespace
 
 void bind_autocomplete(py::module_& m) {
   py::enum_<SuggestionTool>(m, "SuggestionTool", "The autocomplete tool that made a suggestion.")
@@ -79,6 +102,25 @@ void bind_autocomplete(py::module_& m) {
         py::arg("place_on_surface") = true,
         "The next `count` elements of a pattern repeated within frame position `frame` (a row\n"
         "of bumps, ribs): the spatial-repetition hint of the 2018 paper. Empty without repetition.");
+
+  py::class_<Locked<WithinFrameHint>>(m, "WithinFrameHint",
+                                      "The within-frame hint as an editor runs it: update() after each stroke,\n"
+                                      "the frames' surface queries kept between updates.")
+      .def(py::init([](int count, int min_elements, bool place_on_surface) {
+             WithinFrameHintOptions o;
+             o.count = count, o.min_elements = min_elements, o.place_on_surface = place_on_surface;
+             return std::make_unique<Locked<WithinFrameHint>>(o);
+           }),
+           py::arg("count") = 1, py::arg("min_elements") = 3, py::arg("place_on_surface") = true)
+      .def("update", [](Locked<WithinFrameHint>& t, const Session& session, int frame) {
+        return run_locked(t, session, [frame](WithinFrameHint& h, const Session& s) { return h.update(s, frame); });
+      }, py::arg("session"), py::arg("frame"), "The hint for frame position `frame` in its current state.")
+      .def("alternatives", [](Locked<WithinFrameHint>& t, const Session& session, int frame, int n) {
+        return run_locked(t, session, [frame, n](WithinFrameHint& h, const Session& s) {
+          return h.alternatives(s, frame, n).alternatives;
+        });
+      }, py::arg("session"), py::arg("frame"), py::arg("n"),
+      "Up to n alternative hints, best first (the k-th follows the k-th best matching context).");
 
   // ---------------------------------------------------------------- manipulation hint
   py::class_<ManipulationHintResult>(m, "ManipulationHint", "The extrapolated manipulations for a new frame.")
@@ -165,6 +207,42 @@ void bind_autocomplete(py::module_& m) {
         "workflow clone): offsets turn with the target gesture (follow_gesture) and scale with\n"
         "the gestures' length ratio (scale_with_length).");
 
+  py::class_<Locked<CloneTool>>(m, "CloneTool",
+                                "The workflow clone as the paper's interface drives it: set_source() once (the\n"
+                                "marked strokes and their parameterisation cached), then set_target() for each\n"
+                                "target gesture, which replaces the preview.")
+      .def(py::init([](bool follow_gesture, bool scale_with_length) {
+             CloneOptions o;
+             o.orientation = follow_gesture ? CloneOrientation::FollowGesture : CloneOrientation::Keep;
+             o.size = scale_with_length ? CloneSize::ScaleWithLength : CloneSize::Keep;
+             return std::make_unique<Locked<CloneTool>>(o);
+           }),
+           py::arg("follow_gesture") = true, py::arg("scale_with_length") = false)
+      .def("set_source", [](Locked<CloneTool>& t, const Session& session, const CloneGesture& g,
+                            const std::optional<std::vector<StrokeId>>& strokes) {
+        run_locked(t, session, [&](CloneTool& c, const Session& s) {
+          if (strokes) c.set_source(s, g, *strokes);
+          else c.set_source(s, g);
+          return 0;
+        });
+      }, py::arg("session"), py::arg("gesture"), py::arg("strokes") = py::none(),
+      "Marks the strokes under the gesture (or exactly the ids in `strokes`) and drops the preview.")
+      .def_property_readonly("marked", [](Locked<CloneTool>& t) {
+        std::lock_guard<std::mutex> lock(t.mutex);
+        return t.tool.marked();
+      }, "Ids of the marked source strokes, in operation order.")
+      .def("set_target", [](Locked<CloneTool>& t, const Session& session, const CloneGesture& g) {
+        return run_locked(t, session, [&](CloneTool& c, const Session& s) { return c.set_target(s, g); });
+      }, py::arg("session"), py::arg("gesture"), "Clones the marked strokes onto the gesture: the new preview.")
+      .def_property_readonly("preview", [](Locked<CloneTool>& t) {
+        std::lock_guard<std::mutex> lock(t.mutex);
+        return t.tool.preview();
+      })
+      .def("clear_target", [](Locked<CloneTool>& t) {
+        std::lock_guard<std::mutex> lock(t.mutex);
+        t.tool.clear_target();
+      });
+
   // ---------------------------------------------------------------- interpolation
   py::enum_<InterpolationMethod>(m, "InterpolationMethod", "Auto chooses from how the second keyframe was made.")
       .value("Auto", InterpolationMethod::Auto)
@@ -185,6 +263,28 @@ void bind_autocomplete(py::module_& m) {
         py::arg("method") = InterpolationMethod::Auto,
         "`count` in-betweens of frame positions a < b at t = k / (count + 1), made by replaying\n"
         "partial operations with the sculpting engine (they follow topology changes).");
+  py::class_<Locked<WorkflowInterpolator>>(m, "WorkflowInterpolator",
+                                           "Interpolates frame positions a < b: the predictor (Deformation workflow)\n"
+                                           "runs once at construction, each at(t) replays.")
+      .def(py::init([](const Session& session, int a, int b, InterpolationMethod method) {
+             InterpolationOptions o;
+             o.method = method;
+             const Session work = session;
+             py::gil_scoped_release release;
+             return std::make_unique<Locked<WorkflowInterpolator>>(work, a, b, o);
+           }),
+           py::arg("session"), py::arg("a"), py::arg("b"), py::arg("method") = InterpolationMethod::Auto)
+      .def_property_readonly("method", [](Locked<WorkflowInterpolator>& t) { return t.tool.method(); },
+                             "The workflow Auto chose (Workflow or Deformation).")
+      .def("at", [](Locked<WorkflowInterpolator>& t, double time) {
+        py::gil_scoped_release release;
+        std::lock_guard<std::mutex> lock(t.mutex);
+        return t.tool.at(time);
+      }, py::arg("t"), "The shape at t >= 0 (t > 1 extrapolates).")
+      .def("operations", [](Locked<WorkflowInterpolator>& t, double time) {
+        std::lock_guard<std::mutex> lock(t.mutex);
+        return t.tool.operations(time);
+      }, py::arg("t"), "The operations replayed for t.");
   m.def("blend_vertices", &blend_vertices, py::arg("a"), py::arg("b"), py::arg("t"),
         "Linear vertex blending (1 - t) a + t b of two meshes of one topology (the baseline).");
 }

@@ -112,3 +112,45 @@ def test_propagation_across_frames(tadpole_path):
         a.propagate_to_frame(s, 0, 1, deformation="magic")
     with pytest.raises(a.Error):
         a.propagate_to_frame(s, 0, 0)
+
+
+def test_clone_tool_keeps_the_source_between_targets():
+    s = session(ribs())
+    tool = a.CloneTool()
+    tool.set_source(s, meridian(0, 0.0))
+    assert tool.marked == [1, 2, 3] and tool.preview.empty()
+    first = tool.set_target(s, meridian(0, 2.0))
+    second = tool.set_target(s, meridian(0, -2.0))  # replaces the preview
+    assert len(first.strokes) == len(second.strokes) == 3
+    assert tool.preview.strokes[0].stroke.centroid()[1] < 0
+    once = a.clone_workflow(s, meridian(0, 0.0), meridian(0, -2.0))
+    assert [np.array_equal(x.stroke.positions, y.stroke.positions) for x, y in zip(once.strokes, second.strokes)] == [True] * 3
+    tool.set_source(s, meridian(0, 0.0), strokes=[2])
+    assert tool.marked == [2]
+    tool.clear_target()
+    assert tool.preview.empty()
+
+
+def test_within_frame_hint_tool_and_alternatives():
+    bumps = [stroke(i + 1, a.BrushType.Clay, 0.06, on_sphere([0.2, 0.2], [0.3 * i - 0.03, 0.3 * i + 0.03]))
+             for i in range(4)]
+    s = session(a.Keyframe(0, bumps))
+    tool = a.WithinFrameHint()
+    h = tool.update(s, 0)
+    once = a.hint_within_frame(s, 0)
+    assert np.array_equal(h.strokes[0].stroke.positions, once.strokes[0].stroke.positions)
+    alts = tool.alternatives(s, 0, 3)
+    assert 1 <= len(alts) <= 3 and all(x.tool == a.SuggestionTool.BrushHintWithin for x in alts)
+
+
+def test_workflow_interpolator():
+    f8 = a.Keyframe(8, [a.Manipulation.rotate([0, 0, 1], 0.6, id=10),
+                        stroke(11, a.BrushType.Drag, 0.2, [[0, 0, 1], [0, 0, 1.25], [0, 0, 1.5]])], copy_of=0)
+    s = session(ribs(), f8)
+    w = a.WorkflowInterpolator(s, 0, 1)
+    assert w.method == a.InterpolationMethod.Workflow
+    assert w.at(0.5).mesh == a.interpolate(s, 0, 1, 1)[0].mesh
+    assert w.at(1.0).mesh == s.frames[1].current_mesh  # t = 1 replays B's operations on A: B
+    assert len(w.operations(0.5)) == 2
+    with pytest.raises(a.Error):
+        w.at(-1.0)
