@@ -442,7 +442,9 @@ PYBIND11_MODULE(autosculpt, m) {
            py::arg("index") = 0, py::arg("operations") = std::vector<Operation>{}, py::arg("mesh") = py::none(),
            py::arg("copy_of") = py::none(),
            "index: timeline position; mesh: its shape (start and current), for a host that gives\n"
-           "its own meshes; copy_of: the timeline index of an earlier frame it starts as a copy of.")
+           "its own meshes to BrushPredictor or FrameMatcher (not written by write_session: session\n"
+           "files reference meshes, which the bindings do not build yet); copy_of: the timeline index\n"
+           "of an earlier frame it starts as a copy of.")
       .def_readwrite("index", &Keyframe::index)
       .def_property("operations", [](const Keyframe& k) { return k.operations; },
                     [](Keyframe& k, std::vector<Operation> v) { k.operations = std::move(v); },
