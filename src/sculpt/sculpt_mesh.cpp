@@ -774,21 +774,31 @@ std::optional<RayHit> SculptMesh::pick(const Vec3& origin, const Vec3& direction
   return best;
 }
 
-void SculptMesh::vertices_within(const Vec3& center, double radius, std::vector<int>& out) const {
-  if (nodes_.empty() || !(radius >= 0.0) || !center.allFinite()) return;
-  const double r2 = radius * radius;
-  const uint32_t stamp = new_vertex_stamp();
+// Calls leaf(tris) for every octree leaf whose box comes within sqrt(r2) of
+// `center`, depth first, children in order (the one walk both range queries use).
+namespace {
+template <class Nodes, class Leaf>
+void for_each_leaf_near(const Nodes& nodes, const Vec3& center, double r2, Leaf&& leaf) {
   std::vector<int32_t> stack{0};
   while (!stack.empty()) {
-    const int n = stack.back();
+    const auto& nd = nodes[static_cast<std::size_t>(stack.back())];
     stack.pop_back();
-    const Node& nd = nodes_[z(n)];
     if (box_distance_sq(nd.box, center) > r2) continue;
     if (nd.child >= 0) {
       for (int i = 7; i >= 0; --i) stack.push_back(nd.child + i);
       continue;
     }
-    for (int t : nd.tris) {
+    leaf(nd.tris);
+  }
+}
+}  // namespace
+
+void SculptMesh::vertices_within(const Vec3& center, double radius, std::vector<int>& out) const {
+  if (nodes_.empty() || !(radius >= 0.0) || !center.allFinite()) return;
+  const double r2 = radius * radius;
+  const uint32_t stamp = new_vertex_stamp();
+  for_each_leaf_near(nodes_, center, r2, [&](const std::vector<int32_t>& tris) {
+    for (int t : tris) {
       const std::size_t c = 3 * z(t);
       for (std::size_t k = 0; k < 3; ++k) {
         const int v = cv_[c + k];
@@ -797,30 +807,21 @@ void SculptMesh::vertices_within(const Vec3& center, double radius, std::vector<
         if ((pos_[z(v)] - center).squaredNorm() <= r2) out.push_back(v);
       }
     }
-  }
+  });
 }
 
 void SculptMesh::triangles_within(const Vec3& center, double radius, std::vector<int>& out) const {
   if (nodes_.empty() || !(radius >= 0.0) || !center.allFinite()) return;
   const double r2 = radius * radius;
-  std::vector<int32_t> stack{0};
-  while (!stack.empty()) {
-    const int n = stack.back();
-    stack.pop_back();
-    const Node& nd = nodes_[z(n)];
-    if (box_distance_sq(nd.box, center) > r2) continue;
-    if (nd.child >= 0) {
-      for (int i = 7; i >= 0; --i) stack.push_back(nd.child + i);
-      continue;
-    }
-    for (int t : nd.tris) {
+  for_each_leaf_near(nodes_, center, r2, [&](const std::vector<int32_t>& tris) {
+    for (int t : tris) {
       const std::size_t c = 3 * z(t);
       if ((pos_[z(cv_[c])] - center).squaredNorm() <= r2 ||
           (pos_[z(cv_[c + 1])] - center).squaredNorm() <= r2 ||
           (pos_[z(cv_[c + 2])] - center).squaredNorm() <= r2)
         out.push_back(t);
     }
-  }
+  });
 }
 
 // ====================================================================== topology
