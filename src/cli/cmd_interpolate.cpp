@@ -146,18 +146,9 @@ int run(const std::vector<std::string>& argv_in) {
   cli::write_sequence_glb(shapes, fps, sub, out, obj_dir);
   std::printf("wrote %s (%zu shapes)\n", out.c_str(), shapes.size());
 
-  if (!session_out.empty()) {
-    StartShape start = fa.start;
-    if (w.method() == InterpolationMethod::Workflow) {
-      start.kind = StartShape::Kind::Copy;
-      start.copy_of = ia;
-    }
-    std::vector<std::vector<Operation>> ops;
-    for (const InBetween& r : results) ops.push_back(r.operations);
-    const Session o = cli::with_generated_frames(s, new_index, ops, start);
-    write_session(o, session_out);
-    std::printf("wrote %s (%zu frames)\n", session_out.c_str(), o.frames.size());
-  }
+  if (!session_out.empty())
+    cli::write_generated_session(s, new_index, results, fa.start, w.method() == InterpolationMethod::Workflow, ia,
+                                 session_out);
   return 0;
 }
 

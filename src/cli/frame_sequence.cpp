@@ -1,10 +1,12 @@
 #include "cli/frame_sequence.h"
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <limits>
 #include <variant>
 
+#include "autosculpt/io/session_io.h"
 #include "autosculpt/sculpt/animation_export.h"
 #include "cli/args.h"
 
@@ -92,6 +94,21 @@ autosculpt::Session with_generated_frames(const autosculpt::Session& session, co
   }
   o.reindex();
   return o;
+}
+
+void write_generated_session(const autosculpt::Session& session, const std::vector<int>& indices,
+                             const std::vector<autosculpt::InBetween>& results, autosculpt::StartShape start,
+                             bool workflow, int workflow_copy_of, const std::string& path) {
+  using namespace autosculpt;
+  if (workflow) {
+    start.kind = StartShape::Kind::Copy;
+    start.copy_of = workflow_copy_of;
+  }
+  std::vector<std::vector<Operation>> ops;
+  for (const InBetween& r : results) ops.push_back(r.operations);
+  const Session o = with_generated_frames(session, indices, ops, start);
+  write_session(o, path);
+  std::printf("wrote %s (%zu frames)\n", path.c_str(), o.frames.size());
 }
 
 }  // namespace cli

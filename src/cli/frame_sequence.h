@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "autosculpt/autocomplete/interpolation.h"
 #include "autosculpt/core/session.h"
 
 namespace cli {
@@ -27,6 +28,14 @@ void require_output_folder(const std::string& path, const std::string& what);
 autosculpt::Session with_generated_frames(const autosculpt::Session& session, const std::vector<int>& indices,
                                           const std::vector<std::vector<autosculpt::Operation>>& operations,
                                           const autosculpt::StartShape& start);
+
+/// Writes `session` with the generated frames of an interpolation or an
+/// extrapolation (`results`, one new keyframe per entry of `indices`) to
+/// `path` and says so. The new frames start as `start`, or, for the workflow
+/// method, as copies of the keyframe `workflow_copy_of`.
+void write_generated_session(const autosculpt::Session& session, const std::vector<int>& indices,
+                             const std::vector<autosculpt::InBetween>& results, autosculpt::StartShape start,
+                             bool workflow, int workflow_copy_of, const std::string& path);
 
 /// A shape of the sequence at a timeline time (in timeline frames).
 struct TimedShape {
