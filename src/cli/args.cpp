@@ -1,5 +1,7 @@
 #include "cli/args.h"
 
+#include "autosculpt/io/atomic_file.h"
+
 #include <cerrno>
 #include <climits>
 #include <cmath>
@@ -110,6 +112,22 @@ double parse_double(const std::string& s, const std::string& what) {
   if (s.empty() || end != s.c_str() + s.size() || errno == ERANGE || !std::isfinite(v))
     throw UsageError(what + ": '" + s + "' is not a finite number");
   return v;
+}
+
+double parse_fps(const std::string& s, double fallback) {
+  if (s.empty()) return fallback;
+  const double fps = parse_double(s, "--fps");
+  if (!(fps > 0)) throw UsageError("--fps: must be > 0");
+  return fps;
+}
+
+void write_output(const std::string& text, const std::string& path) {
+  if (path.empty()) {
+    std::fwrite(text.data(), 1, text.size(), stdout);
+    std::fflush(stdout);
+  } else {
+    autosculpt::write_file_atomically(path, text);
+  }
 }
 
 }  // namespace cli

@@ -45,5 +45,11 @@ private:
 int parse_int(const std::string& s, const std::string& what);
 /// Parses a finite double; throws UsageError naming `what`.
 double parse_double(const std::string& s, const std::string& what);
+/// The value of --fps: `fallback` when `s` is empty, else a finite number > 0.
+double parse_fps(const std::string& s, double fallback = 24.0);
+
+/// Writes `text` to standard output when `path` is empty, else atomically to
+/// `path` (never a partial file).
+void write_output(const std::string& text, const std::string& path);
 
 }  // namespace cli

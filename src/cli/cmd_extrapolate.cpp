@@ -74,11 +74,7 @@ int run(const std::vector<std::string>& argv_in) {
   }
   cli::require_output_folder(out, "-o");
   cli::require_output_folder(session_out, "--session");
-  double fps = 24.0;
-  if (!fps_s.empty()) {
-    fps = cli::parse_double(fps_s, "--fps");
-    if (!(fps > 0)) throw cli::UsageError("--fps: must be > 0");
-  }
+  const double fps = cli::parse_fps(fps_s);
 
   const std::string path = a.positional(0);
   Session s = cli::load_session(path);

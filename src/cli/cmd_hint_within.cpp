@@ -6,7 +6,6 @@
 
 #include "autosculpt/autocomplete/within_frame_hint.h"
 #include "autosculpt/core/error.h"
-#include "autosculpt/io/atomic_file.h"
 #include "autosculpt/io/hints_io.h"
 #include "cli/args.h"
 #include "cli/commands.h"
@@ -71,12 +70,7 @@ int run(const std::vector<std::string>& argv) {
     h.hints.push_back(std::move(hint));
   }
   const std::string text = serialize_hints(h);
-  if (output.empty()) {
-    std::fwrite(text.data(), 1, text.size(), stdout);
-    std::fflush(stdout);
-  } else {
-    write_file_atomically(output, text);
-  }
+  cli::write_output(text, output);
   return 0;
 }
 

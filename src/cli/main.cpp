@@ -19,7 +19,6 @@
 #include <vector>
 
 #include "autosculpt/core/error.h"
-#include "autosculpt/io/atomic_file.h"
 #include "autosculpt/io/hints_io.h"
 #include "autosculpt/io/session_io.h"
 #include "autosculpt/predict/predictor.h"
@@ -199,12 +198,7 @@ int cmd_predict(const std::vector<std::string>& argv) {
   });
   const Hints h = predict(s, frame, opt);
   const std::string text = serialize_hints(h);
-  if (output.empty()) {
-    std::fwrite(text.data(), 1, text.size(), stdout);
-    std::fflush(stdout);
-  } else {
-    write_file_atomically(output, text);
-  }
+  cli::write_output(text, output);
   return 0;
 }
 
@@ -228,10 +222,7 @@ int cmd_replay(const std::vector<std::string>& argv) {
   a.expect_positionals(1, "SESSION");
   a.finish();
   AnimationExportOptions o;
-  if (!fps.empty()) {
-    o.frame_rate = cli::parse_double(fps, "--fps");
-    if (!(o.frame_rate > 0)) throw cli::UsageError("--fps: must be > 0");
-  }
+  o.frame_rate = cli::parse_fps(fps, o.frame_rate);
   const auto t0 = std::chrono::steady_clock::now();
   cli::LoadInfo info;
   const Session s = cli::load_session(a.positional(0), &info);
