@@ -14,11 +14,7 @@ namespace autosculpt {
 
 namespace {
 
-using io_detail::JsonKind;
-using io_detail::JsonNode;
-using io_detail::JsonPath;
-using io_detail::JsonReader;
-using io_detail::JsonTree;
+using namespace io_detail;  // JsonTree, JsonNode, JsonPath, JsonReader, JsonKind
 
 constexpr std::int64_t kMin = std::numeric_limits<std::int64_t>::min();
 constexpr std::int64_t kMax = std::numeric_limits<std::int64_t>::max();

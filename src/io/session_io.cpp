@@ -22,11 +22,7 @@ namespace autosculpt {
 
 namespace {
 
-using io_detail::JsonKind;
-using io_detail::JsonNode;
-using io_detail::JsonPath;
-using io_detail::JsonReader;
-using io_detail::JsonTree;
+using namespace io_detail;  // JsonTree, JsonNode, JsonPath, JsonReader, JsonKind
 
 constexpr std::string_view kSessionFormat = "autosculpt.session";
 constexpr std::int64_t kSessionVersion = 1;

@@ -3,6 +3,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "autosculpt/mesh/triangle_mesh.h"
@@ -58,5 +59,9 @@ std::string lowercase_extension(const std::string& path);
 
 /// The folder part of `path` ("." when it has none).
 std::string parent_folder(const std::string& path);
+
+/// A token of a malformed file for an error message: quoted, at most 40
+/// characters (then "..."), non-printable bytes as '?'.
+std::string quote(std::string_view s);
 
 }  // namespace autosculpt::mesh_detail

@@ -15,6 +15,7 @@ namespace autosculpt {
 namespace {
 
 using mesh_detail::kMaxElements;
+using mesh_detail::quote;
 
 bool is_space(char c) { return c == ' ' || c == '\t' || c == '\v' || c == '\f'; }
 
@@ -31,17 +32,6 @@ void tokenize(std::string_view line, std::vector<std::string_view>& out) {
     while (i < line.size() && !is_space(line[i])) ++i;
     if (i > start) out.push_back(line.substr(start, i - start));
   }
-}
-
-std::string quote(std::string_view s) {
-  constexpr std::size_t kMax = 40;
-  std::string q = "'";
-  for (std::size_t i = 0; i < s.size() && i < kMax; ++i) {
-    const auto c = static_cast<unsigned char>(s[i]);
-    q += (c >= 0x20 && c < 0x7f) ? static_cast<char>(c) : '?';
-  }
-  if (s.size() > kMax) q += "...";
-  return q + "'";
 }
 
 class ObjParser {

@@ -18,6 +18,7 @@ namespace autosculpt {
 namespace {
 
 using mesh_detail::kMaxElements;
+using mesh_detail::quote;
 
 enum class Scalar { Int8, UInt8, Int16, UInt16, Int32, UInt32, Float32, Float64 };
 enum class Format { Ascii, BinaryLittleEndian, BinaryBigEndian };
@@ -79,17 +80,6 @@ struct Element {
     return s;
   }
 };
-
-std::string quote(std::string_view s) {
-  constexpr std::size_t kMax = 40;
-  std::string q = "'";
-  for (std::size_t i = 0; i < s.size() && i < kMax; ++i) {
-    const auto c = static_cast<unsigned char>(s[i]);
-    q += (c >= 0x20 && c < 0x7f) ? static_cast<char>(c) : '?';
-  }
-  if (s.size() > kMax) q += "...";
-  return q + "'";
-}
 
 // A value for a message: integral values without a fraction, others shortest.
 std::string format_number(double v) {
