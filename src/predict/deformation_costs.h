@@ -5,8 +5,8 @@
 //
 // Conventions: a node's affine A is a parameter block of 9 doubles in
 // column-major order (Eigen's default), so A(row, col) = A[3 * col + row]; its
-// translation delta is a block of 3. Only PointCost and the naive functors
-// have the global rotation R (an Eigen quaternion block (x, y, z, w) on
+// translation delta is a block of 3. Only the naive functors have the global
+// rotation R (an Eigen quaternion block (x, y, z, w) on
 // ceres::EigenQuaternionManifold) and translation T (a block of 3); the
 // solver's reduced problem folds them into the nodes (LinearPointCost). Every residual is multiplied by the square root
 // of its energy weight, read through a pointer at each evaluation so the
@@ -95,84 +95,6 @@ public:
 private:
   Vec3 d_;
   const double* w_;
-};
-
-/// E_fitness (Eq. 10) or E_sculpt (Eq. 12) for one point: 3 residuals
-///   sqrt(weight) * phi * (R q(p) + T - t),  q(p) = sum_m w_m (A_m (p - g_m) + g_m + delta_m)
-/// over the blocks [A_0, delta_0, ..., A_{n-1}, delta_{n-1}, R (4), T (3)].
-/// phi is read through a pointer (nullptr: 1, as for E_sculpt); `multiplicity`
-/// counts the targets this residual stands for (its squared weight).
-/// Example: every A = I, delta = 0, R = I, T = 0 gives sqrt(weight) phi (p - t).
-class PointCost final : public ceres::CostFunction {
-public:
-  PointCost(const Vec3& p, const Vec3& target, std::vector<double> weights, std::vector<Vec3> nodes,
-            const double* sqrt_weight, const double* phi, double multiplicity = 1.0)
-      : p_(p), t_(target), wm_(std::move(weights)), g_(std::move(nodes)), w_(sqrt_weight), phi_(phi),
-        mult_(std::sqrt(multiplicity)) {
-    set_num_residuals(3);
-    for (std::size_t m = 0; m < g_.size(); ++m) {
-      mutable_parameter_block_sizes()->push_back(9);
-      mutable_parameter_block_sizes()->push_back(3);
-    }
-    mutable_parameter_block_sizes()->push_back(4);
-    mutable_parameter_block_sizes()->push_back(3);
-  }
-
-  bool Evaluate(double const* const* params, double* residuals, double** jacobians) const override {
-    const std::size_t n = g_.size();
-    Vec3 q = Vec3::Zero();
-    for (std::size_t m = 0; m < n; ++m) {
-      const Eigen::Map<const Mat3> A(params[2 * m]);
-      const Eigen::Map<const Vec3> d(params[2 * m + 1]);
-      q += wm_[m] * (A * (p_ - g_[m]) + g_[m] + d);
-    }
-    const Eigen::Map<const Eigen::Quaterniond> quat(params[2 * n]);
-    const Eigen::Map<const Vec3> T(params[2 * n + 1]);
-    // R v for a unit quaternion (u, w): v + 2 w (u x v) + 2 u x (u x v).
-    const Vec3 u = quat.vec();
-    const double qw = quat.w();
-    const Vec3 uxq = u.cross(q);
-    const Vec3 Rq = q + 2.0 * qw * uxq + 2.0 * u.cross(uxq);
-    const double s = *w_ * mult_ * (phi_ ? *phi_ : 1.0);
-    Eigen::Map<Vec3> r(residuals);
-    r = s * (Rq + T - t_);
-    if (!jacobians) return true;
-
-    const Mat3 R = quat.normalized().toRotationMatrix();
-    for (std::size_t m = 0; m < n; ++m) {
-      const Vec3 e = p_ - g_[m];
-      if (double* JA = jacobians[2 * m]) {
-        Eigen::Map<Eigen::Matrix<double, 3, 9, Eigen::RowMajor>> J(JA);
-        for (int col = 0; col < 3; ++col)
-          for (int row = 0; row < 3; ++row) J.col(3 * col + row) = (s * wm_[m] * e[col]) * R.col(row);
-      }
-      if (double* Jd = jacobians[2 * m + 1]) {
-        Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> J(Jd);
-        J = (s * wm_[m]) * R;
-      }
-    }
-    if (double* Jq = jacobians[2 * n]) {
-      Eigen::Map<Eigen::Matrix<double, 3, 4, Eigen::RowMajor>> J(Jq);
-      Mat3 qx;
-      qx << 0, -q.z(), q.y(), q.z(), 0, -q.x(), -q.y(), q.x(), 0;
-      const Mat3 Ju = -2.0 * qw * qx + 2.0 * (u * q.transpose() + u.dot(q) * Mat3::Identity() - 2.0 * q * u.transpose());
-      J.block<3, 3>(0, 0) = s * Ju;
-      J.col(3) = s * 2.0 * uxq;
-    }
-    if (double* JT = jacobians[2 * n + 1]) {
-      Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> J(JT);
-      J = s * Mat3::Identity();
-    }
-    return true;
-  }
-
-private:
-  Vec3 p_, t_;
-  std::vector<double> wm_;
-  std::vector<Vec3> g_;
-  const double* w_;
-  const double* phi_;
-  double mult_;
 };
 
 /// E_fitness (Eq. 10) or E_sculpt (Eq. 12) for one point of the reduced

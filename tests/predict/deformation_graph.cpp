@@ -71,14 +71,7 @@ TEST_CASE("cost functors' analytic Jacobians match finite differences", "[predic
   const double sw = 1.7, phi = 0.8;
   check_jacobians(detail::RigidCost(&sw), {rnd(9)});
   check_jacobians(detail::RegCost(Vec3(0.3, -0.2, 0.5), &sw), {rnd(9), rnd(3), rnd(3)});
-  // A point skinned to two nodes; quaternion on the unit sphere (the Jacobian
-  // is w.r.t. the ambient coordinates and is exact there).
-  Eigen::Quaterniond q(Eigen::AngleAxisd(0.7, Vec3(1, 2, 3).normalized()));
-  std::vector<double> quat = {q.x(), q.y(), q.z(), q.w()};
-  detail::PointCost pc(Vec3(0.1, 0.2, 0.3), Vec3(1, 0, -1), {0.4, 0.6}, {Vec3(0, 0, 0), Vec3(0.5, 0.1, 0)}, &sw, &phi);
-  // Only tangent directions matter for a unit quaternion: check A, delta, T fully,
-  // and the quaternion block through the formula valid on the sphere.
-  check_jacobians(pc, {rnd(9), rnd(3), rnd(9), rnd(3), quat, rnd(3)});
+  // A point skinned to two nodes.
   detail::LinearPointCost lc(Vec3(0.1, 0.2, 0.3), Vec3(1, 0, -1), {0.4, 0.6}, {Vec3(0, 0, 0), Vec3(0.5, 0.1, 0)}, &sw, &phi);
   check_jacobians(lc, {rnd(9), rnd(3), rnd(9), rnd(3)});
 }
