@@ -2,6 +2,8 @@
 // counts: exit codes, one-line errors, outputs that validate.
 #include <catch2/catch.hpp>
 
+#include "gltf_validator.h"
+
 #include "cli_test_util.h"
 
 #include <cstdio>
@@ -26,12 +28,7 @@ using namespace autosculpt;
 
 namespace {
 
-using cli_test::lines;
-using cli_test::quote;
-using cli_test::run;
-using cli_test::Run;
-using cli_test::scratch_dir;
-using cli_test::slurp;
+using namespace cli_test;  // run, Run, lines, quote, scratch_dir, slurp
 
 Sample surface(const SculptDocument& doc, const Vec3& dir, double radius) {
   const SculptMesh& m = doc.mesh();
@@ -85,43 +82,6 @@ std::string growing_session() {
   return path;
 }
 
-// Where the test set-up installed the npm package gltf-validator (as in tests/sculpt/animation_export.cpp).
-std::string validator_dir() {
-  std::vector<fs::path> c;
-  if (const char* e = std::getenv("AUTOSCULPT_GLTF_VALIDATOR")) c.push_back(e);
-  if (const char* t = std::getenv("AUTOSCULPT_TMP")) c.push_back(fs::path(t) / ".." / ".." / "node" / "node_modules" / "gltf-validator");
-  std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec) c.push_back(exe.parent_path() / ".." / "node" / "node_modules" / "gltf-validator");
-  for (const fs::path& p : c)
-    if (fs::exists(p / "package.json", ec)) return fs::canonical(p, ec).string();
-  return {};
-}
-
-void validate_with_khronos(const std::string& glb) {
-  if (std::system("node --version >/dev/null 2>&1") != 0) {
-    WARN("SKIPPED: node is not installed, the glTF-Validator check of " << glb << " did not run");
-    return;
-  }
-  const std::string dir = validator_dir();
-  INFO("install it with: npm install --prefix <build>/node gltf-validator@2.0.0-dev.3.10");
-  REQUIRE_FALSE(dir.empty());
-  const std::string script = scratch_dir() + "/validate.js";
-  std::ofstream(script) << R"(
-const fs = require('fs');
-const v = require(process.argv[2]);
-v.validateBytes(new Uint8Array(fs.readFileSync(process.argv[3])), {maxIssues: 200})
-  .then(r => { console.log(JSON.stringify(r.issues)); process.exit(r.issues.numErrors === 0 ? 0 : 1); })
-  .catch(e => { console.log('validator failed: ' + e); process.exit(2); });
-)";
-  const std::string out_file = scratch_dir() + "/validate.out";
-  const int st = std::system(("node " + quote(script) + " " + quote(dir) + " " + quote(glb) + " >" + out_file + " 2>&1").c_str());
-  const std::string out = slurp(out_file);
-  INFO("validator report: " << out);
-  REQUIRE(WIFEXITED(st));
-  REQUIRE(WEXITSTATUS(st) == 0);
-  CHECK(nlohmann::json::parse(out)["numErrors"] == 0);
-}
 
 }  // namespace
 
@@ -148,7 +108,7 @@ TEST_CASE("interpolate writes in-betweens that pass the glTF validator", "[cli][
   CHECK(r.out.find("vertex blending: not possible") != std::string::npos);  // the limb changed the topology
   CHECK(r.err.empty());
   REQUIRE(fs::exists(out));
-  validate_with_khronos(out);
+  test_gltf::validate_with_khronos(out, scratch_dir());
 }
 
 TEST_CASE("interpolate --session inserts keyframes that validate and replay", "[cli][autocomplete]") {
@@ -179,7 +139,7 @@ TEST_CASE("extrapolate continues the workflow and validates", "[cli][autocomplet
   INFO(r.out << r.err);
   REQUIRE(r.code == 0);
   CHECK(r.out.find("extrapolating frames 4 -> 8") != std::string::npos);
-  validate_with_khronos(out);
+  test_gltf::validate_with_khronos(out, scratch_dir());
   const Run v = run("validate " + quote(ses));
   CHECK(v.code == 0);
   CHECK(v.out.find("5 frames") != std::string::npos);
@@ -254,7 +214,7 @@ TEST_CASE("interpolate compares with vertex blending when the keyframes share to
   // Blending cuts the turn's corner: the rigid in-between differs from it by
   // more than 1% of the diagonal on average.
   CHECK(std::stod(r.out.substr(at + key.size())) > 1.0);
-  validate_with_khronos(out);
+  test_gltf::validate_with_khronos(out, scratch_dir());
 }
 
 TEST_CASE("interpolate takes re-brushed keyframes through the predictor", "[cli][autocomplete]") {
@@ -284,7 +244,7 @@ TEST_CASE("interpolate takes re-brushed keyframes through the predictor", "[cli]
   INFO(r.out << r.err);
   REQUIRE(r.code == 0);
   CHECK(r.out.find("method deformation") != std::string::npos);
-  validate_with_khronos(out);
+  test_gltf::validate_with_khronos(out, scratch_dir());
   CHECK(run("validate " + quote(ses)).code == 0);
   // The workflow method needs a copy: a clear error.
   const Run w = run("interpolate " + quote(s) + " --between 0 2 --count 1 --method workflow -o " + quote(out));

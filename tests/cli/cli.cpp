@@ -19,12 +19,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-using cli_test::lines;
-using cli_test::quote;
-using cli_test::run;
-using cli_test::Run;
-using cli_test::scratch_dir;
-using cli_test::slurp;
+using namespace cli_test;  // run, Run, lines, quote, scratch_dir, slurp
 
 const std::string kData = AUTOSCULPT_TEST_DATA_DIR;
 const std::string kSpec = kData + "/sessions/spec_example/example.autosculpt.json";

@@ -24,12 +24,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-using cli_test::lines;
-using cli_test::quote;
-using cli_test::run;
-using cli_test::Run;
-using cli_test::scratch_dir;
-using cli_test::slurp;
+using namespace cli_test;  // run, Run, lines, quote, scratch_dir, slurp
 
 int count_origin(const autosculpt::Keyframe& f, autosculpt::StrokeOrigin o) {
   int n = 0;

@@ -3,6 +3,8 @@
 // Khronos glTF-Validator reporting 0 errors, and one OBJ per frame.
 #include <catch2/catch.hpp>
 
+#include "gltf_validator.h"
+
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -84,59 +86,6 @@ void check_min_max(const nlohmann::json& doc) {
   }
 }
 
-std::string run(const std::string& cmd, int* status) {
-  std::string out;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) {
-    *status = -1;
-    return out;
-  }
-  char buf[4096];
-  std::size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
-  *status = pclose(p);
-  return out;
-}
-
-// Where the test set-up installed the npm package gltf-validator.
-std::string validator_dir() {
-  std::vector<fs::path> c;
-  if (const char* e = std::getenv("AUTOSCULPT_GLTF_VALIDATOR")) c.push_back(e);
-  if (const char* t = std::getenv("AUTOSCULPT_TMP")) c.push_back(fs::path(t) / ".." / ".." / "node" / "node_modules" / "gltf-validator");
-  std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec) c.push_back(exe.parent_path() / ".." / "node" / "node_modules" / "gltf-validator");
-  for (const fs::path& p : c)
-    if (fs::exists(p / "package.json", ec)) return fs::canonical(p, ec).string();
-  return {};
-}
-
-void validate_with_khronos(const std::string& glb_path) {
-  int st = 0;
-  run("node --version 2>/dev/null", &st);
-  if (st != 0) {
-    WARN("SKIPPED: node is not installed, the glTF-Validator check of " << glb_path << " did not run");
-    return;
-  }
-  const std::string dir = validator_dir();
-  INFO("install it with: npm install --prefix <build>/node gltf-validator@2.0.0-dev.3.10 "
-       "(or set AUTOSCULPT_GLTF_VALIDATOR to the package folder)");
-  REQUIRE_FALSE(dir.empty());
-  const std::string script = tmp_dir() + "/validate.js";
-  std::ofstream(script) << R"(
-const fs = require('fs');
-const v = require(process.argv[2]);
-v.validateBytes(new Uint8Array(fs.readFileSync(process.argv[3])), {maxIssues: 200})
-  .then(r => { console.log(JSON.stringify(r.issues)); process.exit(r.issues.numErrors === 0 ? 0 : 1); })
-  .catch(e => { console.log('validator failed: ' + e); process.exit(2); });
-)";
-  const std::string out = run("node '" + script + "' '" + dir + "' '" + glb_path + "' 2>&1", &st);
-  INFO("validator report: " << out);
-  REQUIRE(st == 0);
-  const auto report = nlohmann::json::parse(out);
-  CHECK(report["numErrors"] == 0);
-}
-
 }  // namespace
 
 TEST_CASE("export: frames sharing topology become morph targets with a weights animation", "[export]") {
@@ -153,7 +102,7 @@ TEST_CASE("export: frames sharing topology become morph targets with a weights a
   CHECK(doc["accessors"][input]["max"][0].get<double>() == Approx(6.0 / 24.0));
   const std::string path = tmp_dir() + "/shared.glb";
   write_animation_glb(s, path);
-  validate_with_khronos(path);
+  test_gltf::validate_with_khronos(path, tmp_dir());
 }
 
 TEST_CASE("export: frames changing topology become one node each, shown by scale", "[export]") {
@@ -167,12 +116,12 @@ TEST_CASE("export: frames changing topology become one node each, shown by scale
   check_min_max(doc);
   const std::string path = tmp_dir() + "/nodes.glb";
   write_animation_glb(s, path);
-  validate_with_khronos(path);
+  test_gltf::validate_with_khronos(path, tmp_dir());
   AnimationExportOptions one;
   one.force_nodes = true;
   const std::string forced = tmp_dir() + "/forced.glb";
   write_animation_glb(shared_topology_session(), forced, one);
-  validate_with_khronos(forced);
+  test_gltf::validate_with_khronos(forced, tmp_dir());
 }
 
 TEST_CASE("export: a single frame is a static mesh; bad sessions throw", "[export]") {
@@ -182,7 +131,7 @@ TEST_CASE("export: a single frame is a static mesh; bad sessions throw", "[expor
   CHECK_FALSE(doc.contains("animations"));
   const std::string path = tmp_dir() + "/single.glb";
   write_animation_glb(s, path);
-  validate_with_khronos(path);
+  test_gltf::validate_with_khronos(path, tmp_dir());
   CHECK(read_gltf(path).triangle_count() == s.frames[0].current_mesh->triangle_count());
 
   CHECK_THROWS_AS(serialize_animation_glb(Session{}), Error);
