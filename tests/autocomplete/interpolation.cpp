@@ -18,21 +18,11 @@ using namespace autosculpt::test;
 
 namespace {
 
-Manipulation rotation(const Vec3& axis, double angle, const Vec3& center) {
-  Manipulation m;
-  m.op = ManipulationOp::Rotate;
-  m.axis = axis.normalized();
-  m.angle = angle;
-  m.center = center;
-  return m;
+Manipulation rotation(const Vec3& axis, double angle, std::optional<Vec3> center) {
+  return Manipulation::rotate(axis, angle, center);
 }
 
-Manipulation translation(const Vec3& t) {
-  Manipulation m;
-  m.op = ManipulationOp::Translate;
-  m.translation = t;
-  return m;
-}
+Manipulation translation(const Vec3& t) { return Manipulation::translate(t); }
 
 TriangleMesh mapped(const TriangleMesh& m, const Eigen::Affine3d& t) {
   TriangleMesh out = m;

@@ -34,3 +34,19 @@ TEST_CASE("translate ignores the pivot", "[core][manipulation]") {
   CHECK(parse_manipulation_op(to_string(ManipulationOp::Scale)) == ManipulationOp::Scale);
   CHECK_FALSE(parse_manipulation_op("shear").has_value());
 }
+
+TEST_CASE("Manipulation's constructors give the maps they name", "[core][manipulation]") {
+  const Vec3 c(1, 2, 3), x(0.5, -1, 2);
+  CHECK(Manipulation::translate(Vec3(1, 0, 0)).transform(c) * x == x + Vec3(1, 0, 0));
+  const Manipulation r = Manipulation::rotate(Vec3(0, 0, 2), M_PI / 2, Vec3::Zero());
+  CHECK(r.axis.norm() == Approx(1.0));
+  CHECK((r.transform(c) * Vec3(1, 0, 0)).isApprox(Vec3(0, 1, 0)));
+  // Without a center the pivot is the centroid passed to transform().
+  const Manipulation s = Manipulation::scale(2.0);
+  CHECK(s.uniform_factor);
+  CHECK((s.transform(c) * c).isApprox(c));
+  CHECK((s.transform(c) * (c + Vec3(1, 0, 0))).isApprox(c + Vec3(2, 0, 0)));
+  const Manipulation a = Manipulation::scale(Vec3(1, 2, 3), Vec3::Zero());
+  CHECK_FALSE(a.uniform_factor);
+  CHECK((a.transform(c) * Vec3(1, 1, 1)).isApprox(Vec3(1, 2, 3)));
+}

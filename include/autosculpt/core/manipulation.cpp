@@ -43,4 +43,33 @@ AUTOSCULPT_INLINE Eigen::Affine3d Manipulation::transform(const Vec3& centroid) 
   return m;
 }
 
+AUTOSCULPT_INLINE Manipulation Manipulation::translate(const Vec3& t) {
+  Manipulation m;
+  m.op = ManipulationOp::Translate;
+  m.translation = t;
+  return m;
+}
+
+AUTOSCULPT_INLINE Manipulation Manipulation::rotate(const Vec3& axis, double angle, std::optional<Vec3> center) {
+  Manipulation m;
+  m.op = ManipulationOp::Rotate;
+  m.axis = axis.normalized();
+  m.angle = angle;
+  m.center = center;
+  return m;
+}
+
+AUTOSCULPT_INLINE Manipulation Manipulation::scale(const Vec3& factor, std::optional<Vec3> center) {
+  Manipulation m;
+  m.op = ManipulationOp::Scale;
+  m.factor = factor;
+  m.uniform_factor = factor.x() == factor.y() && factor.y() == factor.z();
+  m.center = center;
+  return m;
+}
+
+AUTOSCULPT_INLINE Manipulation Manipulation::scale(double factor, std::optional<Vec3> center) {
+  return scale(Vec3::Constant(factor), center);
+}
+
 }  // namespace autosculpt

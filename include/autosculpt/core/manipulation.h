@@ -29,6 +29,16 @@ struct Manipulation {
   /// The affine map x -> M x this manipulation applies, with `centroid` used as
   /// the pivot when `center` is absent.
   Eigen::Affine3d transform(const Vec3& centroid) const;
+
+  /// A translation by `t`.
+  static Manipulation translate(const Vec3& t);
+  /// A rotation by `angle` radians about `axis` (normalised here; must not be
+  /// zero), about `center` or, without one, the shape's centroid.
+  static Manipulation rotate(const Vec3& axis, double angle, std::optional<Vec3> center = std::nullopt);
+  /// A scale by per-axis `factor` (each > 0) about `center` or the centroid.
+  static Manipulation scale(const Vec3& factor, std::optional<Vec3> center = std::nullopt);
+  /// A uniform scale by `factor` (> 0).
+  static Manipulation scale(double factor, std::optional<Vec3> center = std::nullopt);
 };
 
 }  // namespace autosculpt
