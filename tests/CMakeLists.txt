@@ -27,6 +27,14 @@ foreach(area core mesh io predict similarity sculpt autocomplete cli)
   endif()
 endforeach()
 
+# The repository's copy of the session format (installed with the headers)
+# says the same as the contract others depend on, where that is checked out.
+if(EXISTS ${PROJECT_SOURCE_DIR}/../shared/spec/session-format.md)
+  add_test(NAME session_format_spec_copy
+    COMMAND ${CMAKE_COMMAND} -E compare_files
+      ${PROJECT_SOURCE_DIR}/../shared/spec/session-format.md ${PROJECT_SOURCE_DIR}/docs/session-format.md)
+endif()
+
 # The header-only parts with nothing but the include folder and Eigen.
 get_target_property(_eigen_dirs Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
 list(GET _eigen_dirs 0 _eigen_dir)
