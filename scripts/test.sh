@@ -33,6 +33,8 @@ fi
 dir="$here/build"
 if [ "${1:-}" = "--sanitize" ]; then dir="$here/build-asan"; fi
 bash "$here/scripts/build.sh" "$@"
+# CI compiles and tests the optional tablet example too (examples/tablet/; needs the viewer and libXi).
+cmake -S "$here" -B "$dir" -DAUTOSCULPT_BUILD_TABLET_EXAMPLE=ON >/dev/null && cmake --build "$dir" -j "$(nproc 2>/dev/null || echo 2)"
 # The Khronos glTF-Validator (npm) for the export tests; skipped without node.
 if command -v npm >/dev/null 2>&1 && [ ! -f "$dir/node/node_modules/gltf-validator/package.json" ]; then
   npm install --silent --no-audit --no-fund --prefix "$dir/node" gltf-validator@2.0.0-dev.3.10 >/dev/null 2>&1 \

@@ -7,7 +7,7 @@ add_library(autosculpt_test_main STATIC test_main.cpp)
 target_link_libraries(autosculpt_test_main PUBLIC Catch2::Catch2)
 
 set(AUTOSCULPT_TEST_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/data)
-foreach(area core mesh io predict similarity sculpt autocomplete cli)
+foreach(area core mesh io predict similarity sculpt autocomplete editing cli)
   file(GLOB _tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/*.cpp)
   if(_tests)
     set(_t test_${area})

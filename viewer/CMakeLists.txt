@@ -1,6 +1,6 @@
 # autosculpt-viewer: GLFW + OpenGL 3.3 core + Dear ImGui over libautosculpt.
-# Skipped (with a message) when GLFW, Dear ImGui or OpenGL are missing; the
-# X11 XInput2 tablet module is built when libXi is found.
+# Skipped (with a message) when GLFW, Dear ImGui or OpenGL are missing. Tablet
+# pressure (X11 XInput2) is examples/tablet/ (AUTOSCULPT_BUILD_TABLET_EXAMPLE).
 find_package(glfw3 3.3 QUIET)
 find_package(OpenGL QUIET COMPONENTS OpenGL)
 find_package(PkgConfig QUIET)
@@ -8,7 +8,6 @@ find_package(Threads REQUIRED)
 if(PkgConfig_FOUND)
   pkg_check_modules(IMGUI QUIET IMPORTED_TARGET imgui)
   pkg_check_modules(STB QUIET IMPORTED_TARGET stb)
-  pkg_check_modules(XI QUIET IMPORTED_TARGET xi x11)
 endif()
 if(NOT glfw3_FOUND OR NOT OPENGL_FOUND OR NOT IMGUI_FOUND OR NOT STB_FOUND)
   message(STATUS "autosculpt-viewer: skipped (needs libglfw3-dev, libimgui-dev, libgl-dev, libstb-dev: scripts/install-deps.sh)")
@@ -16,11 +15,11 @@ if(NOT glfw3_FOUND OR NOT OPENGL_FOUND OR NOT IMGUI_FOUND OR NOT STB_FOUND)
 endif()
 find_path(IMGUI_BACKENDS_DIR backends/imgui_impl_glfw.h HINTS ${IMGUI_INCLUDE_DIRS} REQUIRED)
 
-# The logic without a display: camera math, journal, scripts, pressure,
-# suggestions. Unit-tested by test_viewer.
+# The logic without a display: camera math, scripts, pen input, ribbons, the
+# command line. Unit-tested by test_viewer. (The editing decisions are the
+# library's: include/autosculpt/editing/.)
 add_library(autosculpt_viewer_logic STATIC
-  camera.cpp journal.cpp script_player.cpp stroke_ribbons.cpp suggestion_actions.cpp
-  suggestion_worker.cpp tablet_input.cpp viewer_options.cpp)
+  camera.cpp script_player.cpp stroke_ribbons.cpp tablet_input.cpp viewer_options.cpp)
 add_library(autosculpt::viewer ALIAS autosculpt_viewer_logic)
 target_include_directories(autosculpt_viewer_logic PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(autosculpt_viewer_logic
@@ -28,32 +27,25 @@ target_link_libraries(autosculpt_viewer_logic
   PRIVATE nlohmann_json::nlohmann_json)
 target_compile_options(autosculpt_viewer_logic PRIVATE ${AUTOSCULPT_WARNINGS})
 
-# The optional X11 XInput2 tablet module.
-add_library(autosculpt_viewer_tablet STATIC tablet_xi2.cpp)
-target_link_libraries(autosculpt_viewer_tablet PUBLIC autosculpt_viewer_logic)
-target_compile_options(autosculpt_viewer_tablet PRIVATE ${AUTOSCULPT_WARNINGS})
-if(XI_FOUND)
-  target_compile_definitions(autosculpt_viewer_tablet PUBLIC AUTOSCULPT_VIEWER_XI2)
-  target_link_libraries(autosculpt_viewer_tablet PUBLIC PkgConfig::XI)
-else()
-  message(STATUS "autosculpt-viewer: no libXi (libxi-dev): tablet pressure off, the mouse gives pressure 1")
-endif()
+# The application (window, drawing, panels, input mapping): linked by the
+# viewer's main and by examples/tablet's, which adds a PressureSource.
+add_library(autosculpt_viewer_app STATIC app.cpp renderer.cpp mesh_buffers.cpp ui_panels.cpp)
+target_include_directories(autosculpt_viewer_app PRIVATE ${IMGUI_BACKENDS_DIR})
+target_link_libraries(autosculpt_viewer_app
+  PUBLIC autosculpt_viewer_logic glfw OpenGL::GL
+  PRIVATE PkgConfig::IMGUI PkgConfig::STB nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
+target_compile_options(autosculpt_viewer_app PRIVATE ${AUTOSCULPT_WARNINGS})
 
-add_executable(autosculpt-viewer
-  main.cpp app.cpp renderer.cpp mesh_buffers.cpp ui_panels.cpp)
+add_executable(autosculpt-viewer main.cpp)
 set_target_properties(autosculpt-viewer PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
-target_include_directories(autosculpt-viewer PRIVATE ${IMGUI_BACKENDS_DIR})
-target_link_libraries(autosculpt-viewer PRIVATE
-  autosculpt_viewer_logic autosculpt_viewer_tablet glfw OpenGL::GL PkgConfig::IMGUI PkgConfig::STB
-  nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
+target_link_libraries(autosculpt-viewer PRIVATE autosculpt_viewer_app)
 target_compile_options(autosculpt-viewer PRIVATE ${AUTOSCULPT_WARNINGS})
 install(TARGETS autosculpt-viewer RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 if(AUTOSCULPT_BUILD_TESTS)
   set(_vt ${PROJECT_SOURCE_DIR}/tests/viewer)
   # Without a display: the logic.
-  add_executable(test_viewer ${_vt}/camera.cpp ${_vt}/journal.cpp ${_vt}/script_player.cpp
-                 ${_vt}/tablet_input.cpp ${_vt}/suggestion_actions.cpp ${_vt}/suggestion_worker.cpp
+  add_executable(test_viewer ${_vt}/camera.cpp ${_vt}/script_player.cpp ${_vt}/tablet_input.cpp
                  ${_vt}/viewer_options.cpp)
   target_link_libraries(test_viewer PRIVATE autosculpt_viewer_logic autosculpt_test_main nlohmann_json::nlohmann_json)
   target_compile_options(test_viewer PRIVATE ${AUTOSCULPT_WARNINGS})
@@ -73,7 +65,7 @@ if(AUTOSCULPT_BUILD_TESTS)
 
   # In a real X server (Xvfb, Mesa llvmpipe): pixels, scripts, kill -9 recovery.
   add_executable(test_viewer_display ${_vt}/display.cpp)
-  target_link_libraries(test_viewer_display PRIVATE autosculpt autosculpt_viewer_logic autosculpt_viewer_tablet autosculpt_test_main
+  target_link_libraries(test_viewer_display PRIVATE autosculpt autosculpt_viewer_logic autosculpt_test_main
                         PkgConfig::STB nlohmann_json::nlohmann_json)
   target_compile_options(test_viewer_display PRIVATE ${AUTOSCULPT_WARNINGS})
   target_compile_definitions(test_viewer_display PRIVATE

@@ -286,4 +286,34 @@ std::vector<ScriptAction> read_script(const std::string& path) {
   return parse_script(read_file_bytes(path), path);
 }
 
+std::optional<SuggestionTool> parse_tool_name(const std::string& word) {
+  static const std::pair<const char*, SuggestionTool> names[] = {
+      {"across", SuggestionTool::BrushHintAcross}, {"within", SuggestionTool::BrushHintWithin},
+      {"manipulation", SuggestionTool::ManipulationHint}, {"propagation", SuggestionTool::Propagation},
+      {"clone", SuggestionTool::Clone}, {"interpolation", SuggestionTool::Interpolation}};
+  for (const auto& [n, v] : names)
+    if (word == n) return v;
+  return std::nullopt;
+}
+
+void apply_clone_option(CloneOptions& options, const std::string& word) {
+  if (word == "orientation follow") options.orientation = CloneOrientation::FollowGesture;
+  else if (word == "orientation keep") options.orientation = CloneOrientation::Keep;
+  else if (word == "size keep") options.size = CloneSize::Keep;
+  else options.size = CloneSize::ScaleWithLength;
+}
+
+void apply_propagate(editing::PushSettings& push, const ScriptAction& a) {
+  if (a.word == "pull") {
+    push.push = false;
+  } else if (a.word == "last") {
+    push.last = static_cast<int>(a.numbers[0]);
+  } else {
+    push.push = true;
+    push.within = a.on;
+    push.frames.clear();
+    for (double k : a.numbers) push.frames.push_back(static_cast<int>(k));
+  }
+}
+
 }  // namespace autosculpt::viewer

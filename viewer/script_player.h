@@ -44,13 +44,16 @@
 #include <string>
 #include <vector>
 
+#include <optional>
+
+#include "autosculpt/autocomplete/suggestion.h"
 #include "autosculpt/core/types.h"
+#include "autosculpt/editing/editor.h"
 
 namespace autosculpt::viewer {
 
-/// The dynamic-topology detail the viewer accepts (DyntopoOptions::detail,
-/// relative to the brush radius).
-inline constexpr double kMinDyntopoDetail = 0.02, kMaxDyntopoDetail = 2.0;
+using editing::kMaxDyntopoDetail;
+using editing::kMinDyntopoDetail;
 
 struct ScriptAction {
   enum class Verb {
@@ -74,5 +77,13 @@ struct ScriptAction {
 std::vector<ScriptAction> parse_script(const std::string& text, const std::string& name);
 /// Reads and parses a script file. Throws Error (unreadable file or bad line).
 std::vector<ScriptAction> read_script(const std::string& path);
+
+/// The suggestion tool a `tool` line names (across, within, manipulation,
+/// propagation, clone, interpolation; anything else, e.g. none: no tool).
+std::optional<SuggestionTool> parse_tool_name(const std::string& word);
+/// A `clone` line's option ("orientation follow|keep", "size keep|scale").
+void apply_clone_option(CloneOptions& options, const std::string& word);
+/// A `propagate` line (pull, last N, push [within] [K ...]).
+void apply_propagate(editing::PushSettings& push, const ScriptAction& a);
 
 }  // namespace autosculpt::viewer

@@ -5,31 +5,6 @@
 
 namespace autosculpt::viewer {
 
-bool valuator_value(const unsigned char* mask, int mask_len, const double* values, int number, double& out) {
-  if (!mask || !values || number < 0 || number >= 8 * mask_len) return false;
-  if (!(mask[number >> 3] & (1u << (number & 7)))) return false;
-  int k = 0;  // values are packed: count the set bits below `number`
-  for (int i = 0; i < number; ++i)
-    if (mask[i >> 3] & (1u << (i & 7))) ++k;
-  out = values[k];
-  return true;
-}
-
-double PressureCurve::map(double p) const {
-  if (!std::isfinite(p)) return 1.0;
-  p = std::clamp(p, 0.0, 1.0);
-  const double g = (std::isfinite(gamma) && gamma > 0) ? gamma : 1.0;
-  const double lo = std::clamp(min_pressure, 0.0, 1.0);
-  return std::clamp(lo + (1.0 - lo) * std::pow(p, g), 0.0, 1.0);
-}
-
-double normalize_pressure(double raw, const PressureAxis& axis) {
-  if (!std::isfinite(raw)) return 1.0;
-  const double span = axis.max - axis.min;
-  if (!(span > 0) || !std::isfinite(span)) return 1.0;
-  return std::clamp((raw - axis.min) / span, 0.0, 1.0);
-}
-
 void TabletInput::set_axis(int device, const PressureAxis& a) {
   for (auto& [d, ax] : axes_)
     if (d == device) { ax = a; return; }
@@ -50,7 +25,8 @@ void TabletInput::on_pen_event(const PenEvent& e) {
   if (e.kind == PenEvent::Kind::Down) tip_down_ = true;
   if (e.has_pressure) {
     const PressureAxis* a = axis(e.device);
-    pressure_ = curve.map(a ? normalize_pressure(e.raw_pressure, *a) : std::clamp(e.raw_pressure, 0.0, 1.0));
+    const double p = a ? editing::normalize_pressure(e.raw_pressure, *a) : e.raw_pressure;
+    pressure_ = std::isnan(p) ? 1.0 : curve.map(p);  // a reading that is not a number: full pressure, as before
   }
   if (e.kind == PenEvent::Kind::Up) {
     tip_down_ = false;

@@ -11,7 +11,6 @@
 #include <string>
 
 #include "app.h"
-#include "suggestion_actions.h"
 
 namespace autosculpt::viewer {
 
@@ -379,7 +378,7 @@ void timeline_panel(App& app) {
   app.timeline.fps = fps;
   ImGui::SameLine();
   ImGui::SetNextItemWidth(120);
-  if (ImGui::SliderInt("in-betweens", &app.timeline.inbetweens, 0, 12)) act([&] { app.request_suggestions(); });
+  if (ImGui::SliderInt("in-betweens", &app.tools.inbetweens, 0, 12)) act([&] { app.request_suggestions(); });
   disabled_note("interpolated frames between this keyframe and the next (the interpolation tool; A adds them)");
   ImGui::SameLine();
   ImGui::Checkbox("onion skin", &app.timeline.onion);

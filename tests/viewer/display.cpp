@@ -19,11 +19,7 @@
 
 #include "autosculpt/io/session_io.h"
 #include "autosculpt/sculpt/sculpt_document.h"
-#include "journal.h"
-#include "tablet_xi2.h"
-#ifdef AUTOSCULPT_VIEWER_XI2
-#include <X11/Xlib.h>
-#endif
+#include "autosculpt/editing/journal.h"
 #include "viewer_test_util.h"
 
 using namespace autosculpt;
@@ -327,7 +323,7 @@ TEST_CASE("frames, import and glTF export from a script", "[files]") {
   glb.read(magic, 4);
   CHECK(std::string(magic, 4) == "glTF");
   // Saved: no journal left.
-  CHECK_FALSE(viewer::read_journal(viewer::journal_path(session)));
+  CHECK_FALSE(editing::read_journal(editing::journal_path(session)));
   // The second session was opened in the same run and got its own frame.
   CHECK(read_session(dir + "/second.autosculpt.json").frames.size() == 3);
 }
@@ -659,30 +655,11 @@ TEST_CASE("recorded pen events give the stroke its pressure and the mouse gives 
   CHECK(read_session(dir + "/mirror-undone.autosculpt.json").frames.back().strokes().size() == 5);
 }
 
-#ifdef AUTOSCULPT_VIEWER_XI2
-TEST_CASE("the XInput2 module opens on a real X server, finds no tablet on Xvfb and leaves the mouse at 1", "[tablet]") {
-  Display* d = XOpenDisplay(nullptr);
-  REQUIRE(d != nullptr);
-  const Window w = XCreateSimpleWindow(d, DefaultRootWindow(d), 0, 0, 16, 16, 0, 0, 0);
-  XMapWindow(d, w);
-  XFlush(d);
-  viewer::TabletInput in;
-  viewer::Xi2Tablet tablet;
-  CHECK(viewer::Xi2Tablet::available());
-  CHECK_FALSE(tablet.open(w, in));  // Xvfb's pointers have no pressure valuator
-  CHECK(tablet.devices() == 0);
-  CHECK(tablet.poll(in) == 0);
-  CHECK(in.pressure() == 1.0);
-  XDestroyWindow(d, w);
-  XCloseDisplay(d);
-}
-#endif
-
 TEST_CASE("the interactive viewer takes real X input: a mouse drag sculpts, A accepts the hints", "[gui]") {
   REQUIRE(std::system("command -v xdotool >/dev/null") == 0);  // scripts/install-deps.sh installs it
   const std::string dir = viewer_test::scratch_dir("gui");
   const std::string session = copy_demo(dir);
-  const std::string journal = viewer::journal_path(session);
+  const std::string journal = editing::journal_path(session);
   const pid_t pid = fork();
   REQUIRE(pid >= 0);
   if (pid == 0) {
@@ -692,10 +669,10 @@ TEST_CASE("the interactive viewer takes real X input: a mouse drag sculpts, A ac
     _exit(127);
   }
   auto sh = [&](const std::string& cmd) { return std::system(cmd.c_str()); };
-  auto records = [&]() -> std::vector<viewer::JournalRecord> {
+  auto records = [&]() -> std::vector<editing::JournalRecord> {
     try {
-      auto j = viewer::read_journal(journal);
-      return j ? j->records : std::vector<viewer::JournalRecord>{};
+      auto j = editing::read_journal(journal);
+      return j ? j->records : std::vector<editing::JournalRecord>{};
     } catch (...) {
       return {};
     }
@@ -757,7 +734,7 @@ TEST_CASE("the interactive viewer offers recovery of an unfinished session; Ente
                                   "stroke screen 180 170, 200 170, 220 170\nframe 99\n");
   std::string err;
   REQUIRE(run_viewer({session, "--script", dir + "/two.script", "--size", "400x300", "--hide-ui"}, &err, dir) == 2);
-  REQUIRE(viewer::read_journal(viewer::journal_path(session))->records.size() == 2);
+  REQUIRE(editing::read_journal(editing::journal_path(session))->records.size() == 2);
   const std::string log = dir + "/gui-stderr.txt";
   const pid_t pid = fork();
   REQUIRE(pid >= 0);
@@ -793,7 +770,7 @@ TEST_CASE("the interactive viewer offers recovery of an unfinished session; Ente
   INFO(stderr_text());
   CHECK(recovered);
   // The journal is kept (now continued by the recovered session), still with both strokes.
-  CHECK(viewer::read_journal(viewer::journal_path(session))->records.size() == 2);
+  CHECK(editing::read_journal(editing::journal_path(session))->records.size() == 2);
 }
 
 TEST_CASE("bad input: clear error, exit 2, nothing lost", "[bad_input]") {
@@ -825,13 +802,13 @@ TEST_CASE("bad input: clear error, exit 2, nothing lost", "[bad_input]") {
   write_text(dir + "/fails.script", "tool none\nstroke screen 180 150, 200 150, 220 150\nframe 99\n");
   CHECK(run_viewer({session, "--script", dir + "/fails.script", "--size", "400x300", "--hide-ui"}, &err, dir) == 2);
   CHECK(err.find("fails.script:3:") != std::string::npos);
-  const auto j = viewer::read_journal(viewer::journal_path(session));
+  const auto j = editing::read_journal(editing::journal_path(session));
   REQUIRE(j);
   CHECK(j->records.size() == 1);
   // The next headless start refuses to run over an unrecovered journal.
   CHECK(run_viewer({session, "--screenshot", dir + "/y.png"}, &err, dir) == 2);
   CHECK(err.find("--recover") != std::string::npos);
-  CHECK(viewer::read_journal(viewer::journal_path(session))->records.size() == 1);
+  CHECK(editing::read_journal(editing::journal_path(session))->records.size() == 1);
 }
 
 TEST_CASE("kill -9 mid-script: recovery restores every completed stroke", "[recovery]") {
@@ -847,7 +824,7 @@ TEST_CASE("kill -9 mid-script: recovery restores every completed stroke", "[reco
               std::to_string(y + 4) + ", 230 " + std::to_string(y + 6) + "\nsleep 150\n";
   }
   write_text(dir + "/long.script", script);
-  const std::string journal = viewer::journal_path(session);
+  const std::string journal = editing::journal_path(session);
 
   const pid_t pid = fork();
   REQUIRE(pid >= 0);
@@ -863,11 +840,11 @@ TEST_CASE("kill -9 mid-script: recovery restores every completed stroke", "[reco
   const std::size_t original = read_session(kDemo).frames.back().strokes().size();
   auto completed_on_disk = [&]() -> std::size_t {
     try {
-      const auto j = viewer::read_journal(journal);
+      const auto j = editing::read_journal(journal);
       if (!j) return 0;
       std::size_t n = j->records.size();
       if (j->base != "session")
-        n += read_session(viewer::base_path(session, j->base)).frames.back().strokes().size() - original;
+        n += read_session(editing::base_path(session, j->base)).frames.back().strokes().size() - original;
       return n;
     } catch (...) {
       return 0;  // caught between two atomic renames: look again
@@ -886,7 +863,7 @@ TEST_CASE("kill -9 mid-script: recovery restores every completed stroke", "[reco
   waitpid(pid, &status, 0);
   REQUIRE(WIFSIGNALED(status));
   REQUIRE(seen >= 5);
-  const auto j = viewer::read_journal(journal);
+  const auto j = editing::read_journal(journal);
   REQUIRE(j);
   CHECK((j->base != "session") == autosave);
   const std::size_t completed = completed_on_disk();
@@ -931,7 +908,7 @@ TEST_CASE("kill -9 mid-script: recovery restores every completed stroke", "[reco
     for (std::size_t k = 0; k < a.samples.size(); ++k) CHECK(a.samples[k].p == b.samples[k].p);
   }
   // Saving removed the journal and the autosave: nothing left to recover.
-  CHECK_FALSE(viewer::read_journal(journal));
+  CHECK_FALSE(editing::read_journal(journal));
   CHECK(std::system(("ls '" + dir + "' | grep -q autosave-").c_str()) != 0);
 }
 
@@ -1248,10 +1225,10 @@ TEST_CASE("edit propagation push: the frame's new strokes go to two other frames
   CHECK(f(dir + "/finally.autosculpt.json", 8, StrokeOrigin::Manual) == 0);
   CHECK(f(dir + "/finally.autosculpt.json", 12, StrokeOrigin::Propagation) == 0);
   // The journal saw every operation, undo and redo, each on its own frame: replaying it gives the last state.
-  const auto j = viewer::read_journal(viewer::journal_path(session));
+  const auto j = editing::read_journal(editing::journal_path(session));
   REQUIRE(j);
   SculptDocument replayed(read_session(session));
-  viewer::replay_journal(replayed, *j);
+  editing::replay_journal(replayed, *j);
   const Session last = read_session(dir + "/finally.autosculpt.json");
   for (int index : {4, 8, 12})
     CHECK(replayed.session().frames[static_cast<std::size_t>(replayed.session().find_frame(index))].strokes().size() ==
@@ -1346,7 +1323,7 @@ double purple_tint(const Image& im) {
 // Runs `script` in the viewer on `session` in the background and kills it
 // (SIGKILL) once `done(journal records)` holds; false when that never happened.
 bool run_and_kill_when(const std::string& session, const std::string& script, const std::string& dir,
-                       const std::function<bool(const std::vector<viewer::JournalRecord>&)>& done) {
+                       const std::function<bool(const std::vector<editing::JournalRecord>&)>& done) {
   const pid_t pid = fork();
   if (pid < 0) return false;
   if (pid == 0) {
@@ -1359,7 +1336,7 @@ bool run_and_kill_when(const std::string& session, const std::string& script, co
   const auto t0 = std::chrono::steady_clock::now();
   while (!ok && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(120)) {
     try {
-      const auto j = viewer::read_journal(viewer::journal_path(session));
+      const auto j = editing::read_journal(editing::journal_path(session));
       ok = j && done(j->records);
     } catch (...) {
     }
@@ -1427,7 +1404,7 @@ TEST_CASE("in-betweens: light-purple ghosts before A, added as one undo step, re
   const bool killed = run_and_kill_when(session2, dir2 + "/k.script", dir2, [&](const auto& rec) {
     std::size_t remove_at = rec.size();
     for (std::size_t i = 0; i < rec.size(); ++i)
-      if (rec[i].type == viewer::JournalRecord::Type::RemoveFrames) remove_at = i;
+      if (rec[i].type == editing::JournalRecord::Type::RemoveFrames) remove_at = i;
     if (remove_at == rec.size()) return false;
     return after_redo ? rec.size() == 2 * remove_at + 1 : rec.size() == remove_at + 1;
   });
@@ -1510,10 +1487,10 @@ TEST_CASE("the detail set by a script is saved beside the session and recovered 
                                     "/live.json\nframe 99\n");
   std::string err;
   REQUIRE(run_viewer({session, "--script", dir + "/a.script", "--size", "320x240", "--hide-ui"}, &err, dir) == 2);
-  const auto j = viewer::read_journal(viewer::journal_path(session));
+  const auto j = editing::read_journal(editing::journal_path(session));
   REQUIRE(j);
   REQUIRE(j->records.size() == 2);
-  CHECK(j->records[0].type == viewer::JournalRecord::Type::Options);
+  CHECK(j->records[0].type == editing::JournalRecord::Type::Options);
   write_text(dir + "/b.script", "tool none\ndump_hints " + dir + "/recovered.json\nsave\n");
   REQUIRE(run_viewer({session, "--recover", "--script", dir + "/b.script", "--size", "320x240", "--hide-ui"}, &err,
                      dir) == 0);
@@ -1543,7 +1520,7 @@ TEST_CASE("the detail set by a script is saved beside the session and recovered 
                                      dir3 + "/live.json\nframe 99\n");
   REQUIRE(run_viewer({session3, "--script", dir3 + "/a.script", "--size", "320x240", "--hide-ui", "--autosave", "0.1"},
                      &err, dir3) == 2);
-  const auto j3 = viewer::read_journal(viewer::journal_path(session3));
+  const auto j3 = editing::read_journal(editing::journal_path(session3));
   REQUIRE(j3);
   CHECK(j3->base != "session");
   write_text(dir3 + "/b.script", "tool none\ndump_hints " + dir3 + "/recovered.json\n");
@@ -1666,11 +1643,11 @@ TEST_CASE("the file dialogs open, save as, import and export through real X inpu
   }
   v.sh("xdotool mouseup 1");
   for (int i = 0; i < 200; ++i) {
-    const auto j = viewer::read_journal(viewer::journal_path(session));
+    const auto j = editing::read_journal(editing::journal_path(session));
     if (j && j->records.size() == 1) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
-  const auto stroked = viewer::read_journal(viewer::journal_path(session));
+  const auto stroked = editing::read_journal(editing::journal_path(session));
   REQUIRE(stroked);
   REQUIRE(stroked->records.size() == 1);
 
@@ -1691,7 +1668,7 @@ TEST_CASE("the file dialogs open, save as, import and export through real X inpu
   CHECK(s.frames.size() == frames + 1);
   CHECK(s.frames.back().start.kind == StartShape::Kind::Mesh);
   CHECK(s.frames[frames - 1].strokes().size() == read_session(kDemo).frames.back().strokes().size() + 1);
-  CHECK_FALSE(viewer::read_journal(viewer::journal_path(session)));
+  CHECK_FALSE(editing::read_journal(editing::journal_path(session)));
   CHECK(read_session(session).frames.size() == frames);  // the original file is as it was
 
   // Export glTF: into a folder that does not exist (an error), then next to the session.
@@ -1723,13 +1700,13 @@ TEST_CASE("the file dialogs open, save as, import and export through real X inpu
   }
   v.sh("xdotool mouseup 1");
   for (int i = 0; i < 200; ++i) {
-    const auto j = viewer::read_journal(viewer::journal_path(saved));
+    const auto j = editing::read_journal(editing::journal_path(saved));
     if (j && !j->records.empty()) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   CHECK(v.dialog("ctrl+o", session, "opened"));
   CHECK(v.err().find("stays in its journal") != std::string::npos);
-  const auto kept = viewer::read_journal(viewer::journal_path(saved));
+  const auto kept = editing::read_journal(editing::journal_path(saved));
   REQUIRE(kept);
   CHECK(kept->records.size() >= 1);
   INFO(v.err());

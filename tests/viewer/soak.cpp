@@ -40,10 +40,10 @@
 #include "autosculpt/io/session_io.h"
 #include "autosculpt/mesh/icosphere.h"
 #include "autosculpt/sculpt/sculpt_document.h"
-#include "journal.h"
+#include "autosculpt/editing/journal.h"
 
 using namespace autosculpt;
-using namespace autosculpt::viewer;
+using namespace autosculpt::editing;
 namespace fs = std::filesystem;
 
 namespace {

@@ -1,51 +1,13 @@
-// Tests of viewer/tablet_input.h: XInput2 valuator decoding, the pressure
-// curve, mouse fallback, and a recorded pen stroke through TabletInput (the
-// code path the XInput2 module feeds).
+// Tests of viewer/tablet_input.h: mouse fallback, and a recorded pen stroke
+// through TabletInput (the code path a pressure source feeds). The pressure
+// curve is tests/editing/pressure_curve.cpp; XInput2's valuator decoding is
+// examples/tablet/tablet_test.cpp.
 #include "tablet_input.h"
 
 #include <catch2/catch.hpp>
 #include <sstream>
 
 using namespace autosculpt::viewer;
-
-TEST_CASE("valuator_value reads packed values of a sparse mask", "[tablet]") {
-  // Valuators 0, 2 and 9 are set: values hold them in that order.
-  const unsigned char mask[2] = {0x05, 0x02};
-  const double values[3] = {10.0, 20.0, 30.0};
-  double v = 0;
-  REQUIRE(valuator_value(mask, 2, values, 0, v));
-  CHECK(v == 10.0);
-  REQUIRE(valuator_value(mask, 2, values, 2, v));
-  CHECK(v == 20.0);
-  REQUIRE(valuator_value(mask, 2, values, 9, v));
-  CHECK(v == 30.0);
-  CHECK_FALSE(valuator_value(mask, 2, values, 1, v));
-  CHECK_FALSE(valuator_value(mask, 2, values, 16, v));  // beyond the mask
-  CHECK_FALSE(valuator_value(mask, 2, values, -1, v));
-  CHECK_FALSE(valuator_value(nullptr, 0, values, 0, v));
-}
-
-TEST_CASE("pressure is normalised over the axis and shaped by the curve", "[tablet]") {
-  const PressureAxis axis{2, 0.0, 1024.0};
-  CHECK(normalize_pressure(512, axis) == Approx(0.5));
-  CHECK(normalize_pressure(-5, axis) == 0.0);
-  CHECK(normalize_pressure(5000, axis) == 1.0);
-  CHECK(normalize_pressure(3, PressureAxis{2, 1.0, 1.0}) == 1.0);  // degenerate axis
-  PressureCurve c;
-  CHECK(c.map(0.25) == Approx(0.25));
-  c.gamma = 2.0;
-  CHECK(c.map(0.5) == Approx(0.25));
-  c.min_pressure = 0.2;
-  CHECK(c.map(0.0) == Approx(0.2));
-  CHECK(c.map(1.0) == Approx(1.0));
-  // Monotone.
-  double last = -1;
-  for (int i = 0; i <= 20; ++i) {
-    const double p = c.map(i / 20.0);
-    CHECK(p >= last);
-    last = p;
-  }
-}
 
 TEST_CASE("a recorded pen stroke gives its pressures and the mouse gives 1", "[tablet]") {
   // A recording as the XInput2 module sees it: kind x y raw-pressure.
@@ -68,10 +30,8 @@ TEST_CASE("a recorded pen stroke gives its pressures and the mouse gives 1", "[t
     e.x = x;
     e.y = y;
     e.device = 7;
-    // The module decodes the valuators: x, y, pressure on 0, 1, 2.
-    const unsigned char mask[1] = {0x07};
-    const double values[3] = {x, y, raw};
-    e.has_pressure = valuator_value(mask, 1, values, 2, e.raw_pressure);
+    e.raw_pressure = raw;  // as a pressure source decodes it
+    e.has_pressure = true;
     in.on_pen_event(e);
     if (e.kind != PenEvent::Kind::Up) {
       CHECK(in.tip_down());

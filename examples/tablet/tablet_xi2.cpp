@@ -1,16 +1,26 @@
 #include "tablet_xi2.h"
 
-#ifdef AUTOSCULPT_VIEWER_XI2
 #include <X11/Xlib.h>
 #include <X11/extensions/XInput2.h>
 
 #include <cstring>
 #include <vector>
-#endif
 
-namespace autosculpt::viewer {
+namespace autosculpt::tablet {
 
-#ifdef AUTOSCULPT_VIEWER_XI2
+using editing::PressureAxis;
+using viewer::PenEvent;
+using viewer::TabletInput;
+
+bool valuator_value(const unsigned char* mask, int mask_len, const double* values, int number, double& out) {
+  if (!mask || !values || number < 0 || number >= 8 * mask_len) return false;
+  if (!(mask[number >> 3] & (1u << (number & 7)))) return false;
+  int k = 0;  // values are packed: count the set bits below `number`
+  for (int i = 0; i < number; ++i)
+    if (mask[i >> 3] & (1u << (i & 7))) ++k;
+  out = values[k];
+  return true;
+}
 
 struct Xi2Tablet::Impl {
   Display* dpy = nullptr;
@@ -28,7 +38,6 @@ struct Xi2Tablet::Impl {
 
 Xi2Tablet::Xi2Tablet() : impl_(std::make_unique<Impl>()) {}
 Xi2Tablet::~Xi2Tablet() = default;
-bool Xi2Tablet::available() { return true; }
 int Xi2Tablet::devices() const { return static_cast<int>(impl_->tablets.size()); }
 
 bool Xi2Tablet::open(unsigned long window, TabletInput& input) {
@@ -108,16 +117,4 @@ int Xi2Tablet::poll(TabletInput& input) {
   return handled;
 }
 
-#else  // no libXi: the module is absent, the mouse gives pressure 1
-
-struct Xi2Tablet::Impl {};
-Xi2Tablet::Xi2Tablet() : impl_(std::make_unique<Impl>()) {}
-Xi2Tablet::~Xi2Tablet() = default;
-bool Xi2Tablet::available() { return false; }
-bool Xi2Tablet::open(unsigned long, TabletInput&) { return false; }
-int Xi2Tablet::poll(TabletInput&) { return 0; }
-int Xi2Tablet::devices() const { return 0; }
-
-#endif
-
-}  // namespace autosculpt::viewer
+}  // namespace autosculpt::tablet

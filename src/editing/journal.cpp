@@ -1,4 +1,4 @@
-#include "journal.h"
+#include "autosculpt/editing/journal.h"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -16,7 +16,7 @@
 #include "autosculpt/mesh/mesh_io.h"
 #include "autosculpt/sculpt/sculpt_document.h"
 
-namespace autosculpt::viewer {
+namespace autosculpt::editing {
 
 using nlohmann::json;
 
@@ -449,4 +449,4 @@ void Journal::remove(const std::string& base, const std::string& hash) {
   records_ = 0;
 }
 
-}  // namespace autosculpt::viewer
+}  // namespace autosculpt::editing

@@ -1,11 +1,11 @@
-#include "suggestion_actions.h"
+#include "autosculpt/editing/accept_suggestion.h"
 
 #include <string>
 
 #include "autosculpt/core/error.h"
 #include "autosculpt/sculpt/sculpt_document.h"
 
-namespace autosculpt::viewer {
+namespace autosculpt::editing {
 
 std::vector<std::size_t> all_strokes(const Suggestion& suggestion) {
   std::vector<std::size_t> v(suggestion.strokes.size());
@@ -54,4 +54,4 @@ std::vector<Operation> accept_suggestion(SculptDocument& doc, const Suggestion& 
   return done;
 }
 
-}  // namespace autosculpt::viewer
+}  // namespace autosculpt::editing

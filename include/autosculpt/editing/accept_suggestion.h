@@ -1,5 +1,5 @@
 #pragma once
-// What the viewer does with a suggestion beyond the library's model
+// What an editing host does with a suggestion beyond the model
 // (autocomplete/suggestion.h): accept it operation by operation, so each
 // applied operation can be journalled before the next one is applied.
 #include <cstddef>
@@ -12,7 +12,7 @@ namespace autosculpt {
 class SculptDocument;
 }
 
-namespace autosculpt::viewer {
+namespace autosculpt::editing {
 
 /// Applies the suggestion's manipulations (when with_manipulations) and the
 /// strokes at `indices` to the document's frame suggestion.frame through
@@ -29,4 +29,4 @@ std::vector<Operation> accept_suggestion(SculptDocument& doc, const Suggestion& 
 /// All stroke indices of a suggestion.
 std::vector<std::size_t> all_strokes(const Suggestion& suggestion);
 
-}  // namespace autosculpt::viewer
+}  // namespace autosculpt::editing

@@ -1,7 +1,7 @@
-// Tests of viewer/suggestion_worker.h: requests return at once, the newest
+// Tests of editing/suggestion_worker.h: requests return at once, the newest
 // request wins, results carry their generation, failures become messages;
 // and the default computation hints the example session's last frame.
-#include "suggestion_worker.h"
+#include "autosculpt/editing/suggestion_worker.h"
 
 #include <atomic>
 #include <catch2/catch.hpp>
@@ -11,7 +11,7 @@
 #include "autosculpt/io/session_io.h"
 
 using namespace autosculpt;
-using namespace autosculpt::viewer;
+using namespace autosculpt::editing;
 using Clock = std::chrono::steady_clock;
 
 TEST_CASE("the worker never blocks the caller and computes only the newest request", "[worker]") {

@@ -1,7 +1,7 @@
-// Tests of viewer/journal.h: records round-trip bit for bit, a torn last line
+// Tests of editing/journal.h: records round-trip bit for bit, a torn last line
 // is ignored, and replaying a journal onto the session it started from
 // reproduces the document exactly.
-#include "journal.h"
+#include "autosculpt/editing/journal.h"
 
 #include <catch2/catch.hpp>
 #include <fstream>
@@ -10,13 +10,13 @@
 #include "autosculpt/io/atomic_file.h"
 #include "autosculpt/io/session_io.h"
 #include "autosculpt/sculpt/sculpt_document.h"
-#include "viewer_test_util.h"
+#include "editing_test_util.h"
 
 using namespace autosculpt;
-using namespace autosculpt::viewer;
+using namespace autosculpt::editing;
 
 TEST_CASE("records round-trip exactly", "[journal]") {
-  Stroke s = viewer_test::sphere_stroke(0.1);
+  Stroke s = editing_test::sphere_stroke(0.1);
   s.id = 42;
   s.origin = StrokeOrigin::Hint;
   s.samples[3].p.x() = 0.1 + 0.2;  // not representable in few digits
@@ -71,7 +71,7 @@ TEST_CASE("bad records are errors", "[journal]") {
 }
 
 TEST_CASE("a journal replayed onto its base reproduces the document and a torn last line is ignored", "[journal]") {
-  const std::string dir = viewer_test::scratch_dir("journal_replay");
+  const std::string dir = editing_test::scratch_dir("journal_replay");
   const std::string jpath = dir + "/s.autosculpt.json.journal";
   SculptDocument doc{Session()};
   Journal j(jpath);
@@ -89,7 +89,7 @@ TEST_CASE("a journal replayed onto its base reproduces the document and a torn l
     JournalRecord r;
     r.type = JournalRecord::Type::Op;
     r.frame = 0;
-    r.op = viewer_test::sphere_stroke(-0.3 + 0.3 * i);
+    r.op = editing_test::sphere_stroke(-0.3 + 0.3 * i);
     add(r);
   }
   add(JournalRecord{JournalRecord::Type::Undo, 0, std::nullopt, {}, -1, {}});
@@ -123,7 +123,7 @@ TEST_CASE("a journal replayed onto its base reproduces the document and a torn l
 }
 
 TEST_CASE("restart and remove", "[journal]") {
-  const std::string dir = viewer_test::scratch_dir("journal_restart");
+  const std::string dir = editing_test::scratch_dir("journal_restart");
   const std::string jpath = dir + "/s.journal";
   CHECK_FALSE(read_journal(jpath));
   Journal j(jpath);
@@ -156,7 +156,7 @@ TEST_CASE("replaying a record that does not fit the document names its line", "[
   JournalRecord r;
   r.type = JournalRecord::Type::Op;
   r.frame = 3;  // no such frame
-  r.op = viewer_test::sphere_stroke(0);
+  r.op = editing_test::sphere_stroke(0);
   c.records.push_back(r);
   try {
     replay_journal(doc, c);
@@ -207,7 +207,7 @@ TEST_CASE("remove_frames and options records round-trip and replay; bad ones are
 namespace {
 // A journal of an added frame and n strokes; returns its path.
 std::string journal_of(const std::string& name, int n) {
-  const std::string dir = viewer_test::scratch_dir(name);
+  const std::string dir = editing_test::scratch_dir(name);
   const std::string jpath = dir + "/s.autosculpt.json.journal";
   std::remove(jpath.c_str());
   Journal j(jpath);
@@ -221,7 +221,7 @@ std::string journal_of(const std::string& name, int n) {
     JournalRecord r;
     r.type = JournalRecord::Type::Op;
     r.frame = 0;
-    r.op = viewer_test::sphere_stroke(-0.5 + 0.2 * i);
+    r.op = editing_test::sphere_stroke(-0.5 + 0.2 * i);
     j.append(r);
   }
   return jpath;
@@ -290,7 +290,7 @@ TEST_CASE("a damaged line in the middle drops it and the lines after it, and say
 }
 
 TEST_CASE("a journal of a newer version, or with a malformed header, is refused by name, never a crash", "[journal][torn]") {
-  const std::string dir = viewer_test::scratch_dir("journal_header");
+  const std::string dir = editing_test::scratch_dir("journal_header");
   const std::string jpath = dir + "/x.journal";
   auto why = [&](const std::string& text) {
     write_file_atomically(jpath, text);
@@ -339,11 +339,11 @@ TEST_CASE("an undo journalled after an autosave replays onto the autosave, which
   // Found while writing viewer_soak: the autosave restarts the journal on a file without
   // undo history, so a later "undo" of an earlier step could not be replayed
   // and the whole recovery failed. The record carries the step's size now.
-  const std::string dir = viewer_test::scratch_dir("journal_undo_autosave");
+  const std::string dir = editing_test::scratch_dir("journal_undo_autosave");
   SculptDocument doc{Session()};
   doc.add_frame_from_base(0);
-  doc.apply(viewer_test::sphere_stroke(-0.2));
-  doc.apply(viewer_test::sphere_stroke(0.2));
+  doc.apply(editing_test::sphere_stroke(-0.2));
+  doc.apply(editing_test::sphere_stroke(0.2));
   doc.add_frame_copy(3, 0);
   doc.set_current_frame(0);
   // The autosave: the document as it is, no history.

@@ -1,4 +1,4 @@
-#include "suggestion_worker.h"
+#include "autosculpt/editing/suggestion_worker.h"
 
 #include <algorithm>
 #include <chrono>
@@ -8,9 +8,9 @@
 #include "autosculpt/autocomplete/manipulation_hint.h"
 #include "autosculpt/autocomplete/within_frame_hint.h"
 #include "autosculpt/predict/predictor.h"
-#include "suggestion_actions.h"
+#include "autosculpt/editing/accept_suggestion.h"
 
-namespace autosculpt::viewer {
+namespace autosculpt::editing {
 
 SuggestionWorker::SuggestionWorker(Compute compute)
     : compute_(compute ? std::move(compute) : Compute(&SuggestionWorker::compute)),
@@ -344,4 +344,4 @@ SuggestionResult SuggestionWorker::compute(const SuggestionRequest& r) {
   }
 }
 
-}  // namespace autosculpt::viewer
+}  // namespace autosculpt::editing

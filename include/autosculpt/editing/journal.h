@@ -37,7 +37,7 @@ namespace autosculpt {
 class SculptDocument;
 }
 
-namespace autosculpt::viewer {
+namespace autosculpt::editing {
 
 struct JournalRecord {
   enum class Type { Op, Undo, Redo, AddFrame, RemoveFrames, Options };
@@ -95,7 +95,7 @@ JournalContents parse_journal(const std::string& bytes, const std::string& path)
 /// a person to look at; never read back). Throws Error when it cannot.
 void repair_journal(const std::string& path, const JournalContents& journal);
 
-/// Applies the records to `doc` in order, as the viewer did when it wrote them.
+/// Applies the records to `doc` in order, as the Editor (editor.h) did when it wrote them.
 /// Throws Error naming the record (1-based line) that cannot be applied.
 void replay_journal(SculptDocument& doc, const JournalContents& journal);
 
@@ -136,4 +136,4 @@ private:
   void close();
 };
 
-}  // namespace autosculpt::viewer
+}  // namespace autosculpt::editing

@@ -19,7 +19,7 @@
 #include "autosculpt/core/session.h"
 #include "autosculpt/predict/predictor.h"
 
-namespace autosculpt::viewer {
+namespace autosculpt::editing {
 
 struct SuggestionRequest {
   std::shared_ptr<const Session> session;  ///< immutable snapshot
@@ -119,4 +119,4 @@ private:
   void run();
 };
 
-}  // namespace autosculpt::viewer
+}  // namespace autosculpt::editing

@@ -1,16 +1,16 @@
-// Tests of viewer/suggestion_actions.h: accepting through the library applies
+// Tests of editing/accept_suggestion.h: accepting through the library applies
 // the picked strokes with the hint origin, fresh ids, one step each, and
 // reports each operation (for the journal) as it is applied.
-#include "suggestion_actions.h"
+#include "autosculpt/editing/accept_suggestion.h"
 
 #include <catch2/catch.hpp>
 
 #include "autosculpt/core/error.h"
 #include "autosculpt/sculpt/sculpt_document.h"
-#include "viewer_test_util.h"
+#include "editing_test_util.h"
 
 using namespace autosculpt;
-using namespace autosculpt::viewer;
+using namespace autosculpt::editing;
 
 namespace {
 Hints three_hints() {
@@ -18,7 +18,7 @@ Hints three_hints() {
   h.frame = 4;
   h.source_frame = 0;
   for (int i = 0; i < 3; ++i) {
-    const Stroke s = viewer_test::sphere_stroke(-0.5 + 0.5 * i);
+    const Stroke s = editing_test::sphere_stroke(-0.5 + 0.5 * i);
     StrokeHint x;
     x.source = 10 + i;
     x.brush = s.brush;
@@ -35,7 +35,7 @@ Hints three_hints() {
 TEST_CASE("accept_suggestion applies the chosen strokes as hints with fresh ids", "[suggestion]") {
   SculptDocument doc{Session()};
   doc.add_frame_from_base(0);
-  doc.apply(viewer_test::sphere_stroke(0.0));
+  doc.apply(editing_test::sphere_stroke(0.0));
   const auto before = doc.mesh().positions();
   const Suggestion s = suggestion_from_hints(three_hints(), 0);
   int calls = 0;

@@ -1,0 +1,296 @@
+// Tests of editing/editor.h: undo groups across frames restore every frame
+// exactly and redo after undo restores the edit; the journal replayed onto the
+// saved session equals the live document; a stale suggestion cannot be
+// accepted; accepting part of a suggestion records the hint origin only for
+// the accepted strokes; odd event orders change nothing.
+#include "autosculpt/editing/editor.h"
+
+#include <catch2/catch.hpp>
+#include <chrono>
+#include <thread>
+
+#include "autosculpt/core/error.h"
+#include "autosculpt/io/atomic_file.h"
+#include "autosculpt/io/session_io.h"
+#include "editing_test_util.h"
+
+using namespace autosculpt;
+using namespace autosculpt::editing;
+
+namespace {
+
+// A session file with frames 0, 4 and 8 from the base sphere; the editor on it.
+std::string three_frames(const std::string& name) {
+  const std::string dir = editing_test::scratch_dir(name);
+  SculptDocument d{Session()};
+  for (int k : {0, 4, 8}) d.add_frame_from_base(k);
+  const std::string path = dir + "/s.autosculpt.json";
+  write_file_atomically(path, serialize_session(d.session()));
+  return path;
+}
+
+EditorOptions quiet(bool suggestions = false) {
+  EditorOptions o;
+  o.suggestions = suggestions;
+  o.autosave_seconds = 0;
+  o.log = [](const std::string&) {};
+  return o;
+}
+
+std::vector<std::vector<Vec3>> meshes(const Editor& e) {
+  std::vector<std::vector<Vec3>> out;
+  for (int p = 0; p < e.doc().frame_count(); ++p) {
+    const auto& v = e.doc().mesh(p).positions();
+    out.emplace_back(v.begin(), v.end());
+  }
+  return out;
+}
+
+void stroke_on(Editor& e, int index, double z) {
+  e.go_to_frame(index);
+  e.commit({editing_test::sphere_stroke(z)});
+}
+
+// The journal replayed onto the session file equals the live document.
+void check_journal_replays(const Editor& e, const std::string& path) {
+  const std::optional<JournalContents> j = read_journal(journal_path(path));
+  REQUIRE(j);
+  CHECK(j->bad_lines == 0);
+  SculptDocument again(read_session(path));
+  replay_journal(again, *j);
+  std::string why;
+  CHECK(sessions_equal(e.doc().session(), again.session(), &why));
+  INFO(why);
+  REQUIRE(again.frame_count() == e.doc().frame_count());
+  for (int p = 0; p < again.frame_count(); ++p) CHECK(again.mesh(p).positions() == e.doc().mesh(p).positions());
+}
+
+}  // namespace
+
+TEST_CASE("a group over three frames is one undo step that restores every frame exactly; redo restores the edit",
+          "[editor]") {
+  const std::string path = three_frames("editor_group");
+  Editor e(quiet());
+  e.load(path);
+  stroke_on(e, 0, -0.3);
+  stroke_on(e, 4, 0.3);
+  const auto before = meshes(e);
+  e.go_to_frame(0);
+  {
+    Editor::Group group(e, "three frames");
+    stroke_on(e, 0, 0.1);
+    stroke_on(e, 4, -0.1);
+    stroke_on(e, 8, 0.0);
+    e.go_to_frame(0);
+  }
+  const auto after = meshes(e);
+  REQUIRE(after != before);
+  e.go_to_frame(8);  // undo on any frame of the group takes it all back
+  e.undo();
+  CHECK(e.status() == "undo (three frames)");
+  CHECK(meshes(e) == before);
+  CHECK(e.doc().current_frame() == 2);  // where the user was
+  e.go_to_frame(4);
+  e.redo();
+  CHECK(meshes(e) == after);
+  // The single-frame steps under it are still there, one each.
+  e.undo();
+  e.go_to_frame(4);
+  e.undo();
+  e.go_to_frame(0);
+  e.undo();
+  CHECK(e.doc().session().frames[0].operations.empty());
+  CHECK(e.doc().session().frames[1].operations.empty());
+  check_journal_replays(e, path);
+}
+
+TEST_CASE("a group is not undone while one of its frames has newer steps", "[editor]") {
+  const std::string path = three_frames("editor_blocked");
+  Editor e(quiet());
+  e.load(path);
+  e.begin_group("pair");
+  stroke_on(e, 0, 0.0);
+  stroke_on(e, 4, 0.0);
+  e.end_group();
+  stroke_on(e, 4, 0.3);  // newer, on frame 4 only
+  const auto now = meshes(e);
+  e.go_to_frame(0);
+  e.undo();
+  CHECK(meshes(e) == now);
+  CHECK(e.status().find("other changes since") != std::string::npos);
+  e.go_to_frame(4);
+  e.undo();  // the newer step
+  e.undo();  // now the group
+  for (int p = 0; p < 3; ++p) CHECK(e.doc().session().frames[static_cast<std::size_t>(p)].operations.empty());
+  check_journal_replays(e, path);
+}
+
+TEST_CASE("redo after undo, and a new edit drops the redo", "[editor]") {
+  const std::string path = three_frames("editor_redo");
+  Editor e(quiet());
+  e.load(path);
+  e.tools.symmetry = 1;  // a stroke and its mirror: one step
+  e.go_to_frame(4);
+  Stroke s = editing_test::sphere_stroke(0.2);
+  e.commit_stroke(s);
+  REQUIRE(e.doc().session().frames[1].operations.size() == 2);
+  const auto after = meshes(e);
+  e.undo();
+  CHECK(e.doc().session().frames[1].operations.empty());
+  e.redo();
+  CHECK(meshes(e) == after);
+  e.undo();
+  e.commit({editing_test::sphere_stroke(-0.2)});
+  e.redo();  // nothing to redo any more
+  CHECK(e.doc().session().frames[1].operations.size() == 1);
+  check_journal_replays(e, path);
+}
+
+TEST_CASE("odd event orders change nothing and never crash", "[editor]") {
+  const std::string path = three_frames("editor_odd");
+  Editor e(quiet());
+  e.load(path);
+  const auto start = meshes(e);
+  e.undo();
+  e.redo();
+  e.accept_all();  // nothing shown
+  e.next_alternative();
+  e.accept_selected(editing_test::sphere_stroke(0));
+  e.cancel_preview(0);
+  CHECK(meshes(e) == start);
+  CHECK_THROWS_AS(e.end_group(), Error);
+  CHECK_THROWS_AS(e.go_to_frame(5), Error);
+  CHECK_THROWS_AS(e.set_dyntopo_detail(10.0), Error);
+  CHECK_THROWS_AS(e.add_frame("moon", 12), Error);
+  CHECK_THROWS_AS(e.add_frame("base", 4), Error);  // used
+  CHECK(meshes(e) == start);
+  CHECK_FALSE(read_journal(journal_path(path)));  // nothing was journalled
+}
+
+TEST_CASE("undo across a frame that was removed: refused with a message, the journal still replays", "[editor]") {
+  const std::string path = three_frames("editor_removed");
+  Editor e(quiet());
+  e.load(path);
+  e.go_to_frame(0);
+  e.begin_group();  // frames added together (as the in-betweens)
+  e.add_frame("copy", 2, 0);
+  e.commit({editing_test::sphere_stroke(0.1)});
+  e.end_group();
+  e.go_to_frame(0);
+  e.begin_group("spans 0 and 2");
+  stroke_on(e, 0, -0.2);
+  stroke_on(e, 2, 0.2);
+  e.end_group();
+  e.go_to_frame(0);
+  e.undo();  // the spanning group
+  e.undo();  // the added frame goes
+  CHECK(e.doc().session().find_frame(2) < 0);
+  e.redo();  // it comes back
+  REQUIRE(e.doc().session().find_frame(2) >= 0);
+  CHECK_NOTHROW(e.redo());  // the spanning group's frame 2 lost its history with the frame: refused, no crash
+  CHECK(e.status().find("frame 2") != std::string::npos);
+  e.go_to_frame(2);
+  CHECK_NOTHROW(e.undo());
+  check_journal_replays(e, path);
+}
+
+TEST_CASE("journal replay equals the live document after a mixed session", "[editor]") {
+  const std::string path = three_frames("editor_journal");
+  Editor e(quiet());
+  e.load(path);
+  stroke_on(e, 0, -0.3);
+  stroke_on(e, 8, 0.3);
+  e.add_frame("copy", 12, 8);
+  e.commit({editing_test::sphere_stroke(0.0)});
+  Manipulation m;
+  m.op = ManipulationOp::Translate;
+  m.translation = Vec3(0.1, 0, 0);
+  e.commit({m});
+  e.undo();
+  e.go_to_frame(0);
+  e.undo();
+  e.redo();
+  CHECK(e.unsaved());
+  check_journal_replays(e, path);
+  // A second editor recovers the same document from the journal.
+  Editor again(quiet());
+  again.load(path);
+  REQUIRE(again.recovery_pending());
+  again.recover(true);
+  std::string why;
+  CHECK(sessions_equal(e.doc().session(), again.doc().session(), &why));
+  INFO(why);
+  e.save();
+  CHECK_FALSE(e.unsaved());
+  CHECK_FALSE(read_journal(journal_path(path)));
+}
+
+namespace {
+
+// A worker that answers every request with three hinted strokes on the request's frame.
+SuggestionResult three_hints(const SuggestionRequest& r) {
+  SuggestionResult out;
+  out.generation = r.generation;
+  Suggestion s;
+  s.tool = SuggestionTool::BrushHintAcross;
+  s.frame = r.frame_pos;
+  for (double z : {-0.5, 0.0, 0.5}) s.strokes.push_back({editing_test::sphere_stroke(z), {}, 1.0});
+  out.suggestions.alternatives.push_back(s);
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("a stale suggestion cannot be accepted; a shown one can", "[editor][lifecycle]") {
+  const std::string path = three_frames("editor_stale");
+  EditorOptions o = quiet(true);
+  o.compute = three_hints;
+  Editor e(o);
+  e.load(path);
+  e.request_suggestions();
+  e.wait_suggestions();
+  REQUIRE(e.lifecycle().state() == SuggestionState::Shown);
+  REQUIRE(e.suggestions().active());
+  // Nothing polled in between: the shown suggestion was computed before this stroke.
+  e.commit({editing_test::sphere_stroke(0.8)});
+  CHECK(e.lifecycle().state() == SuggestionState::Stale);
+  CHECK(e.suggestions().active());  // still drawn
+  e.accept_all();
+  CHECK(e.doc().session().frames[2].operations.size() == 1);  // refused
+  CHECK(e.status().find("recomputed") != std::string::npos);
+  e.wait_suggestions();
+  REQUIRE(e.lifecycle().state() == SuggestionState::Shown);
+  e.accept_all();
+  CHECK(e.lifecycle().counts().accepted_all == 1);
+  CHECK(e.doc().session().frames[2].operations.size() == 4);
+  e.wait_suggestions();
+  check_journal_replays(e, path);
+}
+
+TEST_CASE("accepting part of a suggestion records the hint origin only for the accepted strokes", "[editor][lifecycle]") {
+  const std::string path = three_frames("editor_part");
+  EditorOptions o = quiet(true);
+  o.compute = three_hints;
+  Editor e(o);
+  e.load(path);
+  e.go_to_frame(4);
+  e.commit({editing_test::sphere_stroke(0.8)});  // a manual stroke
+  e.wait_suggestions();
+  REQUIRE(e.lifecycle().can_accept());
+  // The selection brush over the middle hinted stroke only.
+  Stroke sel = e.suggestions().active()->strokes[1].stroke;
+  sel.radius = 0.01;
+  for (Sample& s : sel.samples) s.has_radius = false;
+  e.accept_selected(sel);
+  CHECK(e.lifecycle().state() != SuggestionState::Shown);
+  CHECK(e.lifecycle().counts().accepted_part == 1);
+  const auto strokes = e.doc().session().frames[1].strokes();
+  REQUIRE(strokes.size() == 2);
+  CHECK(strokes[0]->origin == StrokeOrigin::Manual);
+  CHECK(strokes[1]->origin == StrokeOrigin::Hint);
+  CHECK(strokes[1]->samples.front().p == e.doc().session().frames[1].strokes()[1]->samples.front().p);
+  e.wait_suggestions();
+  e.undo();  // the accepted part is one step
+  CHECK(e.doc().session().frames[1].strokes().size() == 1);
+  check_journal_replays(e, path);
+}
