@@ -29,7 +29,7 @@ target_compile_options(autosculpt_viewer_logic PRIVATE ${AUTOSCULPT_WARNINGS})
 
 # The application (window, drawing, panels, input mapping): linked by the
 # viewer's main and by examples/tablet's, which adds a PressureSource.
-add_library(autosculpt_viewer_app STATIC app.cpp renderer.cpp mesh_buffers.cpp ui_panels.cpp)
+add_library(autosculpt_viewer_app STATIC app.cpp dump_hints.cpp renderer.cpp mesh_buffers.cpp ui_panels.cpp)
 target_include_directories(autosculpt_viewer_app PRIVATE ${IMGUI_BACKENDS_DIR})
 target_link_libraries(autosculpt_viewer_app
   PUBLIC autosculpt_viewer_logic glfw OpenGL::GL

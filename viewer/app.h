@@ -159,8 +159,4 @@ private:
   friend void draw_ui(App& app);
 };
 
-/// A GLFW key code and modifier bits from a script key name ("ctrl+shift+z",
-/// "a", "tab", "space", "left"); false for an unknown name.
-bool parse_key_name(const std::string& name, int& key, int& mods);
-
 }  // namespace autosculpt::viewer

@@ -1,5 +1,8 @@
 #include "script_player.h"
 
+#define GLFW_INCLUDE_NONE
+#include <GLFW/glfw3.h>  // key codes only
+
 #include <cmath>
 #include <cstdlib>
 #include <map>
@@ -314,6 +317,31 @@ void apply_propagate(editing::PushSettings& push, const ScriptAction& a) {
     push.frames.clear();
     for (double k : a.numbers) push.frames.push_back(static_cast<int>(k));
   }
+}
+
+bool parse_key_name(const std::string& name, int& key, int& mods) {
+  mods = 0;
+  std::string rest = name;
+  for (;;) {
+    const std::size_t plus = rest.find('+');
+    if (plus == std::string::npos || plus + 1 == rest.size()) break;
+    const std::string m = rest.substr(0, plus);
+    if (m == "ctrl") mods |= GLFW_MOD_CONTROL;
+    else if (m == "shift") mods |= GLFW_MOD_SHIFT;
+    else if (m == "alt") mods |= GLFW_MOD_ALT;
+    else return false;
+    rest = rest.substr(plus + 1);
+  }
+  if (rest.size() == 1 && rest[0] >= 'a' && rest[0] <= 'z') { key = GLFW_KEY_A + (rest[0] - 'a'); return true; }
+  if (rest.size() == 1 && rest[0] >= 'A' && rest[0] <= 'Z') { key = GLFW_KEY_A + (rest[0] - 'A'); return true; }
+  if (rest.size() == 1 && rest[0] >= '0' && rest[0] <= '9') { key = GLFW_KEY_0 + (rest[0] - '0'); return true; }
+  static const std::pair<const char*, int> named[] = {
+      {"tab", GLFW_KEY_TAB}, {"space", GLFW_KEY_SPACE}, {"left", GLFW_KEY_LEFT}, {"right", GLFW_KEY_RIGHT},
+      {"up", GLFW_KEY_UP}, {"down", GLFW_KEY_DOWN}, {"home", GLFW_KEY_HOME}, {"escape", GLFW_KEY_ESCAPE},
+      {"delete", GLFW_KEY_DELETE}};
+  for (const auto& [n, k] : named)
+    if (rest == n) { key = k; return true; }
+  return false;
 }
 
 }  // namespace autosculpt::viewer

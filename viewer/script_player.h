@@ -78,6 +78,9 @@ std::vector<ScriptAction> parse_script(const std::string& text, const std::strin
 /// Reads and parses a script file. Throws Error (unreadable file or bad line).
 std::vector<ScriptAction> read_script(const std::string& path);
 
+/// A GLFW key code and modifier bits from a script key name ("ctrl+shift+z",
+/// "a", "tab", "space", "left"); false for an unknown name.
+bool parse_key_name(const std::string& name, int& key, int& mods);
 /// The suggestion tool a `tool` line names (across, within, manipulation,
 /// propagation, clone, interpolation; anything else, e.g. none: no tool).
 std::optional<SuggestionTool> parse_tool_name(const std::string& word);

@@ -166,3 +166,15 @@ TEST_CASE("the workflow clone's and edit propagation's actions parse, and bad on
     }
   }
 }
+
+TEST_CASE("key names map to GLFW key codes and modifiers", "[script]") {
+  int k = 0, m = 0;
+  REQUIRE(parse_key_name("ctrl+shift+z", k, m));
+  CHECK(k == 'Z');  // GLFW_KEY_Z is the ASCII code
+  CHECK(m == (0x0002 | 0x0001));  // GLFW_MOD_CONTROL | GLFW_MOD_SHIFT
+  REQUIRE(parse_key_name("a", k, m));
+  CHECK(k == 'A');
+  CHECK(m == 0);
+  CHECK_FALSE(parse_key_name("hyper+a", k, m));
+  CHECK_FALSE(parse_key_name("f13", k, m));
+}
