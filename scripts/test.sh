@@ -13,7 +13,7 @@ bash "$here/scripts/install-deps.sh"
 if [ "${1:-}" = "--tsan" ]; then
   dir="$here/build-tsan"
   bash "$here/scripts/build.sh" --tsan test_core test_mesh test_io test_predict test_similarity test_sculpt \
-    test_autocomplete test_cli test_viewer viewer_soak autosculpt_cli
+    test_autocomplete test_editing test_cli test_viewer viewer_soak autosculpt_cli
   if command -v npm >/dev/null 2>&1 && [ ! -f "$dir/node/node_modules/gltf-validator/package.json" ]; then
     npm install --silent --no-audit --no-fund --prefix "$dir/node" gltf-validator@2.0.0-dev.3.10 >/dev/null 2>&1 \
       || echo "test.sh: could not install gltf-validator; the tests that need it will say so" >&2
