@@ -67,7 +67,7 @@ void check_journal_replays(const Editor& e, const std::string& path) {
 
 }  // namespace
 
-TEST_CASE("a group over three frames is one undo step that restores every frame exactly; redo restores the edit",
+TEST_CASE("a group over three frames is one undo step that restores every frame exactly, redo restores the edit",
           "[editor]") {
   const std::string path = three_frames("editor_group");
   Editor e(quiet());
@@ -241,7 +241,7 @@ SuggestionResult three_hints(const SuggestionRequest& r) {
 
 }  // namespace
 
-TEST_CASE("a stale suggestion cannot be accepted; a shown one can", "[editor][lifecycle]") {
+TEST_CASE("a stale suggestion cannot be accepted, a shown one can", "[editor][lifecycle]") {
   const std::string path = three_frames("editor_stale");
   EditorOptions o = quiet(true);
   o.compute = three_hints;

@@ -64,7 +64,7 @@ struct Fixture {
 
 }  // namespace
 
-TEST_CASE("a drag commits one stroke; its live preview leaves no trace", "[gesture]") {
+TEST_CASE("a drag commits one stroke, its live preview leaves no trace", "[gesture]") {
   Fixture f("gesture_stroke");
   const auto before = f.editor->doc().mesh().positions();
   f.view.pen = 0.5;
@@ -117,7 +117,7 @@ TEST_CASE("out-of-order events: release or move without press, press during a dr
   CHECK(f.ops() == 0);
 }
 
-TEST_CASE("camera drags are handed back; off the shape the primary button turns the view", "[gesture]") {
+TEST_CASE("camera drags are handed back, off the shape the primary button turns the view", "[gesture]") {
   Fixture f("gesture_camera");
   f.g->press(5, 5, PointerButton::Primary);  // off the sphere
   CHECK(f.g->kind() == Kind::Orbit);
@@ -133,7 +133,7 @@ TEST_CASE("camera drags are handed back; off the shape the primary button turns 
   CHECK(f.ops() == 0);
 }
 
-TEST_CASE("a manipulation drag commits one manipulation; a clone gesture needs its tool", "[gesture]") {
+TEST_CASE("a manipulation drag commits one manipulation, a clone gesture needs its tool", "[gesture]") {
   Fixture f("gesture_manipulate");
   f.editor->tools.pointer = PointerTool::Translate;
   f.drag(100, 150);

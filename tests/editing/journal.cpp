@@ -166,7 +166,7 @@ TEST_CASE("replaying a record that does not fit the document names its line", "[
   }
 }
 
-TEST_CASE("remove_frames and options records round-trip and replay; bad ones are refused", "[journal]") {
+TEST_CASE("remove_frames and options records round-trip and replay, bad ones are refused", "[journal]") {
   JournalRecord rm;
   rm.type = JournalRecord::Type::RemoveFrames;
   rm.frame = 0;

@@ -37,7 +37,7 @@ TEST_CASE("a group over two frames is undoable from either, only while it is the
   CHECK(h.group(g).steps_on(4) == 2);
 }
 
-TEST_CASE("a new group clears redo on its frames; an empty group leaves nothing", "[undo]") {
+TEST_CASE("a new group clears redo on its frames, an empty group leaves nothing", "[undo]") {
   UndoHistory h;
   const auto a = h.open(0);
   h.add_steps(a, 0, 1);
