@@ -51,7 +51,8 @@ public:
 
   // ---------------------------------------------------------------- what the panels show and change
   editing::Editor& editor() { return editor_; }
-  SculptDocument& doc() { return editor_.doc(); }
+  /// Read-only: every change goes through editor().
+  const SculptDocument& doc() const { return editor_.doc(); }
   ToolSettings& tools;
   CloneGestures& clone;
   PushSettings& push;
