@@ -177,7 +177,7 @@ TEST_CASE("malformed hints files fail with the path of the bad field", "[hints_i
   }
 }
 
-TEST_CASE("hints: method, matches and stats are optional; sample fields default like a session's", "[hints_io]") {
+TEST_CASE("hints: method, matches and stats are optional, sample fields default like a session's", "[hints_io]") {
   const Hints h = parse_hints(R"({"format": "autosculpt.hints", "version": 1, "frame": 1, "source_frame": 0,
     "hints": [ { "kind": "stroke", "source": 5, "brush": "draw", "mode": "surface", "radius": 0.2,
                  "confidence": 1, "samples": [ { "p": [1, 2, 3] } ] } ] })",

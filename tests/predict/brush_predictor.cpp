@@ -565,7 +565,7 @@ TEST_CASE("registration: strokes that re-brush nothing pull no handle", "[predic
   CHECK(total.new_unpaired == total.news);
 }
 
-TEST_CASE("registration: no hint lies over a stroke the user has brushed; a half-brushed stroke gets its other half",
+TEST_CASE("registration: no hint lies over a stroke the user has brushed, a half-brushed stroke gets its other half",
           "[predict][registration]") {
   // 0.3-radius jitter: the hard case for coverage.
   syn::FramePairOptions fo;

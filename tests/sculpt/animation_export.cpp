@@ -124,7 +124,7 @@ TEST_CASE("export: frames changing topology become one node each, shown by scale
   test_gltf::validate_with_khronos(forced, tmp_dir());
 }
 
-TEST_CASE("export: a single frame is a static mesh; bad sessions throw", "[export]") {
+TEST_CASE("export: a single frame is a static mesh, bad sessions throw", "[export]") {
   Session s = shared_topology_session();
   s.frames.resize(1);
   const auto doc = json_chunk(serialize_animation_glb(s));

@@ -203,7 +203,7 @@ TEST_CASE("stored Upsilon matches Delta summed along the diagonal on a sculpted 
   }
 }
 
-TEST_CASE("Eq. 16: each source sample takes its best candidate; duplicates are allowed", "[similarity][frame_matcher]") {
+TEST_CASE("Eq. 16: each source sample takes its best candidate, duplicates are allowed", "[similarity][frame_matcher]") {
   const syn::FramePair fp = creature_pair(3);
   SimilarityOptions o;
   FrameMatcher m(o);

@@ -81,7 +81,7 @@ TEST_CASE("match_strokes: primary by share, secondaries over secondary_share", "
   CHECK(r.strokes.empty());
 }
 
-TEST_CASE("match_strokes: unmatched samples count against the share; ties go to quality", "[similarity][sample_matching]") {
+TEST_CASE("match_strokes: unmatched samples count against the share, ties go to quality", "[similarity][sample_matching]") {
   const std::vector<Stroke> src = strokes_of_sizes({4, 4}, 1);
   const std::vector<Stroke> cur = strokes_of_sizes({4}, 11);
   MatchResult r = votes({4, 4}, {0, 1, -1, -1});
