@@ -8,11 +8,3 @@ foreach(src ${_fuzzers})
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src)
   target_link_options(${name} PRIVATE -fsanitize=fuzzer)
 endforeach()
-
-# The journal reader lives in the viewer's logic (viewer/journal.cpp), which
-# this build does not make: the harness compiles it in.
-if(TARGET fuzz_journal_reader)
-  target_sources(fuzz_journal_reader PRIVATE ${PROJECT_SOURCE_DIR}/viewer/journal.cpp)
-  target_include_directories(fuzz_journal_reader PRIVATE ${PROJECT_SOURCE_DIR}/viewer)
-  target_link_libraries(fuzz_journal_reader PRIVATE nlohmann_json::nlohmann_json)
-endif()

@@ -1,4 +1,4 @@
-// libFuzzer harness for the viewer's journal reader (viewer/journal.cpp).
+// libFuzzer harness for the editing layer's journal reader (autosculpt/editing/journal.h).
 //
 // Every input must either be rejected with autosculpt::Error or read; a read
 // journal's records must encode and decode back to the same encoding, and the
@@ -11,7 +11,7 @@
 #include <string>
 
 #include "autosculpt/core/error.h"
-#include "journal.h"
+#include "autosculpt/editing/journal.h"
 
 namespace {
 [[noreturn]] void finding(const char* what, const std::string& detail) {
@@ -22,7 +22,7 @@ namespace {
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace autosculpt;
-  using namespace autosculpt::viewer;
+  using namespace autosculpt::editing;
   const std::string bytes(reinterpret_cast<const char*>(data), size);
   JournalContents c;
   try {
