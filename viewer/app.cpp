@@ -635,4 +635,28 @@ int App::run() {
   return 0;
 }
 
+int run_viewer(int argc, char** argv, std::unique_ptr<PressureSource> pressure) {
+  ViewerOptions options;
+  try {
+    options = parse_viewer_options(argc, argv);
+  } catch (const Error& e) {
+    std::cerr << "autosculpt-viewer: " << e.what() << "\n" << viewer_usage();
+    return 2;
+  }
+  if (options.help) {
+    std::cout << viewer_usage();
+    return 0;
+  }
+  try {
+    App app(options, std::move(pressure));
+    return app.run();
+  } catch (const Error& e) {
+    std::cerr << "autosculpt-viewer: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "autosculpt-viewer: internal error: " << e.what() << "\n";
+    return 1;
+  }
+}
+
 }  // namespace autosculpt::viewer

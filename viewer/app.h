@@ -160,4 +160,9 @@ private:
   friend void draw_ui(App& app);
 };
 
+/// The viewer's main: parses the command line, runs the App with `pressure`
+/// (none: the mouse gives pressure 1). Exit codes: 0 done, 2 bad input with one
+/// line on standard error, 1 an internal error. The tablet example calls it too.
+int run_viewer(int argc, char** argv, std::unique_ptr<PressureSource> pressure = nullptr);
+
 }  // namespace autosculpt::viewer
