@@ -1,0 +1,244 @@
+"""The add-on's runtime: the workflow of the tracked object, its hints, and the
+background worker that computes them after each stroke.
+
+The worker thread runs the library (the bindings release the GIL); Blender data
+is only read and written on the main thread, by the timer poll().
+"""
+import json
+import queue
+import threading
+import time
+
+import bpy
+import numpy as np
+
+from . import brushes
+from .workflow import ShapeStore, Workflow, WorkflowError, mesh_arrays
+
+try:
+    import autosculpt as lib
+    LIB_ERROR = None
+except ImportError as e:  # shown in the panel
+    lib = None
+    LIB_ERROR = "the Python module 'autosculpt' was not found (%s): install the add-on zip made by " \
+                "scripts/build-blender-addon.sh, or put build/python on PYTHONPATH" % e
+
+
+class Hint:
+    """One suggested stroke, object space: what the overlay draws and accept performs."""
+
+    def __init__(self, tool, origin, brush, mode, radius, strength, positions, normals, pressures, radii,
+                 source=None, confidence=1.0):
+        self.tool, self.origin = tool, origin
+        self.brush, self.mode = brush, mode
+        self.radius, self.strength = float(radius), float(strength)
+        self.positions = np.asarray(positions, dtype=np.float64).reshape(-1, 3)
+        self.normals = np.asarray(normals, dtype=np.float64).reshape(-1, 3)
+        self.pressures = np.asarray(pressures, dtype=np.float64).reshape(-1)
+        self.radii = np.asarray(radii, dtype=np.float64).reshape(-1)
+        self.source, self.confidence = source, float(confidence)
+
+
+def _hints_of_suggestion(suggestion, tool, origin):
+    out = []
+    for s in suggestion.strokes:
+        st = s.stroke
+        out.append(Hint(tool, origin, lib.spec_name(st.brush), lib.spec_name(st.mode), st.radius, st.strength,
+                        st.positions, st.normals, st.pressures, st.radii,
+                        source=(s.provenance.source_strokes[0] if s.provenance.source_strokes else None),
+                        confidence=s.confidence))
+    return out
+
+
+def compute_hints(session_text, cur, tools, predictor_cache):
+    """Worker side: parses the session and runs the enabled tools for frame position `cur`."""
+    t0 = time.perf_counter()
+    session = lib.parse_session(session_text, name="<blender workflow>")
+    hints, info = [], {}
+    src = cur - 1 if cur > 0 else None
+    if tools["across"] and src is not None:
+        key = (session.frames[src].index, tuple(s.id for s in session.frames[src].strokes()),
+               predictor_cache.get("source_shape"))
+        if predictor_cache.get("key") != key:
+            p = lib.BrushPredictor()
+            p.set_source(session.frames[src])
+            predictor_cache["key"], predictor_cache["predictor"] = key, p
+        h = predictor_cache["predictor"].predict(session.frames[cur])
+        info["across_ms"] = h.elapsed_ms
+        info["matches"] = [(m.stroke, m.source) for m in h.matches]
+        for x in h.hints:
+            hints.append(Hint("across", "hint", lib.spec_name(x.brush), lib.spec_name(x.mode), x.radius, x.strength,
+                              x.positions, x.normals, x.pressures, x.radii, source=x.source,
+                              confidence=x.confidence))
+    if tools["propagation"] and src is not None and session.frames[src].strokes():
+        hints += _hints_of_suggestion(lib.propagate_to_frame(session, src, cur), "propagation", "propagation")
+    if tools["within"] and len(session.frames[cur].strokes()) >= 3:
+        hints += _hints_of_suggestion(lib.hint_within_frame(session, cur, count=1), "within", "hint")
+    if tools["manipulation"] and cur >= 2:
+        m = lib.manipulation_hint(session, cur)
+        info["manipulation"] = np.array(m.start_to_suggested).tolist() if not m.suggestion.empty() else None
+    info["compute_ms"] = (time.perf_counter() - t0) * 1000.0
+    return hints, info
+
+
+class Controller:
+    """One per Blender session; tracks one object at a time."""
+
+    def __init__(self):
+        self.workflow = None
+        self.hints = []
+        self.info = {}
+        self.error = LIB_ERROR
+        self.last_update_ms = None  # stroke end -> hints ready, wall time
+        self.updates = 0
+        self.generation = 0
+        self._jobs = queue.Queue()
+        self._results = queue.Queue()
+        self._busy = False
+        self._pending = None
+        self._requested_at = None
+        self._worker = None
+        self._cache = {}
+
+    # -- the tracked object
+    def obj(self):
+        if self.workflow is None:
+            return None
+        return bpy.data.objects.get(self.workflow.object_name)
+
+    def store(self):
+        o = self.obj()
+        if o is None:
+            raise WorkflowError("the tracked object %r is gone" % self.workflow.object_name)
+        return ShapeStore(o)
+
+    def start(self, obj, frame_index):
+        if lib is None:
+            raise WorkflowError(LIB_ERROR)
+        if obj is None or obj.type != 'MESH':
+            raise WorkflowError("select a mesh object to track (the active object has no mesh)")
+        w = Workflow(obj.name)
+        st = ShapeStore(obj)
+        w.frames.append({"index": int(frame_index), "start": st.save("frame %d start" % frame_index),
+                         "shape": st.save("frame %d" % frame_index), "strokes": []})
+        w.current = 0
+        self.workflow = w
+        self.hints, self.info, self.error = [], {}, None
+        self._cache = {}
+        self.save()
+
+    def save(self):
+        if self.workflow is not None:
+            self.workflow.save_to_blend()
+
+    def load(self):
+        self.workflow = Workflow.load_from_blend()
+        self.hints, self.info, self._cache = [], {}, {}
+        self.error = LIB_ERROR
+
+    # -- keyframes (object mode: callers switch)
+    def save_current_shape(self):
+        f = self.workflow.frame()
+        f["shape"] = self.store().save("frame %d" % f["index"])
+
+    def capture_start_if_fresh(self):
+        """A frame's start shape is its shape right before its first stroke."""
+        f = self.workflow.frame()
+        if not f["strokes"]:
+            f["start"] = self.store().save("frame %d start" % f["index"])
+
+    def add_keyframe(self, index):
+        w = self.workflow
+        if w.position_of(index) is not None:
+            raise WorkflowError("frame %d is a keyframe already" % index)
+        self.save_current_shape()
+        st = self.store()
+        f = {"index": int(index), "start": st.save("frame %d start" % index),
+             "shape": st.save("frame %d" % index), "strokes": []}
+        w.frames.append(f)
+        w.frames.sort(key=lambda x: x["index"])
+        w.current = w.position_of(index)
+        self.hints = []
+        self.save()
+
+    def goto(self, pos):
+        w = self.workflow
+        if pos == w.current:
+            return
+        self.save_current_shape()
+        w.current = pos
+        self.store().load(w.frame()["shape"])
+        self.hints = []
+        self.save()
+        self.request_update()
+
+    # -- strokes
+    def record(self, brush, radius, strength, samples, origin="manual"):
+        st = self.workflow.add_stroke(brush, radius, strength, samples, origin)
+        self.save_current_shape()
+        self.save()
+        self.request_update()
+        return st
+
+    # -- the session
+    def session_dict(self, upto=None):
+        o = self.obj()
+        shapes = self.workflow.gather_shapes(self.store(), mesh_arrays(o.data), upto)
+        return self.workflow.session_dict(shapes)
+
+    def request_update(self):
+        """Snapshots the workflow (main thread) and queues a prediction for the worker."""
+        if lib is None or self.workflow is None:
+            return
+        scene = bpy.context.scene
+        tools = {"across": scene.autosculpt_across, "within": scene.autosculpt_within,
+                 "propagation": scene.autosculpt_propagation, "manipulation": scene.autosculpt_manipulation}
+        try:
+            o = self.obj()
+            if o is None:
+                raise WorkflowError("the tracked object %r is gone" % self.workflow.object_name)
+            shapes = self.workflow.gather_shapes(self.store(), mesh_arrays(o.data), self.workflow.current)
+        except WorkflowError as e:
+            self.error = str(e)
+            return
+        snapshot = Workflow.from_json(self.workflow.to_json())
+        self.generation += 1
+        self._requested_at = time.perf_counter()
+        job = (self.generation, snapshot, shapes, self.workflow.current, tools)
+        if self._worker is None or not self._worker.is_alive():
+            self._worker = threading.Thread(target=self._work, name="autosculpt-hints", daemon=True)
+            self._worker.start()
+        self._jobs.put(job)
+
+    def _work(self):
+        while True:
+            job = self._jobs.get()
+            while not self._jobs.empty():  # only the newest request matters
+                job = self._jobs.get()
+            gen, snapshot, shapes, cur, tools = job
+            try:
+                text = json.dumps(snapshot.session_dict(shapes))
+                hints, info = compute_hints(text, cur, tools, self._cache)
+                self._results.put((gen, hints, info, None))
+            except Exception as e:  # a library error: shown in the panel
+                self._results.put((gen, [], {}, "autosculpt: %s" % e))
+
+    def busy(self):
+        return self._requested_at is not None
+
+    def poll(self):
+        """Main thread (a timer): takes finished predictions; True when hints changed."""
+        changed = False
+        while not self._results.empty():
+            gen, hints, info, err = self._results.get()
+            if gen != self.generation:
+                continue
+            self.hints, self.info, self.error = hints, info, err
+            self.last_update_ms = (time.perf_counter() - self._requested_at) * 1000.0
+            self._requested_at = None
+            self.updates += 1
+            changed = True
+        return changed
+
+
+controller = Controller()

@@ -1,0 +1,214 @@
+"""Recording the user's sculpt strokes, and performing hinted strokes.
+
+Blender's sculpt operator does not register itself (it keeps its own undo), so no
+callback reports a finished stroke. The add-on binds AUTOSCULPT_OT_sculpt_stroke
+to the left mouse button in the Sculpt keymap: it starts Blender's own
+`sculpt.brush_stroke` (so sculpting looks and feels as usual), watches the same
+mouse events, and on release records the stroke: each mouse event is cast onto
+the mesh (object space) for the sample position and normal; pressure comes from
+the event, the radius from the brush size in pixels at the hit's depth.
+"""
+import time
+
+import bpy
+from bpy_extras import view3d_utils
+from mathutils import Vector
+
+from . import brushes
+from .controller import controller
+from .workflow import WorkflowError
+
+
+def active_brush(context):
+    return context.tool_settings.sculpt.brush
+
+
+def _pixel_size(context, brush):
+    ups = context.tool_settings.unified_paint_settings
+    return ups.size if ups.use_unified_size else brush.size
+
+
+def _strength(context, brush):
+    ups = context.tool_settings.unified_paint_settings
+    return ups.strength if ups.use_unified_strength else brush.strength
+
+
+def world_radius(region, rv3d, world_point, pixels):
+    """The scene length that `pixels` covers at world_point's depth."""
+    c = view3d_utils.location_3d_to_region_2d(region, rv3d, world_point)
+    if c is None:
+        return None
+    q = view3d_utils.region_2d_to_location_3d(region, rv3d, (c.x + pixels, c.y), world_point)
+    return (q - world_point).length
+
+
+def tracking(context):
+    obj = context.active_object
+    return (controller.workflow is not None and obj is not None and obj.name == controller.workflow.object_name
+            and context.mode == 'SCULPT' and context.scene.autosculpt_record)
+
+
+class AUTOSCULPT_OT_sculpt_stroke(bpy.types.Operator):
+    """Sculpt with the active brush and record the stroke for autocomplete"""
+    bl_idname = "autosculpt.sculpt_stroke"
+    bl_label = "Sculpt and Record"
+    bl_options = {'INTERNAL'}
+
+    mode: bpy.props.EnumProperty(items=[('NORMAL', "Normal", ""), ('INVERT', "Invert", ""),
+                                        ('SMOOTH', "Smooth", "")], default='NORMAL')
+
+    @classmethod
+    def poll(cls, context):
+        return context.area is not None and context.area.type == 'VIEW_3D'
+
+    def invoke(self, context, event):
+        if not tracking(context) or context.region is None or context.region.type != 'WINDOW':
+            return {'PASS_THROUGH'}  # Blender's own keymap item sculpts, nothing is recorded
+        obj = context.active_object
+        brush = active_brush(context)
+        if brush is None:
+            return {'PASS_THROUGH'}
+        self.obj, self.region, self.rv3d = obj, context.region, context.region_data
+        self.brush_name = "smooth" if self.mode == 'SMOOTH' else brushes.brush_of_tool(brush.sculpt_tool)
+        self.pixels = _pixel_size(context, brush)
+        self.locked = brush.use_locked_size == 'SCENE'
+        self.unprojected = (context.tool_settings.unified_paint_settings.unprojected_radius
+                            if context.tool_settings.unified_paint_settings.use_unified_size
+                            else brush.unprojected_radius)
+        self.strength = _strength(context, brush)
+        self.t0 = time.monotonic()
+        self.events = []
+        self.first_depth_point = None
+        try:
+            controller.capture_start_if_fresh()
+        except WorkflowError as e:
+            controller.error = str(e)
+        self._sample(event)
+        r = bpy.ops.sculpt.brush_stroke('INVOKE_DEFAULT', mode=self.mode)
+        if 'RUNNING_MODAL' not in r and 'FINISHED' not in r:
+            return {'PASS_THROUGH'}
+        context.window_manager.modal_handler_add(self)
+        return {'RUNNING_MODAL'}
+
+    def _sample(self, event):
+        self.events.append((event.mouse_region_x, event.mouse_region_y, event.pressure, time.monotonic() - self.t0))
+
+    def modal(self, context, event):
+        if event.type in {'MOUSEMOVE', 'INBETWEEN_MOUSEMOVE'}:
+            self._sample(event)
+        elif event.type == 'LEFTMOUSE' and event.value == 'RELEASE':
+            self._sample(event)
+            self._finish(context)
+            return {'FINISHED', 'PASS_THROUGH'}
+        elif event.type in {'ESC', 'RIGHTMOUSE'}:
+            return {'CANCELLED', 'PASS_THROUGH'}
+        return {'PASS_THROUGH'}
+
+    def _finish(self, context):
+        obj, region, rv3d = self.obj, self.region, self.rv3d
+        mw = obj.matrix_world
+        inv = mw.inverted()
+        inv3 = inv.to_3x3()
+        scale = sum(mw.to_scale()) / 3.0
+        freeform = brushes.mode_of(self.brush_name) == "freeform"
+        samples, depth_point = [], None
+        for (x, y, pressure, t) in self.events:
+            o = view3d_utils.region_2d_to_origin_3d(region, rv3d, (x, y))
+            d = view3d_utils.region_2d_to_vector_3d(region, rv3d, (x, y))
+            hit, loc, nrm, _ = obj.ray_cast(inv @ o, (inv3 @ d).normalized())
+            if hit:
+                p_world = mw @ loc
+                n = nrm.normalized()
+            elif freeform and depth_point is not None:
+                p_world = view3d_utils.region_2d_to_location_3d(region, rv3d, (x, y), depth_point)
+                loc, n = inv @ p_world, Vector(samples[-1]["n"])
+            else:
+                continue  # a surface sample off the mesh: Blender does not brush there either
+            if depth_point is None:
+                depth_point = p_world
+                if freeform:  # freeform strokes leave the surface after their first sample
+                    hit = False
+            if freeform and len(samples) > 0:
+                p_world = view3d_utils.region_2d_to_location_3d(region, rv3d, (x, y), depth_point)
+                loc = inv @ p_world
+            if self.locked:
+                r = self.unprojected
+            else:
+                r = world_radius(region, rv3d, p_world, self.pixels) or 0.0
+            r /= max(scale, 1e-12)
+            if r <= 0:
+                continue
+            samples.append({"p": list(loc), "n": list(n), "pressure": float(min(max(pressure, 0.0), 1.0)),
+                            "radius": r, "t": t})
+        if not samples:
+            return  # the stroke never touched the mesh: Blender brushed nothing
+        radius = sum(s["radius"] for s in samples) / len(samples)
+        try:
+            controller.record(self.brush_name, radius, self.strength, samples)
+        except WorkflowError as e:
+            controller.error = str(e)
+
+
+# ---------------------------------------------------------------- performing hints
+
+def find_brush(tool):
+    """A sculpt brush of Blender's tool `tool` (the first one, by name)."""
+    cands = sorted((b for b in bpy.data.brushes if b.use_paint_sculpt and b.sculpt_tool == tool), key=lambda b: b.name)
+    return cands[0] if cands else None
+
+
+def view3d_of(context):
+    win = context.window or (context.window_manager.windows[0] if context.window_manager.windows else None)
+    if win is None:
+        return None
+    for area in win.screen.areas:
+        if area.type == 'VIEW_3D':
+            for region in area.regions:
+                if region.type == 'WINDOW':
+                    return win, area, region
+    return None
+
+
+def perform_hint(context, hint):
+    """Performs `hint` as a real Blender sculpt stroke and records it (origin from the hint)."""
+    obj = controller.obj()
+    if obj is None or context.mode != 'SCULPT' or context.active_object != obj:
+        raise WorkflowError("enter Sculpt Mode on %r to accept hints" % controller.workflow.object_name)
+    found = view3d_of(context)
+    if found is None:
+        raise WorkflowError("accepting hints needs a 3D Viewport")
+    win, area, region = found
+    rv3d = area.spaces.active.region_3d
+    tool = brushes.BRUSH_TO_TOOL.get(hint.brush)
+    brush = find_brush(tool) if tool else None
+    if brush is None:
+        raise WorkflowError("no Blender sculpt brush for the hint's brush %r" % hint.brush)
+    sculpt = context.tool_settings.sculpt
+    previous = sculpt.brush
+    mw = obj.matrix_world
+    scale = sum(mw.to_scale()) / 3.0
+    right = rv3d.view_rotation @ Vector((1.0, 0.0, 0.0))
+    items = []
+    for i, (p, r, pr) in enumerate(zip(hint.positions, hint.radii, hint.pressures)):
+        pw = mw @ Vector(p)
+        c = view3d_utils.location_3d_to_region_2d(region, rv3d, pw)
+        e = view3d_utils.location_3d_to_region_2d(region, rv3d, pw + right * (r * scale))
+        if c is None or e is None:
+            continue
+        items.append({"name": "", "location": tuple(p), "mouse": (c.x, c.y), "mouse_event": (c.x, c.y),
+                      "pressure": float(pr), "size": max((e - c).length, 1.0), "pen_flip": False,
+                      "time": 0.02 * i, "is_start": not items, "x_tilt": 0.0, "y_tilt": 0.0})
+    if not items:
+        raise WorkflowError("the hint is outside the view")
+    controller.capture_start_if_fresh()
+    try:
+        sculpt.brush = brush
+        with context.temp_override(window=win, area=area, region=region):
+            bpy.ops.sculpt.brush_stroke(stroke=items, mode='SMOOTH' if hint.brush == "smooth" and tool != 'SMOOTH'
+                                        else 'NORMAL')
+    finally:
+        sculpt.brush = previous
+    samples = [{"p": [float(c) for c in p], "n": [float(c) for c in n], "pressure": float(pr), "radius": float(r),
+                "t": 0.02 * i}
+               for i, (p, n, pr, r) in enumerate(zip(hint.positions, hint.normals, hint.pressures, hint.radii))]
+    return controller.workflow.add_stroke(hint.brush, hint.radius, hint.strength, samples, origin=hint.origin)
