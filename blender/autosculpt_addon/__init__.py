@@ -101,7 +101,7 @@ def register():
     bpy.app.timers.register(_poll_timer, first_interval=0.1, persistent=True)
     bpy.app.handlers.load_post.append(_on_load)
     bpy.app.handlers.save_pre.append(_on_save)
-    _on_load(None)
+    bpy.app.timers.register(lambda: _on_load(None), first_interval=0.0)  # bpy.data is restricted here
 
 
 def unregister():

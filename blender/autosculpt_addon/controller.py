@@ -5,6 +5,7 @@ The worker thread runs the library (the bindings release the GIL); Blender data
 is only read and written on the main thread, by the timer poll().
 """
 import json
+import os
 import queue
 import threading
 import time
@@ -22,6 +23,9 @@ except ImportError as e:  # shown in the panel
     lib = None
     LIB_ERROR = "the Python module 'autosculpt' was not found (%s): install the add-on zip made by " \
                 "scripts/build-blender-addon.sh, or put build/python on PYTHONPATH" % e
+
+
+DEBUG = bool(os.environ.get("AUTOSCULPT_DEBUG"))
 
 
 class Hint:
@@ -174,10 +178,13 @@ class Controller:
 
     # -- strokes
     def record(self, brush, radius, strength, samples, origin="manual"):
+        t0 = time.perf_counter()
         st = self.workflow.add_stroke(brush, radius, strength, samples, origin)
         self.save_current_shape()
         self.save()
         self.request_update()
+        if DEBUG:
+            print("[autosculpt] record %.1f ms" % ((time.perf_counter() - t0) * 1000.0), flush=True)
         return st
 
     # -- the session
@@ -217,8 +224,14 @@ class Controller:
                 job = self._jobs.get()
             gen, snapshot, shapes, cur, tools = job
             try:
+                t0 = time.perf_counter()
                 text = json.dumps(snapshot.session_dict(shapes))
+                t1 = time.perf_counter()
                 hints, info = compute_hints(text, cur, tools, self._cache)
+                info["json_ms"] = (t1 - t0) * 1000.0
+                if DEBUG:
+                    print("[autosculpt] worker: json %.1f ms, compute %.1f ms" % (info["json_ms"], info["compute_ms"]),
+                          flush=True)
                 self._results.put((gen, hints, info, None))
             except Exception as e:  # a library error: shown in the panel
                 self._results.put((gen, [], {}, "autosculpt: %s" % e))

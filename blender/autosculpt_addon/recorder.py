@@ -8,6 +8,7 @@ mouse events, and on release records the stroke: each mouse event is cast onto
 the mesh (object space) for the sample position and normal; pressure comes from
 the event, the radius from the brush size in pixels at the hit's depth.
 """
+import os
 import time
 
 import bpy
@@ -17,6 +18,14 @@ from mathutils import Vector
 from . import brushes
 from .controller import controller
 from .workflow import WorkflowError
+
+
+_DEBUG = bool(os.environ.get("AUTOSCULPT_DEBUG"))
+
+
+def _debug(*a):
+    if _DEBUG:
+        print("[autosculpt]", *a, flush=True)
 
 
 def active_brush(context):
@@ -62,6 +71,8 @@ class AUTOSCULPT_OT_sculpt_stroke(bpy.types.Operator):
         return context.area is not None and context.area.type == 'VIEW_3D'
 
     def invoke(self, context, event):
+        _debug("invoke", tracking(context), context.region and context.region.type, event.mouse_region_x,
+               event.mouse_region_y)
         if not tracking(context) or context.region is None or context.region.type != 'WINDOW':
             return {'PASS_THROUGH'}  # Blender's own keymap item sculpts, nothing is recorded
         obj = context.active_object
@@ -85,6 +96,7 @@ class AUTOSCULPT_OT_sculpt_stroke(bpy.types.Operator):
             controller.error = str(e)
         self._sample(event)
         r = bpy.ops.sculpt.brush_stroke('INVOKE_DEFAULT', mode=self.mode)
+        _debug("brush_stroke", r)
         if 'RUNNING_MODAL' not in r and 'FINISHED' not in r:
             return {'PASS_THROUGH'}
         context.window_manager.modal_handler_add(self)
@@ -140,6 +152,7 @@ class AUTOSCULPT_OT_sculpt_stroke(bpy.types.Operator):
                 continue
             samples.append({"p": list(loc), "n": list(n), "pressure": float(min(max(pressure, 0.0), 1.0)),
                             "radius": r, "t": t})
+        _debug("stroke", len(self.events), "events", len(samples), "samples")
         if not samples:
             return  # the stroke never touched the mesh: Blender brushed nothing
         radius = sum(s["radius"] for s in samples) / len(samples)
