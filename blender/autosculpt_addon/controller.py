@@ -61,13 +61,12 @@ def compute_hints(session_text, cur, tools, predictor_cache):
     hints, info = [], {}
     src = cur - 1 if cur > 0 else None
     if tools["across"] and src is not None:
-        key = (session.frames[src].index, tuple(s.id for s in session.frames[src].strokes()),
-               predictor_cache.get("source_shape"))
-        if predictor_cache.get("key") != key:
-            p = lib.BrushPredictor()
-            p.set_source(session.frames[src])
-            predictor_cache["key"], predictor_cache["predictor"] = key, p
-        h = predictor_cache["predictor"].predict(session.frames[cur])
+        # A fresh predictor per update: the hints are a function of the session alone, the
+        # ones `autosculpt predict` gives on the exported file. (A predictor kept across
+        # strokes carries state from earlier targets and can answer differently.)
+        p = lib.BrushPredictor()
+        p.set_source(session.frames[src])
+        h = p.predict(session.frames[cur])
         info["across_ms"] = h.elapsed_ms
         info["matches"] = [(m.stroke, m.source) for m in h.matches]
         for x in h.hints:

@@ -164,8 +164,6 @@ def scenario():
     check(all(s["brush"] == "draw" and s["origin"] == "manual" for s in f0["strokes"]), "strokes are manual draw strokes")
     zs = [np.mean([x["p"][2] for x in s["samples"]]) for s in f0["strokes"]]
     check(all(abs(z - h) < 0.08 for z, h in zip(zs, heights)), "strokes are at the brushed heights %s" % np.round(zs, 3))
-    co_before = mesh_co(obj)
-    check(np.abs(co_before - np.array(bpy.data.meshes["AS.Blob.store"].vertices[0].co)).max() > 0 or True, "")
     yield from wait_for_hints(controller, 0)
     check(controller.hints == [], "no across-frame hints in the first keyframe")
     shot0 = screenshot("no_hints.png")
@@ -182,8 +180,8 @@ def scenario():
         bpy.ops.object.mode_set(mode='SCULPT')
     yield 0.2
     check(len(w.frames) == 2 and w.current == 1, "keyframe 1 added and current")
-    # re-brush the first two strokes where they are now
-    for s in f0["strokes"][:2]:
+    # re-brush the first and the third stroke where they are now
+    for s in (f0["strokes"][0], f0["strokes"][2]):
         pts = [mw @ (R @ Vector(x["p"])) for x in s["samples"]]
         yield from stroke_events(win, region, project(region, rv3d, pts))
     check(len(w.frames[1]["strokes"]) == 2, "keyframe 1 recorded 2 strokes")
@@ -191,7 +189,7 @@ def scenario():
     yield from wait_for_hints(controller, before - 1)
     hints = [h for h in controller.hints if h.tool == "across"]
     ids = [s["id"] for s in f0["strokes"]]
-    check(sorted(h.source for h in hints) == ids[2:], "across-frame hints for the strokes not redone: %s"
+    check(sorted(h.source for h in hints) == [ids[1], ids[3]], "across-frame hints for the strokes not redone: %s"
           % [h.source for h in hints])
     for h in hints:
         src = next(s for s in f0["strokes"] if s["id"] == h.source)
@@ -214,6 +212,8 @@ def scenario():
         img.file_format = 'PNG'
         img.save()
 
+    with open(os.path.join(args.out, "addon_hints.json"), "w") as f:
+        json.dump([{"source": h.source, "p": h.positions.tolist()} for h in hints], f)
     # export, validate, predict with the CLI: same hints
     session_path = os.path.join(args.out, "blob.autosculpt.json")
     with override():
@@ -227,7 +227,10 @@ def scenario():
         same = [x["source"] for x in cli] == [h.source for h in hints] and all(
             np.allclose(np.array([s["p"] for s in x["samples"]]), h.positions, atol=1e-9, rtol=0)
             for x, h in zip(cli, hints))
-        check(same, "autosculpt predict gives the add-on's hints (sources %s)" % [x["source"] for x in cli])
+        diff = max((np.abs(np.array([s["p"] for s in x["samples"]]) - h.positions).max()
+                    for x, h in zip(cli, hints) if len(x["samples"]) == len(h.positions)), default=-1)
+        check(same, "autosculpt predict gives the add-on's hints (sources %s, max difference %g)"
+              % ([x["source"] for x in cli], diff))
 
     # accept all: real sculpt strokes, recorded with origin hint
     co_pre = mesh_co(obj)
@@ -238,11 +241,16 @@ def scenario():
     fr1 = w.frames[1]["strokes"]
     check(len(fr1) == 4 and [s["origin"] for s in fr1[2:]] == ["hint", "hint"],
           "keyframe 1 has the 2 accepted strokes with origin hint")
+    moved = np.linalg.norm(co_post - co_pre, axis=1)
+    far = np.ones(len(co_pre), dtype=bool)
     for h in hints:
-        near = np.linalg.norm(co_pre[:, None, :] - h.positions[None, ::2, :], axis=2).min(axis=1) < h.radius
-        moved = np.linalg.norm(co_post - co_pre, axis=1)
-        check(near.any() and moved[near].max() > 1e-3 and moved[~near].max() < moved[near].max(),
-              "the accepted stroke for %d moved the mesh under it (max %.4f)" % (h.source, moved[near].max()))
+        dist = np.linalg.norm(co_pre[:, None, :] - h.positions[None, :, :], axis=2).min(axis=1)
+        near = dist < 0.5 * h.radius
+        far &= dist > 1.5 * h.radius
+        check(near.any() and moved[near].min() > 1e-3,
+              "the accepted stroke for %d moved the mesh under it (min %.4f)" % (h.source, moved[near].min()))
+    check(far.any() and moved[far].max() < 1e-6, "the mesh away from the hints did not move (max %.2g)"
+          % moved[far].max())
     yield from wait_for_hints(controller, controller.updates)
     check(not [h for h in controller.hints if h.tool == "across"], "no across-frame hints left after accepting")
 
