@@ -163,3 +163,10 @@ option(AUTOSCULPT_BUILD_PYTHON "Build the Python module autosculpt (pybind11)" $
 if(AUTOSCULPT_BUILD_PYTHON)
   add_subdirectory(python)
 endif()
+
+# blender/: the Blender add-on, laid out in build/blender/addons, and its test
+# (runs Blender under xvfb-run; skipped with a message when either is absent).
+option(AUTOSCULPT_BUILD_BLENDER_TESTS "Build the Blender add-on and its test (needs the Python module)" ${AUTOSCULPT_BUILD_PYTHON})
+if(AUTOSCULPT_BUILD_PYTHON AND AUTOSCULPT_BUILD_BLENDER_TESTS)
+  add_subdirectory(blender)
+endif()

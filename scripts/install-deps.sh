@@ -18,6 +18,8 @@ packages=(
   xvfb xauth libgl1-mesa-dri xdotool
   # Python bindings (optional at build time; the build skips them when absent)
   pybind11-dev python3-dev python3-numpy python3-pytest
+  # Blender add-on test (skipped when absent)
+  blender
 )
 
 missing=()

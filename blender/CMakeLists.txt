@@ -1,0 +1,33 @@
+# blender/: the Blender add-on (autosculpt_addon) and its end-to-end test.
+# The target autosculpt_blender_addon lays the add-on out in
+# ${PROJECT_BINARY_DIR}/blender/addons/autosculpt_addon exactly as the zip has it
+# (the compiled module in lib/), so Blender loads it from the build folder.
+set(_addon_src ${CMAKE_CURRENT_SOURCE_DIR}/autosculpt_addon)
+set(_addon_dir ${PROJECT_BINARY_DIR}/blender/addons/autosculpt_addon)
+file(GLOB _addon_py CONFIGURE_DEPENDS ${_addon_src}/*.py)
+add_custom_target(autosculpt_blender_addon ALL
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${_addon_dir}/lib
+  COMMAND ${CMAKE_COMMAND} -E copy_if_different ${_addon_py} ${_addon_dir}
+  COMMAND ${CMAKE_COMMAND} -E copy_if_different $<TARGET_FILE:autosculpt_python> ${_addon_dir}/lib
+  COMMAND ${CMAKE_COMMAND} -E copy_if_different ${PROJECT_SOURCE_DIR}/python/autosculpt.pyi ${_addon_dir}/lib
+  DEPENDS autosculpt_python ${_addon_py}
+  COMMENT "Blender add-on in ${_addon_dir}")
+
+if(AUTOSCULPT_BUILD_TESTS)
+  find_program(AUTOSCULPT_BLENDER blender)
+  find_program(AUTOSCULPT_XVFB_RUN xvfb-run)
+  if(AUTOSCULPT_BLENDER AND AUTOSCULPT_XVFB_RUN)
+    add_test(NAME blender_addon
+      COMMAND ${AUTOSCULPT_XVFB_RUN} -a -s "-screen 0 800x600x24"
+              ${AUTOSCULPT_BLENDER} --factory-startup --enable-event-simulate
+              --python ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_addon.py --
+              --addons ${PROJECT_BINARY_DIR}/blender/addons --cli $<TARGET_FILE:autosculpt_cli>
+              --out ${CMAKE_CURRENT_BINARY_DIR}/test_out
+              --screenshot ${CMAKE_CURRENT_BINARY_DIR}/test_out/blender-hints.png)
+  else()
+    add_test(NAME blender_addon
+      COMMAND sh -c "echo 'blender_addon: SKIPPED: blender or xvfb-run not found (scripts/install-deps.sh installs both)'; exit 77")
+    set_tests_properties(blender_addon PROPERTIES SKIP_RETURN_CODE 77)
+  endif()
+  set_tests_properties(blender_addon PROPERTIES TIMEOUT 180 LABELS "blender;python")
+endif()
