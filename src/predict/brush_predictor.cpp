@@ -35,12 +35,14 @@ bool same_topology(const TriangleMesh& a, const TriangleMesh& b) {
 bool affine_equal(const Eigen::Affine3d& a, const Eigen::Affine3d& b) { return a.matrix() == b.matrix(); }
 
 
-// Whether the surface is where the strokes brushed on it are: the median
-// distance of (up to 64, evenly spread) samples of the surface strokes to the
-// surface is at most one brush radius (a stroke displaces the surface it was
-// brushed on by about its strength times its radius; measured on
-// bench_prediction_accuracy, 1.5 radii already trusts some bare frames: bend
-// with F(k) bare 27% -> 15% within 2%). Freeform strokes pull their start
+// Whether the surface is where the strokes brushed on it are: three quarters
+// of (up to 64, evenly spread) samples of the surface strokes lie within one
+// brush radius of the surface (a stroke displaces the surface it was brushed
+// on by about its strength times its radius). Not the median: a frame still
+// in its start shape while part of the body moved has the strokes of the
+// parts that did not move on it (bench_prediction_accuracy, F(k) bare: the
+// median passed 6 of 15 bare frames, wrongly, the 75th percentile none; its
+// lowest there was 1.3 radii, 0.5 on strokes jittered by 0.3 radii). Freeform strokes pull their start
 // away with them, so their first samples are probed only when there is no
 // surface stroke. True when there is nothing to check.
 bool strokes_lie_on(const SurfaceQuery& surface, const std::vector<const Stroke*>& strokes) {
@@ -66,8 +68,9 @@ bool strokes_lie_on(const SurfaceQuery& surface, const std::vector<const Stroke*
     ratio.push_back(r > 0 ? sp.distance / r : (sp.distance > 0 ? std::numeric_limits<double>::infinity() : 0.0));
   }
   if (ratio.empty()) return false;
-  std::nth_element(ratio.begin(), ratio.begin() + static_cast<long>(ratio.size() / 2), ratio.end());
-  return ratio[ratio.size() / 2] <= 1.0;
+  const std::size_t q = ratio.size() * 3 / 4;
+  std::nth_element(ratio.begin(), ratio.begin() + static_cast<long>(q), ratio.end());
+  return ratio[q] <= 1.0;
 }
 
 }  // namespace
@@ -669,6 +672,8 @@ Hints BrushPredictor::predict(const Keyframe& target) {
     so.prior_weight = ro.prior_weight;
     so.min_inliers = ro.min_inliers;
     so.max_overlap = ro.max_overlap;
+    so.tail_ratio = ro.tail_ratio;
+    so.end_to_end_share = ro.end_to_end_share;
     s.timings.matching += ms_since(tm);
     bool warm = solved || forward_warm;
     // Cold (from the pre-alignment): the weights are lowered one level per

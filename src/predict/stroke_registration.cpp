@@ -195,6 +195,38 @@ std::vector<StrokePairing> register_strokes(const std::vector<Polyline>& source,
       p.share_current = share_c;
       p.share_source = share_j;
       p.cosine = cosine;
+      // An end where both strokes run on beyond their inliers is one end of
+      // one stroke re-brushed: the deformation still falls short there (a
+      // bend not bent far enough) and the tails are where it will go. Mapping
+      // only the inlier part would pin the source stroke to the part of the
+      // current one it already reaches, a fixed point the loop never leaves.
+      // A tail on one side only is a trimmed or extended re-brush: kept.
+      {
+        const double c_len = C.length(), j_len = J.length();
+        const double c_tail0 = first_at_u0 ? ca : c_len - cb;  // current tail at the source's start side
+        const double c_tail1 = first_at_u0 ? c_len - cb : ca;
+        auto similar = [&](double a, double b) { return a <= o.tail_ratio * b && b <= o.tail_ratio * a; };
+        // While the registration is coarse (the tolerance follows its residual,
+        // not the radii) every sample is an inlier and the projection of one
+        // stroke's ends onto the other says nothing: a pair explaining most of
+        // both is mapped end to end.
+        const bool coarse = res_tol > o.inlier_radius * rr;
+        if (coarse && share_c >= o.end_to_end_share && share_j >= o.end_to_end_share) {
+          p.u0 = 0;
+          p.u1 = j_len;
+          p.c_at_u0 = first_at_u0 ? 0.0 : c_len;
+          p.c_at_u1 = first_at_u0 ? c_len : 0.0;
+        }
+        if (p.u0 > 0 && c_tail0 > 0.5 * rr && similar(p.u0, c_tail0)) {
+          p.u0 = 0;
+          p.c_at_u0 = first_at_u0 ? 0.0 : c_len;
+        }
+        if (p.u1 < j_len && c_tail1 > 0.5 * rr && similar(j_len - p.u1, c_tail1)) {
+          p.u1 = j_len;
+          p.c_at_u1 = first_at_u0 ? c_len : 0.0;
+        }
+        p.along = p.u1 - p.u0 > 0.5 * rr && std::abs(p.c_at_u1 - p.c_at_u0) > 0.5 * rr;
+      }
       p.cost = cost_d / k + o.direction_weight * (1.0 - cosine) + o.extent_weight * (1.0 - std::max(share_c, share_j)) +
                o.prior_weight * (1.0 - pr);
       pairs.push_back(p);

@@ -25,6 +25,9 @@
 // pair of one current stroke (a merge) must also cover at least half of its
 // source stroke and run along it (|cos| >= 0.7). A stroke with no accepted
 // pair re-brushes nothing (new detail).
+// Targets: the covered part of the source mapped by arc length onto the
+// current stroke between the inliers nearest its ends, or from an end where
+// both strokes run on beyond the inliers (tail_ratio) to that end.
 //
 // Scale-free: every length is relative to the brush radii or the residual.
 // Deterministic. O(sum over candidate pairs of |c| |j|).
@@ -84,6 +87,12 @@ struct StrokeRegistrationOptions {
   double prior_weight = 0.5;
   double min_inliers = 0.25;
   double max_overlap = 0.5;
+  /// Where both strokes run on beyond the covered part at one end, by tails
+  /// within this ratio of each other, that end is mapped to that end.
+  double tail_ratio = 3.0;
+  /// While the tolerance follows the residual (coarse), a pair explaining this
+  /// share of both strokes is mapped end to end.
+  double end_to_end_share = 0.85;
 };
 
 /// An accepted (current, source) pair and the parts of both it covers.

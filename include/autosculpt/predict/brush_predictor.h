@@ -116,6 +116,18 @@ struct BrushPredictorOptions {
     double prior_weight = 0.5;
     double min_inliers = 0.25;      ///< share of a current stroke's samples a pair must explain
     double max_overlap = 0.5;       ///< of two pairs' parts of one stroke
+    /// An end where both strokes of a pair run on beyond its inliers, by tails
+    /// within this ratio of each other, is mapped to that end (else only the
+    /// inliers' part, which pins a stroke to where a too-stiff deformation
+    /// already put it); a tail on one side only is a trimmed or extended re-brush.
+    double tail_ratio = 3.0;
+    /// While the registration is coarse (its residual, not the radii, sets the
+    /// inlier distance: every sample is an inlier and projecting one stroke's
+    /// ends onto the other says nothing), a pair explaining this share of both
+    /// strokes is mapped end to end. bench_prediction_accuracy, F(k) bare,
+    /// bend: 60% -> 71% within 2%; bench_similarity_accuracy, rigid, ends
+    /// trimmed or extended: 100% -> 98.2% right (0.7: 96.4%).
+    double end_to_end_share = 0.85;
     /// While the registration is coarser than the inlier radius, a pair pins
     /// the deformation only when it is this much cheaper than its current
     /// stroke's next choice (look-alike strokes wait for a finer registration).
