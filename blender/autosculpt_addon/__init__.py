@@ -57,6 +57,16 @@ def _on_load(_):
 
 
 @persistent
+def _on_undo(_):
+    """Ctrl+Z / Ctrl+Shift+Z: the recorded strokes follow the mesh (see Controller.sync_with_mesh)."""
+    try:
+        if controller.sync_with_mesh():
+            overlay.redraw_views()
+    except (WorkflowError, ReferenceError) as e:
+        controller.error = "autosculpt: after undo: %s" % e
+
+
+@persistent
 def _on_save(_):
     controller.save()
 
@@ -101,13 +111,16 @@ def register():
     bpy.app.timers.register(_poll_timer, first_interval=0.1, persistent=True)
     bpy.app.handlers.load_post.append(_on_load)
     bpy.app.handlers.save_pre.append(_on_save)
+    bpy.app.handlers.undo_post.append(_on_undo)
+    bpy.app.handlers.redo_post.append(_on_undo)
     bpy.app.timers.register(lambda: _on_load(None), first_interval=0.0)  # bpy.data is restricted here
 
 
 def unregister():
     if bpy.app.timers.is_registered(_poll_timer):
         bpy.app.timers.unregister(_poll_timer)
-    for h, lst in ((_on_load, bpy.app.handlers.load_post), (_on_save, bpy.app.handlers.save_pre)):
+    for h, lst in ((_on_load, bpy.app.handlers.load_post), (_on_save, bpy.app.handlers.save_pre),
+                   (_on_undo, bpy.app.handlers.undo_post), (_on_undo, bpy.app.handlers.redo_post)):
         if h in lst:
             lst.remove(h)
     overlay.unregister()

@@ -32,6 +32,14 @@ BRUSH_TO_TOOL = {
 
 FREEFORM = {"grab", "snake_hook", "drag"}
 
+# Brush.direction values that flip a brush's default effect (Ctrl flips it once more).
+NEGATIVE_DIRECTIONS = {"SUBTRACT", "DEFLATE", "CONTRAST"}
+
+
+def brush_negative(brush):
+    """Whether a Blender brush is set to the opposite of its default effect."""
+    return getattr(brush, "direction", "ADD") in NEGATIVE_DIRECTIONS
+
 
 def brush_of_tool(sculpt_tool):
     """The library brush name for a Blender sculpt tool, or 'unknown:<TOOL>'."""

@@ -14,7 +14,7 @@ import bpy
 import numpy as np
 
 from . import brushes
-from .workflow import ShapeStore, Workflow, WorkflowError, mesh_arrays
+from .workflow import ShapeStore, Workflow, WorkflowError, _coords, mesh_arrays
 
 try:
     import autosculpt as lib
@@ -32,8 +32,9 @@ class Hint:
     """One suggested stroke, object space: what the overlay draws and accept performs."""
 
     def __init__(self, tool, origin, brush, mode, radius, strength, positions, normals, pressures, radii,
-                 source=None, confidence=1.0):
+                 source=None, confidence=1.0, invert=False):
         self.tool, self.origin = tool, origin
+        self.invert = bool(invert)  # the source stroke's sign (the library has none)
         self.brush, self.mode = brush, mode
         self.radius, self.strength = float(radius), float(strength)
         self.positions = np.asarray(positions, dtype=np.float64).reshape(-1, 3)
@@ -54,8 +55,11 @@ def _hints_of_suggestion(suggestion, tool, origin):
     return out
 
 
-def compute_hints(session_text, cur, tools, predictor_cache):
-    """Worker side: parses the session and runs the enabled tools for frame position `cur`."""
+def compute_hints(session_text, cur, tools, predictor_cache, inverted=frozenset()):
+    """Worker side: parses the session and runs the enabled tools for frame position `cur`.
+
+    inverted: ids of the inverted strokes; a hint takes its source stroke's sign.
+    """
     t0 = time.perf_counter()
     session = lib.parse_session(session_text, name="<blender workflow>")
     hints, info = [], {}
@@ -80,6 +84,8 @@ def compute_hints(session_text, cur, tools, predictor_cache):
     if tools["manipulation"] and cur >= 2:
         m = lib.manipulation_hint(session, cur)
         info["manipulation"] = np.array(m.start_to_suggested).tolist() if not m.suggestion.empty() else None
+    for h in hints:
+        h.invert = h.source in inverted
     info["compute_ms"] = (time.perf_counter() - t0) * 1000.0
     return hints, info
 
@@ -102,6 +108,10 @@ class Controller:
         self._requested_at = None
         self._worker = None
         self._cache = {}
+        # Undo: the mesh right after each stroke recorded in this Blender session (stroke id ->
+        # float32 coords), and the strokes an undo took back (for redo).
+        self._after = {}
+        self._redo = []
 
     # -- the tracked object
     def obj(self):
@@ -127,7 +137,7 @@ class Controller:
         w.current = 0
         self.workflow = w
         self.hints, self.info, self.error = [], {}, None
-        self._cache = {}
+        self._cache, self._after, self._redo = {}, {}, []
         self.save()
 
     def save(self):
@@ -137,6 +147,7 @@ class Controller:
     def load(self):
         self.workflow = Workflow.load_from_blend()
         self.hints, self.info, self._cache = [], {}, {}
+        self._after, self._redo = {}, []
         self.error = LIB_ERROR
 
     # -- keyframes (object mode: callers switch)
@@ -176,15 +187,78 @@ class Controller:
         self.request_update()
 
     # -- strokes
-    def record(self, brush, radius, strength, samples, origin="manual"):
+    def record(self, brush, radius, strength, samples, origin="manual", invert=False):
         t0 = time.perf_counter()
-        st = self.workflow.add_stroke(brush, radius, strength, samples, origin)
+        st = self.workflow.add_stroke(brush, radius, strength, samples, origin, invert=invert)
+        self.remember(st)
         self.save_current_shape()
         self.save()
         self.request_update()
         if DEBUG:
             print("[autosculpt] record %.1f ms" % ((time.perf_counter() - t0) * 1000.0), flush=True)
         return st
+
+    # -- undo
+    def remember(self, stroke):
+        """Keeps the mesh as it is right after `stroke` (undo compares with it)."""
+        o = self.obj()
+        if o is not None:
+            self._after[stroke["id"]] = _coords(o.data)
+        self._redo = []
+
+    def sync_with_mesh(self):
+        """After an undo or redo: drops the recorded strokes the mesh no longer has, or brings
+        back the ones a redo restored. True when the workflow changed."""
+        w, o = self.workflow, self.obj()
+        if w is None or o is None or not w.frames:
+            return False
+        f = w.frame()
+        co = _coords(o.data)
+
+        def same(a):
+            return a is not None and a.shape == co.shape and np.allclose(a, co, rtol=0, atol=1e-6)
+
+        strokes = f["strokes"]
+        if DEBUG:
+            print("[autosculpt] undo/redo: mesh vs after-stroke shapes", [
+                (s["id"], None if self._after.get(s["id"]) is None or self._after[s["id"]].shape != co.shape
+                 else float(np.abs(self._after[s["id"]] - co).max())) for s in strokes], flush=True)
+        if strokes and same(self._after.get(strokes[-1]["id"])):
+            return False
+        # undo: the mesh is as it was before stroke k (after stroke k-1, or the start shape)
+        for k in range(len(strokes) - 1, -1, -1):
+            if strokes[k]["id"] not in self._after:
+                break  # recorded before this Blender session: no undo step of ours
+            before = self._after.get(strokes[k - 1]["id"]) if k > 0 else self._start_coords(f)
+            if same(before):
+                dropped = strokes[k:]
+                del strokes[k:]
+                self._redo += [(w.current, s) for s in reversed(dropped)]
+                self._changed()
+                return True
+        # redo: the mesh is as it was after one of the strokes undone (the stack's top is the
+        # first of them); bring back the strokes up to that one, in their order
+        hits = [i for i, (pos, st) in enumerate(self._redo) if pos == w.current and same(self._after.get(st["id"]))]
+        if not hits:
+            return False
+        i = hits[-1]
+        while len(self._redo) > i:
+            strokes.append(self._redo.pop()[1])
+        self._changed()
+        return True
+
+    def _start_coords(self, f):
+        try:
+            v, _ = self.store().arrays(f["start"])
+        except WorkflowError:
+            return None
+        return v.astype(np.float32).ravel()
+
+    def _changed(self):
+        self.hints = []
+        self.save_current_shape()
+        self.save()
+        self.request_update()
 
     # -- the session
     def session_dict(self, upto=None):
@@ -226,7 +300,7 @@ class Controller:
                 t0 = time.perf_counter()
                 text = json.dumps(snapshot.session_dict(shapes))
                 t1 = time.perf_counter()
-                hints, info = compute_hints(text, cur, tools, self._cache)
+                hints, info = compute_hints(text, cur, tools, self._cache, snapshot.inverted_ids())
                 info["json_ms"] = (t1 - t0) * 1000.0
                 if DEBUG:
                     print("[autosculpt] worker: json %.1f ms, compute %.1f ms" % (info["json_ms"], info["compute_ms"]),

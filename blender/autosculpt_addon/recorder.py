@@ -81,6 +81,9 @@ class AUTOSCULPT_OT_sculpt_stroke(bpy.types.Operator):
             return {'PASS_THROUGH'}
         self.obj, self.region, self.rv3d = obj, context.region, context.region_data
         self.brush_name = "smooth" if self.mode == 'SMOOTH' else brushes.brush_of_tool(brush.sculpt_tool)
+        # the stroke's sign: Ctrl flips the brush's direction (freeform brushes have none)
+        self.invert = (self.mode != 'SMOOTH' and brushes.mode_of(self.brush_name) == "surface"
+                       and (self.mode == 'INVERT') != brushes.brush_negative(brush))
         self.pixels = _pixel_size(context, brush)
         self.locked = brush.use_locked_size == 'SCENE'
         self.unprojected = (context.tool_settings.unified_paint_settings.unprojected_radius
@@ -157,7 +160,7 @@ class AUTOSCULPT_OT_sculpt_stroke(bpy.types.Operator):
             return  # the stroke never touched the mesh: Blender brushed nothing
         radius = sum(s["radius"] for s in samples) / len(samples)
         try:
-            controller.record(self.brush_name, radius, self.strength, samples)
+            controller.record(self.brush_name, radius, self.strength, samples, invert=self.invert)
         except WorkflowError as e:
             controller.error = str(e)
 
@@ -216,12 +219,22 @@ def perform_hint(context, hint):
     controller.capture_start_if_fresh()
     try:
         sculpt.brush = brush
+        if hint.brush == "smooth" and tool != 'SMOOTH':
+            mode = 'SMOOTH'
+        elif brushes.mode_of(hint.brush) == "surface" and hint.invert != brushes.brush_negative(brush):
+            mode = 'INVERT'  # the hinted stroke's sign, whichever way the brush is set
+        else:
+            mode = 'NORMAL'
         with context.temp_override(window=win, area=area, region=region):
-            bpy.ops.sculpt.brush_stroke(stroke=items, mode='SMOOTH' if hint.brush == "smooth" and tool != 'SMOOTH'
-                                        else 'NORMAL')
+            # undo=True: a stroke called from Python pushes no undo step of its own otherwise
+            # (Blender counts it as nested), and Ctrl+Z would take it back with the stroke before
+            bpy.ops.sculpt.brush_stroke('EXEC_DEFAULT', True, stroke=items, mode=mode)
     finally:
         sculpt.brush = previous
     samples = [{"p": [float(c) for c in p], "n": [float(c) for c in n], "pressure": float(pr), "radius": float(r),
                 "t": 0.02 * i}
                for i, (p, n, pr, r) in enumerate(zip(hint.positions, hint.normals, hint.pressures, hint.radii))]
-    return controller.workflow.add_stroke(hint.brush, hint.radius, hint.strength, samples, origin=hint.origin)
+    st = controller.workflow.add_stroke(hint.brush, hint.radius, hint.strength, samples, origin=hint.origin,
+                                        invert=hint.invert and brushes.mode_of(hint.brush) == "surface")
+    controller.remember(st)
+    return st

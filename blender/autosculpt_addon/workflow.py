@@ -199,13 +199,29 @@ class Workflow:
                 return i
         return None
 
-    def add_stroke(self, brush, radius, strength, samples, origin="manual"):
-        """samples: list of dicts p, n, pressure, radius, t (object space). Returns the stroke."""
+    def add_stroke(self, brush, radius, strength, samples, origin="manual", invert=False):
+        """samples: list of dicts p, n, pressure, radius, t (object space). Returns the stroke.
+
+        invert: the stroke had the opposite of its brush's default sign (Ctrl, or a
+        brush set to Subtract/Deflate); the library has no sign, so the add-on keeps it.
+        """
         st = {"id": self.next_id, "brush": brush, "mode": brushes.mode_of(brush), "radius": float(radius),
               "strength": float(min(max(strength, 0.0), 1.0)), "origin": origin, "samples": samples}
+        if invert:
+            st["invert"] = True
         self.next_id += 1
         self.frame()["strokes"].append(st)
         return st
+
+    def inverted_ids(self):
+        return {s["id"] for f in self.frames for s in f["strokes"] if s.get("invert")}
+
+    def stroke_by_id(self, sid):
+        for f in self.frames:
+            for s in f["strokes"]:
+                if s["id"] == sid:
+                    return s
+        return None
 
     def known_strokes(self, pos):
         return [s for s in self.frames[pos]["strokes"] if brushes.is_known(s["brush"])]
@@ -229,6 +245,8 @@ class Workflow:
 
         shapes: from gather_shapes(); plain data only, so a worker thread may call this.
         Strokes of unmapped brushes are left out (the format has no unknown brush).
+        An inverted stroke carries "invert": true, a field the format does not define
+        (the library ignores it; the add-on reads it back).
         """
         def inline(arrays):
             v, t = arrays
@@ -240,6 +258,7 @@ class Workflow:
             for s in self.known_strokes(i):
                 ops.append({"type": "stroke", "id": s["id"], "brush": s["brush"], "mode": s["mode"],
                             "radius": s["radius"], "strength": s["strength"], "origin": s["origin"],
+                            **({"invert": True} if s.get("invert") else {}),
                             "samples": [{"p": [float(c) for c in x["p"]], "n": [float(c) for c in x["n"]],
                                          "pressure": float(min(max(x["pressure"], 0.0), 1.0)),
                                          "radius": float(x["radius"])} for x in s["samples"]]})

@@ -75,19 +75,32 @@ def screenshot(name):
     return path
 
 
-def stroke_events(win, region, points):
-    """Yields while simulating a left-button drag through region points (x, y)."""
+def stroke_events(win, region, points, ctrl=False):
+    """Yields while simulating a left-button drag through region points (x, y), Ctrl held if ctrl."""
     x0, y0 = points[0]
-    win.event_simulate('MOUSEMOVE', 'NOTHING', x=region.x + int(x0), y=region.y + int(y0))
+    if ctrl:
+        win.event_simulate('LEFT_CTRL', 'PRESS', x=region.x + int(x0), y=region.y + int(y0), ctrl=True)
+        yield 0.02
+    win.event_simulate('MOUSEMOVE', 'NOTHING', x=region.x + int(x0), y=region.y + int(y0), ctrl=ctrl)
     yield 0.1
-    win.event_simulate('LEFTMOUSE', 'PRESS', x=region.x + int(x0), y=region.y + int(y0))
+    win.event_simulate('LEFTMOUSE', 'PRESS', x=region.x + int(x0), y=region.y + int(y0), ctrl=ctrl)
     yield 0.05
     for (x, y) in points[1:]:
-        win.event_simulate('MOUSEMOVE', 'NOTHING', x=region.x + int(x), y=region.y + int(y))
+        win.event_simulate('MOUSEMOVE', 'NOTHING', x=region.x + int(x), y=region.y + int(y), ctrl=ctrl)
         yield 0.02
     x1, y1 = points[-1]
-    win.event_simulate('LEFTMOUSE', 'RELEASE', x=region.x + int(x1), y=region.y + int(y1))
+    win.event_simulate('LEFTMOUSE', 'RELEASE', x=region.x + int(x1), y=region.y + int(y1), ctrl=ctrl)
+    if ctrl:
+        yield 0.02
+        win.event_simulate('LEFT_CTRL', 'RELEASE', x=region.x + int(x1), y=region.y + int(y1))
     yield 0.5  # longer than the double-click time: the next press is a press
+
+
+def key(win, region, k, **mods):
+    """A key press and release with the pointer in the viewport (e.g. key(win, region, 'Z', ctrl=True))."""
+    x, y = region.x + region.width // 2, region.y + region.height // 2
+    win.event_simulate(k, 'PRESS', x=x, y=y, **mods)
+    win.event_simulate(k, 'RELEASE', x=x, y=y, **mods)
 
 
 def project(region, rv3d, world_points):
@@ -146,13 +159,12 @@ def scenario():
     yield from stroke_events(win, region, [(20 + 5 * i, 20) for i in range(4)])
     check(not controller.workflow.frames[0]["strokes"], "a drag off the mesh records no stroke")
 
-    # keyframe 0: four horizontal strokes across the front of the sphere
+    # keyframe 0: four horizontal strokes across the front of the sphere, the last with Ctrl (invert)
     mw = obj.matrix_world
     heights = [-0.45, -0.15, 0.15, 0.45]
-    for h in heights:
-        xs = np.linspace(-0.5, 0.5, 14)
-        world = [mw @ Vector((x, -math.sqrt(max(1 - x * x - h * h, 0.0)), h)) for x in xs]
-        yield from stroke_events(win, region, project(region, rv3d, world))
+    co_sphere = mesh_co(obj)
+    for k, h in enumerate(heights):
+        yield from stroke_events(win, region, project(region, rv3d, front_row(mw, h)), ctrl=(k == 3))
     w = controller.workflow
     f0 = w.frames[0]
     check(len(f0["strokes"]) == 4, "keyframe 0 recorded 4 strokes (got %d)" % len(f0["strokes"]))
@@ -162,11 +174,69 @@ def scenario():
     check(bool(radii) and 0.9 < min(radii) and max(radii) < 1.3,
           "recorded samples lie on the sphere, object space (|p| in %.3f..%.3f)" % (min(radii or [0]), max(radii or [0])))
     check(all(s["brush"] == "draw" and s["origin"] == "manual" for s in f0["strokes"]), "strokes are manual draw strokes")
+    check([bool(s.get("invert")) for s in f0["strokes"]] == [False, False, False, True],
+          "only the Ctrl stroke is recorded inverted: %s" % [bool(s.get("invert")) for s in f0["strokes"]])
+    co0 = mesh_co(obj)
+    out0 = [normal_push(co_sphere, co0, np.array([x["p"] for x in s["samples"]]), s["radius"]) for s in f0["strokes"]]
+    check(all(d > 1e-3 for d in out0[:3]) and out0[3] < -1e-3,
+          "the draw strokes pushed the sphere out, the Ctrl stroke in (%s)" % np.round(out0, 4))
     zs = [np.mean([x["p"][2] for x in s["samples"]]) for s in f0["strokes"]]
     check(all(abs(z - h) < 0.08 for z, h in zip(zs, heights)), "strokes are at the brushed heights %s" % np.round(zs, 3))
     yield from wait_for_hints(controller, 0)
     check(controller.hints == [], "no across-frame hints in the first keyframe")
     shot0 = screenshot("no_hints.png")
+
+    # within-frame hint (the panel's checkbox): the next stroke of the row, as the library predicts it
+    scene = bpy.context.scene
+    before = controller.updates
+    scene.autosculpt_within = True
+    yield from wait_for_hints(controller, before)
+    within = [h for h in controller.hints if h.tool == "within"]
+    check(len(within) == 1, "within-frame hint after 4 strokes in a row: %d hint" % len(within))
+    wpath = os.path.join(args.out, "frame0.autosculpt.json")
+    with override():
+        bpy.ops.autosculpt.export_session(filepath=wpath)
+    cli = run_cli("hint-within", wpath, "--frame", str(f0["index"]))
+    check(cli is not None and same_hints(cli["hints"], within),
+          "autosculpt hint-within gives the add-on's within-frame hint (sources %s / %s)"
+          % (cli and [x["source"] for x in cli["hints"]], [h.source for h in within]))
+    if within:
+        zw = float(np.mean(within[0].positions[:, 2]))
+        check(zw > 0.6 or zw < -0.6, "the within-frame hint continues the row beyond its ends (z %.3f)" % zw)
+    # accept it (Alt+A), then undo it (Ctrl+Z): the stroke goes from the workflow too
+    co_a = mesh_co(obj)
+    key(win, region, 'A', alt=True)
+    yield 0.3
+    check(len(f0["strokes"]) == 5 and f0["strokes"][-1]["origin"] == "hint",
+          "Alt+A performed the within-frame hint (%d strokes)" % len(f0["strokes"]))
+    co_b = mesh_co(obj)
+    check(np.abs(co_b - co_a).max() > 1e-3, "the accepted within-frame hint moved the mesh")
+    log("before undo: mesh vs after stroke 4 %.3g" % np.abs(mesh_co(obj) - co_a).max())
+    key(win, region, 'Z', ctrl=True)
+    yield 0.3
+    log("after undo: mesh vs after stroke 4 %.3g, vs accepted %.3g" % (np.abs(mesh_co(obj) - co_a).max(), np.abs(mesh_co(obj) - co_b).max()))
+    check(len(f0["strokes"]) == 4 and np.allclose(mesh_co(obj), co_a, atol=1e-6),
+          "Ctrl+Z took the accepted stroke back from the mesh and the workflow (%d strokes)" % len(f0["strokes"]))
+    scene.autosculpt_within = False
+    yield from wait_for_hints(controller, controller.updates)
+
+    # undo and redo of a manual stroke
+    n0 = [s["id"] for s in f0["strokes"]]
+    yield from stroke_events(win, region, project(region, rv3d, front_row(mw, 0.0)))
+    co_c = mesh_co(obj)
+    check(len(f0["strokes"]) == 5 and np.abs(co_c - co_a).max() > 1e-3, "a fifth stroke recorded")
+    key(win, region, 'Z', ctrl=True)
+    yield 0.3
+    check([s["id"] for s in f0["strokes"]] == n0 and np.allclose(mesh_co(obj), co_a, atol=1e-6),
+          "Ctrl+Z removed the stroke from the mesh and the workflow (%d strokes)" % len(f0["strokes"]))
+    key(win, region, 'Z', ctrl=True, shift=True)
+    yield 0.3
+    check(len(f0["strokes"]) == 5 and np.allclose(mesh_co(obj), co_c, atol=1e-6),
+          "Ctrl+Shift+Z brought it back (%d strokes)" % len(f0["strokes"]))
+    key(win, region, 'Z', ctrl=True)
+    yield 0.3
+    check([s["id"] for s in f0["strokes"]] == n0, "Ctrl+Z removed it again")
+    yield from wait_for_hints(controller, controller.updates)
 
     # keyframe 1 at frame 10, after rotating the shape 20 degrees about z
     bpy.context.scene.frame_set(10)
@@ -197,6 +267,8 @@ def scenario():
         d = np.linalg.norm(h.positions[:, None, :] - truth[None, :, :], axis=2).min(axis=1)
         check(d.mean() < src["radius"], "hint for %d lies on the rotated source stroke (mean %.4f < radius %.4f)"
               % (h.source, d.mean(), src["radius"]))
+    check([h.invert for h in sorted(hints, key=lambda h: h.source)] == [False, True],
+          "the hint of the Ctrl stroke is inverted, the other not")
     check(controller.last_update_ms is not None and controller.last_update_ms > 0,
           "update time measured: %.1f ms" % (controller.last_update_ms or -1))
     for _ in range(3):
@@ -251,8 +323,74 @@ def scenario():
               "the accepted stroke for %d moved the mesh under it (min %.4f)" % (h.source, moved[near].min()))
     check(far.any() and moved[far].max() < 1e-6, "the mesh away from the hints did not move (max %.2g)"
           % moved[far].max())
+    push = {h.source: normal_push(co_pre, co_post, h.positions, h.radius) for h in hints}
+    check(push.get(ids[1], 0) > 1e-3 and push.get(ids[3], 0) < -1e-3,
+          "the accepted hint of the draw stroke pushed out, of the Ctrl stroke in (%s)" % push)
+    check([bool(s.get("invert")) for s in fr1[2:]] == [h.invert for h in hints],
+          "the accepted strokes are recorded with their hints' sign")
     yield from wait_for_hints(controller, controller.updates)
     check(not [h for h in controller.hints if h.tool == "across"], "no across-frame hints left after accepting")
+
+    # interpolation (the panel's In-betweens count and Interpolate button) against the library
+    scene.autosculpt_interpolation_count = 3
+    s1 = os.path.join(args.out, "frame1.autosculpt.json")
+    with override():
+        bpy.ops.autosculpt.export_session(filepath=s1)
+        r = bpy.ops.autosculpt.interpolate()
+    check(r == {'FINISHED'}, "Interpolate finished")
+    mids = sorted((o for o in bpy.data.objects if o.name.startswith("AS.Blob.inbetween.")), key=lambda o: o.name)
+    with open(s1) as f:
+        ref = lib.interpolate(lib.parse_session(f.read()), 0, 1, 3)
+    check(len(mids) == 3 and len(ref) == 3, "3 in-between objects (%d), the library makes %d" % (len(mids), len(ref)))
+    k0, k1 = np.array(controller.store().arrays(w.frames[0]["shape"])[0]), mesh_co(obj)
+    for o, b in zip(mids, ref):
+        v = mesh_co(o)
+        ok = v.shape == b.mesh.vertices.shape and np.allclose(v, b.mesh.vertices, atol=1e-5)
+        check(ok, "in-between t=%.2f equals autosculpt's interpolate" % b.t)
+        if v.shape == k0.shape:
+            check(np.abs(v - k0).max() > 1e-2 and np.abs(v - k1).max() > 1e-2,
+                  "in-between t=%.2f differs from both keyframes" % b.t)
+
+    # propagation at a new keyframe 2 (rotated 20 degrees more): the strokes of keyframe 1, deformed
+    scene.autosculpt_across = False
+    scene.frame_set(20)
+    with override():
+        bpy.ops.autosculpt.add_keyframe()
+        bpy.ops.object.mode_set(mode='OBJECT')
+    obj.data.transform(R)
+    obj.data.update()
+    with override():
+        bpy.ops.object.mode_set(mode='SCULPT')
+    before = controller.updates
+    scene.autosculpt_propagation = True
+    yield from wait_for_hints(controller, before)
+    prop = [h for h in controller.hints if h.tool == "propagation"]
+    src1 = {s["id"]: s for s in w.frames[1]["strokes"]}
+    check(sorted(h.source for h in prop) == sorted(src1), "propagation hints every stroke of keyframe 1: %s"
+          % [h.source for h in prop])
+    s2 = os.path.join(args.out, "frame2.autosculpt.json")
+    with override():
+        bpy.ops.autosculpt.export_session(filepath=s2)
+    with open(s2) as f:
+        sg = lib.propagate_to_frame(lib.parse_session(f.read()), 1, 2)
+    refp = [x.stroke for x in sg.strokes]
+    check(len(refp) == len(prop) and all(np.allclose(np.asarray(a.positions), h.positions, atol=1e-9)
+                                         for a, h in zip(refp, prop)),
+          "the add-on's propagation equals autosculpt's propagate_to_frame")
+    check(all(h.invert == bool(src1[h.source].get("invert")) for h in prop if h.source in src1),
+          "propagated hints keep their source's sign")
+    for h in prop:
+        truth = np.array([list(R.to_3x3() @ Vector(x["p"])) for x in src1[h.source]["samples"]]) if h.source in src1 else None
+        if truth is not None:
+            d = np.linalg.norm(h.positions[:, None, :] - truth[None, :, :], axis=2).min(axis=1)
+            check(d.mean() < src1[h.source]["radius"], "propagated %d lies on the rotated stroke (mean %.4f)"
+                  % (h.source, d.mean()))
+    with override():
+        r = bpy.ops.autosculpt.accept()
+    fr2 = w.frames[2]["strokes"]
+    check(r == {'FINISHED'} and len(fr2) == len(prop) and all(s["origin"] == "propagation" for s in fr2),
+          "accepting performed the propagated strokes (origin propagation, %d)" % len(fr2))
+    scene.autosculpt_propagation = False
 
     # the workflow survives save and reopen
     blend = os.path.join(args.out, "blob.blend")
@@ -261,8 +399,39 @@ def scenario():
     bpy.ops.wm.open_mainfile(filepath=blend)
     yield 0.3
     w2 = controller.workflow
-    check(w2 is not None and [len(f["strokes"]) for f in w2.frames] == n_before and w2.current == 1,
+    check(w2 is not None and [len(f["strokes"]) for f in w2.frames] == n_before and w2.current == 2,
           "the reopened .blend continues the workflow (%s)" % (None if w2 is None else [len(f["strokes"]) for f in w2.frames]))
+
+
+def front_row(mw, h):
+    """World points of a horizontal row at height h across the front (-y) of the unit sphere."""
+    xs = np.linspace(-0.5, 0.5, 14)
+    return [mw @ Vector((x, -math.sqrt(max(1 - x * x - h * h, 0.0)), h)) for x in xs]
+
+
+def normal_push(co_before, co_after, positions, radius):
+    """Mean displacement along the outward (radial) direction of the vertices under a stroke."""
+    dist = np.linalg.norm(co_before[:, None, :] - np.asarray(positions)[None, :, :], axis=2).min(axis=1)
+    near = dist < 0.5 * radius
+    if not near.any():
+        return 0.0
+    n = co_before[near] / np.linalg.norm(co_before[near], axis=1)[:, None]
+    return float(np.mean(np.sum((co_after[near] - co_before[near]) * n, axis=1)))
+
+
+def run_cli(*a):
+    p = subprocess.run([args.cli] + list(a), capture_output=True, text=True)
+    if p.returncode != 0:
+        log("autosculpt %s: %s" % (" ".join(a), p.stderr.strip()))
+        return None
+    return json.loads(p.stdout)
+
+
+def same_hints(cli_hints, hints):
+    return [x["source"] for x in cli_hints] == [h.source for h in hints] and all(
+        len(x["samples"]) == len(h.positions) and
+        np.allclose(np.array([s["p"] for s in x["samples"]]), h.positions, atol=1e-9, rtol=0)
+        for x, h in zip(cli_hints, hints))
 
 
 def overlay_redraw():
