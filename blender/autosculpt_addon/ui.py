@@ -160,6 +160,36 @@ class AUTOSCULPT_OT_export_session(bpy.types.Operator):
         return {'FINISHED'}
 
 
+class AUTOSCULPT_OT_apply_manipulation(bpy.types.Operator):
+    """Pose the new keyframe as the manipulation hint suggests (the earlier keyframes' motion, continued)"""
+    bl_idname = "autosculpt.apply_manipulation"
+    bl_label = "Apply Manipulation Hint"
+
+    @classmethod
+    def poll(cls, context):
+        return controller.workflow is not None and bool(controller.info.get("manipulation"))
+
+    def execute(self, context):
+        from mathutils import Matrix
+        w = controller.workflow
+        if w.frame()["strokes"]:
+            return _fail(self, WorkflowError("autosculpt: the manipulation hint poses a keyframe before its "
+                                             "first stroke; this one has strokes already"))
+        obj = controller.obj()
+        if obj is None:
+            return _fail(self, WorkflowError("the tracked object %r is gone" % w.object_name))
+        m = Matrix(controller.info["manipulation"])
+        with context.temp_override(active_object=obj, object=obj):
+            mode = _object_mode(context)
+            obj.data.transform(m)
+            obj.data.update()
+            bpy.ops.object.mode_set(mode=mode)
+        controller.info["manipulation"] = None
+        controller.request_update()
+        self.report({'INFO'}, "autosculpt: keyframe posed by the manipulation hint")
+        return {'FINISHED'}
+
+
 class AUTOSCULPT_OT_interpolate(bpy.types.Operator):
     """Add in-between shapes between the shown keyframe and the one before it, as shape keys of a new object"""
     bl_idname = "autosculpt.interpolate"
@@ -237,7 +267,9 @@ class AUTOSCULPT_PT_panel(bpy.types.Panel):
         lay.operator("autosculpt.update")
         m = controller.info.get("manipulation")
         if m:
-            lay.label(text="Manipulation hint: a move is suggested")
+            lay.operator("autosculpt.apply_manipulation")
+        elif scene.autosculpt_manipulation:
+            lay.label(text="Manipulation hint: no move (needs 2 earlier posed keyframes)")
         if controller.busy():
             lay.label(text="Updating...")
         elif controller.last_update_ms is not None:
@@ -259,5 +291,5 @@ def _wrap(text, n):
 
 
 classes = (AUTOSCULPT_OT_track, AUTOSCULPT_OT_add_keyframe, AUTOSCULPT_OT_goto_keyframe, AUTOSCULPT_OT_accept,
-           AUTOSCULPT_OT_ignore, AUTOSCULPT_OT_update, AUTOSCULPT_OT_export_session, AUTOSCULPT_OT_interpolate,
+           AUTOSCULPT_OT_ignore, AUTOSCULPT_OT_update, AUTOSCULPT_OT_export_session, AUTOSCULPT_OT_apply_manipulation, AUTOSCULPT_OT_interpolate,
            AUTOSCULPT_PT_panel)

@@ -154,6 +154,50 @@ class ShapeStore:
         obj.data.update()
 
 
+# ---------------------------------------------------------------- poses
+
+MANIPULATION_ID_BASE = 1 << 40  # the exported manipulations' ids: 2^40 + 8 * frame position + k
+POSE_TOLERANCE = 1e-5  # of the shape's size: a fit this close is a manipulation, not an edit
+
+
+def fit_pose(prev, start):
+    """The manipulations (session-format operations, without ids) taking the shape `prev`
+    to `start` when a similarity does (same topology, fit within POSE_TOLERANCE): scale and
+    rotate about prev's centroid, then translate. [] for the identity, None for no fit."""
+    (a, ta), (b, tb) = prev, start
+    if a.shape != b.shape or not np.array_equal(ta, tb) or len(a) < 3:
+        return None
+    ca, cb = a.mean(axis=0), b.mean(axis=0)
+    x, y = a - ca, b - cb
+    size = np.sqrt((x * x).sum(axis=1).mean())
+    if size <= 0:
+        return None
+    u, sv, vt = np.linalg.svd(y.T @ x)
+    d = np.sign(np.linalg.det(u @ vt)) or 1.0
+    rot = u @ np.diag([1.0, 1.0, d]) @ vt
+    scale = (sv * [1.0, 1.0, d]).sum() / (x * x).sum()
+    err = np.sqrt(((scale * x @ rot.T - y) ** 2).sum(axis=1).mean())
+    if err > POSE_TOLERANCE * size or scale <= 0:
+        return None
+    ops = []
+    c = [float(v) for v in ca]
+    if abs(scale - 1.0) > 1e-7:
+        ops.append({"type": "manipulation", "op": "scale", "factor": float(scale), "center": c})
+    angle = float(np.arccos(np.clip((np.trace(rot) - 1.0) / 2.0, -1.0, 1.0)))
+    if angle > 1e-7:
+        axis = np.array([rot[2, 1] - rot[1, 2], rot[0, 2] - rot[2, 0], rot[1, 0] - rot[0, 1]])
+        if np.linalg.norm(axis) < 1e-9:  # 180 degrees: the axis is rot's eigenvector for 1
+            w, v = np.linalg.eigh((rot + rot.T) / 2.0)
+            axis = v[:, np.argmax(w)]
+        axis /= np.linalg.norm(axis)
+        ops.append({"type": "manipulation", "op": "rotate", "axis": [float(v) for v in axis], "angle": angle,
+                    "center": c})
+    t = cb - ca
+    if np.linalg.norm(t) > 1e-9 * size:
+        ops.append({"type": "manipulation", "op": "translate", "translation": [float(v) for v in t]})
+    return ops
+
+
 # ---------------------------------------------------------------- the workflow
 
 class Workflow:
@@ -255,6 +299,13 @@ class Workflow:
         frames = []
         for i, (start, now) in enumerate(shapes):
             ops = []
+            start_field = inline(start)
+            if i > 0:
+                pose = fit_pose(shapes[i - 1][1], start)
+                if pose is not None:  # posed from the keyframe before: a copy of it and the manipulations
+                    start_field = {"copy": self.frames[i - 1]["index"]}
+                    for k, op in enumerate(pose):  # ids apart from the strokes' (next_id counts those)
+                        ops.append(dict(op, id=MANIPULATION_ID_BASE + 8 * i + k))
             for s in self.known_strokes(i):
                 ops.append({"type": "stroke", "id": s["id"], "brush": s["brush"], "mode": s["mode"],
                             "radius": s["radius"], "strength": s["strength"], "origin": s["origin"],
@@ -262,6 +313,6 @@ class Workflow:
                             "samples": [{"p": [float(c) for c in x["p"]], "n": [float(c) for c in x["n"]],
                                          "pressure": float(min(max(x["pressure"], 0.0), 1.0)),
                                          "radius": float(x["radius"])} for x in s["samples"]]})
-            frames.append({"index": self.frames[i]["index"], "start": inline(start),
+            frames.append({"index": self.frames[i]["index"], "start": start_field,
                            "mesh": inline(now), "operations": ops})
         return {"format": "autosculpt.session", "version": 1, "frames": frames}

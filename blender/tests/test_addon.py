@@ -347,20 +347,40 @@ def scenario():
         v = mesh_co(o)
         ok = v.shape == b.mesh.vertices.shape and np.allclose(v, b.mesh.vertices, atol=1e-5)
         check(ok, "in-between t=%.2f equals autosculpt's interpolate" % b.t)
-        if v.shape == k0.shape:
-            check(np.abs(v - k0).max() > 1e-2 and np.abs(v - k1).max() > 1e-2,
-                  "in-between t=%.2f differs from both keyframes" % b.t)
+        d0, d1 = nearest_mean(v, k0), nearest_mean(v, k1)
+        check(d0 > 1e-3 and d1 > 1e-3, "in-between t=%.2f (%d vertices) lies between the keyframes (%d), not on "
+              "one (mean nearest distances %.4f, %.4f)" % (b.t, len(v), len(k0), d0, d1))
 
-    # propagation at a new keyframe 2 (rotated 20 degrees more): the strokes of keyframe 1, deformed
+    # keyframe 2: the manipulation hint continues the 20 degree turn of keyframe 1 (the export
+    # writes keyframe 1 as a copy of keyframe 0 and a rotation); Apply poses the new keyframe
     scene.autosculpt_across = False
     scene.frame_set(20)
     with override():
         bpy.ops.autosculpt.add_keyframe()
-        bpy.ops.object.mode_set(mode='OBJECT')
-    obj.data.transform(R)
-    obj.data.update()
+    before = controller.updates
+    scene.autosculpt_manipulation = True
+    yield from wait_for_hints(controller, before)
+    m = controller.info.get("manipulation")
+    check(m is not None and np.allclose(np.array(m)[:3, :3], np.array(R.to_3x3()), atol=1e-3),
+          "the manipulation hint suggests the 20 degree turn again (%s)" % (None if m is None else np.round(m, 3).tolist()))
+    sm = os.path.join(args.out, "frame2_start.autosculpt.json")
     with override():
-        bpy.ops.object.mode_set(mode='SCULPT')
+        bpy.ops.autosculpt.export_session(filepath=sm)
+    with open(sm) as f:
+        ref = lib.manipulation_hint(lib.parse_session(f.read()), 2)
+    check(m is not None and np.allclose(np.array(ref.start_to_suggested), np.array(m), atol=1e-12),
+          "autosculpt's manipulation_hint on the export gives the same map")
+    co_s = mesh_co(obj)
+    with override():
+        r = bpy.ops.autosculpt.apply_manipulation() if m is not None else None
+    co_m = mesh_co(obj)
+    check(np.abs(co_m - co_s).max() > 0.1, "Apply Manipulation Hint moved the mesh (max %.3f)" % np.abs(co_m - co_s).max())
+    check(r == {'FINISHED'} and bpy.context.mode == 'SCULPT' and np.allclose(co_m, ref.initial_shape.vertices, atol=1e-5),
+          "Apply Manipulation Hint posed the keyframe as the library's initial shape (max %.2g)"
+          % np.abs(co_m - np.asarray(ref.initial_shape.vertices)).max())
+    scene.autosculpt_manipulation = False
+
+    # propagation at keyframe 2: the strokes of keyframe 1, deformed
     before = controller.updates
     scene.autosculpt_propagation = True
     yield from wait_for_hints(controller, before)
@@ -417,6 +437,11 @@ def normal_push(co_before, co_after, positions, radius):
         return 0.0
     n = co_before[near] / np.linalg.norm(co_before[near], axis=1)[:, None]
     return float(np.mean(np.sum((co_after[near] - co_before[near]) * n, axis=1)))
+
+
+def nearest_mean(a, b):
+    """Mean distance from each point of a to the nearest point of b."""
+    return float(np.mean([np.linalg.norm(b - p, axis=1).min() for p in a]))
 
 
 def run_cli(*a):
