@@ -24,10 +24,16 @@ if(AUTOSCULPT_BUILD_TESTS)
               --addons ${PROJECT_BINARY_DIR}/blender/addons --cli $<TARGET_FILE:autosculpt_cli>
               --out ${CMAKE_CURRENT_BINARY_DIR}/test_out
               --screenshot ${CMAKE_CURRENT_BINARY_DIR}/test_out/blender-hints.png)
+    # scripts/build-blender-addon.sh --install into a throwaway user folder, then enabled from there
+    add_test(NAME blender_addon_install
+      COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_install.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
   else()
     add_test(NAME blender_addon
       COMMAND sh -c "echo 'blender_addon: SKIPPED: blender or xvfb-run not found (scripts/install-deps.sh installs both)'; exit 77")
-    set_tests_properties(blender_addon PROPERTIES SKIP_RETURN_CODE 77)
+    add_test(NAME blender_addon_install
+      COMMAND sh -c "echo 'blender_addon_install: SKIPPED: blender or xvfb-run not found'; exit 77")
+    set_tests_properties(blender_addon blender_addon_install PROPERTIES SKIP_RETURN_CODE 77)
   endif()
   set_tests_properties(blender_addon PROPERTIES TIMEOUT 180 LABELS "blender;python")
+  set_tests_properties(blender_addon_install PROPERTIES TIMEOUT 60 LABELS "blender;python")
 endif()
