@@ -62,7 +62,7 @@ def _on_undo(_):
     try:
         if controller.sync_with_mesh():
             overlay.redraw_views()
-    except (WorkflowError, ReferenceError) as e:
+    except Exception as e:  # shown in the panel, never a traceback from a handler
         controller.error = "autosculpt: after undo: %s" % e
 
 
