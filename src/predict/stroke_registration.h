@@ -92,7 +92,7 @@ struct StrokeRegistrationOptions {
   double tail_ratio = 3.0;
   /// While the tolerance follows the residual (coarse), a pair explaining this
   /// share of both strokes is mapped end to end.
-  double end_to_end_share = 0.85;
+  double end_to_end_share = 0.9;
 };
 
 /// An accepted (current, source) pair and the parts of both it covers.

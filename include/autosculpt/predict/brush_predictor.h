@@ -124,10 +124,13 @@ struct BrushPredictorOptions {
     /// While the registration is coarse (its residual, not the radii, sets the
     /// inlier distance: every sample is an inlier and projecting one stroke's
     /// ends onto the other says nothing), a pair explaining this share of both
-    /// strokes is mapped end to end. bench_prediction_accuracy, F(k) bare,
-    /// bend: 60% -> 71% within 2%; bench_similarity_accuracy, rigid, ends
-    /// trimmed or extended: 100% -> 98.2% right (0.7: 96.4%).
-    double end_to_end_share = 0.85;
+    /// strokes is mapped end to end (a stroke trimmed or extended a lot can
+    /// then be stretched to fit: the share keeps those out). Measured, 3 / 20
+    /// seeds, share 0.7 / 0.85 / 0.9 / 0.95 / off: bench_prediction_accuracy
+    /// bend, F(k) bare 71/71/67/62/60%, other mesh resolution 77/73/71/67/65%
+    /// within 2%; bench_similarity_accuracy rigid, ends trimmed or extended
+    /// by up to half, 96.4 (10 seeds)/95.9/99.1/99.1/99.5% right.
+    double end_to_end_share = 0.9;
     /// While the registration is coarser than the inlier radius, a pair pins
     /// the deformation only when it is this much cheaper than its current
     /// stroke's next choice (look-alike strokes wait for a finer registration).
