@@ -35,26 +35,6 @@ std::string dir_of(const std::string& p) {
   return s == std::string::npos ? "." : p.substr(0, s);
 }
 
-// Deletes every SESSION.autosave-N.json next to the session, and the temporary
-// files of interrupted autosave and journal writes (after a save or a discard
-// none is needed; a kill during an autosave can leave them behind).
-void remove_autosaves(const std::string& session_path) {
-  const std::string dir = dir_of(session_path);
-  const std::size_t slash = session_path.find_last_of('/');
-  const std::string base = slash == std::string::npos ? session_path : session_path.substr(slash + 1);
-  const std::string autosave = base + ".autosave-", journal_tmp = base + ".journal.tmp-";
-  DIR* d = ::opendir(dir.c_str());
-  if (!d) return;
-  std::vector<std::string> doomed;
-  while (dirent* e = ::readdir(d)) {
-    const std::string name = e->d_name;
-    if (name.compare(0, autosave.size(), autosave) == 0 || name.compare(0, journal_tmp.size(), journal_tmp) == 0)
-      doomed.push_back(dir + "/" + name);
-  }
-  ::closedir(d);
-  for (const std::string& p : doomed) std::remove(p.c_str());
-}
-
 std::string settings_path(const std::string& session_path) { return session_path + ".viewer.json"; }
 
 double since_ms(std::chrono::steady_clock::time_point t0) {
@@ -80,7 +60,14 @@ Editor::Editor(EditorOptions options)
   last_autosave_ = std::chrono::steady_clock::now();
 }
 
-Editor::~Editor() { worker_.reset(); }
+Editor::~Editor() {
+  try {
+    wait_saves();  // a save in flight is finished, never abandoned
+  } catch (...) {
+  }
+  saver_.reset();
+  worker_.reset();
+}
 
 void Editor::log(const std::string& s) const {
   if (opt_.log) opt_.log(s);
@@ -99,6 +86,7 @@ int Editor::current_index() const {
 // ====================================================================== loading and recovery
 
 void Editor::load(const std::string& session_path) {
+  wait_saves();  // the saves in flight write the session open now, with its journal
   session_path_ = session_path;
   recovery_.reset();
   recovery_text_.clear();
@@ -132,7 +120,25 @@ void Editor::load(const std::string& session_path) {
   std::optional<JournalContents> j = read_journal(journal_path(session_path_));
   if (!j) return;
   const std::string base_file = base_path(session_path_, j->base);
-  if (!file_exists(base_file) || fingerprint(read_file_bytes(base_file)) != j->base_hash) {
+  bool matches = file_exists(base_file) && fingerprint(read_file_bytes(base_file)) == j->base_hash;
+  if (!matches && j->base == "session") {
+    // A save in the background replaced the session and was stopped before
+    // it restarted the journal: its checkpoint says which records the file holds.
+    for (std::size_t k = j->records.size(); k-- > 0;) {
+      const JournalRecord& c = j->records[k];
+      if (c.type != JournalRecord::Type::Saved || c.saved_hash != base_hash_) continue;
+      std::vector<JournalRecord> after(j->records.begin() + std::min<std::ptrdiff_t>(c.saved_records, static_cast<std::ptrdiff_t>(k)),
+                                       j->records.end());
+      j->records = std::move(after);
+      j->base_hash = base_hash_;
+      matches = true;
+      break;
+    }
+  }
+  j->records.erase(std::remove_if(j->records.begin(), j->records.end(),
+                                  [](const JournalRecord& r) { return r.type == JournalRecord::Type::Saved; }),
+                   j->records.end());
+  if (!matches) {
     recovery_text_ = "The journal " + journal_path(session_path_) + " was written for another version of " +
                      base_file + " (its work was saved already, or the file changed); it cannot be replayed.";
     recovery_ = std::move(j);
@@ -204,6 +210,7 @@ void Editor::recover(bool yes) {
   // Keep appending to the same journal: it still describes everything since its base.
   journal_.set_base(j.base, j.base_hash);
   unsaved_ = true;
+  ops_since_autosave_ = static_cast<int>(j.records.size());  // the next autosave holds them
   ++epoch_;
   int ops = 0;
   for (const auto& r : j.records) ops += r.type == JournalRecord::Type::Op;
@@ -218,29 +225,103 @@ void Editor::recover(bool yes) {
 
 // ====================================================================== saving
 
+SaveJob Editor::snapshot_job(SaveJob::Kind kind, const std::string& target) {
+  SaveJob job;
+  job.kind = kind;
+  job.id = ++save_id_;
+  job.target = target;
+  job.session_path = session_path_;
+  // The snapshot: the operations are copied, the meshes are shared (immutable).
+  job.snapshot = std::make_shared<const Session>(doc_->session());
+  job.options = doc_->options();
+  job.editor_ops = ops_since_autosave_;
+  const double d = job.options.dyntopo.detail;
+  if (kind == SaveJob::Kind::Save) {
+    const std::string sp = settings_path(target);
+    if (!(d == DyntopoOptions().detail && !file_exists(sp))) {  // defaults: no file needed
+      nlohmann::json j;
+      j["format"] = "autosculpt.viewer-settings";
+      j["version"] = 1;
+      j["dyntopo_detail"] = d;
+      job.settings_path = sp;
+      job.settings_json = j.dump(1) + "\n";
+    }
+  } else if (d != settings_detail_) {  // the autosave cannot hold it: the journal does
+    JournalRecord o;
+    o.type = JournalRecord::Type::Options;
+    o.dyntopo_detail = d;
+    job.prefix.push_back(o);
+  }
+  if (kind == SaveJob::Kind::Autosave || target == session_path_) {
+    job.journal = &journal_;
+    job.journal_position = journal_.position();
+  }
+  return job;
+}
+
+void Editor::submit_save(SaveJob job) {
+  if (!opt_.background_saves) {
+    finish_save(run_save_job(job), job.kind == SaveJob::Kind::Save);
+    return;
+  }
+  if (!saver_) saver_ = std::make_unique<SaveWorker>();
+  if (job.kind == SaveJob::Kind::Save) status_ = "saving " + job.target + "...";
+  saver_->submit(std::move(job));
+}
+
+void Editor::finish_save(const SaveOutcome& o, bool throw_on_error) {
+  last_save_ = o;
+  const bool autosave = o.kind == SaveJob::Kind::Autosave;
+  if (!o.ok) {
+    status_ = std::string(autosave ? "autosave failed: " : "save failed: ") + o.error +
+              "; nothing is lost: the file there is as it was, and the journal " + journal_.path() +
+              " keeps every change";
+    log(status_);
+    if (throw_on_error) throw Error(o.error);
+    return;
+  }
+  if (o.rebased) {
+    // The changes the snapshot held are in the file now; those made while it was written stay counted.
+    ops_since_autosave_ = std::max(0, ops_since_autosave_ - o.editor_ops);
+    if (autosave) {
+      current_autosave_ = o.target;
+    } else {
+      base_hash_ = o.hash;
+      current_autosave_.clear();
+      settings_detail_ = o.dyntopo_detail;
+    }
+    unsaved_ = journal_.records() > 0 || journal_.base() != "session";
+  } else if (!autosave && o.target == session_path_ && o.note.empty()) {
+    settings_detail_ = o.dyntopo_detail;
+  }
+  if (autosave) {
+    status_ = "autosaved";
+  } else {
+    status_ = "saved " + o.target;
+    if (o.kept_records > 0)
+      status_ += " (" + std::to_string(o.kept_records) + " changes made while it was written are in the journal)";
+  }
+  if (!o.note.empty()) {
+    status_ += " (" + o.note + ")";
+    log(o.target + ": " + o.note);
+  }
+}
+
+void Editor::poll_saves() {
+  if (!saver_) return;
+  while (std::optional<SaveOutcome> o = saver_->take()) finish_save(*o, false);
+}
+
+void Editor::wait_saves() {
+  if (!saver_) return;
+  saver_->wait_idle();
+  poll_saves();
+}
+
 void Editor::save(const std::string& path) {
   const std::string target = path.empty() ? session_path_ : path;
-  const std::string bytes = serialize_session(doc_->session());
-  write_file_atomically(target, bytes);
-  write_settings(target);
-  // The frames' meshes to SESSION.cache/ (only the changed ones are written).
-  // A failure loses nothing: the session is saved, the next load replays.
-  std::string cache_note;
-  try {
-    write_frame_cache(doc_->session(), target, doc_->options());
-  } catch (const Error& e) {
-    cache_note = std::string(" (the mesh cache was not written: ") + e.what() + ")";
-    log(std::string("mesh cache not written: ") + e.what());
-  }
-  if (target == session_path_) {
-    base_hash_ = fingerprint(bytes);
-    journal_.remove("session", base_hash_);
-    remove_autosaves(session_path_);
-    current_autosave_.clear();
-    unsaved_ = false;
-    ops_since_autosave_ = 0;
-  }
-  status_ = "saved " + target + cache_note;
+  if (target.empty()) throw Error("save: no file name");
+  submit_save(snapshot_job(SaveJob::Kind::Save, target));
 }
 
 void Editor::save_as(const std::string& path) {
@@ -250,12 +331,15 @@ void Editor::save_as(const std::string& path) {
     return;
   }
   require_no_recovery();
-  save(path);  // throws, changing nothing, when the file cannot be written
+  wait_saves();
+  SaveJob job = snapshot_job(SaveJob::Kind::Save, path);
+  job.journal = nullptr;
+  finish_save(run_save_job(job), true);  // throws, changing nothing, when the file cannot be written
   const std::string old = session_path_;
   journal_.remove("session", base_hash_);  // its work is in the new file
   remove_autosaves(old);
   session_path_ = path;
-  base_hash_ = fingerprint(read_file_bytes(path));
+  base_hash_ = last_save_.hash;
   journal_.set_path(journal_path(path));
   journal_.set_base("session", base_hash_);
   current_autosave_.clear();
@@ -267,28 +351,17 @@ void Editor::save_as(const std::string& path) {
 }
 
 void Editor::maybe_autosave(bool force) {
+  poll_saves();
   if (ops_since_autosave_ == 0) return;
+  if (!force && saves_pending() > 0) return;  // one at a time; the next is due when it is done
   const auto now = std::chrono::steady_clock::now();
   if (!force && (opt_.autosave_seconds <= 0 ||
                  std::chrono::duration<double>(now - last_autosave_).count() < opt_.autosave_seconds))
     return;
-  // New file, then the journal on it, then the old file goes: a crash at any
-  // point leaves a journal whose base exists and matches it.
-  const std::string bytes = serialize_session(doc_->session());
-  const std::string path = autosave_path(session_path_, ++autosave_seq_);
-  write_file_atomically(path, bytes);
-  journal_.restart(path.substr(path.find_last_of('/') + 1), fingerprint(bytes));
-  if (doc_->options().dyntopo.detail != settings_detail_) {  // the autosave cannot hold it: the journal does
-    JournalRecord o;
-    o.type = JournalRecord::Type::Options;
-    o.dyntopo_detail = doc_->options().dyntopo.detail;
-    journal_.append(o);
-  }
-  if (!current_autosave_.empty()) std::remove(current_autosave_.c_str());
-  current_autosave_ = path;
+  // New file, then the journal on it, then the old file goes (SaveWorker): a
+  // crash at any point leaves a journal whose base exists and matches it.
   last_autosave_ = now;
-  ops_since_autosave_ = 0;
-  status_ = "autosaved";
+  submit_save(snapshot_job(SaveJob::Kind::Autosave, autosave_path(session_path_, ++autosave_seq_)));
 }
 
 void Editor::export_gltf(const std::string& path, double frame_rate) {
@@ -348,18 +421,6 @@ void Editor::read_settings() {
     status_ = std::string("viewer settings ignored (defaults used): ") + e.what();
     log(status_);
   }
-}
-
-void Editor::write_settings(const std::string& session_path) {
-  const double d = doc_->options().dyntopo.detail;
-  const std::string path = settings_path(session_path);
-  if (d == DyntopoOptions().detail && !file_exists(path)) return;  // defaults: no file needed
-  nlohmann::json j;
-  j["format"] = "autosculpt.viewer-settings";
-  j["version"] = 1;
-  j["dyntopo_detail"] = d;
-  write_file_atomically(path, j.dump(1) + "\n");
-  if (session_path == session_path_) settings_detail_ = d;
 }
 
 void Editor::set_dyntopo_detail(double detail) {

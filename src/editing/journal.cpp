@@ -1,8 +1,10 @@
 #include "autosculpt/editing/journal.h"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -161,6 +163,7 @@ const char* type_name(JournalRecord::Type t) {
     case JournalRecord::Type::AddFrame: return "add_frame";
     case JournalRecord::Type::RemoveFrames: return "remove_frames";
     case JournalRecord::Type::Options: return "options";
+    case JournalRecord::Type::Saved: return "saved";
   }
   return "op";
 }
@@ -230,6 +233,10 @@ std::string encode_record(const JournalRecord& r) {
   if (r.type == JournalRecord::Type::Undo && r.undo_ops > 0) j["ops"] = r.undo_ops;
   if (r.type == JournalRecord::Type::RemoveFrames) j["frames"] = r.frames;
   if (r.type == JournalRecord::Type::Options) j["dyntopo_detail"] = r.dyntopo_detail;
+  if (r.type == JournalRecord::Type::Saved) {
+    j["hash"] = r.saved_hash;
+    j["records"] = r.saved_records;
+  }
   return j.dump();
 }
 
@@ -273,6 +280,11 @@ JournalRecord decode_record(const std::string& line) {
       r.dyntopo_detail = field<double>(j, "dyntopo_detail");
       if (!std::isfinite(r.dyntopo_detail) || !(r.dyntopo_detail > 0))
         throw Error("journal: dyntopo_detail must be a finite number > 0");
+    } else if (type == "saved") {
+      r.type = JournalRecord::Type::Saved;
+      r.saved_hash = field<std::string>(j, "hash");
+      r.saved_records = integer_value<int>(j.at("records"), "records");
+      if (r.saved_records < 0) throw Error("journal: records must be >= 0");
     } else {
       throw Error("journal: unknown record type '" + type + "'");
     }
@@ -394,6 +406,7 @@ void replay_journal(SculptDocument& doc, const JournalContents& journal) {
           else doc.add_frame_from_mesh(r.frame, read_mesh(r.path));
           break;
         case JournalRecord::Type::RemoveFrames: doc.remove_frames(r.frames); break;
+        case JournalRecord::Type::Saved: break;  // a checkpoint: nothing to apply
         case JournalRecord::Type::Options: {
           SculptOptions o = doc.options();
           o.dyntopo.detail = r.dyntopo_detail;
@@ -414,39 +427,135 @@ void Journal::close() {
   fd_ = -1;
 }
 
+// How many records the file holds, read once when an existing file is first
+// opened (a recovered journal goes on with the records it has).
+void Journal::know_file() {
+  if (file_known_) return;
+  records_ = 0;
+  struct stat st {};
+  if (::stat(path_.c_str(), &st) == 0 && S_ISREG(st.st_mode)) {
+    const std::string bytes = read_file_bytes(path_);
+    int lines = 0;
+    for (char c : bytes) lines += c == '\n';
+    records_ = std::max(0, lines - 1);
+  }
+  file_base_ = total_ - static_cast<std::uint64_t>(records_);
+  file_known_ = true;
+}
+
 void Journal::open_for_append() {
   if (fd_ >= 0) return;
   if (path_.empty()) throw Error("journal: no path");
   const bool exists = ::access(path_.c_str(), F_OK) == 0;
-  if (!exists) write_file_atomically(path_, header_line(base_, hash_));
+  if (!exists) {
+    write_file_atomically(path_, header_line(base_, hash_));
+    records_ = 0;
+    file_base_ = total_;
+    file_known_ = true;
+  }
+  know_file();
   fd_ = ::open(path_.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC);
   if (fd_ < 0) throw Error(path_, "", std::string("cannot open the journal: ") + std::strerror(errno));
 }
 
 void Journal::append(const JournalRecord& r) {
+  std::lock_guard<std::recursive_mutex> g(m_);
   const std::string line = encode_record(r) + "\n";
   open_for_append();
   write_all(fd_, line, path_);
   ++records_;
+  ++total_;
 }
 
 void Journal::set_base(const std::string& base, const std::string& hash) {
+  std::lock_guard<std::recursive_mutex> g(m_);
   base_ = base;
   hash_ = hash;
 }
 
 void Journal::restart(const std::string& base, const std::string& hash) {
+  std::lock_guard<std::recursive_mutex> g(m_);
   close();
   set_base(base, hash);
   write_file_atomically(path_, header_line(base_, hash_));
   records_ = 0;
+  file_base_ = total_;
+  file_known_ = true;
 }
 
 void Journal::remove(const std::string& base, const std::string& hash) {
+  std::lock_guard<std::recursive_mutex> g(m_);
   close();
   ::unlink(path_.c_str());
   set_base(base, hash);
   records_ = 0;
+  file_base_ = total_;
+  file_known_ = true;
+}
+
+void Journal::checkpoint(const std::string& hash, std::uint64_t position) {
+  std::lock_guard<std::recursive_mutex> g(m_);
+  if (::access(path_.c_str(), F_OK) != 0) return;  // no journal: nothing it could lose
+  know_file();
+  JournalRecord r;
+  r.type = JournalRecord::Type::Saved;
+  r.saved_hash = hash;
+  r.saved_records = static_cast<int>(std::min<std::uint64_t>(
+      static_cast<std::uint64_t>(records_), position > file_base_ ? position - file_base_ : 0));
+  append(r);
+}
+
+int Journal::rebase(const std::string& base, const std::string& hash, std::uint64_t position,
+                    const std::vector<JournalRecord>& prefix) {
+  std::lock_guard<std::recursive_mutex> g(m_);
+  know_file();
+  // The records at or after `position`: the file's lines after the header,
+  // without the first (position - file_base_).
+  std::string tail;
+  int kept = 0;
+  if (records_ > 0) {
+    const std::string bytes = read_file_bytes(path_);
+    std::size_t at = bytes.find('\n');
+    at = at == std::string::npos ? bytes.size() : at + 1;
+    std::uint64_t skip = position > file_base_ ? position - file_base_ : 0;
+    for (; skip > 0 && at < bytes.size(); --skip) {
+      const std::size_t nl = bytes.find('\n', at);
+      at = nl == std::string::npos ? bytes.size() : nl + 1;
+    }
+    // Checkpoints are about the file being replaced: they are not kept.
+    static const std::string saved_end = "\"type\":\"saved\"}";
+    while (at < bytes.size()) {
+      const std::size_t nl = bytes.find('\n', at);
+      const std::size_t end = nl == std::string::npos ? bytes.size() : nl + 1;
+      const std::string line = bytes.substr(at, end - at);
+      at = end;
+      if (line.back() != '\n') break;  // a torn write: not a record
+      if (line.size() > saved_end.size() &&
+          line.compare(line.size() - 1 - saved_end.size(), saved_end.size(), saved_end) == 0)
+        continue;
+      tail += line;
+      ++kept;
+    }
+  }
+  if (prefix.empty() && base == "session" && kept == 0) {
+    close();
+    ::unlink(path_.c_str());
+    set_base(base, hash);
+    records_ = 0;
+    file_base_ = total_;
+    file_known_ = true;
+    return 0;
+  }
+  std::string bytes = header_line(base, hash);
+  for (const JournalRecord& r : prefix) bytes += encode_record(r) + "\n";
+  bytes += tail;
+  write_file_atomically(path_, bytes);  // throws: the journal stays as it was
+  close();
+  set_base(base, hash);
+  records_ = static_cast<int>(prefix.size()) + kept;
+  file_base_ = total_ - static_cast<std::uint64_t>(records_);
+  file_known_ = true;
+  return kept;
 }
 
 }  // namespace autosculpt::editing

@@ -30,6 +30,10 @@ std::string read_file_bytes(const std::string& path) {
 }
 
 void write_file_atomically(const std::string& path, const std::string& bytes) {
+  commit_temporary(write_temporary(path, bytes), path);
+}
+
+std::string write_temporary(const std::string& path, const std::string& bytes) {
   std::string tmpl = path + ".tmp-XXXXXX";
   int fd = ::mkstemp(tmpl.data());
   if (fd < 0) throw Error(path, "", std::string("cannot write: ") + std::strerror(errno));
@@ -54,9 +58,13 @@ void write_file_atomically(const std::string& path, const std::string& bytes) {
     ::unlink(tmpl.c_str());
     throw Error(path, "", std::string("cannot write: ") + std::strerror(e));
   }
-  if (std::rename(tmpl.c_str(), path.c_str()) != 0) {
+  return tmpl;
+}
+
+void commit_temporary(const std::string& temporary, const std::string& path) {
+  if (std::rename(temporary.c_str(), path.c_str()) != 0) {
     const int e = errno;
-    ::unlink(tmpl.c_str());
+    ::unlink(temporary.c_str());
     throw Error(path, "", std::string("cannot write: ") + std::strerror(e));
   }
 }

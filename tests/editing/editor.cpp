@@ -221,6 +221,7 @@ TEST_CASE("journal replay equals the live document after a mixed session", "[edi
   CHECK(sessions_equal(e.doc().session(), again.doc().session(), &why));
   INFO(why);
   e.save();
+  e.wait_saves();
   CHECK_FALSE(e.unsaved());
   CHECK_FALSE(read_journal(journal_path(path)));
 }

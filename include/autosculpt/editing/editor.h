@@ -34,6 +34,7 @@
 #include "autosculpt/autocomplete/workflow_clone.h"
 #include "autosculpt/core/brush.h"
 #include "autosculpt/editing/journal.h"
+#include "autosculpt/editing/save_worker.h"
 #include "autosculpt/editing/suggestion_lifecycle.h"
 #include "autosculpt/editing/suggestion_worker.h"
 #include "autosculpt/editing/undo_history.h"
@@ -78,6 +79,11 @@ struct PushSettings {
 struct EditorOptions {
   bool suggestions = true;          ///< run the suggestion worker (off: no thread, no suggestions)
   double autosave_seconds = 60.0;   ///< maybe_autosave() writes at most this often (<= 0: only when forced)
+  /// save() and maybe_autosave() take a snapshot and write it on a thread of
+  /// their own (SaveWorker), so a host's frame never waits for the disk;
+  /// poll_saves() takes their outcome. false: they write before returning
+  /// (and save() throws Error when it cannot).
+  bool background_saves = true;
   PredictMethod method = PredictMethod::SemiCausal;
   /// What the worker computes (SuggestionWorker::compute when empty; tests inject their own).
   SuggestionWorker::Compute compute;
@@ -108,12 +114,29 @@ public:
   const std::string& recovery_text() const { return recovery_text_; }
   /// Replays the unfinished journal (yes) or discards it (a stale one is kept aside).
   void recover(bool yes);
-  /// Saves to `path` (default: the session being edited; another path writes a copy).
+  /// Saves to `path` (default: the session being edited; another path writes
+  /// a copy). With background saves (the default) this takes a snapshot of
+  /// the document and returns; the file written is exactly that snapshot,
+  /// whatever is done meanwhile, and the changes made while it is written
+  /// stay in the journal. The outcome comes with poll_saves(): status() says
+  /// "saved ..." or, when the file cannot be written (disk full, read-only
+  /// folder), one sentence naming it and the reason; the previous file is
+  /// then as it was and the journal still holds every change.
   void save(const std::string& path = {});
-  /// Saves to `path` and makes it the session being edited.
+  /// Saves to `path` and makes it the session being edited (waits for the
+  /// saves in flight, then writes before returning; throws Error when it cannot).
   void save_as(const std::string& path);
-  /// Writes an autosave and restarts the journal on it when due (or forced).
+  /// Writes an autosave and restarts the journal on it when due (or forced);
+  /// in the background like save() (not while another save is in flight, unless forced).
   void maybe_autosave(bool force = false);
+  /// Takes the outcome of the saves that finished (a host calls it every frame).
+  void poll_saves();
+  /// Blocks until every save in flight is written, and takes their outcomes.
+  void wait_saves();
+  /// Saves submitted whose outcome has not been taken yet.
+  int saves_pending() const { return saver_ ? saver_->pending() : 0; }
+  /// Timings of the last save taken (serialise, write, mesh cache: on the worker).
+  const SaveOutcome& last_save() const { return last_save_; }
   void export_gltf(const std::string& path, double frame_rate);
   /// Adds a frame (at next_free_index()) from a mesh file.
   void import_mesh(const std::string& path);
@@ -250,6 +273,13 @@ private:
   UndoHistory::Id group_ = -1;
   bool group_failed_ = false;
 
+  std::unique_ptr<SaveWorker> saver_;
+  long save_id_ = 0;
+  SaveOutcome last_save_;
+  SaveJob snapshot_job(SaveJob::Kind kind, const std::string& target);
+  void submit_save(SaveJob job);
+  void finish_save(const SaveOutcome& o, bool throw_on_error);
+
   std::unique_ptr<SuggestionWorker> worker_;
   SuggestionLifecycle lifecycle_;
   SuggestionSet suggestions_;
@@ -267,7 +297,6 @@ private:
   void require_no_recovery() const;
   SculptOptions session_options() const;
   void read_settings();
-  void write_settings(const std::string& session_path);
   void journal_append(const JournalRecord& r);
   void journal_applied_op(int frame_index, const Operation& op);
   void record_steps(int index, int n);

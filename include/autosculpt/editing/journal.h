@@ -11,6 +11,9 @@
 //   {"type":"add_frame","start":"base"|"copy"|"mesh","index":8,"copy_of":4,"path":"..."}
 //   {"type":"remove_frames","frame":1,"frames":[1,2,3]}   (undoing added in-betweens: one record)
 //   {"type":"options","frame":-1,"dyntopo_detail":0.25}  (the engine settings changed; every frame rebuilt)
+//   {"type":"saved","frame":-1,"hash":"...","records":12}  (a checkpoint: the session file with that
+//       fingerprint holds this journal's first 12 records; written by a save in the background just
+//       before it replaces the session file, see below)
 // Every record is written with one write() and fsync()ed before append()
 // returns, so after a crash every record that append() finished is on disk;
 // a torn last line (no newline, or not JSON) is ignored on reading.
@@ -24,8 +27,23 @@
 // (atomically), then deletes autosave-N: a crash at any point leaves a
 // journal whose base exists and matches. Saving the session removes both.
 //
+// Saves in the background (Editor with EditorOptions::background_saves):
+// the file is serialised from a snapshot while new records keep being
+// appended. The records after the snapshot must survive the save: the
+// journal is then rebased (rebase()), i.e. replaced atomically by a header on
+// the new file followed by exactly those records. Replacing the session file
+// itself would, for the moment between its rename and the rebase, leave a
+// journal whose base no longer matches; so the save first appends a "saved"
+// checkpoint naming the new file's fingerprint and how many records it
+// holds, and a reader whose base does not match looks for the last
+// checkpoint that does (Editor::load): a crash at any point loses nothing.
+// The Journal is safe to use from two threads (the editor's and the save
+// worker's); hold() keeps other callers out across several calls.
+//
 // Operations are stored with every field the session format holds, with
 // numbers in shortest round-trip form, so recovery reproduces them bit for bit.
+#include <cstdint>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -40,7 +58,7 @@ class SculptDocument;
 namespace autosculpt::editing {
 
 struct JournalRecord {
-  enum class Type { Op, Undo, Redo, AddFrame, RemoveFrames, Options };
+  enum class Type { Op, Undo, Redo, AddFrame, RemoveFrames, Options, Saved };
   Type type = Type::Op;
   int frame = -1;  ///< timeline index the record applies to (AddFrame: the new frame's index)
   std::optional<Operation> op;
@@ -53,6 +71,8 @@ struct JournalRecord {
   /// so that the undo replays onto a base without history (an autosave) as
   /// SculptDocument::undo_by_replay(). 0: not recorded (older journals).
   int undo_ops = 0;
+  std::string saved_hash = {};  ///< Saved: fingerprint of the session file written
+  int saved_records = 0;   ///< Saved: how many records before this one (of this file) that file holds
 };
 
 struct JournalContents {
@@ -110,9 +130,12 @@ public:
   const std::string& path() const { return path_; }
   /// Points the journal at another file (closing the current one).
   void set_path(const std::string& path) {
+    std::lock_guard<std::recursive_mutex> g(m_);
     close();
     path_ = path;
     records_ = 0;
+    file_base_ = total_;
+    file_known_ = false;
   }
   /// The base a journal created by the next append() names (see restart()).
   void set_base(const std::string& base, const std::string& hash);
@@ -124,15 +147,47 @@ public:
   /// Deletes the journal file (work saved, nothing to recover); the next
   /// append() starts a journal on `base`/`hash`.
   void remove(const std::string& base, const std::string& hash);
-  /// Records appended since the last restart.
-  int records() const { return records_; }
+  /// Records in the journal file now (after restart(), remove() or rebase(): the ones kept).
+  int records() const {
+    std::lock_guard<std::recursive_mutex> g(m_);
+    return records_;
+  }
+  /// The base the journal's records apply to ("session" or an autosave's name).
+  std::string base() const {
+    std::lock_guard<std::recursive_mutex> g(m_);
+    return base_;
+  }
+
+  /// A point in the sequence of records appended through this object (a
+  /// snapshot's place: the records appended before it are in the snapshot).
+  std::uint64_t position() const {
+    std::lock_guard<std::recursive_mutex> g(m_);
+    return total_;
+  }
+  /// Appends a "saved" checkpoint: the session file with fingerprint `hash`
+  /// holds the records before `position` (nothing when the file has no records).
+  void checkpoint(const std::string& hash, std::uint64_t position);
+  /// Replaces the file atomically by a journal on `base`/`hash` holding
+  /// `prefix`, then the records appended at or after `position`, in order
+  /// (fsynced). With no record to keep and base "session", the file is
+  /// removed. Returns how many records after `position` were kept. Throws
+  /// Error (the journal as it was) when it cannot.
+  int rebase(const std::string& base, const std::string& hash, std::uint64_t position,
+             const std::vector<JournalRecord>& prefix = {});
+  /// Keeps other threads' calls out until the returned lock is released.
+  std::unique_lock<std::recursive_mutex> hold() const { return std::unique_lock<std::recursive_mutex>(m_); }
 
 private:
+  mutable std::recursive_mutex m_;
   std::string path_;
   std::string base_ = "session", hash_;
   int fd_ = -1;
-  int records_ = 0;
+  int records_ = 0;               // records in the file
+  std::uint64_t total_ = 0;       // records appended through this object, ever
+  std::uint64_t file_base_ = 0;   // total_ - records_ once the file is known
+  bool file_known_ = false;       // records_ counts the file (read when an existing file was opened)
   void open_for_append();
+  void know_file();
   void close();
 };
 
