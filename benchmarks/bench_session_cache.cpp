@@ -25,6 +25,7 @@
 #include <string>
 #include <unistd.h>
 
+#include "autosculpt/editing/editor.h"
 #include "autosculpt/io/session_io.h"
 #include "autosculpt/sculpt/frame_cache.h"
 
@@ -159,6 +160,56 @@ void BM_ReadSessionOnly(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(read_session(f.path));
 }
 BENCHMARK(BM_ReadSessionOnly)->Unit(benchmark::kMillisecond);
+
+// Issue 16's save target: the UI thread's stall when saving (Ctrl+S) a long
+// session that was just sculpted. Arg 0: the synchronous save (serialise,
+// write, verify and write the mesh cache, all before save() returns: what
+// every save did before the save worker); arg 1: the save in the background
+// (save() takes the snapshot and returns; the worker writes). Each iteration
+// first commits a stroke on the last frame (not timed), so there is always
+// something to save and the shown frame's mesh must be converted for the
+// snapshot; the background save is waited for outside the timing.
+void BM_SaveUiStall(benchmark::State& state) {
+  const Fixture& f = fixture();
+  const bool background = state.range(0) == 1;
+  const std::string path = f.dir + (background ? "/save-bg.autosculpt.json" : "/save-sync.autosculpt.json");
+  fs::copy_file(f.path, path, fs::copy_options::overwrite_existing);
+  fs::remove_all(frame_cache_dir(path));
+  fs::copy(frame_cache_dir(f.path), frame_cache_dir(path), fs::copy_options::recursive);
+  editing::EditorOptions o;
+  o.suggestions = false;
+  o.autosave_seconds = 0;
+  o.background_saves = background;
+  o.log = [](const std::string&) {};
+  editing::Editor e(o);
+  e.load(path);
+  double z = -0.5;
+  for (auto _ : state) {
+    state.PauseTiming();
+    Stroke st;
+    st.brush = BrushType::Clay;
+    st.radius = 0.08;
+    st.strength = 0.4;
+    for (int j = 0; j < 12; ++j) {
+      Sample smp;
+      smp.p = Vec3(1, 0.02 * j - 0.1, z).normalized();
+      smp.n = smp.p;
+      smp.radius = st.radius;
+      st.samples.push_back(smp);
+    }
+    z = z > 0.5 ? -0.5 : z + 0.05;
+    e.commit({st});
+    state.ResumeTiming();
+    e.save();
+    state.PauseTiming();
+    e.wait_saves();
+    if (e.status().rfind("saved ", 0) != 0) state.SkipWithError(e.status().c_str());
+    state.ResumeTiming();
+  }
+  state.counters["worker_ms"] = e.last_save().serialize_ms + e.last_save().write_ms + e.last_save().cache_ms;
+  state.counters["file_MB"] = static_cast<double>(e.last_save().bytes) / 1e6;
+}
+BENCHMARK(BM_SaveUiStall)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(10);
 
 }  // namespace
 

@@ -169,7 +169,7 @@ void App::key(int k, int mods) {
     case GLFW_KEY_LEFT:
     case GLFW_KEY_RIGHT: {
       const int pos = doc().current_frame() + (k == GLFW_KEY_LEFT ? -1 : 1);
-      if (pos >= 0 && pos < doc().frame_count()) go_to_frame(doc().session().frames[static_cast<std::size_t>(pos)].index);
+      if (pos >= 0 && pos < doc().frame_count()) go_to_frame(doc().structure().frames[static_cast<std::size_t>(pos)].index);
       break;
     }
     default: break;
@@ -178,7 +178,7 @@ void App::key(int k, int mods) {
 
 void App::tick_playback(double dt) {
   if (!timeline.playing || doc().frame_count() < 2 || gesture_.active()) return;
-  const auto& f = doc().session().frames;
+  const auto& f = doc().structure().frames;
   const double span = f.back().index + 1;
   timeline.play_time = std::fmod(timeline.play_time + dt * timeline.fps, span);
   int pos = 0;
@@ -188,7 +188,7 @@ void App::tick_playback(double dt) {
 }
 
 bool App::interpolated_frame(int pos) const {
-  const Keyframe& f = editor_.doc().session().frames[static_cast<std::size_t>(pos)];
+  const Keyframe& f = editor_.doc().structure().frames[static_cast<std::size_t>(pos)];
   if (f.operations.empty()) return false;
   for (const Operation& op : f.operations) {
     const StrokeOrigin o = std::visit([](const auto& x) { return x.origin; }, op);
@@ -253,9 +253,9 @@ void App::render_scene() {
       if (sel) c = colors::kSelectedHint;
       append_ribbon(st.samples, st.radius, view, c, ribbons);
       if (s->tool == SuggestionTool::Clone) {  // the gesture's source strokes in red
-        const int src = editor_.doc().session().find_frame(s->strokes[i].provenance.source_frame);
+        const int src = editor_.doc().structure().find_frame(s->strokes[i].provenance.source_frame);
         if (src >= 0)
-          for (const Stroke* o : editor_.doc().session().frames[static_cast<std::size_t>(src)].strokes())
+          for (const Stroke* o : editor_.doc().structure().frames[static_cast<std::size_t>(src)].strokes())
             for (StrokeId id : s->strokes[i].provenance.source_strokes)
               if (o->id == id) append_ribbon(o->samples, o->radius, view, colors::kCloneSource, ribbons);
       }
@@ -294,7 +294,7 @@ void App::draw_inbetween_preview() {
 void App::append_clone_ribbons(std::vector<RibbonVertex>& ribbons) const {
   const int pos = editor_.doc().current_frame();
   if (tools.autocomplete != SuggestionTool::Clone || pos < 0) return;
-  const Keyframe& frame = editor_.doc().session().frames[static_cast<std::size_t>(pos)];
+  const Keyframe& frame = editor_.doc().structure().frames[static_cast<std::size_t>(pos)];
   const Vec3 view = camera_.forward();
   auto draw = [&](const autosculpt::CloneGesture& g, const Rgba& c) {
     std::vector<Sample> samples(g.points.size());
@@ -324,6 +324,7 @@ void App::draw_frame(bool offscreen) {
   glfwPollEvents();
   if (pressure_) pressure_->poll(tablet);
   editor_.poll_suggestions();
+  editor_.poll_saves();  // a save or autosave written on the save worker: its outcome on the status line
   update_canvas();
   if (offscreen) {
     offscreen_->ensure(win_w_, win_h_);
@@ -543,7 +544,11 @@ void App::run_action(const ScriptAction& a) {
     case V::NextAlternative: next_alternative(true); break;
     case V::Undo: undo(); break;
     case V::Redo: redo(); break;
-    case V::Save: save(a.word); break;
+    case V::Save:
+      save(a.word);
+      editor_.wait_saves([this] { draw_frame(true); });  // a script's next line may read the file
+      if (!editor_.last_save().ok) throw Error(editor_.last_save().error);
+      break;
     case V::Export: export_gltf(a.word); break;
     case V::Open: open_session(a.word); break;
     case V::Import: import_mesh(a.word); break;
@@ -597,6 +602,7 @@ int App::run() {
 
   if (opt_.headless()) {
     play_script();
+    editor_.wait_saves();
     if (!opt_.screenshot.empty()) {
       if (opt_.script.empty()) editor_.wait_suggestions([this] { draw_frame(true); });  // a screenshot of a session shows its hints
       for (int i = 0; i < opt_.frames; ++i) draw_frame(true);
@@ -622,10 +628,12 @@ int App::run() {
       }
     }
   }
+  editor_.wait_saves();
   if (unsaved()) {
     // Nothing is lost: the journal (and autosave) stay, and the next start offers them.
     try {
       editor_.maybe_autosave(true);
+      editor_.wait_saves();
     } catch (const std::exception& e) {
       std::cerr << "autosculpt-viewer: autosave failed: " << e.what() << "\n";
     }

@@ -46,7 +46,7 @@ void App::dump_hints(const std::string& path) {
   out["suggestion_status"] = editor_.suggestion_status();  // what the autocomplete panel says
   out["status"] = editor_.status();
   {  // the clone gestures drawn on this frame (screen positions, as the hints) and what a push would add
-    const int here = pos >= 0 ? editor_.doc().session().frames[static_cast<std::size_t>(pos)].index : -1;
+    const int here = pos >= 0 ? editor_.doc().structure().frames[static_cast<std::size_t>(pos)].index : -1;
     json gestures = json::object();
     for (const auto& [name, g] : {std::pair<const char*, const std::optional<CloneGesture>*>{"source", &clone.source},
                                   {"target", &clone.target}}) {
@@ -76,7 +76,7 @@ void App::dump_hints(const std::string& path) {
   out["status"] = editor_.status();
   out["triangles"] = pos >= 0 ? editor_.doc().mesh().triangle_count() : 0;
   out["dyntopo_detail"] = editor_.doc().options().dyntopo.detail;
-  out["frame"] = pos >= 0 ? editor_.doc().session().frames[static_cast<std::size_t>(pos)].index : -1;
+  out["frame"] = pos >= 0 ? editor_.doc().structure().frames[static_cast<std::size_t>(pos)].index : -1;
   write_file_atomically(path, out.dump(1) + "\n");
 }
 

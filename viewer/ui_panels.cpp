@@ -191,7 +191,7 @@ void clone_and_push_options(App& app) {
     p.push = mode == 1;
     if (p.push) {
       ImGui::TextUnformatted("to frames");
-      const auto& frames = app.doc().session().frames;
+      const auto& frames = app.doc().structure().frames;
       const int here = app.doc().current_frame();
       for (std::size_t i = 0; i < frames.size(); ++i) {
         if (static_cast<int>(i) == here) continue;
@@ -334,7 +334,7 @@ void timeline_panel(App& app) {
   ImGui::SetNextWindowPos(ImVec2(8, io.DisplaySize.y - kTimelineHeight - 8), ImGuiCond_FirstUseEver);
   ImGui::SetNextWindowSize(ImVec2(io.DisplaySize.x - 16, kTimelineHeight), ImGuiCond_FirstUseEver);
   ImGui::Begin("Timeline");
-  const auto& frames = app.doc().session().frames;
+  const auto& frames = app.doc().structure().frames;
   for (std::size_t i = 0; i < frames.size(); ++i) {
     if (i) ImGui::SameLine();
     const bool current = static_cast<int>(i) == app.doc().current_frame();
@@ -354,7 +354,7 @@ void timeline_panel(App& app) {
       inbetween_ghost_buttons(app);
   }
   static int new_index = -1;
-  if (new_index < 0 || app.doc().session().find_frame(new_index) >= 0) new_index = app.next_free_index();
+  if (new_index < 0 || app.doc().structure().find_frame(new_index) >= 0) new_index = app.next_free_index();
   ImGui::SetNextItemWidth(90);
   ImGui::InputInt("new frame index", &new_index);
   ImGui::SameLine();

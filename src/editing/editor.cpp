@@ -80,7 +80,7 @@ void Editor::require_no_recovery() const {
 
 int Editor::current_index() const {
   const int pos = doc_->current_frame();
-  return pos < 0 ? -1 : doc_->session().frames[static_cast<std::size_t>(pos)].index;
+  return pos < 0 ? -1 : doc_->structure().frames[static_cast<std::size_t>(pos)].index;
 }
 
 // ====================================================================== loading and recovery
@@ -101,8 +101,17 @@ void Editor::load(const std::string& session_path) {
     ReplayOptions ro;
     ro.sculpt = session_options();
     FrameLoader loader(s, session_path_, ro);
-    loader.load_all();
-    replayed.assign(s.frames.size(), true);
+    // With a cache, every frame from it (a miss is replayed); without one,
+    // only the frame shown first and the frames its start copies: the others
+    // are replayed when shown or needed (by the document, or on the
+    // suggestion worker's copy).
+    if (file_exists(frame_cache_dir(session_path_))) {
+      loader.load_all();
+      replayed.assign(s.frames.size(), true);
+    } else if (!s.frames.empty()) {
+      loader.load(static_cast<int>(s.frames.size()) - 1);
+      for (int pos = 0; pos < static_cast<int>(s.frames.size()); ++pos) replayed.push_back(loader.loaded(pos));
+    }
     const std::string note = loader.report().summary(session_path_);
     if (!note.empty()) log(note);
   } catch (const Error&) {
@@ -231,8 +240,10 @@ SaveJob Editor::snapshot_job(SaveJob::Kind kind, const std::string& target) {
   job.id = ++save_id_;
   job.target = target;
   job.session_path = session_path_;
-  // The snapshot: the operations are copied, the meshes are shared (immutable).
-  job.snapshot = std::make_shared<const Session>(doc_->session());
+  // The snapshot: the operations are copied, the meshes are shared
+  // (immutable); a frame not built yet goes without its mesh (the file holds
+  // operations; the mesh cache is written for the frames built).
+  job.snapshot = std::make_shared<const Session>(doc_->built_frames());
   job.options = doc_->options();
   job.editor_ops = ops_since_autosave_;
   const double d = job.options.dyntopo.detail;
@@ -312,9 +323,9 @@ void Editor::poll_saves() {
   while (std::optional<SaveOutcome> o = saver_->take()) finish_save(*o, false);
 }
 
-void Editor::wait_saves() {
+void Editor::wait_saves(const std::function<void()>& tick) {
   if (!saver_) return;
-  saver_->wait_idle();
+  while (!saver_->wait_idle(tick ? 20 : -1)) tick();
   poll_saves();
 }
 
@@ -571,7 +582,7 @@ void Editor::undo_group(UndoHistory::Id id) {
     g.removed = std::move(removed);
     history_.forget_frames(g.added_frames);
     history_.mark_undone(id);
-    const int home = doc_->session().find_frame(g.home);
+    const int home = doc_->structure().find_frame(g.home);
     if (home >= 0) doc_->set_current_frame(home);
     ++epoch_;  // frame positions shifted
     unsaved_ = true;
@@ -583,7 +594,7 @@ void Editor::undo_group(UndoHistory::Id id) {
   // Only when the group is the newest step on every frame it touched (and they all still exist).
   int blocking = history_.blocking_frame(id, true);
   for (int fi : g.frames())
-    if (blocking < 0 && doc_->session().find_frame(fi) < 0) blocking = fi;
+    if (blocking < 0 && doc_->structure().find_frame(fi) < 0) blocking = fi;
   if (blocking >= 0) {
     status_ = "undo: the push also changed frame " + std::to_string(blocking) +
               ", which has other changes since; undo them there first";
@@ -594,7 +605,7 @@ void Editor::undo_group(UndoHistory::Id id) {
   for (auto it = g.steps.rbegin(); it != g.steps.rend(); ++it) {
     auto& [fi, steps] = *it;
     if (steps == 0) continue;
-    doc_->set_current_frame(doc_->session().find_frame(fi));
+    doc_->set_current_frame(doc_->structure().find_frame(fi));
     int done = 0;
     for (; done < steps; ++done) {
       JournalRecord r{JournalRecord::Type::Undo, fi, std::nullopt, {}, -1, {}};
@@ -644,7 +655,7 @@ void Editor::redo_group(UndoHistory::Id id) {
     }
     g.removed.clear();
     history_.mark_redone(id);
-    const int home = doc_->session().find_frame(g.home);
+    const int home = doc_->structure().find_frame(g.home);
     if (home >= 0) doc_->set_current_frame(home);
     ++epoch_;
     unsaved_ = true;
@@ -655,7 +666,7 @@ void Editor::redo_group(UndoHistory::Id id) {
   }
   int blocking = history_.blocking_frame(id, false);
   for (int fi : g.frames())
-    if (blocking < 0 && doc_->session().find_frame(fi) < 0) blocking = fi;
+    if (blocking < 0 && doc_->structure().find_frame(fi) < 0) blocking = fi;
   if (blocking >= 0) {
     status_ = "redo: the push also changed frame " + std::to_string(blocking) +
               ", which has other changes since; redo them there first";
@@ -665,7 +676,7 @@ void Editor::redo_group(UndoHistory::Id id) {
   int done_total = 0;
   for (auto& [fi, steps] : g.steps) {
     if (steps == 0) continue;
-    doc_->set_current_frame(doc_->session().find_frame(fi));
+    doc_->set_current_frame(doc_->structure().find_frame(fi));
     int done = 0;
     for (; done < steps && doc_->redo(); ++done)
       journal_append(JournalRecord{JournalRecord::Type::Redo, fi, std::nullopt, {}, -1, {}});
@@ -681,7 +692,7 @@ void Editor::redo_group(UndoHistory::Id id) {
 }
 
 void Editor::go_to_frame(int timeline_index) {
-  const int pos = doc_->session().find_frame(timeline_index);
+  const int pos = doc_->structure().find_frame(timeline_index);
   if (pos < 0) throw Error("no frame with timeline index " + std::to_string(timeline_index));
   if (pos == doc_->current_frame()) return;
   doc_->set_current_frame(pos);
@@ -696,7 +707,7 @@ void Editor::show_frame(int pos) {
 }
 
 int Editor::next_free_index() const {
-  const auto& f = doc_->session().frames;
+  const auto& f = doc_->structure().frames;
   return f.empty() ? 0 : f.back().index + 4;
 }
 
@@ -722,7 +733,7 @@ void Editor::add_frame(const std::string& start, int index, int source_index) {
   journal_append(r);
   if (group_ >= 0) history_.add_frame(group_, index);
   if (start == "manipulation") {
-    doc_->set_current_frame(doc_->session().find_frame(index));
+    doc_->set_current_frame(doc_->structure().find_frame(index));
     manipulation_pending_ = index;
   }
   ++epoch_;  // frame positions shifted
@@ -802,8 +813,9 @@ void Editor::request_suggestions() {
   const long generation = lifecycle_.request();
   if (worker_ && manipulation_pending_) {
     SuggestionRequest r;
-    r.session = std::make_shared<const Session>(doc_->session());
-    r.frame_pos = doc_->session().find_frame(*manipulation_pending_);
+    r.session = std::make_shared<const Session>(doc_->built_frames());
+    r.sculpt = doc_->options();
+    r.frame_pos = doc_->structure().find_frame(*manipulation_pending_);
     r.tool = SuggestionTool::ManipulationHint;
     r.generation = generation;
     worker_->request(std::move(r));
@@ -817,7 +829,8 @@ void Editor::request_suggestions() {
     return;
   }
   SuggestionRequest r;
-  r.session = std::make_shared<const Session>(doc_->session());
+  r.session = std::make_shared<const Session>(doc_->built_frames());
+  r.sculpt = doc_->options();
   r.frame_pos = doc_->current_frame();
   r.tool = *tools.autocomplete;
   r.method = opt_.method;
@@ -830,10 +843,10 @@ void Editor::request_suggestions() {
   }
   if (r.tool == SuggestionTool::Propagation && push.push) {
     r.push = true;
-    for (int index : push.frames) r.push_to.push_back(doc_->session().find_frame(index));
+    for (int index : push.frames) r.push_to.push_back(doc_->structure().find_frame(index));
     r.push_within = push.within;
     if (push.last > 0) {
-      const auto own = doc_->session().frames[static_cast<std::size_t>(r.frame_pos)].strokes();
+      const auto own = doc_->structure().frames[static_cast<std::size_t>(r.frame_pos)].strokes();
       for (std::size_t i = own.size() > static_cast<std::size_t>(push.last) ? own.size() - push.last : 0; i < own.size(); ++i)
         r.push_strokes.push_back(own[i]->id);
     }
@@ -879,7 +892,7 @@ void Editor::poll_suggestions() {
   char buf[160];
   if (!r->error.empty()) suggestion_status_ = r->error;
   else if (interpolation_) {
-    const auto& f = doc_->session().frames;
+    const auto& f = doc_->structure().frames;
     std::snprintf(buf, sizeof buf, "%zu in-betweens of frames %d and %d ready (%s workflow, %.0f ms): A adds them",
                   interpolation_->frames.size(), f[static_cast<std::size_t>(interpolation_->pos_a)].index,
                   f[static_cast<std::size_t>(interpolation_->pos_b)].index,
@@ -920,7 +933,7 @@ void Editor::hover_selection(const Stroke& selection) {
 
 void Editor::accept_indices(const Suggestion& s, const std::vector<std::size_t>& indices, bool with_manipulations) {
   require_no_recovery();
-  const int index = doc_->session().frames[static_cast<std::size_t>(s.frame)].index;
+  const int index = doc_->structure().frames[static_cast<std::size_t>(s.frame)].index;
   int steps = 0;
   begin_group();
   try {
@@ -1013,7 +1026,7 @@ int Editor::inbetween_count() const {
 
 int Editor::inbetween_index(int k) const {
   if (k < 0 || k >= inbetween_count()) return -1;
-  const auto& f = doc_->session().frames;
+  const auto& f = doc_->structure().frames;
   const int ia = f[static_cast<std::size_t>(interpolation_->pos_a)].index;
   const int ib = f[static_cast<std::size_t>(interpolation_->pos_b)].index;
   const int n = static_cast<int>(interpolation_->frames.size());
@@ -1023,8 +1036,8 @@ int Editor::inbetween_index(int k) const {
 void Editor::accept_interpolation() {
   const InterpolationSuggestion in = std::move(*interpolation_);
   interpolation_.reset();
-  const Keyframe& a = doc_->session().frames[static_cast<std::size_t>(in.pos_a)];
-  const int ia = a.index, ib = doc_->session().frames[static_cast<std::size_t>(in.pos_b)].index;
+  const Keyframe& a = doc_->structure().frames[static_cast<std::size_t>(in.pos_a)];
+  const int ia = a.index, ib = doc_->structure().frames[static_cast<std::size_t>(in.pos_b)].index;
   // The in-betweens replay on A's shape (workflow) or on A's start (deformation).
   std::string start = "copy";
   int source = ia;
@@ -1044,7 +1057,7 @@ void Editor::accept_interpolation() {
       add_frame(start, index, start == "copy" ? source : -1);
       Suggestion one;  // one operation at a time: the replay's order mixes strokes and manipulations
       one.tool = SuggestionTool::Interpolation;
-      one.frame = doc_->session().find_frame(index);
+      one.frame = doc_->structure().find_frame(index);
       for (const Operation& op : in.frames[static_cast<std::size_t>(k)].operations) {
         one.strokes.clear();
         one.manipulations.clear();
@@ -1064,7 +1077,7 @@ void Editor::accept_interpolation() {
 std::optional<CloneGesture> Editor::clone_gesture_at(const std::optional<CloneGesture>& g) const {
   if (!g) return std::nullopt;
   CloneGesture out = *g;
-  out.frame = doc_->session().find_frame(g->frame);  // timeline index -> position
+  out.frame = doc_->structure().find_frame(g->frame);  // timeline index -> position
   if (out.frame < 0) return std::nullopt;
   return out;
 }
@@ -1145,7 +1158,7 @@ std::vector<std::pair<int, std::size_t>> Editor::pushed_counts() const {
   if (push_generation_ != lifecycle_.generation()) return out;
   for (const Suggestion& s : push_)
     if (s.frame >= 0 && s.frame < doc_->frame_count())
-      out.emplace_back(doc_->session().frames[static_cast<std::size_t>(s.frame)].index, s.strokes.size());
+      out.emplace_back(doc_->structure().frames[static_cast<std::size_t>(s.frame)].index, s.strokes.size());
   return out;
 }
 
@@ -1168,7 +1181,7 @@ void Editor::accept_push() {
   };
   try {
     for (const Suggestion& s : pushed) {
-      const int index = doc_->session().frames[static_cast<std::size_t>(s.frame)].index;
+      const int index = doc_->structure().frames[static_cast<std::size_t>(s.frame)].index;
       if (group_ >= 0) history_.add_steps(group_, index, 0);  // the frame belongs to the group even if nothing lands
       accept_suggestion(*doc_, s, all_strokes(s), false, [&](const Operation& op) {
         journal_applied_op(index, op);

@@ -382,7 +382,7 @@ void replay_journal(SculptDocument& doc, const JournalContents& journal) {
     try {
       switch (r.type) {
         case JournalRecord::Type::Op: {
-          const int pos = doc.session().find_frame(r.frame);
+          const int pos = doc.structure().find_frame(r.frame);
           if (pos < 0) throw Error("no frame with index " + std::to_string(r.frame));
           doc.set_current_frame(pos);
           doc.apply(*r.op);
@@ -390,7 +390,7 @@ void replay_journal(SculptDocument& doc, const JournalContents& journal) {
         }
         case JournalRecord::Type::Undo:
         case JournalRecord::Type::Redo: {
-          const int pos = doc.session().find_frame(r.frame);
+          const int pos = doc.structure().find_frame(r.frame);
           if (pos < 0) throw Error("no frame with index " + std::to_string(r.frame));
           doc.set_current_frame(pos);
           bool ok = r.type == JournalRecord::Type::Undo ? doc.undo() : doc.redo();

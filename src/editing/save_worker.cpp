@@ -148,9 +148,14 @@ int SaveWorker::pending() const {
   return static_cast<int>(jobs_.size() + done_.size()) + (running_ ? 1 : 0);
 }
 
-void SaveWorker::wait_idle() {
+bool SaveWorker::wait_idle(int timeout_ms) {
   std::unique_lock<std::mutex> g(m_);
-  idle_.wait(g, [this] { return jobs_.empty() && !running_; });
+  auto idle = [this] { return jobs_.empty() && !running_; };
+  if (timeout_ms < 0) {
+    idle_.wait(g, idle);
+    return true;
+  }
+  return idle_.wait_for(g, std::chrono::milliseconds(timeout_ms), idle);
 }
 
 void SaveWorker::loop() {

@@ -9,8 +9,26 @@
 #include "autosculpt/autocomplete/within_frame_hint.h"
 #include "autosculpt/predict/predictor.h"
 #include "autosculpt/editing/accept_suggestion.h"
+#include "autosculpt/sculpt/sculpt_document.h"
 
 namespace autosculpt::editing {
+
+namespace {
+// Replays, on this thread, the frames the editor had not built (a session
+// opened without its mesh cache builds only the frame shown).
+void complete_snapshot(SuggestionRequest& r) {
+  if (!r.session) return;
+  std::vector<bool> built;
+  bool missing = false;
+  for (const Keyframe& f : r.session->frames) {
+    built.push_back(f.start_mesh && f.current_mesh);
+    missing = missing || !built.back();
+  }
+  if (!missing) return;
+  SculptDocument doc(*r.session, r.sculpt, built);
+  r.session = std::make_shared<const Session>(doc.session());
+}
+}  // namespace
 
 SuggestionWorker::SuggestionWorker(Compute compute)
     : compute_(compute ? std::move(compute) : Compute(&SuggestionWorker::compute)),
@@ -63,6 +81,7 @@ void SuggestionWorker::run() {
     }
     SuggestionResult res;
     try {
+      complete_snapshot(r);
       res = compute_(r);
     } catch (const std::exception& e) {
       res = SuggestionResult();

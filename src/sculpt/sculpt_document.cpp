@@ -101,7 +101,7 @@ void SculptDocument::ensure_live(int pos) const {
 
 void SculptDocument::sync(int pos) const {
   Live& l = live_[z(pos)];
-  if (l.prebuilt && l.synced && !l.stale) return;  // no live mesh needed to know the shape
+  if (l.prebuilt && l.synced) return;  // no live mesh needed to know the shape (stale here only means none built yet)
   ensure_live(pos);
   if (l.synced) return;
   Keyframe& f = session_.frames[z(pos)];
@@ -116,6 +116,34 @@ void SculptDocument::sync(int pos) const {
 const Session& SculptDocument::session() const {
   for (int pos = 0; pos < frame_count(); ++pos) sync(pos);
   return session_;
+}
+
+bool SculptDocument::frame_built(int pos) const {
+  require_frame(pos);
+  const Live& l = live_[z(pos)];
+  // A prebuilt frame (its replay given at construction) has no live mesh until shown, but its shape is known.
+  return (l.prebuilt && l.synced) || (!l.stale && l.mesh);
+}
+
+Session SculptDocument::built_frames() const {
+  // A frame is copied with meshes when it and every frame its start depends on are built.
+  std::vector<bool> ok(session_.frames.size(), false);
+  for (int pos = 0; pos < frame_count(); ++pos) {
+    const Keyframe& f = session_.frames[z(pos)];
+    bool start_ok = f.start.kind != StartShape::Kind::Copy;
+    if (!start_ok)
+      for (int j = 0; j < pos; ++j)
+        if (session_.frames[z(j)].index == f.start.copy_of) start_ok = ok[z(j)];
+    ok[z(pos)] = start_ok && frame_built(pos);
+    if (ok[z(pos)]) sync(pos);
+  }
+  Session copy = session_;
+  for (std::size_t i = 0; i < copy.frames.size(); ++i)
+    if (!ok[i]) {
+      copy.frames[i].start_mesh.reset();
+      copy.frames[i].current_mesh.reset();
+    }
+  return copy;
 }
 
 const SculptMesh& SculptDocument::mesh(int pos) const {

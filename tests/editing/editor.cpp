@@ -6,6 +6,7 @@
 #include "autosculpt/editing/editor.h"
 
 #include <catch2/catch.hpp>
+#include <atomic>
 #include <chrono>
 #include <thread>
 
@@ -294,4 +295,57 @@ TEST_CASE("accepting part of a suggestion records the hint origin only for the a
   e.undo();  // the accepted part is one step
   CHECK(e.doc().session().frames[1].strokes().size() == 1);
   check_journal_replays(e, path);
+}
+
+TEST_CASE("a session opened without its mesh cache builds only the frame shown; the others when needed", "[editor][lazy]") {
+  const std::string dir = editing_test::scratch_dir("editor_lazy_load");
+  const std::string path = dir + "/s.autosculpt.json";
+  {
+    SculptDocument d{Session()};
+    for (int k : {0, 4, 8}) {
+      d.add_frame_from_base(k);
+      d.apply(editing_test::sphere_stroke(-0.2 + 0.02 * k));
+    }
+    d.add_frame_copy(12, 8);
+    d.apply(editing_test::sphere_stroke(0.3));
+    write_file_atomically(path, serialize_session(d.session()));
+  }
+  // Whatever the worker is asked, it gets every frame's meshes (it replays the missing ones).
+  std::atomic<int> complete{0}, requests{0};
+  EditorOptions o = quiet(true);
+  o.compute = [&](const SuggestionRequest& r) {
+    bool all = true;
+    for (const Keyframe& f : r.session->frames) all = all && f.start_mesh && f.current_mesh;
+    complete += all;
+    ++requests;
+    SuggestionResult res;
+    res.generation = r.generation;
+    return res;
+  };
+  Editor e(o);
+  e.load(path);
+  // Shown: the last frame (12) and the frame it copies (8); not 0 and 4.
+  CHECK(e.doc().current_frame() == 3);
+  CHECK(e.doc().frame_built(3));
+  CHECK(e.doc().frame_built(2));
+  CHECK_FALSE(e.doc().frame_built(0));
+  CHECK_FALSE(e.doc().frame_built(1));
+  e.request_suggestions();
+  e.wait_suggestions();
+  CHECK(requests > 0);
+  CHECK(complete == requests);
+  CHECK_FALSE(e.doc().frame_built(0));  // the worker replayed its own copy, not the editor's frames
+  // A save writes the same file as a document that built every frame.
+  e.commit({editing_test::sphere_stroke(0.1)});
+  e.save();
+  e.wait_saves();
+  CHECK_FALSE(e.doc().frame_built(0));
+  SculptDocument all(read_session(path));
+  std::string why;
+  CHECK(sessions_equal(all.session(), e.doc().session(), &why));
+  INFO(why);
+  // Shown later: built then, equal to a replay.
+  e.go_to_frame(0);
+  CHECK(e.doc().mesh(0).positions() == all.mesh(0).positions());
+  CHECK(e.doc().frame_built(0));
 }

@@ -131,8 +131,9 @@ public:
   void maybe_autosave(bool force = false);
   /// Takes the outcome of the saves that finished (a host calls it every frame).
   void poll_saves();
-  /// Blocks until every save in flight is written, and takes their outcomes.
-  void wait_saves();
+  /// Blocks until every save in flight is written, and takes their outcomes;
+  /// `tick` runs every 20 ms while waiting (a host keeps drawing).
+  void wait_saves(const std::function<void()>& tick = {});
   /// Saves submitted whose outcome has not been taken yet.
   int saves_pending() const { return saver_ ? saver_->pending() : 0; }
   /// Timings of the last save taken (serialise, write, mesh cache: on the worker).

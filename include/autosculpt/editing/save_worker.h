@@ -83,8 +83,9 @@ public:
   std::optional<SaveOutcome> take();
   /// Jobs submitted whose outcome has not been taken yet.
   int pending() const;
-  /// Blocks until every submitted job has finished (their outcomes wait in take()).
-  void wait_idle();
+  /// Blocks until every submitted job has finished (their outcomes wait in
+  /// take()), or for at most timeout_ms when >= 0; true when they have.
+  bool wait_idle(int timeout_ms = -1);
 
 private:
   mutable std::mutex m_;

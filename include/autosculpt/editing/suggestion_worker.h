@@ -17,12 +17,17 @@
 #include "autosculpt/autocomplete/suggestion.h"
 #include "autosculpt/autocomplete/workflow_clone.h"
 #include "autosculpt/core/session.h"
+#include "autosculpt/sculpt/apply_stroke.h"
 #include "autosculpt/predict/predictor.h"
 
 namespace autosculpt::editing {
 
 struct SuggestionRequest {
-  std::shared_ptr<const Session> session;  ///< immutable snapshot
+  /// Immutable snapshot. Frames without start_mesh / current_mesh (not
+  /// built by the editor yet: SculptDocument::built_frames()) are replayed
+  /// on the worker with `sculpt` before computing.
+  std::shared_ptr<const Session> session;
+  SculptOptions sculpt;
   int frame_pos = -1;                      ///< position in session->frames
   SuggestionTool tool = SuggestionTool::BrushHintAcross;
   PredictMethod method = PredictMethod::SemiCausal;

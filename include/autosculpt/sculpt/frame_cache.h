@@ -83,6 +83,10 @@ public:
   void load_current(int pos);
   void load_all();
 
+  /// Whether frames[pos]'s start and current mesh are loaded.
+  bool loaded(int pos) const {
+    return current_done_[static_cast<std::size_t>(pos)] && start_done_[static_cast<std::size_t>(pos)];
+  }
   /// Whether frames[pos]'s current mesh came from the cache.
   bool from_cache(int pos) const { return hit_[static_cast<std::size_t>(pos)]; }
   std::uint64_t key(int pos) const { return keys_[static_cast<std::size_t>(pos)]; }

@@ -40,8 +40,20 @@ public:
   SculptDocument(SculptDocument&&) noexcept;
   SculptDocument& operator=(SculptDocument&&) noexcept;
 
-  /// The session, with every frame's start_mesh and current_mesh up to date.
+  /// The session, with every frame's start_mesh and current_mesh up to date
+  /// (replaying the frames not built yet: all of them, after a load without cache).
   const Session& session() const;
+  /// The session's frames, starts and operations as they are now, without
+  /// building any frame: for indices, strokes and operations. A frame's
+  /// start_mesh and current_mesh here may be missing or out of date.
+  const Session& structure() const { return session_; }
+  /// A copy of the session holding the meshes of the frames built and up to
+  /// date (others have no start_mesh / current_mesh): what a thread of its own
+  /// completes (SculptDocument on the copy, then session()) without making
+  /// this thread replay frames nobody looked at.
+  Session built_frames() const;
+  /// Whether frames[pos]'s current mesh is built and up to date.
+  bool frame_built(int pos) const;
   const SculptOptions& options() const { return options_; }
 
   int frame_count() const { return static_cast<int>(session_.frames.size()); }
