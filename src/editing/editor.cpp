@@ -215,7 +215,10 @@ void Editor::recover(bool yes) {
   }
   replay_journal(*doc_, j);
   // Appending after a torn or damaged line would lose the new records: cut it off first.
-  if (j.bad_lines) repair_journal(journal_.path(), j);
+  if (j.bad_lines) {
+    repair_journal(journal_.path(), j);
+    journal_.set_path(journal_.path());  // count its records again
+  }
   // Keep appending to the same journal: it still describes everything since its base.
   journal_.set_base(j.base, j.base_hash);
   unsaved_ = true;

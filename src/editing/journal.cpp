@@ -429,7 +429,7 @@ void Journal::close() {
 
 // How many records the file holds, read once when an existing file is first
 // opened (a recovered journal goes on with the records it has).
-void Journal::know_file() {
+void Journal::know_file() const {
   if (file_known_) return;
   records_ = 0;
   struct stat st {};
@@ -439,7 +439,7 @@ void Journal::know_file() {
     for (char c : bytes) lines += c == '\n';
     records_ = std::max(0, lines - 1);
   }
-  file_base_ = total_ - static_cast<std::uint64_t>(records_);
+  file_base_ = static_cast<std::int64_t>(total_) - records_;
   file_known_ = true;
 }
 
@@ -450,7 +450,7 @@ void Journal::open_for_append() {
   if (!exists) {
     write_file_atomically(path_, header_line(base_, hash_));
     records_ = 0;
-    file_base_ = total_;
+    file_base_ = static_cast<std::int64_t>(total_);
     file_known_ = true;
   }
   know_file();
@@ -479,7 +479,7 @@ void Journal::restart(const std::string& base, const std::string& hash) {
   set_base(base, hash);
   write_file_atomically(path_, header_line(base_, hash_));
   records_ = 0;
-  file_base_ = total_;
+  file_base_ = static_cast<std::int64_t>(total_);
   file_known_ = true;
 }
 
@@ -489,8 +489,14 @@ void Journal::remove(const std::string& base, const std::string& hash) {
   ::unlink(path_.c_str());
   set_base(base, hash);
   records_ = 0;
-  file_base_ = total_;
+  file_base_ = static_cast<std::int64_t>(total_);
   file_known_ = true;
+}
+
+// How many of the file's records come before `position`.
+std::uint64_t Journal::skip_before(std::uint64_t position) const {
+  const std::int64_t d = static_cast<std::int64_t>(position) - file_base_;
+  return d > 0 ? static_cast<std::uint64_t>(d) : 0;
 }
 
 void Journal::checkpoint(const std::string& hash, std::uint64_t position) {
@@ -500,8 +506,7 @@ void Journal::checkpoint(const std::string& hash, std::uint64_t position) {
   JournalRecord r;
   r.type = JournalRecord::Type::Saved;
   r.saved_hash = hash;
-  r.saved_records = static_cast<int>(std::min<std::uint64_t>(
-      static_cast<std::uint64_t>(records_), position > file_base_ ? position - file_base_ : 0));
+  r.saved_records = static_cast<int>(std::min<std::uint64_t>(static_cast<std::uint64_t>(records_), skip_before(position)));
   append(r);
 }
 
@@ -513,11 +518,11 @@ int Journal::rebase(const std::string& base, const std::string& hash, std::uint6
   // without the first (position - file_base_).
   std::string tail;
   int kept = 0;
-  if (records_ > 0) {
+  if (records_ > 0 && ::access(path_.c_str(), F_OK) == 0) {  // (a journal deleted by someone else holds nothing)
     const std::string bytes = read_file_bytes(path_);
     std::size_t at = bytes.find('\n');
     at = at == std::string::npos ? bytes.size() : at + 1;
-    std::uint64_t skip = position > file_base_ ? position - file_base_ : 0;
+    std::uint64_t skip = skip_before(position);
     for (; skip > 0 && at < bytes.size(); --skip) {
       const std::size_t nl = bytes.find('\n', at);
       at = nl == std::string::npos ? bytes.size() : nl + 1;
@@ -542,7 +547,7 @@ int Journal::rebase(const std::string& base, const std::string& hash, std::uint6
     ::unlink(path_.c_str());
     set_base(base, hash);
     records_ = 0;
-    file_base_ = total_;
+    file_base_ = static_cast<std::int64_t>(total_);
     file_known_ = true;
     return 0;
   }
@@ -553,7 +558,7 @@ int Journal::rebase(const std::string& base, const std::string& hash, std::uint6
   close();
   set_base(base, hash);
   records_ = static_cast<int>(prefix.size()) + kept;
-  file_base_ = total_ - static_cast<std::uint64_t>(records_);
+  file_base_ = static_cast<std::int64_t>(total_) - records_;
   file_known_ = true;
   return kept;
 }

@@ -164,6 +164,13 @@ TEST_CASE("the editor's save in the background writes the snapshot while sculpti
   REQUIRE(again.recovery_pending());
   again.recover(true);
   CHECK(same(again.doc().session(), e.doc().session()));
+  // The recovered editor's save holds every recovered record: its journal goes.
+  const Session recovered = again.doc().session();
+  again.save();
+  again.wait_saves();
+  CHECK_FALSE(again.unsaved());
+  CHECK_FALSE(read_journal(journal_path(path)));
+  CHECK(same(read_session(path), recovered));
   // Saving again with nothing new: nothing left over.
   e.save();
   e.wait_saves();

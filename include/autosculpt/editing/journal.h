@@ -134,7 +134,7 @@ public:
     close();
     path_ = path;
     records_ = 0;
-    file_base_ = total_;
+    file_base_ = static_cast<std::int64_t>(total_);
     file_known_ = false;
   }
   /// The base a journal created by the next append() names (see restart()).
@@ -150,6 +150,7 @@ public:
   /// Records in the journal file now (after restart(), remove() or rebase(): the ones kept).
   int records() const {
     std::lock_guard<std::recursive_mutex> g(m_);
+    know_file();
     return records_;
   }
   /// The base the journal's records apply to ("session" or an autosave's name).
@@ -162,6 +163,7 @@ public:
   /// snapshot's place: the records appended before it are in the snapshot).
   std::uint64_t position() const {
     std::lock_guard<std::recursive_mutex> g(m_);
+    know_file();  // the records a recovered journal holds already are before it
     return total_;
   }
   /// Appends a "saved" checkpoint: the session file with fingerprint `hash`
@@ -182,12 +184,15 @@ private:
   std::string path_;
   std::string base_ = "session", hash_;
   int fd_ = -1;
-  int records_ = 0;               // records in the file
-  std::uint64_t total_ = 0;       // records appended through this object, ever
-  std::uint64_t file_base_ = 0;   // total_ - records_ once the file is known
-  bool file_known_ = false;       // records_ counts the file (read when an existing file was opened)
+  // The records' serial numbers: the file's k-th record (from 0) has serial
+  // file_base_ + k; the next one appended gets total_.
+  mutable int records_ = 0;             // records in the file
+  std::uint64_t total_ = 0;             // records appended through this object, ever
+  mutable std::int64_t file_base_ = 0;  // total_ - records_ once the file is known
+  mutable bool file_known_ = false;     // records_ counts the file (read when an existing file is first used)
   void open_for_append();
-  void know_file();
+  void know_file() const;
+  std::uint64_t skip_before(std::uint64_t position) const;
   void close();
 };
 
