@@ -506,6 +506,20 @@ void Editor::end_group() {
   group_ = -1;
   // A group cut short by an error keeps what it did (undoable) but leaves redo alone.
   history_.close(id, !group_failed_);
+  bound_history();
+}
+
+void Editor::bound_history() {
+  history_notice_.clear();
+  const std::size_t n = doc_->drop_oldest_history(opt_.undo_memory_bytes);
+  if (n == 0) return;
+  history_dropped_ += n;
+  char buf[200];
+  std::snprintf(buf, sizeof buf,
+                "undo history over its %.0f MB bound: the oldest %zu step(s) dropped (%zu so far this session)",
+                static_cast<double>(opt_.undo_memory_bytes) / (1 << 20), n, history_dropped_);
+  history_notice_ = buf;
+  log(history_notice_);
 }
 
 void Editor::commit(std::vector<Operation> ops) {
@@ -529,6 +543,7 @@ void Editor::commit(std::vector<Operation> ops) {
   end_group();
   unsaved_ = true;
   timing_.last_commit_ms = since_ms(t0);
+  if (!history_notice_.empty()) status_ = history_notice_;
   request_suggestions();
 }
 
@@ -541,6 +556,7 @@ void Editor::commit_stroke(Stroke stroke) {
   commit(std::move(ops));
   status_ = std::string("stroke (") + std::string(to_string(stroke.brush)) + ", " +
             std::to_string(stroke.samples.size()) + " samples)";
+  if (!history_notice_.empty()) status_ += "; " + history_notice_;
 }
 
 void Editor::undo() {

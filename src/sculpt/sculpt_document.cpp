@@ -61,6 +61,16 @@ void SculptDocument::rebuild(int pos, bool use_stored) const {
         throw Error("", "frames[" + std::to_string(pos) + "].start.copy", "not an earlier frame");
       sync(src);
       start = session_.frames[z(src)].current_mesh;
+      // The source was built only to be copied (nobody sculpts it, no
+      // history): keep its shape, not its engine mesh, as a frame loaded from
+      // the cache (shown again, it is rebuilt from that shape; edited, replayed).
+      Live& sl = live_[z(src)];
+      if (src != current_ && sl.mesh && sl.synced && !sl.from_stored && sl.undo.empty() && sl.redo.empty() &&
+          session_.frames[z(src)].start_mesh && session_.frames[z(src)].current_mesh) {
+        sl.mesh.reset();
+        sl.prebuilt = true;
+        sl.stale = true;
+      }
       break;
     }
     case StartShape::Kind::Mesh: start = f.start.mesh.mesh; break;
@@ -312,6 +322,7 @@ std::vector<StrokeId> SculptDocument::apply(Operation op) {
   Step step;
   std::vector<StrokeId> ids = apply_step(step, std::move(ops));
   Live& l = live_[z(current_)];
+  step.seq = ++step_seq_;
   l.undo.push_back(std::move(step));
   l.redo.clear();
   return ids;
@@ -324,6 +335,38 @@ std::size_t SculptDocument::history_bytes() const {
     for (const MeshChange& c : s.changes) b += c.memory_bytes();
   for (const Step& s : live_[z(current_)].redo) b += s.ops.size() * sizeof(Operation);
   return b;
+}
+
+namespace {
+template <class StepT>
+std::size_t step_bytes(const StepT& s) {
+  std::size_t b = s.ops.size() * sizeof(Operation);
+  for (const MeshChange& c : s.changes) b += c.memory_bytes();
+  return b;
+}
+}  // namespace
+
+std::size_t SculptDocument::history_bytes_all() const {
+  std::size_t b = 0;
+  for (const Live& l : live_) {
+    for (const Step& s : l.undo) b += step_bytes(s);
+    for (const Step& s : l.redo) b += step_bytes(s);
+  }
+  return b;
+}
+
+std::size_t SculptDocument::drop_oldest_history(std::size_t max_bytes) {
+  std::size_t total = history_bytes_all(), dropped = 0;
+  while (total > max_bytes) {
+    Live* oldest = nullptr;
+    for (Live& l : live_)
+      if (!l.undo.empty() && (!oldest || l.undo.front().seq < oldest->undo.front().seq)) oldest = &l;
+    if (!oldest) break;  // only redo steps left
+    total -= std::min(total, step_bytes(oldest->undo.front()));
+    oldest->undo.erase(oldest->undo.begin());
+    ++dropped;
+  }
+  return dropped;
 }
 
 bool SculptDocument::can_undo() const {
@@ -390,6 +433,7 @@ bool SculptDocument::redo() {
   std::vector<Operation> ops = std::move(step.ops);
   step = Step();
   apply_step(step, std::move(ops));
+  step.seq = ++step_seq_;
   live_[z(current_)].undo.push_back(std::move(step));
   return true;
 }

@@ -349,3 +349,55 @@ TEST_CASE("a session opened without its mesh cache builds only the frame shown; 
   CHECK(e.doc().mesh(0).positions() == all.mesh(0).positions());
   CHECK(e.doc().frame_built(0));
 }
+
+TEST_CASE("the undo history stays within its memory bound: the oldest steps go first and the user is told", "[editor][history]") {
+  const std::string path = three_frames("editor_history_bound");
+  // One stroke's undo step, measured.
+  std::size_t one = 0;
+  {
+    Editor probe(quiet());
+    probe.load(three_frames("editor_history_probe"));
+    probe.go_to_frame(0);
+    probe.commit({editing_test::sphere_stroke(-0.3)});
+    one = probe.doc().history_bytes_all();
+    REQUIRE(one > 0);
+  }
+  std::vector<std::string> told;
+  EditorOptions o = quiet();
+  o.undo_memory_bytes = one * 5 / 2;  // room for about two strokes' steps
+  o.log = [&](const std::string& s) { told.push_back(s); };
+  Editor e(o);
+  e.load(path);
+  e.go_to_frame(0);
+  e.commit({editing_test::sphere_stroke(-0.3)});
+  e.commit({editing_test::sphere_stroke(-0.1)});
+  CHECK(e.history_notice().empty());
+  e.go_to_frame(8);  // the oldest step is on frame 0: it goes first, wherever the user is
+  e.commit({editing_test::sphere_stroke(0.1)});
+  CHECK(e.doc().history_bytes_all() <= o.undo_memory_bytes);
+  CHECK(e.history_notice().find("oldest 1 step") != std::string::npos);
+  CHECK(e.status().find("undo history over") != std::string::npos);
+  CHECK(told.size() == 1);
+  e.commit_stroke(editing_test::sphere_stroke(0.3));
+  CHECK(e.status().find("undo history over") != std::string::npos);
+  CHECK(e.doc().history_bytes_all() <= o.undo_memory_bytes);
+  // The two oldest steps (frame 0's) are gone: undo there changes nothing.
+  e.go_to_frame(0);
+  e.undo();
+  CHECK(e.doc().structure().frames[0].operations.size() == 2);
+  // The two newest (frame 8's) stay undoable.
+  e.go_to_frame(8);
+  e.undo();
+  CHECK(e.doc().structure().frames[2].operations.size() == 1);
+  e.undo();
+  CHECK(e.doc().structure().frames[2].operations.empty());
+  // Whatever was dropped, the journal still replays to the live document.
+  check_journal_replays(e, path);
+  Editor again(quiet());
+  again.load(path);
+  REQUIRE(again.recovery_pending());
+  again.recover(true);
+  std::string why;
+  CHECK(sessions_equal(e.doc().session(), again.doc().session(), &why));
+  INFO(why);
+}

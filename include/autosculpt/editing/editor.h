@@ -84,6 +84,9 @@ struct EditorOptions {
   /// poll_saves() takes their outcome. false: they write before returning
   /// (and save() throws Error when it cannot).
   bool background_saves = true;
+  /// The undo history's memory bound (every frame's steps together): past
+  /// it, the oldest steps are dropped first and history_notice() says so.
+  std::size_t undo_memory_bytes = std::size_t(256) << 20;
   PredictMethod method = PredictMethod::SemiCausal;
   /// What the worker computes (SuggestionWorker::compute when empty; tests inject their own).
   SuggestionWorker::Compute compute;
@@ -171,6 +174,9 @@ public:
     Editor& e_;
   };
   const UndoHistory& history() const { return history_; }
+  /// What the last change dropped from the undo history to stay within
+  /// EditorOptions::undo_memory_bytes ("" when nothing); also on the status line.
+  const std::string& history_notice() const { return history_notice_; }
 
   void go_to_frame(int timeline_index);
   /// Makes frames[pos] current without asking for suggestions (playback).
@@ -291,7 +297,9 @@ private:
   std::vector<StrokeId> clone_marked_;
   std::vector<Suggestion> push_;
   long push_generation_ = -1;
-  std::string status_, suggestion_status_;
+  std::string status_, suggestion_status_, history_notice_;
+  std::size_t history_dropped_ = 0;
+  void bound_history();
   Timing timing_;
 
   void log(const std::string& s) const;

@@ -107,6 +107,12 @@ public:
 
   /// Bytes held by the current frame's undo and redo steps.
   std::size_t history_bytes() const;
+  /// Bytes held by every frame's undo and redo steps.
+  std::size_t history_bytes_all() const;
+  /// Drops the oldest undo steps (over all frames, oldest first) until every
+  /// frame's steps hold at most `max_bytes`; returns how many were dropped.
+  /// The frames keep their shapes; they can no longer undo past that point.
+  std::size_t drop_oldest_history(std::size_t max_bytes);
 
   bool can_undo() const;
   bool can_redo() const;
@@ -130,6 +136,7 @@ private:
   struct Step {
     std::vector<MeshChange> changes;
     std::vector<Operation> ops;
+    std::uint64_t seq = 0;  // when it was made (or redone): the oldest are dropped first
   };
   struct Live {
     std::unique_ptr<SculptMesh> mesh;
@@ -145,6 +152,7 @@ private:
   SculptOptions options_;
   int current_ = -1;
   StrokeId next_id_ = 1;
+  std::uint64_t step_seq_ = 0;
 
   void require_frame(int pos) const;
   int insert_frame(Keyframe f);
