@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 #include <thread>
 
@@ -344,6 +345,18 @@ void App::draw_frame(bool offscreen) {
   if (!offscreen) glfwSwapBuffers(window_);
   else glFinish();
   last_frame_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  if (!first_drawn_) {
+    first_drawn_ = true;
+    if (std::getenv("AUTOSCULPT_VIEWER_TIMING"))
+      std::fprintf(stderr, "autosculpt-viewer: first frame drawn %.0f ms after start (%d of %d frames built)\n",
+                   std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started_).count(),
+                   [&] {
+                     int n = 0;
+                     for (int p = 0; p < editor_.doc().frame_count(); ++p) n += editor_.doc().frame_built(p);
+                     return n;
+                   }(),
+                   editor_.doc().frame_count());
+  }
 }
 
 void App::screenshot(const std::string& path) {

@@ -126,6 +126,9 @@ private:
   UploadStats last_partial_;
   std::chrono::steady_clock::time_point last_draw_{};  // playback advances by the time between frames
   double last_frame_ms_ = 0;
+  // AUTOSCULPT_VIEWER_TIMING set: the time from the App's construction to the first frame drawn, on stderr.
+  std::chrono::steady_clock::time_point started_ = std::chrono::steady_clock::now();
+  bool first_drawn_ = false;
   // The in-betweens' ghosts on the GPU, and which one is shown (-1: all).
   std::vector<std::unique_ptr<MeshBuffers>> inbetween_buffers_;
   const editing::InterpolationSuggestion* inbetween_buffers_for_ = nullptr;

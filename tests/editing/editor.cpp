@@ -13,6 +13,7 @@
 #include "autosculpt/core/error.h"
 #include "autosculpt/io/atomic_file.h"
 #include "autosculpt/io/session_io.h"
+#include "autosculpt/sculpt/frame_cache.h"
 #include "editing_test_util.h"
 
 using namespace autosculpt;
@@ -36,6 +37,11 @@ EditorOptions quiet(bool suggestions = false) {
   o.autosave_seconds = 0;
   o.log = [](const std::string&) {};
   return o;
+}
+
+bool fs_exists(const std::string& p) {
+  struct stat st;
+  return ::stat(p.c_str(), &st) == 0;
 }
 
 std::vector<std::vector<Vec3>> meshes(const Editor& e) {
@@ -400,4 +406,117 @@ TEST_CASE("the undo history stays within its memory bound: the oldest steps go f
   std::string why;
   CHECK(sessions_equal(e.doc().session(), again.doc().session(), &why));
   INFO(why);
+}
+
+// ---------------------------------------------------------------- recovery messages (issue 16)
+
+namespace {
+std::string load_error(Editor& e, const std::string& path) {
+  try {
+    e.load(path);
+  } catch (const Error& err) {
+    return err.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST_CASE("a session written by a newer version: one message naming it, nothing touched", "[editor][recovery]") {
+  const std::string path = three_frames("editor_newer_version");
+  {
+    Editor e(quiet());
+    e.load(path);
+    stroke_on(e, 0, -0.3);  // an unsaved stroke in the journal
+  }
+  std::string text = read_file_bytes(path);
+  const std::size_t at = text.find("\"version\": 1");
+  REQUIRE(at != std::string::npos);
+  text.replace(at, 12, "\"version\": 7");
+  write_file_atomically(path, text);
+  const std::string journal = read_file_bytes(journal_path(path));
+  std::vector<std::string> told;
+  EditorOptions o = quiet();
+  o.log = [&](const std::string& s) { told.push_back(s); };
+  Editor e(o);
+  const std::string why = load_error(e, path);
+  CHECK(why.find(path) != std::string::npos);
+  CHECK(why.find("unsupported version 7: written by a newer version") != std::string::npos);
+  CHECK(told.empty());  // the one message is the error
+  CHECK(read_file_bytes(path) == text);
+  CHECK(read_file_bytes(journal_path(path)) == journal);
+}
+
+TEST_CASE("a corrupted mesh cache file: one message, that frame replayed, the document right", "[editor][recovery]") {
+  const std::string path = three_frames("editor_corrupt_cache");
+  {
+    Editor e(quiet(false));
+    e.load(path);
+    stroke_on(e, 0, -0.3);
+    stroke_on(e, 4, 0.0);
+    stroke_on(e, 8, 0.3);
+    e.save();
+    e.wait_saves();
+  }
+  REQUIRE(fs_exists(frame_cache_file(path, 4)));
+  std::string bytes = read_file_bytes(frame_cache_file(path, 4));
+  bytes[bytes.size() / 2] ^= 0x5a;  // one flipped byte in the middle
+  write_file_atomically(frame_cache_file(path, 4), bytes);
+  std::vector<std::string> told;
+  EditorOptions o = quiet();
+  o.log = [&](const std::string& s) { told.push_back(s); };
+  Editor e(o);
+  e.load(path);
+  REQUIRE(told.size() == 1);
+  CHECK(told[0].find("frame 4") != std::string::npos);
+  SculptDocument plain(read_session(path));
+  for (int p = 0; p < 3; ++p) CHECK(e.doc().mesh(p).positions() == plain.mesh(p).positions());
+}
+
+TEST_CASE("a half-written autosave: the journal on the last whole one recovers everything; a damaged one is kept aside",
+          "[editor][recovery]") {
+  const std::string path = three_frames("editor_torn_autosave");
+  Session live;
+  {
+    Editor e(quiet(false));
+    e.load(path);
+    stroke_on(e, 0, -0.3);
+    e.maybe_autosave(true);  // autosave-1, the journal on it
+    stroke_on(e, 8, 0.3);
+    live = e.doc().session();
+  }
+  // Killed while writing autosave-2: its temporary file is half there.
+  const std::string next = autosave_path(path, 2);
+  const std::string whole = read_file_bytes(autosave_path(path, 1));
+  write_file_atomically(next + ".tmp-Xy12Ab", whole.substr(0, whole.size() / 2));
+  {
+    Editor e(quiet());
+    e.load(path);
+    REQUIRE(e.recovery_pending());
+    e.recover(true);
+    std::string why;
+    CHECK(sessions_equal(e.doc().session(), live, &why));
+    INFO(why);
+    e.save();
+    e.wait_saves();
+    CHECK_FALSE(fs_exists(next + ".tmp-Xy12Ab"));  // saving clears what the interrupted write left
+  }
+  // An autosave damaged after it was written (the journal's base no longer
+  // matches): one message, the journal kept aside, the session file as it was.
+  {
+    Editor e(quiet(false));
+    e.load(path);
+    stroke_on(e, 4, 0.1);
+    e.maybe_autosave(true);
+  }
+  const std::string saved = read_file_bytes(path);
+  const std::string a = autosave_path(path, 1);
+  const std::string text = read_file_bytes(a);
+  write_file_atomically(a, text.substr(0, text.size() / 2));
+  Editor e(quiet());
+  e.load(path);
+  REQUIRE(e.recovery_pending());
+  CHECK(e.recovery_text().find("cannot be replayed") != std::string::npos);
+  e.recover(false);
+  CHECK(fs_exists(journal_path(path) + ".stale"));
+  CHECK(read_file_bytes(path) == saved);
 }
