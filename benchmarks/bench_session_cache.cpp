@@ -12,9 +12,11 @@
 //       smaller session (AUTOSCULPT_BENCH_STROKES strokes, default 600) so a
 //       run takes about a minute: replaying every frame (the baseline, one
 //       iteration) against loading every frame from the cache, same run.
-//   bench_session_cache --make-session DIR [STROKES] [FRAMES]
-//       writes DIR/long.autosculpt.json (default 5000 strokes, 30 frames) and
-//       exits: time `autosculpt info` on it with and without `autosculpt cache`.
+//   bench_session_cache --make-session DIR [STROKES] [FRAMES] [copy|base]
+//       writes DIR/long.autosculpt.json (default 5000 strokes, 30 frames,
+//       each frame a copy of the one before; `base`: every frame from the
+//       base shape) and exits: time `autosculpt info` or the viewer's first
+//       frame on it with and without `autosculpt cache`.
 #include <benchmark/benchmark.h>
 
 #include <cstdio>
@@ -34,7 +36,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-Session make_long_session(int strokes, int frames) {
+Session make_long_session(int strokes, int frames, bool copies = true) {
   std::mt19937 rng(16);
   std::uniform_real_distribution<double> u(-1, 1), u01(0, 1);
   const BrushType surface[] = {BrushType::Draw, BrushType::Clay, BrushType::Inflate,
@@ -47,7 +49,7 @@ Session make_long_session(int strokes, int frames) {
   for (int f = 0; f < frames; ++f) {
     Keyframe k;
     k.index = f;
-    if (f > 0) {
+    if (f > 0 && copies) {
       k.start.kind = StartShape::Kind::Copy;
       k.start.copy_of = f - 1;
     }
@@ -217,14 +219,15 @@ int main(int argc, char** argv) {
   if (argc >= 3 && std::strcmp(argv[1], "--make-session") == 0) {
     const int strokes = argc >= 4 ? std::atoi(argv[3]) : 5000;
     const int frames = argc >= 5 ? std::atoi(argv[4]) : 30;
-    if (strokes < 1 || frames < 1) {
-      std::fprintf(stderr, "bench_session_cache: STROKES and FRAMES must be >= 1\n");
+    const std::string start = argc >= 6 ? argv[5] : "copy";
+    if (strokes < 1 || frames < 1 || (start != "copy" && start != "base")) {
+      std::fprintf(stderr, "bench_session_cache: STROKES and FRAMES must be >= 1, the start copy or base\n");
       return 2;
     }
     fs::create_directories(argv[2]);
     const std::string path = std::string(argv[2]) + "/long.autosculpt.json";
-    write_session(make_long_session(strokes, frames), path);
-    std::printf("wrote %s: %d strokes over %d frames\n", path.c_str(), strokes, frames);
+    write_session(make_long_session(strokes, frames, start == "copy"), path);
+    std::printf("wrote %s: %d strokes over %d frames (%s)\n", path.c_str(), strokes, frames, start.c_str());
     return 0;
   }
   benchmark::Initialize(&argc, argv);
