@@ -96,28 +96,62 @@ void Editor::load(const std::string& session_path) {
   read_settings();
   // Frames from the mesh cache (SESSION.cache/) where it is valid, replayed
   // otherwise; the document then replays none of them again.
+  // Only the frame shown first (the last) and the frames its start copies
+  // are loaded now: from the mesh cache (SESSION.cache/) where it is valid,
+  // replayed otherwise. The others come when shown or needed: from the
+  // cache through the document's frame source while they are unchanged, else
+  // replayed (by the document, or on the suggestion worker's copy).
   std::vector<bool> replayed;
+  SculptDocument::FrameSource source;
   try {
     ReplayOptions ro;
     ro.sculpt = session_options();
-    FrameLoader loader(s, session_path_, ro);
-    // With a cache, every frame from it (a miss is replayed); without one,
-    // only the frame shown first and the frames its start copies: the others
-    // are replayed when shown or needed (by the document, or on the
-    // suggestion worker's copy).
-    if (file_exists(frame_cache_dir(session_path_))) {
-      loader.load_all();
-      replayed.assign(s.frames.size(), true);
-    } else if (!s.frames.empty()) {
-      loader.load(static_cast<int>(s.frames.size()) - 1);
-      for (int pos = 0; pos < static_cast<int>(s.frames.size()); ++pos) replayed.push_back(loader.loaded(pos));
+    auto cached = std::make_shared<Session>(s);  // the loader's own copy (its meshes are shared with the document's)
+    auto loader = std::make_shared<FrameLoader>(*cached, session_path_, ro);
+    if (!s.frames.empty()) {
+      const int last = static_cast<int>(s.frames.size()) - 1;
+      loader->load(last);
+      for (int pos = 0; pos <= last; ++pos) {
+        replayed.push_back(loader->loaded(pos));
+        if (replayed.back()) {
+          s.frames[static_cast<std::size_t>(pos)].start_mesh = cached->frames[static_cast<std::size_t>(pos)].start_mesh;
+          s.frames[static_cast<std::size_t>(pos)].current_mesh = cached->frames[static_cast<std::size_t>(pos)].current_mesh;
+        }
+      }
     }
-    const std::string note = loader.report().summary(session_path_);
+    const std::string note = loader->report().summary(session_path_);
     if (!note.empty()) log(note);
+    if (loader->report().cache_present) {
+      auto said = std::make_shared<std::size_t>(loader->report().misses.size());
+      const std::string path = session_path_;
+      auto say = opt_.log;
+      source = [cached, loader, said, path, say](int index, std::shared_ptr<const TriangleMesh>& start,
+                                                 std::shared_ptr<const TriangleMesh>& current) {
+        const int pos = cached->find_frame(index);
+        if (pos < 0) return false;
+        try {
+          loader->load(pos);
+        } catch (const Error&) {
+          return false;  // the document replays it and says what is wrong
+        }
+        const auto& misses = loader->report().misses;
+        for (; *said < misses.size(); ++*said) {  // a miss found now: said once
+          const std::string m = path + ": frame " + std::to_string(misses[*said].first) +
+                                " replayed (mesh cache: " + misses[*said].second + ")";
+          if (say) say(m);
+          else std::cerr << "autosculpt: " << m << "\n";
+        }
+        start = cached->frames[static_cast<std::size_t>(pos)].start_mesh;
+        current = cached->frames[static_cast<std::size_t>(pos)].current_mesh;
+        return true;
+      };
+    }
   } catch (const Error&) {
     replayed.clear();  // the document says what is wrong when it replays the frame
+    source = nullptr;
   }
   doc_ = std::make_unique<SculptDocument>(std::move(s), session_options(), replayed);
+  doc_->set_frame_source(std::move(source));
   if (doc_->frame_count() > 0) doc_->set_current_frame(doc_->frame_count() - 1);
   ++epoch_;
   base_hash_ = fingerprint(bytes);
@@ -834,6 +868,7 @@ void Editor::request_suggestions() {
     SuggestionRequest r;
     r.session = std::make_shared<const Session>(doc_->built_frames());
     r.sculpt = doc_->options();
+    r.session_path = session_path_;
     r.frame_pos = doc_->structure().find_frame(*manipulation_pending_);
     r.tool = SuggestionTool::ManipulationHint;
     r.generation = generation;
@@ -850,6 +885,7 @@ void Editor::request_suggestions() {
   SuggestionRequest r;
   r.session = std::make_shared<const Session>(doc_->built_frames());
   r.sculpt = doc_->options();
+  r.session_path = session_path_;
   r.frame_pos = doc_->current_frame();
   r.tool = *tools.autocomplete;
   r.method = opt_.method;

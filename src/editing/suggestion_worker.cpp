@@ -9,6 +9,7 @@
 #include "autosculpt/autocomplete/within_frame_hint.h"
 #include "autosculpt/predict/predictor.h"
 #include "autosculpt/editing/accept_suggestion.h"
+#include "autosculpt/sculpt/frame_cache.h"
 #include "autosculpt/sculpt/sculpt_document.h"
 
 namespace autosculpt::editing {
@@ -25,7 +26,25 @@ void complete_snapshot(SuggestionRequest& r) {
     missing = missing || !built.back();
   }
   if (!missing) return;
-  SculptDocument doc(*r.session, r.sculpt, built);
+  Session copy = *r.session;
+  if (!r.session_path.empty()) {
+    // From the mesh cache where it is valid (its keys come from this copy's
+    // operations, so an edited frame misses and is replayed).
+    ReplayOptions ro;
+    ro.sculpt = r.sculpt;
+    FrameLoader loader(copy, r.session_path, ro);
+    for (std::size_t i = 0; i < built.size(); ++i)
+      if (built[i]) {
+        copy.frames[i].start_mesh = r.session->frames[i].start_mesh;
+        copy.frames[i].current_mesh = r.session->frames[i].current_mesh;
+        loader.mark_loaded(static_cast<int>(i));
+      }
+    for (std::size_t i = 0; i < built.size(); ++i)
+      if (!built[i]) loader.load(static_cast<int>(i));
+    r.session = std::make_shared<const Session>(std::move(copy));
+    return;
+  }
+  SculptDocument doc(std::move(copy), r.sculpt, built);
   r.session = std::make_shared<const Session>(doc.session());
 }
 }  // namespace

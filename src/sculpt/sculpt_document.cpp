@@ -27,6 +27,7 @@ SculptDocument::SculptDocument(Session session, const SculptOptions& options, co
     live_[i].prebuilt = i < replayed.size() && replayed[i] && !live_[i].from_stored && f.current_mesh &&
                         f.start_mesh;
     live_[i].synced = live_[i].prebuilt;
+    live_[i].pristine = true;
   }
   next_id_ = session_.next_id();
   current_ = session_.frames.empty() ? -1 : static_cast<int>(session_.frames.size()) - 1;
@@ -104,13 +105,29 @@ void SculptDocument::rebuild(int pos, bool use_stored) const {
   l.synced = l.prebuilt;
 }
 
+void SculptDocument::try_source(int pos) const {
+  Live& l = live_[z(pos)];
+  if (!source_ || !l.pristine || l.prebuilt || l.from_stored || l.mesh) return;
+  Keyframe& f = session_.frames[z(pos)];
+  std::shared_ptr<const TriangleMesh> start, current;
+  if (!source_(f.index, start, current) || !start || !current) return;
+  f.start_mesh = std::move(start);
+  f.current_mesh = std::move(current);
+  l.prebuilt = true;
+  l.synced = true;
+}
+
 void SculptDocument::ensure_live(int pos) const {
   Live& l = live_[z(pos)];
-  if (!l.mesh || l.stale) rebuild(pos, l.from_stored);
+  if (!l.mesh || l.stale) {
+    try_source(pos);
+    rebuild(pos, l.from_stored);
+  }
 }
 
 void SculptDocument::sync(int pos) const {
   Live& l = live_[z(pos)];
+  try_source(pos);
   if (l.prebuilt && l.synced) return;  // no live mesh needed to know the shape (stale here only means none built yet)
   ensure_live(pos);
   if (l.synced) return;
@@ -174,6 +191,7 @@ void SculptDocument::mark_dependents_stale(int pos) {
     const Keyframe& f = session_.frames[z(q)];
     if (f.start.kind == StartShape::Kind::Copy && f.start.copy_of == index) {
       live_[z(q)].prebuilt = false;
+      live_[z(q)].pristine = false;
       live_[z(q)].stale = true;
       live_[z(q)].synced = false;
       mark_dependents_stale(q);
@@ -262,6 +280,7 @@ std::vector<StrokeId> SculptDocument::apply_step(Step& step, std::vector<Operati
   }
   step.ops = std::move(ops);
   session_.reindex();
+  l.pristine = false;
   l.prebuilt = false;  // the live mesh is the truth from now on
   l.synced = false;
   mark_dependents_stale(current_);
@@ -388,6 +407,7 @@ bool SculptDocument::undo() {
   step.changes.clear();
   l.redo.push_back(std::move(step));
   l.synced = false;
+  l.pristine = false;
   session_.reindex();
   mark_dependents_stale(current_);
   return true;
@@ -409,6 +429,7 @@ bool SculptDocument::undo_by_replay(std::size_t n) {
   drop_stored_mesh(current_);
   std::vector<Step> redo = std::move(l.redo), undo = std::move(l.undo);
   l.prebuilt = false;
+  l.pristine = false;
   try {
     rebuild(current_, false);
   } catch (...) {
@@ -532,6 +553,7 @@ void SculptDocument::replay_all() {
     session_.frames[z(pos)].mesh = MeshRef();
     live_[z(pos)].from_stored = false;
     live_[z(pos)].prebuilt = false;
+    live_[z(pos)].pristine = false;
     live_[z(pos)].stale = true;
     live_[z(pos)].synced = false;
   }

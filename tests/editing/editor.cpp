@@ -466,8 +466,17 @@ TEST_CASE("a corrupted mesh cache file: one message, that frame replayed, the do
   o.log = [&](const std::string& s) { told.push_back(s); };
   Editor e(o);
   e.load(path);
+  CHECK(told.empty());  // frame 4 is not shown: its file is not read yet
+  CHECK_FALSE(e.doc().frame_built(1));
+  e.go_to_frame(4);
+  CHECK(e.doc().mesh(1).triangle_count() > 0);
   REQUIRE(told.size() == 1);
   CHECK(told[0].find("frame 4") != std::string::npos);
+  CHECK(told[0].find("replayed") != std::string::npos);
+  // Frame 0's file is good: it comes from the cache when shown, no message.
+  e.go_to_frame(0);
+  CHECK(e.doc().mesh(0).triangle_count() > 0);
+  CHECK(told.size() == 1);
   SculptDocument plain(read_session(path));
   for (int p = 0; p < 3; ++p) CHECK(e.doc().mesh(p).positions() == plain.mesh(p).positions());
 }
@@ -519,4 +528,37 @@ TEST_CASE("a half-written autosave: the journal on the last whole one recovers e
   e.recover(false);
   CHECK(fs_exists(journal_path(path) + ".stale"));
   CHECK(read_file_bytes(path) == saved);
+}
+
+TEST_CASE("frames not shown come from the cache when shown, unless their copy chain was edited since", "[editor][lazy]") {
+  const std::string dir = editing_test::scratch_dir("editor_lazy_cache");
+  const std::string path = dir + "/s.autosculpt.json";
+  {
+    SculptDocument d{Session()};
+    d.add_frame_from_base(0);
+    d.apply(editing_test::sphere_stroke(-0.2));
+    d.add_frame_from_base(4);
+    d.apply(editing_test::sphere_stroke(0.0));
+    d.add_frame_copy(8, 0);
+    d.apply(editing_test::sphere_stroke(0.2));
+    d.add_frame_from_base(12);
+    write_file_atomically(path, serialize_session(d.session()));
+    write_frame_cache(d.session(), path);
+  }
+  std::vector<std::string> told;
+  EditorOptions o = quiet();
+  o.log = [&](const std::string& s) { told.push_back(s); };
+  Editor e(o);
+  e.load(path);
+  CHECK(e.doc().frame_built(3));
+  for (int p = 0; p < 3; ++p) CHECK_FALSE(e.doc().frame_built(p));
+  // Frame 0 edited: frame 8, which copies it, is replayed on the new shape, not read from its (stale) file.
+  e.go_to_frame(0);
+  e.commit({editing_test::sphere_stroke(0.4)});
+  e.go_to_frame(8);
+  e.go_to_frame(4);
+  SculptDocument replayed(e.doc().structure());
+  replayed.replay_all();
+  for (int p = 0; p < 4; ++p) CHECK(e.doc().mesh(p).positions() == replayed.mesh(p).positions());
+  CHECK(told.empty());
 }

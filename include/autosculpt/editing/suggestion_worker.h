@@ -28,6 +28,7 @@ struct SuggestionRequest {
   /// on the worker with `sculpt` before computing.
   std::shared_ptr<const Session> session;
   SculptOptions sculpt;
+  std::string session_path;  ///< the session's file: missing frames come from its mesh cache where valid
   int frame_pos = -1;                      ///< position in session->frames
   SuggestionTool tool = SuggestionTool::BrushHintAcross;
   PredictMethod method = PredictMethod::SemiCausal;

@@ -87,6 +87,11 @@ public:
   bool loaded(int pos) const {
     return current_done_[static_cast<std::size_t>(pos)] && start_done_[static_cast<std::size_t>(pos)];
   }
+  /// Says frames[pos]'s start_mesh and current_mesh were filled by the caller
+  /// (already known: load() then uses them instead of loading them).
+  void mark_loaded(int pos) {
+    current_done_[static_cast<std::size_t>(pos)] = start_done_[static_cast<std::size_t>(pos)] = true;
+  }
   /// Whether frames[pos]'s current mesh came from the cache.
   bool from_cache(int pos) const { return hit_[static_cast<std::size_t>(pos)]; }
   std::uint64_t key(int pos) const { return keys_[static_cast<std::size_t>(pos)]; }

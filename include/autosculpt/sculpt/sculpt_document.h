@@ -15,6 +15,7 @@
 // A frame loaded with a stored `mesh` shows that mesh; its first edit drops the
 // reference and replays the frame from its start shape and operations, so the
 // session stays replayable.
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -54,6 +55,15 @@ public:
   Session built_frames() const;
   /// Whether frames[pos]'s current mesh is built and up to date.
   bool frame_built(int pos) const;
+
+  /// Where frames not built yet may come from instead of a replay (the mesh
+  /// cache: Editor::load keeps a FrameLoader for it): asked with a frame's
+  /// timeline index for its start and current mesh, only while neither the
+  /// frame nor a frame its start copies was changed since this document was
+  /// made (so what the source knows is still that frame); false: replayed.
+  using FrameSource = std::function<bool(int index, std::shared_ptr<const TriangleMesh>& start,
+                                         std::shared_ptr<const TriangleMesh>& current)>;
+  void set_frame_source(FrameSource source) { source_ = std::move(source); }
   const SculptOptions& options() const { return options_; }
 
   int frame_count() const { return static_cast<int>(session_.frames.size()); }
@@ -144,6 +154,7 @@ private:
     bool synced = false;    // Keyframe::current_mesh matches the live mesh
     bool from_stored = false;
     bool prebuilt = false;  // current_mesh is the replay already (see the constructor)
+    bool pristine = false;  // neither it nor its start chain changed since construction (FrameSource)
     std::vector<Step> undo, redo;
   };
 
@@ -153,6 +164,8 @@ private:
   int current_ = -1;
   StrokeId next_id_ = 1;
   std::uint64_t step_seq_ = 0;
+  FrameSource source_;
+  void try_source(int pos) const;
 
   void require_frame(int pos) const;
   int insert_frame(Keyframe f);
