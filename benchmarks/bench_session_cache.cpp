@@ -170,7 +170,10 @@ BENCHMARK(BM_ReadSessionOnly)->Unit(benchmark::kMillisecond);
 // (save() takes the snapshot and returns; the worker writes). Each iteration
 // first commits a stroke on the last frame (not timed), so there is always
 // something to save and the shown frame's mesh must be converted for the
-// snapshot; the background save is waited for outside the timing.
+// snapshot; the background save is waited for outside the timing. Second
+// arg 0: as opened (only the shown frame built, so only its cache file is
+// written); 1: every frame built first (as after visiting them all: the
+// save then checks and writes the cache of all 30).
 void BM_SaveUiStall(benchmark::State& state) {
   const Fixture& f = fixture();
   const bool background = state.range(0) == 1;
@@ -185,6 +188,7 @@ void BM_SaveUiStall(benchmark::State& state) {
   o.log = [](const std::string&) {};
   editing::Editor e(o);
   e.load(path);
+  if (state.range(1) == 1) (void)e.doc().session();  // every frame built (as after visiting them all)
   double z = -0.5;
   for (auto _ : state) {
     state.PauseTiming();
@@ -211,7 +215,9 @@ void BM_SaveUiStall(benchmark::State& state) {
   state.counters["worker_ms"] = e.last_save().serialize_ms + e.last_save().write_ms + e.last_save().cache_ms;
   state.counters["file_MB"] = static_cast<double>(e.last_save().bytes) / 1e6;
 }
-BENCHMARK(BM_SaveUiStall)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(10);
+BENCHMARK(BM_SaveUiStall)
+    ->Args({0, 0})->Args({1, 0})->Args({0, 1})->Args({1, 1})
+    ->Unit(benchmark::kMillisecond)->Iterations(10);
 
 }  // namespace
 
