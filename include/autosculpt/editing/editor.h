@@ -21,8 +21,10 @@
 // no sense now (undo with nothing to undo, accept with nothing shown, a
 // stale suggestion) change nothing and say why in status().
 //
-// Threads: the Editor is used from one thread; the worker computes on its
-// own and is read by poll_suggestions().
+// Threads: the Editor is used from one thread; the suggestion worker
+// computes on its own and is read by poll_suggestions(); the save worker
+// (save_worker.h) writes saves and autosaves from snapshots and is read by
+// poll_saves(). The Journal is shared with the save worker (its own lock).
 #include <chrono>
 #include <functional>
 #include <memory>
