@@ -12,9 +12,11 @@
 //       smaller session (AUTOSCULPT_BENCH_STROKES strokes, default 600) so a
 //       run takes about a minute: replaying every frame (the baseline, one
 //       iteration) against loading every frame from the cache, same run.
-//   bench_session_cache --make-session DIR [STROKES] [FRAMES]
-//       writes DIR/long.autosculpt.json (default 5000 strokes, 30 frames) and
-//       exits: time `autosculpt info` on it with and without `autosculpt cache`.
+//   bench_session_cache --make-session DIR [STROKES] [FRAMES] [copy|base]
+//       writes DIR/long.autosculpt.json (default 5000 strokes, 30 frames,
+//       each frame a copy of the one before; `base`: every frame from the
+//       base shape) and exits: time `autosculpt info` or the viewer's first
+//       frame on it with and without `autosculpt cache`.
 #include <benchmark/benchmark.h>
 
 #include <cstdio>
@@ -25,6 +27,7 @@
 #include <string>
 #include <unistd.h>
 
+#include "autosculpt/editing/editor.h"
 #include "autosculpt/io/session_io.h"
 #include "autosculpt/sculpt/frame_cache.h"
 
@@ -33,7 +36,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-Session make_long_session(int strokes, int frames) {
+Session make_long_session(int strokes, int frames, bool copies = true) {
   std::mt19937 rng(16);
   std::uniform_real_distribution<double> u(-1, 1), u01(0, 1);
   const BrushType surface[] = {BrushType::Draw, BrushType::Clay, BrushType::Inflate,
@@ -46,7 +49,7 @@ Session make_long_session(int strokes, int frames) {
   for (int f = 0; f < frames; ++f) {
     Keyframe k;
     k.index = f;
-    if (f > 0) {
+    if (f > 0 && copies) {
       k.start.kind = StartShape::Kind::Copy;
       k.start.copy_of = f - 1;
     }
@@ -160,20 +163,77 @@ void BM_ReadSessionOnly(benchmark::State& state) {
 }
 BENCHMARK(BM_ReadSessionOnly)->Unit(benchmark::kMillisecond);
 
+// Issue 16's save target: the UI thread's stall when saving (Ctrl+S) a long
+// session that was just sculpted. Arg 0: the synchronous save (serialise,
+// write, verify and write the mesh cache, all before save() returns: what
+// every save did before the save worker); arg 1: the save in the background
+// (save() takes the snapshot and returns; the worker writes). Each iteration
+// first commits a stroke on the last frame (not timed), so there is always
+// something to save and the shown frame's mesh must be converted for the
+// snapshot; the background save is waited for outside the timing. Second
+// arg 0: as opened (only the shown frame built, so only its cache file is
+// written); 1: every frame built first (as after visiting them all: the
+// save then checks and writes the cache of all 30).
+void BM_SaveUiStall(benchmark::State& state) {
+  const Fixture& f = fixture();
+  const bool background = state.range(0) == 1;
+  const std::string path = f.dir + (background ? "/save-bg.autosculpt.json" : "/save-sync.autosculpt.json");
+  fs::copy_file(f.path, path, fs::copy_options::overwrite_existing);
+  fs::remove_all(frame_cache_dir(path));
+  fs::copy(frame_cache_dir(f.path), frame_cache_dir(path), fs::copy_options::recursive);
+  editing::EditorOptions o;
+  o.suggestions = false;
+  o.autosave_seconds = 0;
+  o.background_saves = background;
+  o.log = [](const std::string&) {};
+  editing::Editor e(o);
+  e.load(path);
+  if (state.range(1) == 1) (void)e.doc().session();  // every frame built (as after visiting them all)
+  double z = -0.5;
+  for (auto _ : state) {
+    state.PauseTiming();
+    Stroke st;
+    st.brush = BrushType::Clay;
+    st.radius = 0.08;
+    st.strength = 0.4;
+    for (int j = 0; j < 12; ++j) {
+      Sample smp;
+      smp.p = Vec3(1, 0.02 * j - 0.1, z).normalized();
+      smp.n = smp.p;
+      smp.radius = st.radius;
+      st.samples.push_back(smp);
+    }
+    z = z > 0.5 ? -0.5 : z + 0.05;
+    e.commit({st});
+    state.ResumeTiming();
+    e.save();
+    state.PauseTiming();
+    e.wait_saves();
+    if (e.status().rfind("saved ", 0) != 0) state.SkipWithError(e.status().c_str());
+    state.ResumeTiming();
+  }
+  state.counters["worker_ms"] = e.last_save().serialize_ms + e.last_save().write_ms + e.last_save().cache_ms;
+  state.counters["file_MB"] = static_cast<double>(e.last_save().bytes) / 1e6;
+}
+BENCHMARK(BM_SaveUiStall)
+    ->Args({0, 0})->Args({1, 0})->Args({0, 1})->Args({1, 1})
+    ->Unit(benchmark::kMillisecond)->Iterations(10);
+
 }  // namespace
 
 int main(int argc, char** argv) {
   if (argc >= 3 && std::strcmp(argv[1], "--make-session") == 0) {
     const int strokes = argc >= 4 ? std::atoi(argv[3]) : 5000;
     const int frames = argc >= 5 ? std::atoi(argv[4]) : 30;
-    if (strokes < 1 || frames < 1) {
-      std::fprintf(stderr, "bench_session_cache: STROKES and FRAMES must be >= 1\n");
+    const std::string start = argc >= 6 ? argv[5] : "copy";
+    if (strokes < 1 || frames < 1 || (start != "copy" && start != "base")) {
+      std::fprintf(stderr, "bench_session_cache: STROKES and FRAMES must be >= 1, the start copy or base\n");
       return 2;
     }
     fs::create_directories(argv[2]);
     const std::string path = std::string(argv[2]) + "/long.autosculpt.json";
-    write_session(make_long_session(strokes, frames), path);
-    std::printf("wrote %s: %d strokes over %d frames\n", path.c_str(), strokes, frames);
+    write_session(make_long_session(strokes, frames, start == "copy"), path);
+    std::printf("wrote %s: %d strokes over %d frames (%s)\n", path.c_str(), strokes, frames, start.c_str());
     return 0;
   }
   benchmark::Initialize(&argc, argv);

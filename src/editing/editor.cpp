@@ -35,26 +35,6 @@ std::string dir_of(const std::string& p) {
   return s == std::string::npos ? "." : p.substr(0, s);
 }
 
-// Deletes every SESSION.autosave-N.json next to the session, and the temporary
-// files of interrupted autosave and journal writes (after a save or a discard
-// none is needed; a kill during an autosave can leave them behind).
-void remove_autosaves(const std::string& session_path) {
-  const std::string dir = dir_of(session_path);
-  const std::size_t slash = session_path.find_last_of('/');
-  const std::string base = slash == std::string::npos ? session_path : session_path.substr(slash + 1);
-  const std::string autosave = base + ".autosave-", journal_tmp = base + ".journal.tmp-";
-  DIR* d = ::opendir(dir.c_str());
-  if (!d) return;
-  std::vector<std::string> doomed;
-  while (dirent* e = ::readdir(d)) {
-    const std::string name = e->d_name;
-    if (name.compare(0, autosave.size(), autosave) == 0 || name.compare(0, journal_tmp.size(), journal_tmp) == 0)
-      doomed.push_back(dir + "/" + name);
-  }
-  ::closedir(d);
-  for (const std::string& p : doomed) std::remove(p.c_str());
-}
-
 std::string settings_path(const std::string& session_path) { return session_path + ".viewer.json"; }
 
 double since_ms(std::chrono::steady_clock::time_point t0) {
@@ -80,7 +60,14 @@ Editor::Editor(EditorOptions options)
   last_autosave_ = std::chrono::steady_clock::now();
 }
 
-Editor::~Editor() { worker_.reset(); }
+Editor::~Editor() {
+  try {
+    wait_saves();  // a save in flight is finished, never abandoned
+  } catch (...) {
+  }
+  saver_.reset();
+  worker_.reset();
+}
 
 void Editor::log(const std::string& s) const {
   if (opt_.log) opt_.log(s);
@@ -93,12 +80,13 @@ void Editor::require_no_recovery() const {
 
 int Editor::current_index() const {
   const int pos = doc_->current_frame();
-  return pos < 0 ? -1 : doc_->session().frames[static_cast<std::size_t>(pos)].index;
+  return pos < 0 ? -1 : doc_->structure().frames[static_cast<std::size_t>(pos)].index;
 }
 
 // ====================================================================== loading and recovery
 
 void Editor::load(const std::string& session_path) {
+  wait_saves();  // the saves in flight write the session open now, with its journal
   session_path_ = session_path;
   recovery_.reset();
   recovery_text_.clear();
@@ -108,19 +96,62 @@ void Editor::load(const std::string& session_path) {
   read_settings();
   // Frames from the mesh cache (SESSION.cache/) where it is valid, replayed
   // otherwise; the document then replays none of them again.
+  // Only the frame shown first (the last) and the frames its start copies
+  // are loaded now: from the mesh cache (SESSION.cache/) where it is valid,
+  // replayed otherwise. The others come when shown or needed: from the
+  // cache through the document's frame source while they are unchanged, else
+  // replayed (by the document, or on the suggestion worker's copy).
   std::vector<bool> replayed;
+  SculptDocument::FrameSource source;
   try {
     ReplayOptions ro;
     ro.sculpt = session_options();
-    FrameLoader loader(s, session_path_, ro);
-    loader.load_all();
-    replayed.assign(s.frames.size(), true);
-    const std::string note = loader.report().summary(session_path_);
+    auto cached = std::make_shared<Session>(s);  // the loader's own copy (its meshes are shared with the document's)
+    auto loader = std::make_shared<FrameLoader>(*cached, session_path_, ro);
+    if (!s.frames.empty()) {
+      const int last = static_cast<int>(s.frames.size()) - 1;
+      loader->load(last);
+      for (int pos = 0; pos <= last; ++pos) {
+        replayed.push_back(loader->loaded(pos));
+        if (replayed.back()) {
+          s.frames[static_cast<std::size_t>(pos)].start_mesh = cached->frames[static_cast<std::size_t>(pos)].start_mesh;
+          s.frames[static_cast<std::size_t>(pos)].current_mesh = cached->frames[static_cast<std::size_t>(pos)].current_mesh;
+        }
+      }
+    }
+    const std::string note = loader->report().summary(session_path_);
     if (!note.empty()) log(note);
+    if (loader->report().cache_present) {
+      auto said = std::make_shared<std::size_t>(loader->report().misses.size());
+      const std::string path = session_path_;
+      auto say = opt_.log;
+      source = [cached, loader, said, path, say](int index, std::shared_ptr<const TriangleMesh>& start,
+                                                 std::shared_ptr<const TriangleMesh>& current) {
+        const int pos = cached->find_frame(index);
+        if (pos < 0) return false;
+        try {
+          loader->load(pos);
+        } catch (const Error&) {
+          return false;  // the document replays it and says what is wrong
+        }
+        const auto& misses = loader->report().misses;
+        for (; *said < misses.size(); ++*said) {  // a miss found now: said once
+          const std::string m = path + ": frame " + std::to_string(misses[*said].first) +
+                                " replayed (mesh cache: " + misses[*said].second + ")";
+          if (say) say(m);
+          else std::cerr << "autosculpt: " << m << "\n";
+        }
+        start = cached->frames[static_cast<std::size_t>(pos)].start_mesh;
+        current = cached->frames[static_cast<std::size_t>(pos)].current_mesh;
+        return true;
+      };
+    }
   } catch (const Error&) {
     replayed.clear();  // the document says what is wrong when it replays the frame
+    source = nullptr;
   }
   doc_ = std::make_unique<SculptDocument>(std::move(s), session_options(), replayed);
+  doc_->set_frame_source(std::move(source));
   if (doc_->frame_count() > 0) doc_->set_current_frame(doc_->frame_count() - 1);
   ++epoch_;
   base_hash_ = fingerprint(bytes);
@@ -132,7 +163,25 @@ void Editor::load(const std::string& session_path) {
   std::optional<JournalContents> j = read_journal(journal_path(session_path_));
   if (!j) return;
   const std::string base_file = base_path(session_path_, j->base);
-  if (!file_exists(base_file) || fingerprint(read_file_bytes(base_file)) != j->base_hash) {
+  bool matches = file_exists(base_file) && fingerprint(read_file_bytes(base_file)) == j->base_hash;
+  if (!matches && j->base == "session") {
+    // A save in the background replaced the session and was stopped before
+    // it restarted the journal: its checkpoint says which records the file holds.
+    for (std::size_t k = j->records.size(); k-- > 0;) {
+      const JournalRecord& c = j->records[k];
+      if (c.type != JournalRecord::Type::Saved || c.saved_hash != base_hash_) continue;
+      std::vector<JournalRecord> after(j->records.begin() + std::min<std::ptrdiff_t>(c.saved_records, static_cast<std::ptrdiff_t>(k)),
+                                       j->records.end());
+      j->records = std::move(after);
+      j->base_hash = base_hash_;
+      matches = true;
+      break;
+    }
+  }
+  j->records.erase(std::remove_if(j->records.begin(), j->records.end(),
+                                  [](const JournalRecord& r) { return r.type == JournalRecord::Type::Saved; }),
+                   j->records.end());
+  if (!matches) {
     recovery_text_ = "The journal " + journal_path(session_path_) + " was written for another version of " +
                      base_file + " (its work was saved already, or the file changed); it cannot be replayed.";
     recovery_ = std::move(j);
@@ -200,10 +249,14 @@ void Editor::recover(bool yes) {
   }
   replay_journal(*doc_, j);
   // Appending after a torn or damaged line would lose the new records: cut it off first.
-  if (j.bad_lines) repair_journal(journal_.path(), j);
+  if (j.bad_lines) {
+    repair_journal(journal_.path(), j);
+    journal_.set_path(journal_.path());  // count its records again
+  }
   // Keep appending to the same journal: it still describes everything since its base.
   journal_.set_base(j.base, j.base_hash);
   unsaved_ = true;
+  ops_since_autosave_ = static_cast<int>(j.records.size());  // the next autosave holds them
   ++epoch_;
   int ops = 0;
   for (const auto& r : j.records) ops += r.type == JournalRecord::Type::Op;
@@ -218,29 +271,105 @@ void Editor::recover(bool yes) {
 
 // ====================================================================== saving
 
+SaveJob Editor::snapshot_job(SaveJob::Kind kind, const std::string& target) {
+  SaveJob job;
+  job.kind = kind;
+  job.id = ++save_id_;
+  job.target = target;
+  job.session_path = session_path_;
+  // The snapshot: the operations are copied, the meshes are shared
+  // (immutable); a frame not built yet goes without its mesh (the file holds
+  // operations; the mesh cache is written for the frames built).
+  job.snapshot = std::make_shared<const Session>(doc_->built_frames());
+  job.options = doc_->options();
+  job.editor_ops = ops_since_autosave_;
+  const double d = job.options.dyntopo.detail;
+  if (kind == SaveJob::Kind::Save) {
+    const std::string sp = settings_path(target);
+    if (!(d == DyntopoOptions().detail && !file_exists(sp))) {  // defaults: no file needed
+      nlohmann::json j;
+      j["format"] = "autosculpt.viewer-settings";
+      j["version"] = 1;
+      j["dyntopo_detail"] = d;
+      job.settings_path = sp;
+      job.settings_json = j.dump(1) + "\n";
+    }
+  } else if (d != settings_detail_) {  // the autosave cannot hold it: the journal does
+    JournalRecord o;
+    o.type = JournalRecord::Type::Options;
+    o.dyntopo_detail = d;
+    job.prefix.push_back(o);
+  }
+  if (kind == SaveJob::Kind::Autosave || target == session_path_) {
+    job.journal = &journal_;
+    job.journal_position = journal_.position();
+  }
+  return job;
+}
+
+void Editor::submit_save(SaveJob job) {
+  if (!opt_.background_saves) {
+    finish_save(run_save_job(job), job.kind == SaveJob::Kind::Save);
+    return;
+  }
+  if (!saver_) saver_ = std::make_unique<SaveWorker>();
+  if (job.kind == SaveJob::Kind::Save) status_ = "saving " + job.target + "...";
+  saver_->submit(std::move(job));
+}
+
+void Editor::finish_save(const SaveOutcome& o, bool throw_on_error) {
+  last_save_ = o;
+  const bool autosave = o.kind == SaveJob::Kind::Autosave;
+  if (!o.ok) {
+    status_ = std::string(autosave ? "autosave failed: " : "save failed: ") + o.error +
+              "; nothing is lost: the file there is as it was, and the journal " + journal_.path() +
+              " keeps every change";
+    log(status_);
+    if (throw_on_error) throw Error(o.error);
+    return;
+  }
+  if (o.rebased) {
+    // The changes the snapshot held are in the file now; those made while it was written stay counted.
+    ops_since_autosave_ = std::max(0, ops_since_autosave_ - o.editor_ops);
+    if (autosave) {
+      current_autosave_ = o.target;
+    } else {
+      base_hash_ = o.hash;
+      current_autosave_.clear();
+      settings_detail_ = o.dyntopo_detail;
+    }
+    unsaved_ = journal_.records() > 0 || journal_.base() != "session";
+  } else if (!autosave && o.target == session_path_ && o.note.empty()) {
+    settings_detail_ = o.dyntopo_detail;
+  }
+  if (autosave) {
+    status_ = "autosaved";
+  } else {
+    status_ = "saved " + o.target;
+    if (o.kept_records > 0)
+      status_ += " (" + std::to_string(o.kept_records) + " changes made while it was written are in the journal)";
+  }
+  if (!o.note.empty()) {
+    status_ += " (" + o.note + ")";
+    log(o.target + ": " + o.note);
+  }
+}
+
+void Editor::poll_saves() {
+  if (!saver_) return;
+  while (std::optional<SaveOutcome> o = saver_->take()) finish_save(*o, false);
+}
+
+void Editor::wait_saves(const std::function<void()>& tick) {
+  if (!saver_) return;
+  while (!saver_->wait_idle(tick ? 20 : -1)) tick();
+  poll_saves();
+}
+
 void Editor::save(const std::string& path) {
   const std::string target = path.empty() ? session_path_ : path;
-  const std::string bytes = serialize_session(doc_->session());
-  write_file_atomically(target, bytes);
-  write_settings(target);
-  // The frames' meshes to SESSION.cache/ (only the changed ones are written).
-  // A failure loses nothing: the session is saved, the next load replays.
-  std::string cache_note;
-  try {
-    write_frame_cache(doc_->session(), target, doc_->options());
-  } catch (const Error& e) {
-    cache_note = std::string(" (the mesh cache was not written: ") + e.what() + ")";
-    log(std::string("mesh cache not written: ") + e.what());
-  }
-  if (target == session_path_) {
-    base_hash_ = fingerprint(bytes);
-    journal_.remove("session", base_hash_);
-    remove_autosaves(session_path_);
-    current_autosave_.clear();
-    unsaved_ = false;
-    ops_since_autosave_ = 0;
-  }
-  status_ = "saved " + target + cache_note;
+  if (target.empty()) throw Error("save: no file name");
+  submit_save(snapshot_job(SaveJob::Kind::Save, target));
 }
 
 void Editor::save_as(const std::string& path) {
@@ -250,12 +379,15 @@ void Editor::save_as(const std::string& path) {
     return;
   }
   require_no_recovery();
-  save(path);  // throws, changing nothing, when the file cannot be written
+  wait_saves();
+  SaveJob job = snapshot_job(SaveJob::Kind::Save, path);
+  job.journal = nullptr;
+  finish_save(run_save_job(job), true);  // throws, changing nothing, when the file cannot be written
   const std::string old = session_path_;
   journal_.remove("session", base_hash_);  // its work is in the new file
   remove_autosaves(old);
   session_path_ = path;
-  base_hash_ = fingerprint(read_file_bytes(path));
+  base_hash_ = last_save_.hash;
   journal_.set_path(journal_path(path));
   journal_.set_base("session", base_hash_);
   current_autosave_.clear();
@@ -267,28 +399,17 @@ void Editor::save_as(const std::string& path) {
 }
 
 void Editor::maybe_autosave(bool force) {
+  poll_saves();
   if (ops_since_autosave_ == 0) return;
+  if (!force && saves_pending() > 0) return;  // one at a time; the next is due when it is done
   const auto now = std::chrono::steady_clock::now();
   if (!force && (opt_.autosave_seconds <= 0 ||
                  std::chrono::duration<double>(now - last_autosave_).count() < opt_.autosave_seconds))
     return;
-  // New file, then the journal on it, then the old file goes: a crash at any
-  // point leaves a journal whose base exists and matches it.
-  const std::string bytes = serialize_session(doc_->session());
-  const std::string path = autosave_path(session_path_, ++autosave_seq_);
-  write_file_atomically(path, bytes);
-  journal_.restart(path.substr(path.find_last_of('/') + 1), fingerprint(bytes));
-  if (doc_->options().dyntopo.detail != settings_detail_) {  // the autosave cannot hold it: the journal does
-    JournalRecord o;
-    o.type = JournalRecord::Type::Options;
-    o.dyntopo_detail = doc_->options().dyntopo.detail;
-    journal_.append(o);
-  }
-  if (!current_autosave_.empty()) std::remove(current_autosave_.c_str());
-  current_autosave_ = path;
+  // New file, then the journal on it, then the old file goes (SaveWorker): a
+  // crash at any point leaves a journal whose base exists and matches it.
   last_autosave_ = now;
-  ops_since_autosave_ = 0;
-  status_ = "autosaved";
+  submit_save(snapshot_job(SaveJob::Kind::Autosave, autosave_path(session_path_, ++autosave_seq_)));
 }
 
 void Editor::export_gltf(const std::string& path, double frame_rate) {
@@ -348,18 +469,6 @@ void Editor::read_settings() {
     status_ = std::string("viewer settings ignored (defaults used): ") + e.what();
     log(status_);
   }
-}
-
-void Editor::write_settings(const std::string& session_path) {
-  const double d = doc_->options().dyntopo.detail;
-  const std::string path = settings_path(session_path);
-  if (d == DyntopoOptions().detail && !file_exists(path)) return;  // defaults: no file needed
-  nlohmann::json j;
-  j["format"] = "autosculpt.viewer-settings";
-  j["version"] = 1;
-  j["dyntopo_detail"] = d;
-  write_file_atomically(path, j.dump(1) + "\n");
-  if (session_path == session_path_) settings_detail_ = d;
 }
 
 void Editor::set_dyntopo_detail(double detail) {
@@ -431,6 +540,20 @@ void Editor::end_group() {
   group_ = -1;
   // A group cut short by an error keeps what it did (undoable) but leaves redo alone.
   history_.close(id, !group_failed_);
+  bound_history();
+}
+
+void Editor::bound_history() {
+  history_notice_.clear();
+  const std::size_t n = doc_->drop_oldest_history(opt_.undo_memory_bytes);
+  if (n == 0) return;
+  history_dropped_ += n;
+  char buf[200];
+  std::snprintf(buf, sizeof buf,
+                "undo history over its %.0f MB bound: the oldest %zu step(s) dropped (%zu so far this session)",
+                static_cast<double>(opt_.undo_memory_bytes) / (1 << 20), n, history_dropped_);
+  history_notice_ = buf;
+  log(history_notice_);
 }
 
 void Editor::commit(std::vector<Operation> ops) {
@@ -454,6 +577,7 @@ void Editor::commit(std::vector<Operation> ops) {
   end_group();
   unsaved_ = true;
   timing_.last_commit_ms = since_ms(t0);
+  if (!history_notice_.empty()) status_ = history_notice_;
   request_suggestions();
 }
 
@@ -466,6 +590,7 @@ void Editor::commit_stroke(Stroke stroke) {
   commit(std::move(ops));
   status_ = std::string("stroke (") + std::string(to_string(stroke.brush)) + ", " +
             std::to_string(stroke.samples.size()) + " samples)";
+  if (!history_notice_.empty()) status_ += "; " + history_notice_;
 }
 
 void Editor::undo() {
@@ -510,7 +635,7 @@ void Editor::undo_group(UndoHistory::Id id) {
     g.removed = std::move(removed);
     history_.forget_frames(g.added_frames);
     history_.mark_undone(id);
-    const int home = doc_->session().find_frame(g.home);
+    const int home = doc_->structure().find_frame(g.home);
     if (home >= 0) doc_->set_current_frame(home);
     ++epoch_;  // frame positions shifted
     unsaved_ = true;
@@ -522,7 +647,7 @@ void Editor::undo_group(UndoHistory::Id id) {
   // Only when the group is the newest step on every frame it touched (and they all still exist).
   int blocking = history_.blocking_frame(id, true);
   for (int fi : g.frames())
-    if (blocking < 0 && doc_->session().find_frame(fi) < 0) blocking = fi;
+    if (blocking < 0 && doc_->structure().find_frame(fi) < 0) blocking = fi;
   if (blocking >= 0) {
     status_ = "undo: the push also changed frame " + std::to_string(blocking) +
               ", which has other changes since; undo them there first";
@@ -533,7 +658,7 @@ void Editor::undo_group(UndoHistory::Id id) {
   for (auto it = g.steps.rbegin(); it != g.steps.rend(); ++it) {
     auto& [fi, steps] = *it;
     if (steps == 0) continue;
-    doc_->set_current_frame(doc_->session().find_frame(fi));
+    doc_->set_current_frame(doc_->structure().find_frame(fi));
     int done = 0;
     for (; done < steps; ++done) {
       JournalRecord r{JournalRecord::Type::Undo, fi, std::nullopt, {}, -1, {}};
@@ -583,7 +708,7 @@ void Editor::redo_group(UndoHistory::Id id) {
     }
     g.removed.clear();
     history_.mark_redone(id);
-    const int home = doc_->session().find_frame(g.home);
+    const int home = doc_->structure().find_frame(g.home);
     if (home >= 0) doc_->set_current_frame(home);
     ++epoch_;
     unsaved_ = true;
@@ -594,7 +719,7 @@ void Editor::redo_group(UndoHistory::Id id) {
   }
   int blocking = history_.blocking_frame(id, false);
   for (int fi : g.frames())
-    if (blocking < 0 && doc_->session().find_frame(fi) < 0) blocking = fi;
+    if (blocking < 0 && doc_->structure().find_frame(fi) < 0) blocking = fi;
   if (blocking >= 0) {
     status_ = "redo: the push also changed frame " + std::to_string(blocking) +
               ", which has other changes since; redo them there first";
@@ -604,7 +729,7 @@ void Editor::redo_group(UndoHistory::Id id) {
   int done_total = 0;
   for (auto& [fi, steps] : g.steps) {
     if (steps == 0) continue;
-    doc_->set_current_frame(doc_->session().find_frame(fi));
+    doc_->set_current_frame(doc_->structure().find_frame(fi));
     int done = 0;
     for (; done < steps && doc_->redo(); ++done)
       journal_append(JournalRecord{JournalRecord::Type::Redo, fi, std::nullopt, {}, -1, {}});
@@ -620,7 +745,7 @@ void Editor::redo_group(UndoHistory::Id id) {
 }
 
 void Editor::go_to_frame(int timeline_index) {
-  const int pos = doc_->session().find_frame(timeline_index);
+  const int pos = doc_->structure().find_frame(timeline_index);
   if (pos < 0) throw Error("no frame with timeline index " + std::to_string(timeline_index));
   if (pos == doc_->current_frame()) return;
   doc_->set_current_frame(pos);
@@ -635,7 +760,7 @@ void Editor::show_frame(int pos) {
 }
 
 int Editor::next_free_index() const {
-  const auto& f = doc_->session().frames;
+  const auto& f = doc_->structure().frames;
   return f.empty() ? 0 : f.back().index + 4;
 }
 
@@ -661,7 +786,7 @@ void Editor::add_frame(const std::string& start, int index, int source_index) {
   journal_append(r);
   if (group_ >= 0) history_.add_frame(group_, index);
   if (start == "manipulation") {
-    doc_->set_current_frame(doc_->session().find_frame(index));
+    doc_->set_current_frame(doc_->structure().find_frame(index));
     manipulation_pending_ = index;
   }
   ++epoch_;  // frame positions shifted
@@ -741,8 +866,10 @@ void Editor::request_suggestions() {
   const long generation = lifecycle_.request();
   if (worker_ && manipulation_pending_) {
     SuggestionRequest r;
-    r.session = std::make_shared<const Session>(doc_->session());
-    r.frame_pos = doc_->session().find_frame(*manipulation_pending_);
+    r.session = std::make_shared<const Session>(doc_->built_frames());
+    r.sculpt = doc_->options();
+    r.session_path = session_path_;
+    r.frame_pos = doc_->structure().find_frame(*manipulation_pending_);
     r.tool = SuggestionTool::ManipulationHint;
     r.generation = generation;
     worker_->request(std::move(r));
@@ -756,7 +883,9 @@ void Editor::request_suggestions() {
     return;
   }
   SuggestionRequest r;
-  r.session = std::make_shared<const Session>(doc_->session());
+  r.session = std::make_shared<const Session>(doc_->built_frames());
+  r.sculpt = doc_->options();
+  r.session_path = session_path_;
   r.frame_pos = doc_->current_frame();
   r.tool = *tools.autocomplete;
   r.method = opt_.method;
@@ -769,10 +898,10 @@ void Editor::request_suggestions() {
   }
   if (r.tool == SuggestionTool::Propagation && push.push) {
     r.push = true;
-    for (int index : push.frames) r.push_to.push_back(doc_->session().find_frame(index));
+    for (int index : push.frames) r.push_to.push_back(doc_->structure().find_frame(index));
     r.push_within = push.within;
     if (push.last > 0) {
-      const auto own = doc_->session().frames[static_cast<std::size_t>(r.frame_pos)].strokes();
+      const auto own = doc_->structure().frames[static_cast<std::size_t>(r.frame_pos)].strokes();
       for (std::size_t i = own.size() > static_cast<std::size_t>(push.last) ? own.size() - push.last : 0; i < own.size(); ++i)
         r.push_strokes.push_back(own[i]->id);
     }
@@ -818,7 +947,7 @@ void Editor::poll_suggestions() {
   char buf[160];
   if (!r->error.empty()) suggestion_status_ = r->error;
   else if (interpolation_) {
-    const auto& f = doc_->session().frames;
+    const auto& f = doc_->structure().frames;
     std::snprintf(buf, sizeof buf, "%zu in-betweens of frames %d and %d ready (%s workflow, %.0f ms): A adds them",
                   interpolation_->frames.size(), f[static_cast<std::size_t>(interpolation_->pos_a)].index,
                   f[static_cast<std::size_t>(interpolation_->pos_b)].index,
@@ -859,7 +988,7 @@ void Editor::hover_selection(const Stroke& selection) {
 
 void Editor::accept_indices(const Suggestion& s, const std::vector<std::size_t>& indices, bool with_manipulations) {
   require_no_recovery();
-  const int index = doc_->session().frames[static_cast<std::size_t>(s.frame)].index;
+  const int index = doc_->structure().frames[static_cast<std::size_t>(s.frame)].index;
   int steps = 0;
   begin_group();
   try {
@@ -952,7 +1081,7 @@ int Editor::inbetween_count() const {
 
 int Editor::inbetween_index(int k) const {
   if (k < 0 || k >= inbetween_count()) return -1;
-  const auto& f = doc_->session().frames;
+  const auto& f = doc_->structure().frames;
   const int ia = f[static_cast<std::size_t>(interpolation_->pos_a)].index;
   const int ib = f[static_cast<std::size_t>(interpolation_->pos_b)].index;
   const int n = static_cast<int>(interpolation_->frames.size());
@@ -962,8 +1091,8 @@ int Editor::inbetween_index(int k) const {
 void Editor::accept_interpolation() {
   const InterpolationSuggestion in = std::move(*interpolation_);
   interpolation_.reset();
-  const Keyframe& a = doc_->session().frames[static_cast<std::size_t>(in.pos_a)];
-  const int ia = a.index, ib = doc_->session().frames[static_cast<std::size_t>(in.pos_b)].index;
+  const Keyframe& a = doc_->structure().frames[static_cast<std::size_t>(in.pos_a)];
+  const int ia = a.index, ib = doc_->structure().frames[static_cast<std::size_t>(in.pos_b)].index;
   // The in-betweens replay on A's shape (workflow) or on A's start (deformation).
   std::string start = "copy";
   int source = ia;
@@ -983,7 +1112,7 @@ void Editor::accept_interpolation() {
       add_frame(start, index, start == "copy" ? source : -1);
       Suggestion one;  // one operation at a time: the replay's order mixes strokes and manipulations
       one.tool = SuggestionTool::Interpolation;
-      one.frame = doc_->session().find_frame(index);
+      one.frame = doc_->structure().find_frame(index);
       for (const Operation& op : in.frames[static_cast<std::size_t>(k)].operations) {
         one.strokes.clear();
         one.manipulations.clear();
@@ -1003,7 +1132,7 @@ void Editor::accept_interpolation() {
 std::optional<CloneGesture> Editor::clone_gesture_at(const std::optional<CloneGesture>& g) const {
   if (!g) return std::nullopt;
   CloneGesture out = *g;
-  out.frame = doc_->session().find_frame(g->frame);  // timeline index -> position
+  out.frame = doc_->structure().find_frame(g->frame);  // timeline index -> position
   if (out.frame < 0) return std::nullopt;
   return out;
 }
@@ -1084,7 +1213,7 @@ std::vector<std::pair<int, std::size_t>> Editor::pushed_counts() const {
   if (push_generation_ != lifecycle_.generation()) return out;
   for (const Suggestion& s : push_)
     if (s.frame >= 0 && s.frame < doc_->frame_count())
-      out.emplace_back(doc_->session().frames[static_cast<std::size_t>(s.frame)].index, s.strokes.size());
+      out.emplace_back(doc_->structure().frames[static_cast<std::size_t>(s.frame)].index, s.strokes.size());
   return out;
 }
 
@@ -1107,7 +1236,7 @@ void Editor::accept_push() {
   };
   try {
     for (const Suggestion& s : pushed) {
-      const int index = doc_->session().frames[static_cast<std::size_t>(s.frame)].index;
+      const int index = doc_->structure().frames[static_cast<std::size_t>(s.frame)].index;
       if (group_ >= 0) history_.add_steps(group_, index, 0);  // the frame belongs to the group even if nothing lands
       accept_suggestion(*doc_, s, all_strokes(s), false, [&](const Operation& op) {
         journal_applied_op(index, op);

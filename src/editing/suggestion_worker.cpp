@@ -9,8 +9,45 @@
 #include "autosculpt/autocomplete/within_frame_hint.h"
 #include "autosculpt/predict/predictor.h"
 #include "autosculpt/editing/accept_suggestion.h"
+#include "autosculpt/sculpt/frame_cache.h"
+#include "autosculpt/sculpt/sculpt_document.h"
 
 namespace autosculpt::editing {
+
+namespace {
+// Replays, on this thread, the frames the editor had not built (a session
+// opened without its mesh cache builds only the frame shown).
+void complete_snapshot(SuggestionRequest& r) {
+  if (!r.session) return;
+  std::vector<bool> built;
+  bool missing = false;
+  for (const Keyframe& f : r.session->frames) {
+    built.push_back(f.start_mesh && f.current_mesh);
+    missing = missing || !built.back();
+  }
+  if (!missing) return;
+  Session copy = *r.session;
+  if (!r.session_path.empty()) {
+    // From the mesh cache where it is valid (its keys come from this copy's
+    // operations, so an edited frame misses and is replayed).
+    ReplayOptions ro;
+    ro.sculpt = r.sculpt;
+    FrameLoader loader(copy, r.session_path, ro);
+    for (std::size_t i = 0; i < built.size(); ++i)
+      if (built[i]) {
+        copy.frames[i].start_mesh = r.session->frames[i].start_mesh;
+        copy.frames[i].current_mesh = r.session->frames[i].current_mesh;
+        loader.mark_loaded(static_cast<int>(i));
+      }
+    for (std::size_t i = 0; i < built.size(); ++i)
+      if (!built[i]) loader.load(static_cast<int>(i));
+    r.session = std::make_shared<const Session>(std::move(copy));
+    return;
+  }
+  SculptDocument doc(std::move(copy), r.sculpt, built);
+  r.session = std::make_shared<const Session>(doc.session());
+}
+}  // namespace
 
 SuggestionWorker::SuggestionWorker(Compute compute)
     : compute_(compute ? std::move(compute) : Compute(&SuggestionWorker::compute)),
@@ -63,6 +100,7 @@ void SuggestionWorker::run() {
     }
     SuggestionResult res;
     try {
+      complete_snapshot(r);
       res = compute_(r);
     } catch (const std::exception& e) {
       res = SuggestionResult();

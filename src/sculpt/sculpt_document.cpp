@@ -27,6 +27,7 @@ SculptDocument::SculptDocument(Session session, const SculptOptions& options, co
     live_[i].prebuilt = i < replayed.size() && replayed[i] && !live_[i].from_stored && f.current_mesh &&
                         f.start_mesh;
     live_[i].synced = live_[i].prebuilt;
+    live_[i].pristine = true;
   }
   next_id_ = session_.next_id();
   current_ = session_.frames.empty() ? -1 : static_cast<int>(session_.frames.size()) - 1;
@@ -61,6 +62,16 @@ void SculptDocument::rebuild(int pos, bool use_stored) const {
         throw Error("", "frames[" + std::to_string(pos) + "].start.copy", "not an earlier frame");
       sync(src);
       start = session_.frames[z(src)].current_mesh;
+      // The source was built only to be copied (nobody sculpts it, no
+      // history): keep its shape, not its engine mesh, as a frame loaded from
+      // the cache (shown again, it is rebuilt from that shape; edited, replayed).
+      Live& sl = live_[z(src)];
+      if (src != current_ && sl.mesh && sl.synced && !sl.from_stored && sl.undo.empty() && sl.redo.empty() &&
+          session_.frames[z(src)].start_mesh && session_.frames[z(src)].current_mesh) {
+        sl.mesh.reset();
+        sl.prebuilt = true;
+        sl.stale = true;
+      }
       break;
     }
     case StartShape::Kind::Mesh: start = f.start.mesh.mesh; break;
@@ -94,14 +105,30 @@ void SculptDocument::rebuild(int pos, bool use_stored) const {
   l.synced = l.prebuilt;
 }
 
+void SculptDocument::try_source(int pos) const {
+  Live& l = live_[z(pos)];
+  if (!source_ || !l.pristine || l.prebuilt || l.from_stored || l.mesh) return;
+  Keyframe& f = session_.frames[z(pos)];
+  std::shared_ptr<const TriangleMesh> start, current;
+  if (!source_(f.index, start, current) || !start || !current) return;
+  f.start_mesh = std::move(start);
+  f.current_mesh = std::move(current);
+  l.prebuilt = true;
+  l.synced = true;
+}
+
 void SculptDocument::ensure_live(int pos) const {
   Live& l = live_[z(pos)];
-  if (!l.mesh || l.stale) rebuild(pos, l.from_stored);
+  if (!l.mesh || l.stale) {
+    try_source(pos);
+    rebuild(pos, l.from_stored);
+  }
 }
 
 void SculptDocument::sync(int pos) const {
   Live& l = live_[z(pos)];
-  if (l.prebuilt && l.synced && !l.stale) return;  // no live mesh needed to know the shape
+  try_source(pos);
+  if (l.prebuilt && l.synced) return;  // no live mesh needed to know the shape (stale here only means none built yet)
   ensure_live(pos);
   if (l.synced) return;
   Keyframe& f = session_.frames[z(pos)];
@@ -116,6 +143,34 @@ void SculptDocument::sync(int pos) const {
 const Session& SculptDocument::session() const {
   for (int pos = 0; pos < frame_count(); ++pos) sync(pos);
   return session_;
+}
+
+bool SculptDocument::frame_built(int pos) const {
+  require_frame(pos);
+  const Live& l = live_[z(pos)];
+  // A prebuilt frame (its replay given at construction) has no live mesh until shown, but its shape is known.
+  return (l.prebuilt && l.synced) || (!l.stale && l.mesh);
+}
+
+Session SculptDocument::built_frames() const {
+  // A frame is copied with meshes when it and every frame its start depends on are built.
+  std::vector<bool> ok(session_.frames.size(), false);
+  for (int pos = 0; pos < frame_count(); ++pos) {
+    const Keyframe& f = session_.frames[z(pos)];
+    bool start_ok = f.start.kind != StartShape::Kind::Copy;
+    if (!start_ok)
+      for (int j = 0; j < pos; ++j)
+        if (session_.frames[z(j)].index == f.start.copy_of) start_ok = ok[z(j)];
+    ok[z(pos)] = start_ok && frame_built(pos);
+    if (ok[z(pos)]) sync(pos);
+  }
+  Session copy = session_;
+  for (std::size_t i = 0; i < copy.frames.size(); ++i)
+    if (!ok[i]) {
+      copy.frames[i].start_mesh.reset();
+      copy.frames[i].current_mesh.reset();
+    }
+  return copy;
 }
 
 const SculptMesh& SculptDocument::mesh(int pos) const {
@@ -136,6 +191,7 @@ void SculptDocument::mark_dependents_stale(int pos) {
     const Keyframe& f = session_.frames[z(q)];
     if (f.start.kind == StartShape::Kind::Copy && f.start.copy_of == index) {
       live_[z(q)].prebuilt = false;
+      live_[z(q)].pristine = false;
       live_[z(q)].stale = true;
       live_[z(q)].synced = false;
       mark_dependents_stale(q);
@@ -224,6 +280,7 @@ std::vector<StrokeId> SculptDocument::apply_step(Step& step, std::vector<Operati
   }
   step.ops = std::move(ops);
   session_.reindex();
+  l.pristine = false;
   l.prebuilt = false;  // the live mesh is the truth from now on
   l.synced = false;
   mark_dependents_stale(current_);
@@ -284,6 +341,7 @@ std::vector<StrokeId> SculptDocument::apply(Operation op) {
   Step step;
   std::vector<StrokeId> ids = apply_step(step, std::move(ops));
   Live& l = live_[z(current_)];
+  step.seq = ++step_seq_;
   l.undo.push_back(std::move(step));
   l.redo.clear();
   return ids;
@@ -296,6 +354,38 @@ std::size_t SculptDocument::history_bytes() const {
     for (const MeshChange& c : s.changes) b += c.memory_bytes();
   for (const Step& s : live_[z(current_)].redo) b += s.ops.size() * sizeof(Operation);
   return b;
+}
+
+namespace {
+template <class StepT>
+std::size_t step_bytes(const StepT& s) {
+  std::size_t b = s.ops.size() * sizeof(Operation);
+  for (const MeshChange& c : s.changes) b += c.memory_bytes();
+  return b;
+}
+}  // namespace
+
+std::size_t SculptDocument::history_bytes_all() const {
+  std::size_t b = 0;
+  for (const Live& l : live_) {
+    for (const Step& s : l.undo) b += step_bytes(s);
+    for (const Step& s : l.redo) b += step_bytes(s);
+  }
+  return b;
+}
+
+std::size_t SculptDocument::drop_oldest_history(std::size_t max_bytes) {
+  std::size_t total = history_bytes_all(), dropped = 0;
+  while (total > max_bytes) {
+    Live* oldest = nullptr;
+    for (Live& l : live_)
+      if (!l.undo.empty() && (!oldest || l.undo.front().seq < oldest->undo.front().seq)) oldest = &l;
+    if (!oldest) break;  // only redo steps left
+    total -= std::min(total, step_bytes(oldest->undo.front()));
+    oldest->undo.erase(oldest->undo.begin());
+    ++dropped;
+  }
+  return dropped;
 }
 
 bool SculptDocument::can_undo() const {
@@ -317,6 +407,7 @@ bool SculptDocument::undo() {
   step.changes.clear();
   l.redo.push_back(std::move(step));
   l.synced = false;
+  l.pristine = false;
   session_.reindex();
   mark_dependents_stale(current_);
   return true;
@@ -338,6 +429,7 @@ bool SculptDocument::undo_by_replay(std::size_t n) {
   drop_stored_mesh(current_);
   std::vector<Step> redo = std::move(l.redo), undo = std::move(l.undo);
   l.prebuilt = false;
+  l.pristine = false;
   try {
     rebuild(current_, false);
   } catch (...) {
@@ -362,6 +454,7 @@ bool SculptDocument::redo() {
   std::vector<Operation> ops = std::move(step.ops);
   step = Step();
   apply_step(step, std::move(ops));
+  step.seq = ++step_seq_;
   live_[z(current_)].undo.push_back(std::move(step));
   return true;
 }
@@ -460,6 +553,7 @@ void SculptDocument::replay_all() {
     session_.frames[z(pos)].mesh = MeshRef();
     live_[z(pos)].from_stored = false;
     live_[z(pos)].prebuilt = false;
+    live_[z(pos)].pristine = false;
     live_[z(pos)].stale = true;
     live_[z(pos)].synced = false;
   }

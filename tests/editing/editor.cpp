@@ -6,12 +6,14 @@
 #include "autosculpt/editing/editor.h"
 
 #include <catch2/catch.hpp>
+#include <atomic>
 #include <chrono>
 #include <thread>
 
 #include "autosculpt/core/error.h"
 #include "autosculpt/io/atomic_file.h"
 #include "autosculpt/io/session_io.h"
+#include "autosculpt/sculpt/frame_cache.h"
 #include "editing_test_util.h"
 
 using namespace autosculpt;
@@ -35,6 +37,11 @@ EditorOptions quiet(bool suggestions = false) {
   o.autosave_seconds = 0;
   o.log = [](const std::string&) {};
   return o;
+}
+
+bool fs_exists(const std::string& p) {
+  struct stat st;
+  return ::stat(p.c_str(), &st) == 0;
 }
 
 std::vector<std::vector<Vec3>> meshes(const Editor& e) {
@@ -221,6 +228,7 @@ TEST_CASE("journal replay equals the live document after a mixed session", "[edi
   CHECK(sessions_equal(e.doc().session(), again.doc().session(), &why));
   INFO(why);
   e.save();
+  e.wait_saves();
   CHECK_FALSE(e.unsaved());
   CHECK_FALSE(read_journal(journal_path(path)));
 }
@@ -293,4 +301,264 @@ TEST_CASE("accepting part of a suggestion records the hint origin only for the a
   e.undo();  // the accepted part is one step
   CHECK(e.doc().session().frames[1].strokes().size() == 1);
   check_journal_replays(e, path);
+}
+
+TEST_CASE("a session opened without its mesh cache builds only the frame shown; the others when needed", "[editor][lazy]") {
+  const std::string dir = editing_test::scratch_dir("editor_lazy_load");
+  const std::string path = dir + "/s.autosculpt.json";
+  {
+    SculptDocument d{Session()};
+    for (int k : {0, 4, 8}) {
+      d.add_frame_from_base(k);
+      d.apply(editing_test::sphere_stroke(-0.2 + 0.02 * k));
+    }
+    d.add_frame_copy(12, 8);
+    d.apply(editing_test::sphere_stroke(0.3));
+    write_file_atomically(path, serialize_session(d.session()));
+  }
+  // Whatever the worker is asked, it gets every frame's meshes (it replays the missing ones).
+  std::atomic<int> complete{0}, requests{0};
+  EditorOptions o = quiet(true);
+  o.compute = [&](const SuggestionRequest& r) {
+    bool all = true;
+    for (const Keyframe& f : r.session->frames) all = all && f.start_mesh && f.current_mesh;
+    complete += all;
+    ++requests;
+    SuggestionResult res;
+    res.generation = r.generation;
+    return res;
+  };
+  Editor e(o);
+  e.load(path);
+  // Shown: the last frame (12) and the frame it copies (8); not 0 and 4.
+  CHECK(e.doc().current_frame() == 3);
+  CHECK(e.doc().frame_built(3));
+  CHECK(e.doc().frame_built(2));
+  CHECK_FALSE(e.doc().frame_built(0));
+  CHECK_FALSE(e.doc().frame_built(1));
+  e.request_suggestions();
+  e.wait_suggestions();
+  CHECK(requests > 0);
+  CHECK(complete == requests);
+  CHECK_FALSE(e.doc().frame_built(0));  // the worker replayed its own copy, not the editor's frames
+  // A save writes the same file as a document that built every frame.
+  e.commit({editing_test::sphere_stroke(0.1)});
+  e.save();
+  e.wait_saves();
+  CHECK_FALSE(e.doc().frame_built(0));
+  SculptDocument all(read_session(path));
+  std::string why;
+  CHECK(sessions_equal(all.session(), e.doc().session(), &why));
+  INFO(why);
+  // Shown later: built then, equal to a replay.
+  e.go_to_frame(0);
+  CHECK(e.doc().mesh(0).positions() == all.mesh(0).positions());
+  CHECK(e.doc().frame_built(0));
+}
+
+TEST_CASE("the undo history stays within its memory bound: the oldest steps go first and the user is told", "[editor][history]") {
+  const std::string path = three_frames("editor_history_bound");
+  // One stroke's undo step, measured.
+  std::size_t one = 0;
+  {
+    Editor probe(quiet());
+    probe.load(three_frames("editor_history_probe"));
+    probe.go_to_frame(0);
+    probe.commit({editing_test::sphere_stroke(-0.3)});
+    one = probe.doc().history_bytes_all();
+    REQUIRE(one > 0);
+  }
+  std::vector<std::string> told;
+  EditorOptions o = quiet();
+  o.undo_memory_bytes = one * 5 / 2;  // room for about two strokes' steps
+  o.log = [&](const std::string& s) { told.push_back(s); };
+  Editor e(o);
+  e.load(path);
+  e.go_to_frame(0);
+  e.commit({editing_test::sphere_stroke(-0.3)});
+  e.commit({editing_test::sphere_stroke(-0.1)});
+  CHECK(e.history_notice().empty());
+  e.go_to_frame(8);  // the oldest step is on frame 0: it goes first, wherever the user is
+  e.commit({editing_test::sphere_stroke(0.1)});
+  CHECK(e.doc().history_bytes_all() <= o.undo_memory_bytes);
+  CHECK(e.history_notice().find("oldest 1 step") != std::string::npos);
+  CHECK(e.status().find("undo history over") != std::string::npos);
+  CHECK(told.size() == 1);
+  e.commit_stroke(editing_test::sphere_stroke(0.3));
+  CHECK(e.status().find("undo history over") != std::string::npos);
+  CHECK(e.doc().history_bytes_all() <= o.undo_memory_bytes);
+  // The two oldest steps (frame 0's) are gone: undo there changes nothing.
+  e.go_to_frame(0);
+  e.undo();
+  CHECK(e.doc().structure().frames[0].operations.size() == 2);
+  // The two newest (frame 8's) stay undoable.
+  e.go_to_frame(8);
+  e.undo();
+  CHECK(e.doc().structure().frames[2].operations.size() == 1);
+  e.undo();
+  CHECK(e.doc().structure().frames[2].operations.empty());
+  // Whatever was dropped, the journal still replays to the live document.
+  check_journal_replays(e, path);
+  Editor again(quiet());
+  again.load(path);
+  REQUIRE(again.recovery_pending());
+  again.recover(true);
+  std::string why;
+  CHECK(sessions_equal(e.doc().session(), again.doc().session(), &why));
+  INFO(why);
+}
+
+// ---------------------------------------------------------------- recovery messages (issue 16)
+
+namespace {
+std::string load_error(Editor& e, const std::string& path) {
+  try {
+    e.load(path);
+  } catch (const Error& err) {
+    return err.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST_CASE("a session written by a newer version: one message naming it, nothing touched", "[editor][recovery]") {
+  const std::string path = three_frames("editor_newer_version");
+  {
+    Editor e(quiet());
+    e.load(path);
+    stroke_on(e, 0, -0.3);  // an unsaved stroke in the journal
+  }
+  std::string text = read_file_bytes(path);
+  const std::size_t at = text.find("\"version\": 1");
+  REQUIRE(at != std::string::npos);
+  text.replace(at, 12, "\"version\": 7");
+  write_file_atomically(path, text);
+  const std::string journal = read_file_bytes(journal_path(path));
+  std::vector<std::string> told;
+  EditorOptions o = quiet();
+  o.log = [&](const std::string& s) { told.push_back(s); };
+  Editor e(o);
+  const std::string why = load_error(e, path);
+  CHECK(why.find(path) != std::string::npos);
+  CHECK(why.find("unsupported version 7: written by a newer version") != std::string::npos);
+  CHECK(told.empty());  // the one message is the error
+  CHECK(read_file_bytes(path) == text);
+  CHECK(read_file_bytes(journal_path(path)) == journal);
+}
+
+TEST_CASE("a corrupted mesh cache file: one message, that frame replayed, the document right", "[editor][recovery]") {
+  const std::string path = three_frames("editor_corrupt_cache");
+  {
+    Editor e(quiet(false));
+    e.load(path);
+    stroke_on(e, 0, -0.3);
+    stroke_on(e, 4, 0.0);
+    stroke_on(e, 8, 0.3);
+    e.save();
+    e.wait_saves();
+  }
+  REQUIRE(fs_exists(frame_cache_file(path, 4)));
+  std::string bytes = read_file_bytes(frame_cache_file(path, 4));
+  bytes[bytes.size() / 2] ^= 0x5a;  // one flipped byte in the middle
+  write_file_atomically(frame_cache_file(path, 4), bytes);
+  std::vector<std::string> told;
+  EditorOptions o = quiet();
+  o.log = [&](const std::string& s) { told.push_back(s); };
+  Editor e(o);
+  e.load(path);
+  CHECK(told.empty());  // frame 4 is not shown: its file is not read yet
+  CHECK_FALSE(e.doc().frame_built(1));
+  e.go_to_frame(4);
+  CHECK(e.doc().mesh(1).triangle_count() > 0);
+  REQUIRE(told.size() == 1);
+  CHECK(told[0].find("frame 4") != std::string::npos);
+  CHECK(told[0].find("replayed") != std::string::npos);
+  // Frame 0's file is good: it comes from the cache when shown, no message.
+  e.go_to_frame(0);
+  CHECK(e.doc().mesh(0).triangle_count() > 0);
+  CHECK(told.size() == 1);
+  SculptDocument plain(read_session(path));
+  for (int p = 0; p < 3; ++p) CHECK(e.doc().mesh(p).positions() == plain.mesh(p).positions());
+}
+
+TEST_CASE("a half-written autosave: the journal on the last whole one recovers everything; a damaged one is kept aside",
+          "[editor][recovery]") {
+  const std::string path = three_frames("editor_torn_autosave");
+  Session live;
+  {
+    Editor e(quiet(false));
+    e.load(path);
+    stroke_on(e, 0, -0.3);
+    e.maybe_autosave(true);  // autosave-1, the journal on it
+    stroke_on(e, 8, 0.3);
+    live = e.doc().session();
+  }
+  // Killed while writing autosave-2: its temporary file is half there.
+  const std::string next = autosave_path(path, 2);
+  const std::string whole = read_file_bytes(autosave_path(path, 1));
+  write_file_atomically(next + ".tmp-Xy12Ab", whole.substr(0, whole.size() / 2));
+  {
+    Editor e(quiet());
+    e.load(path);
+    REQUIRE(e.recovery_pending());
+    e.recover(true);
+    std::string why;
+    CHECK(sessions_equal(e.doc().session(), live, &why));
+    INFO(why);
+    e.save();
+    e.wait_saves();
+    CHECK_FALSE(fs_exists(next + ".tmp-Xy12Ab"));  // saving clears what the interrupted write left
+  }
+  // An autosave damaged after it was written (the journal's base no longer
+  // matches): one message, the journal kept aside, the session file as it was.
+  {
+    Editor e(quiet(false));
+    e.load(path);
+    stroke_on(e, 4, 0.1);
+    e.maybe_autosave(true);
+  }
+  const std::string saved = read_file_bytes(path);
+  const std::string a = autosave_path(path, 1);
+  const std::string text = read_file_bytes(a);
+  write_file_atomically(a, text.substr(0, text.size() / 2));
+  Editor e(quiet());
+  e.load(path);
+  REQUIRE(e.recovery_pending());
+  CHECK(e.recovery_text().find("cannot be replayed") != std::string::npos);
+  e.recover(false);
+  CHECK(fs_exists(journal_path(path) + ".stale"));
+  CHECK(read_file_bytes(path) == saved);
+}
+
+TEST_CASE("frames not shown come from the cache when shown, unless their copy chain was edited since", "[editor][lazy]") {
+  const std::string dir = editing_test::scratch_dir("editor_lazy_cache");
+  const std::string path = dir + "/s.autosculpt.json";
+  {
+    SculptDocument d{Session()};
+    d.add_frame_from_base(0);
+    d.apply(editing_test::sphere_stroke(-0.2));
+    d.add_frame_from_base(4);
+    d.apply(editing_test::sphere_stroke(0.0));
+    d.add_frame_copy(8, 0);
+    d.apply(editing_test::sphere_stroke(0.2));
+    d.add_frame_from_base(12);
+    write_file_atomically(path, serialize_session(d.session()));
+    write_frame_cache(d.session(), path);
+  }
+  std::vector<std::string> told;
+  EditorOptions o = quiet();
+  o.log = [&](const std::string& s) { told.push_back(s); };
+  Editor e(o);
+  e.load(path);
+  CHECK(e.doc().frame_built(3));
+  for (int p = 0; p < 3; ++p) CHECK_FALSE(e.doc().frame_built(p));
+  // Frame 0 edited: frame 8, which copies it, is replayed on the new shape, not read from its (stale) file.
+  e.go_to_frame(0);
+  e.commit({editing_test::sphere_stroke(0.4)});
+  e.go_to_frame(8);
+  e.go_to_frame(4);
+  SculptDocument replayed(e.doc().structure());
+  replayed.replay_all();
+  for (int p = 0; p < 4; ++p) CHECK(e.doc().mesh(p).positions() == replayed.mesh(p).positions());
+  CHECK(told.empty());
 }

@@ -15,6 +15,7 @@
 // A frame loaded with a stored `mesh` shows that mesh; its first edit drops the
 // reference and replays the frame from its start shape and operations, so the
 // session stays replayable.
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -40,8 +41,29 @@ public:
   SculptDocument(SculptDocument&&) noexcept;
   SculptDocument& operator=(SculptDocument&&) noexcept;
 
-  /// The session, with every frame's start_mesh and current_mesh up to date.
+  /// The session, with every frame's start_mesh and current_mesh up to date
+  /// (replaying the frames not built yet: all of them, after a load without cache).
   const Session& session() const;
+  /// The session's frames, starts and operations as they are now, without
+  /// building any frame: for indices, strokes and operations. A frame's
+  /// start_mesh and current_mesh here may be missing or out of date.
+  const Session& structure() const { return session_; }
+  /// A copy of the session holding the meshes of the frames built and up to
+  /// date (others have no start_mesh / current_mesh): what a thread of its own
+  /// completes (SculptDocument on the copy, then session()) without making
+  /// this thread replay frames nobody looked at.
+  Session built_frames() const;
+  /// Whether frames[pos]'s current mesh is built and up to date.
+  bool frame_built(int pos) const;
+
+  /// Where frames not built yet may come from instead of a replay (the mesh
+  /// cache: Editor::load keeps a FrameLoader for it): asked with a frame's
+  /// timeline index for its start and current mesh, only while neither the
+  /// frame nor a frame its start copies was changed since this document was
+  /// made (so what the source knows is still that frame); false: replayed.
+  using FrameSource = std::function<bool(int index, std::shared_ptr<const TriangleMesh>& start,
+                                         std::shared_ptr<const TriangleMesh>& current)>;
+  void set_frame_source(FrameSource source) { source_ = std::move(source); }
   const SculptOptions& options() const { return options_; }
 
   int frame_count() const { return static_cast<int>(session_.frames.size()); }
@@ -95,6 +117,12 @@ public:
 
   /// Bytes held by the current frame's undo and redo steps.
   std::size_t history_bytes() const;
+  /// Bytes held by every frame's undo and redo steps.
+  std::size_t history_bytes_all() const;
+  /// Drops the oldest undo steps (over all frames, oldest first) until every
+  /// frame's steps hold at most `max_bytes`; returns how many were dropped.
+  /// The frames keep their shapes; they can no longer undo past that point.
+  std::size_t drop_oldest_history(std::size_t max_bytes);
 
   bool can_undo() const;
   bool can_redo() const;
@@ -118,6 +146,7 @@ private:
   struct Step {
     std::vector<MeshChange> changes;
     std::vector<Operation> ops;
+    std::uint64_t seq = 0;  // when it was made (or redone): the oldest are dropped first
   };
   struct Live {
     std::unique_ptr<SculptMesh> mesh;
@@ -125,6 +154,7 @@ private:
     bool synced = false;    // Keyframe::current_mesh matches the live mesh
     bool from_stored = false;
     bool prebuilt = false;  // current_mesh is the replay already (see the constructor)
+    bool pristine = false;  // neither it nor its start chain changed since construction (FrameSource)
     std::vector<Step> undo, redo;
   };
 
@@ -133,6 +163,9 @@ private:
   SculptOptions options_;
   int current_ = -1;
   StrokeId next_id_ = 1;
+  std::uint64_t step_seq_ = 0;
+  FrameSource source_;
+  void try_source(int pos) const;
 
   void require_frame(int pos) const;
   int insert_frame(Keyframe f);
