@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <unistd.h>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -47,7 +48,9 @@ inline void validate_with_khronos(const std::string& glb, const std::string& wor
   INFO("install it with: npm install --prefix <build>/node gltf-validator@2.0.0-dev.3.10 "
        "(or set AUTOSCULPT_GLTF_VALIDATOR to the package folder)");
   REQUIRE_FALSE(dir.empty());
-  const std::string script = work_dir + "/validate.js";
+  // Named after the file and the process: tests running in parallel share work_dir.
+  const std::string stem = work_dir + "/" + std::filesystem::path(glb).filename().string() + "." + std::to_string(::getpid());
+  const std::string script = stem + ".validate.js";
   std::ofstream(script) << R"(
 const fs = require('fs');
 const v = require(process.argv[2]);
@@ -55,7 +58,7 @@ v.validateBytes(new Uint8Array(fs.readFileSync(process.argv[3])), {maxIssues: 20
   .then(r => { console.log(JSON.stringify(r.issues)); process.exit(r.issues.numErrors === 0 ? 0 : 1); })
   .catch(e => { console.log('validator failed: ' + e); process.exit(2); });
 )";
-  const std::string out_file = work_dir + "/validate.out";
+  const std::string out_file = stem + ".validate.out";
   const int st = std::system(("node " + q(script) + " " + q(dir) + " " + q(glb) + " >" + q(out_file) + " 2>&1").c_str());
   std::ifstream in(out_file);
   std::stringstream ss;
