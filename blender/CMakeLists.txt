@@ -24,6 +24,13 @@ if(AUTOSCULPT_BUILD_TESTS)
               --addons ${PROJECT_BINARY_DIR}/blender/addons --cli $<TARGET_FILE:autosculpt_cli>
               --out ${CMAKE_CURRENT_BINARY_DIR}/test_out
               --screenshot ${CMAKE_CURRENT_BINARY_DIR}/test_out/blender-hints.png)
+    # dyntopo: the same set-up, strokes that change the topology
+    add_test(NAME blender_addon_dyntopo
+      COMMAND ${AUTOSCULPT_XVFB_RUN} -a -s "-screen 0 800x600x24"
+              ${AUTOSCULPT_BLENDER} --factory-startup --enable-event-simulate
+              --python ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_addon.py --
+              --addons ${PROJECT_BINARY_DIR}/blender/addons --cli $<TARGET_FILE:autosculpt_cli>
+              --out ${CMAKE_CURRENT_BINARY_DIR}/test_out_dyntopo --scenario dyntopo)
     # scripts/build-blender-addon.sh --install into a throwaway user folder, then enabled from there
     add_test(NAME blender_addon_install
       COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_install.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
@@ -32,8 +39,11 @@ if(AUTOSCULPT_BUILD_TESTS)
       COMMAND sh -c "echo 'blender_addon: SKIPPED: blender or xvfb-run not found (scripts/install-deps.sh installs both)'; exit 77")
     add_test(NAME blender_addon_install
       COMMAND sh -c "echo 'blender_addon_install: SKIPPED: blender or xvfb-run not found'; exit 77")
-    set_tests_properties(blender_addon blender_addon_install PROPERTIES SKIP_RETURN_CODE 77)
+    add_test(NAME blender_addon_dyntopo
+      COMMAND sh -c "echo 'blender_addon_dyntopo: SKIPPED: blender or xvfb-run not found'; exit 77")
+    set_tests_properties(blender_addon blender_addon_install blender_addon_dyntopo PROPERTIES SKIP_RETURN_CODE 77)
   endif()
   set_tests_properties(blender_addon PROPERTIES TIMEOUT 180 LABELS "blender;python")
   set_tests_properties(blender_addon_install PROPERTIES TIMEOUT 60 LABELS "blender;python")
+  set_tests_properties(blender_addon_dyntopo PROPERTIES TIMEOUT 90 LABELS "blender;python")
 endif()

@@ -119,6 +119,17 @@ class Controller:
             return None
         return bpy.data.objects.get(self.workflow.object_name)
 
+    def flush_dyntopo(self):
+        """Sculpt Mode with dyntopo keeps the sculpted topology in a BMesh of its own: the
+        object's mesh data stays as it was when Sculpt Mode was entered. Blender's
+        ed.flush_edits copies the BMesh into the mesh data (no undo step, dyntopo stays on;
+        it does nothing during a stroke). True when it ran."""
+        o = self.obj()
+        if o is None or o.mode != 'SCULPT' or not o.use_dynamic_topology_sculpting:
+            return False
+        bpy.ops.ed.flush_edits()
+        return True
+
     def store(self):
         o = self.obj()
         if o is None:
@@ -159,6 +170,7 @@ class Controller:
         """A frame's start shape is its shape right before its first stroke."""
         f = self.workflow.frame()
         if not f["strokes"]:
+            self.flush_dyntopo()
             f["start"] = self.store().save("frame %d start" % f["index"])
 
     def add_keyframe(self, index):
@@ -212,6 +224,7 @@ class Controller:
         w, o = self.workflow, self.obj()
         if w is None or o is None or not w.frames:
             return False
+        self.flush_dyntopo()
         f = w.frame()
         co = _coords(o.data)
 
@@ -262,6 +275,7 @@ class Controller:
 
     # -- the session
     def session_dict(self, upto=None):
+        self.flush_dyntopo()
         o = self.obj()
         shapes = self.workflow.gather_shapes(self.store(), mesh_arrays(o.data), upto)
         return self.workflow.session_dict(shapes)

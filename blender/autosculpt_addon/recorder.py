@@ -113,56 +113,87 @@ class AUTOSCULPT_OT_sculpt_stroke(bpy.types.Operator):
             self._sample(event)
         elif event.type == 'LEFTMOUSE' and event.value == 'RELEASE':
             self._sample(event)
-            self._finish(context)
+            if self.obj.use_dynamic_topology_sculpting:
+                # This handler sees the release before brush_stroke's (the newer modal handler
+                # runs first): the stroke is still running and dyntopo's BMesh cannot be written
+                # into the mesh yet. A timer records it once brush_stroke has finished.
+                stroke = _Stroke(self)
+                bpy.app.timers.register(lambda: _record_after_stroke(stroke), first_interval=0.0)
+            else:
+                _record(self)
             return {'FINISHED', 'PASS_THROUGH'}
         elif event.type in {'ESC', 'RIGHTMOUSE'}:
             return {'CANCELLED', 'PASS_THROUGH'}
         return {'PASS_THROUGH'}
 
-    def _finish(self, context):
-        obj, region, rv3d = self.obj, self.region, self.rv3d
-        mw = obj.matrix_world
-        inv = mw.inverted()
-        inv3 = inv.to_3x3()
-        scale = sum(mw.to_scale()) / 3.0
-        freeform = brushes.mode_of(self.brush_name) == "freeform"
-        samples, depth_point = [], None
-        for (x, y, pressure, t) in self.events:
-            o = view3d_utils.region_2d_to_origin_3d(region, rv3d, (x, y))
-            d = view3d_utils.region_2d_to_vector_3d(region, rv3d, (x, y))
-            hit, loc, nrm, _ = obj.ray_cast(inv @ o, (inv3 @ d).normalized())
-            if hit:
-                p_world = mw @ loc
-                n = nrm.normalized()
-            elif freeform and depth_point is not None:
-                p_world = view3d_utils.region_2d_to_location_3d(region, rv3d, (x, y), depth_point)
-                loc, n = inv @ p_world, Vector(samples[-1]["n"])
-            else:
-                continue  # a surface sample off the mesh: Blender does not brush there either
-            if depth_point is None:
-                depth_point = p_world
-                if freeform:  # freeform strokes leave the surface after their first sample
-                    hit = False
-            if freeform and len(samples) > 0:
-                p_world = view3d_utils.region_2d_to_location_3d(region, rv3d, (x, y), depth_point)
-                loc = inv @ p_world
-            if self.locked:
-                r = self.unprojected
-            else:
-                r = world_radius(region, rv3d, p_world, self.pixels) or 0.0
-            r /= max(scale, 1e-12)
-            if r <= 0:
-                continue
-            samples.append({"p": list(loc), "n": list(n), "pressure": float(min(max(pressure, 0.0), 1.0)),
-                            "radius": r, "t": t})
-        _debug("stroke", len(self.events), "events", len(samples), "samples")
-        if not samples:
-            return  # the stroke never touched the mesh: Blender brushed nothing
-        radius = sum(s["radius"] for s in samples) / len(samples)
-        try:
-            controller.record(self.brush_name, radius, self.strength, samples, invert=self.invert)
-        except WorkflowError as e:
-            controller.error = str(e)
+
+class _Stroke:
+    """What _record needs of a finished AUTOSCULPT_OT_sculpt_stroke (the operator is gone when a
+    timer records it)."""
+    FIELDS = ("obj", "region", "rv3d", "brush_name", "invert", "pixels", "locked", "unprojected", "strength", "events")
+
+    def __init__(self, op):
+        for k in self.FIELDS:
+            setattr(self, k, getattr(op, k))
+
+
+def _record_after_stroke(stroke):
+    try:
+        _record(stroke)
+    except Exception as e:  # a timer must not raise: shown in the panel
+        controller.error = "autosculpt: recording the stroke: %s" % e
+    return None
+
+
+def _record(self):
+    """Records a finished stroke: casts its mouse events onto the mesh as it is now."""
+    obj, region, rv3d = self.obj, self.region, self.rv3d
+    # dyntopo: the mesh data has the topology of Sculpt Mode's entry until flushed
+    dyntopo = controller.flush_dyntopo()
+    depsgraph = bpy.context.evaluated_depsgraph_get()
+    mw = obj.matrix_world
+    inv = mw.inverted()
+    inv3 = inv.to_3x3()
+    scale = sum(mw.to_scale()) / 3.0
+    freeform = brushes.mode_of(self.brush_name) == "freeform"
+    samples, depth_point = [], None
+    for (x, y, pressure, t) in self.events:
+        o = view3d_utils.region_2d_to_origin_3d(region, rv3d, (x, y))
+        d = view3d_utils.region_2d_to_vector_3d(region, rv3d, (x, y))
+        hit, loc, nrm, _ = obj.ray_cast(inv @ o, (inv3 @ d).normalized(), depsgraph=depsgraph)
+        if hit:
+            p_world = mw @ loc
+            n = nrm.normalized()
+        elif freeform and depth_point is not None:
+            p_world = view3d_utils.region_2d_to_location_3d(region, rv3d, (x, y), depth_point)
+            loc, n = inv @ p_world, Vector(samples[-1]["n"])
+        else:
+            continue  # a surface sample off the mesh: Blender does not brush there either
+        if depth_point is None:
+            depth_point = p_world
+            if freeform:  # freeform strokes leave the surface after their first sample
+                hit = False
+        if freeform and len(samples) > 0:
+            p_world = view3d_utils.region_2d_to_location_3d(region, rv3d, (x, y), depth_point)
+            loc = inv @ p_world
+        if self.locked:
+            r = self.unprojected
+        else:
+            r = world_radius(region, rv3d, p_world, self.pixels) or 0.0
+        r /= max(scale, 1e-12)
+        if r <= 0:
+            continue
+        samples.append({"p": list(loc), "n": list(n), "pressure": float(min(max(pressure, 0.0), 1.0)),
+                        "radius": r, "t": t})
+    _debug("stroke", len(self.events), "events", len(samples), "samples", "dyntopo" if dyntopo else "",
+           len(obj.data.vertices), "vertices")
+    if not samples:
+        return  # the stroke never touched the mesh: Blender brushed nothing
+    radius = sum(s["radius"] for s in samples) / len(samples)
+    try:
+        controller.record(self.brush_name, radius, self.strength, samples, invert=self.invert)
+    except WorkflowError as e:
+        controller.error = str(e)
 
 
 # ---------------------------------------------------------------- performing hints
@@ -231,6 +262,7 @@ def perform_hint(context, hint):
             bpy.ops.sculpt.brush_stroke('EXEC_DEFAULT', True, stroke=items, mode=mode)
     finally:
         sculpt.brush = previous
+    controller.flush_dyntopo()  # the stroke is done: dyntopo's new topology into the mesh data
     samples = [{"p": [float(c) for c in p], "n": [float(c) for c in n], "pressure": float(pr), "radius": float(r),
                 "t": 0.02 * i}
                for i, (p, n, pr, r) in enumerate(zip(hint.positions, hint.normals, hint.pressures, hint.radii))]

@@ -11,11 +11,24 @@ from .workflow import WorkflowError
 
 
 def _object_mode(context):
-    """Switches the tracked object to object mode; returns the mode to go back to."""
-    mode = context.object.mode if context.object else 'OBJECT'
+    """Switches the tracked object to object mode (which writes a dyntopo sculpt into the
+    mesh); returns what _back_to needs to go back: the mode, and whether dyntopo was on."""
+    obj = context.object
+    mode = obj.mode if obj else 'OBJECT'
+    dyntopo = mode == 'SCULPT' and obj.use_dynamic_topology_sculpting
     if mode != 'OBJECT':
         bpy.ops.object.mode_set(mode='OBJECT')
-    return mode
+    return mode, dyntopo
+
+
+def _back_to(context, state):
+    """Re-enters the mode _object_mode left. Sculpt Mode entered from Python comes back with
+    dyntopo off (Blender 3.4), so dyntopo is switched on again when it was on (an undo step)."""
+    mode, dyntopo = state
+    bpy.ops.object.mode_set(mode=mode)
+    obj = context.object
+    if dyntopo and obj is not None and obj.mode == 'SCULPT' and not obj.use_dynamic_topology_sculpting:
+        bpy.ops.sculpt.dynamic_topology_toggle()
 
 
 def _fail(op, e):
@@ -31,9 +44,9 @@ class AUTOSCULPT_OT_track(bpy.types.Operator):
 
     def execute(self, context):
         try:
-            mode = _object_mode(context) if context.object else 'OBJECT'
+            state = _object_mode(context) if context.object else ('OBJECT', False)
             controller.start(context.active_object, context.scene.frame_current)
-            bpy.ops.object.mode_set(mode=mode)
+            _back_to(context, state)
         except WorkflowError as e:
             return _fail(self, e)
         return {'FINISHED'}
@@ -50,9 +63,9 @@ class AUTOSCULPT_OT_add_keyframe(bpy.types.Operator):
 
     def execute(self, context):
         try:
-            mode = _object_mode(context)
+            state = _object_mode(context)
             controller.add_keyframe(context.scene.frame_current)
-            bpy.ops.object.mode_set(mode=mode)
+            _back_to(context, state)
         except WorkflowError as e:
             return _fail(self, e)
         controller.request_update()
@@ -67,10 +80,10 @@ class AUTOSCULPT_OT_goto_keyframe(bpy.types.Operator):
 
     def execute(self, context):
         try:
-            mode = _object_mode(context)
+            state = _object_mode(context)
             controller.goto(self.position)
             context.scene.frame_set(controller.workflow.frame()["index"])
-            bpy.ops.object.mode_set(mode=mode)
+            _back_to(context, state)
         except (WorkflowError, IndexError) as e:
             return _fail(self, e)
         return {'FINISHED'}
@@ -180,10 +193,10 @@ class AUTOSCULPT_OT_apply_manipulation(bpy.types.Operator):
             return _fail(self, WorkflowError("the tracked object %r is gone" % w.object_name))
         m = Matrix(controller.info["manipulation"])
         with context.temp_override(active_object=obj, object=obj):
-            mode = _object_mode(context)
+            state = _object_mode(context)
             obj.data.transform(m)
             obj.data.update()
-            bpy.ops.object.mode_set(mode=mode)
+            _back_to(context, state)
         controller.info["manipulation"] = None
         controller.request_update()
         self.report({'INFO'}, "autosculpt: keyframe posed by the manipulation hint")

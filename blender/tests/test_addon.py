@@ -27,6 +27,7 @@ ap.add_argument("--addons", required=True)
 ap.add_argument("--cli", required=True)
 ap.add_argument("--out", required=True)
 ap.add_argument("--screenshot", default="")
+ap.add_argument("--scenario", choices=["main", "dyntopo"], default="main")
 args = ap.parse_args(argv)
 os.makedirs(args.out, exist_ok=True)
 sys.path.insert(0, args.addons)
@@ -423,6 +424,131 @@ def scenario():
           "the reopened .blend continues the workflow (%s)" % (None if w2 is None else [len(f["strokes"]) for f in w2.frames]))
 
 
+def surface_distance(co, tris, points):
+    """Distance of each point to the triangle mesh (co, tris), via a BVH tree."""
+    from mathutils.bvhtree import BVHTree
+    tree = BVHTree.FromPolygons([tuple(v) for v in co], [tuple(int(i) for i in t) for t in tris])
+    return np.array([(tree.find_nearest(Vector(p))[3]) for p in points])
+
+
+def flushed_surface(obj):
+    """The sculpted surface as dyntopo has it now (the test's own flush), object space."""
+    with override():
+        bpy.ops.ed.flush_edits()
+    m = obj.data
+    m.calc_loop_triangles()
+    t = np.empty(len(m.loop_triangles) * 3, dtype=np.int32)
+    m.loop_triangles.foreach_get("vertices", t)
+    return mesh_co(obj), t.reshape(-1, 3)
+
+
+def dyntopo_scenario():
+    """Dyntopo: the keyframe's new topology, samples on the new surface, across-frame hints."""
+    import addon_utils
+    addon_utils.enable("autosculpt_addon", default_set=True, handle_error=None)
+    from autosculpt_addon.controller import controller, lib
+    check(lib is not None, "the add-on imports the autosculpt module (%s)" % (controller.error or "ok"))
+    for o in list(bpy.data.objects):
+        bpy.data.objects.remove(o)
+    bpy.ops.mesh.primitive_ico_sphere_add(subdivisions=3, radius=1.0, location=(0.3, 0.0, 0.0))
+    obj = bpy.context.active_object
+    obj.name = "Blob"
+    win, area, region = view3d()
+    rv3d = area.spaces.active.region_3d
+    rv3d.view_perspective = 'ORTHO'
+    rv3d.view_rotation = Quaternion(Vector((1, 0, 0)), math.pi / 2)
+    rv3d.view_location = obj.location
+    rv3d.view_distance = 3.0
+    yield 0.2
+    n_sphere = len(obj.data.vertices)
+    co_sphere, tri_sphere = flushed_surface(obj)
+    with override():
+        bpy.ops.autosculpt.track()
+        bpy.ops.object.mode_set(mode='SCULPT')
+        bpy.ops.sculpt.dynamic_topology_toggle()
+    check(obj.use_dynamic_topology_sculpting, "dyntopo is on")
+    ts = bpy.context.tool_settings
+    ts.sculpt.detail_size = 6.0  # pixels (relative detail): the strokes subdivide the sphere
+    ts.unified_paint_settings.size = 40
+    yield 0.3
+    for _ in range(3):
+        win.event_simulate('MOUSEMOVE', 'NOTHING', x=region.x + region.width // 2, y=region.y + region.height // 2)
+        yield 0.05
+    yield from stroke_events(win, region, [(20 + 5 * i, 20) for i in range(4)])  # the dropped first press
+    w = controller.workflow
+    f0 = w.frames[0]
+    mw = obj.matrix_world
+    heights = [-0.4, 0.0, 0.4]
+    before = (co_sphere, tri_sphere)
+    counts = []
+    for k, h in enumerate(heights):
+        yield from stroke_events(win, region, project(region, rv3d, front_row(mw, h)))
+        check(len(f0["strokes"]) == k + 1, "dyntopo stroke %d recorded (%d strokes)" % (k, len(f0["strokes"])))
+        if len(f0["strokes"]) != k + 1:
+            return
+        n_addon = len(obj.data.vertices)  # as the add-on left the mesh data
+        after = flushed_surface(obj)
+        counts.append(len(after[0]))
+        pts = np.array([x["p"] for x in f0["strokes"][-1]["samples"]])
+        d_new = surface_distance(after[0], after[1], pts)
+        d_old = surface_distance(before[0], before[1], pts)
+        d_stale = surface_distance(co_sphere, tri_sphere, pts)
+        check(n_addon == len(after[0]), "after stroke %d the add-on's mesh data has the sculpted topology (%d / %d "
+              "vertices)" % (k, n_addon, len(after[0])))
+        check(len(pts) >= 8 and d_new.max() < 1e-3 and d_old.mean() > 2e-3 and d_stale.mean() > 2e-3,
+              "stroke %d: %d samples on the sculpted surface (max %.2g; mean to the surface before the stroke %.4f, "
+              "to the sphere %.4f)" % (k, len(pts), d_new.max(), d_old.mean(), d_stale.mean()))
+        before = after
+    check(counts and counts[-1] != n_sphere, "dyntopo changed the vertex count: %d -> %s" % (n_sphere, counts))
+    # the keyframe's shape: a mesh of its own with the sculpted topology (as the add-on stored it)
+    shape = f0["shape"]
+    stored = bpy.data.meshes.get(shape["name"]) if shape["kind"] == "mesh" else None
+    check(stored is not None and len(stored.vertices) == counts[-1] and np.allclose(
+        controller.store().arrays(shape)[0], before[0], atol=1e-6),
+        "keyframe 0 is stored as mesh %r with the sculpted %d vertices (%s)"
+        % (shape["name"], counts[-1], stored and len(stored.vertices)))
+    yield from wait_for_hints(controller, controller.updates - 1)
+
+    # keyframe 1: dyntopo stays on, re-brush the first stroke; the other two are hinted
+    bpy.context.scene.frame_set(10)
+    with override():
+        bpy.ops.autosculpt.add_keyframe()
+    yield 0.2
+    check(len(w.frames) == 2 and w.current == 1 and bpy.context.mode == 'SCULPT' and obj.use_dynamic_topology_sculpting,
+          "keyframe 1 added, Sculpt Mode and dyntopo on again")
+    start1 = w.frames[1]["start"]
+    check(start1["kind"] == "mesh" and len(controller.store().arrays(start1)[0]) == counts[-1],
+          "keyframe 1 starts as a mesh with keyframe 0's %d vertices" % counts[-1])
+    before = flushed_surface(obj)
+    ids = [s["id"] for s in f0["strokes"]]
+    n_up = controller.updates
+    pts = [mw @ Vector(x["p"]) for x in f0["strokes"][0]["samples"]]
+    yield from stroke_events(win, region, project(region, rv3d, pts))
+    fr1 = w.frames[1]["strokes"]
+    check(len(fr1) == 1, "keyframe 1 recorded the stroke (%d)" % len(fr1))
+    after = flushed_surface(obj)
+    if fr1:
+        d_new = surface_distance(after[0], after[1], np.array([x["p"] for x in fr1[0]["samples"]]))
+        check(d_new.max() < 1e-3, "keyframe 1's stroke lies on its sculpted surface (max %.2g)" % d_new.max())
+    yield from wait_for_hints(controller, n_up)
+    hints = [h for h in controller.hints if h.tool == "across"]
+    check(sorted(h.source for h in hints) == ids[1:], "across-frame hints for the strokes not redone: %s (of %s)"
+          % ([h.source for h in hints], ids))
+    session_path = os.path.join(args.out, "dyntopo.autosculpt.json")
+    with override():
+        bpy.ops.autosculpt.export_session(filepath=session_path)
+    with open(session_path) as f:
+        sess = json.load(f)
+    nv = [len(fr["mesh"]["positions"]) // 3 for fr in sess["frames"]]
+    check(nv == [counts[-1], len(after[0])], "the export's keyframe meshes have the sculpted vertex counts %s" % nv)
+    v = subprocess.run([args.cli, "validate", session_path], capture_output=True, text=True)
+    check(v.returncode == 0, "autosculpt validate accepts the export (%s)" % (v.stderr.strip() or v.stdout.strip()))
+    cli = run_cli("predict", session_path, "--frame", "10")
+    check(cli is not None and bool(hints) and same_hints(cli["hints"], hints),
+          "autosculpt predict gives the add-on's hints (sources %s / %s)"
+          % (cli and [x["source"] for x in cli["hints"]], [h.source for h in hints]))
+
+
 def front_row(mw, h):
     """World points of a horizontal row at height h across the front (-y) of the unit sphere."""
     xs = np.linspace(-0.5, 0.5, 14)
@@ -471,7 +597,7 @@ def tick():
     global _gen
     try:
         if _gen is None:
-            _gen = scenario()
+            _gen = dyntopo_scenario() if args.scenario == "dyntopo" else scenario()
         return next(_gen)
     except StopIteration:
         pass
