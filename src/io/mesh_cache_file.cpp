@@ -56,6 +56,7 @@ std::uint64_t get_u64(const unsigned char* p) {
 // Appends `count` 8-byte (or 4-byte) words in little-endian order.
 template <class T>
 void put_array(std::string& out, const T* data, std::size_t count) {
+  if (count == 0) return;  // an empty mesh: data may be null (memcpy's arguments must not be)
   static_assert(sizeof(T) == 8 || sizeof(T) == 4, "words of 4 or 8 bytes");
   const std::size_t at = out.size();
   out.resize(at + count * sizeof(T));
@@ -69,6 +70,7 @@ void put_array(std::string& out, const T* data, std::size_t count) {
 }
 template <class T>
 void get_array(T* data, const unsigned char* p, std::size_t count) {
+  if (count == 0) return;
   std::memcpy(data, p, count * sizeof(T));
   if (!little_endian()) {
     unsigned char* d = reinterpret_cast<unsigned char*>(data);

@@ -120,3 +120,25 @@ TEST_CASE("hash64: depends on every byte and the length, chains with the seed", 
   q.add(-0.0);
   CHECK(p.value() != q.value());
 }
+
+TEST_CASE("mesh cache file: an empty mesh round-trips (no copy from or to a null array)", "[io][cache]") {
+  // Found by fuzz_cache_reader in a 10-minute run: a header with zero vertices
+  // and triangles passed a null pointer to memcpy (undefined behaviour, caught
+  // by UBSan in the sanitizer build that runs this test).
+  MeshCacheEntry e;
+  e.frame_index = 3;
+  e.key = 42;
+  const MeshCacheEntry d = decode_mesh_cache(encode_mesh_cache(e));
+  CHECK(d.frame_index == 3);
+  CHECK(d.key == 42);
+  CHECK(d.mesh.positions.empty());
+  CHECK(d.mesh.triangles.empty());
+  // The fuzzer's input itself: read or refused, never undefined behaviour.
+  const unsigned char raw[] = {0x41, 0x53, 0x4d, 0x43, 0x41, 0x43, 0x48, 0x45, 0x01, 0, 0, 0, 0, 0, 0, 0,
+                               0,    0,    0,    0,    0,    0,    0,    0,    0,    0, 0, 0, 0, 0, 0, 0,
+                               0,    0,    0,    0,    0,    0,    0,    0,    0,    0, 0, 0, 0, 0, 0, 0,
+                               0x96, 0xd8, 0x3e, 0x97, 0x4e, 0x61, 0xa9, 0xcb};
+  const std::string bytes(reinterpret_cast<const char*>(raw), sizeof raw);
+  const std::string r = reason(bytes);
+  if (r.empty()) CHECK(decode_mesh_cache(bytes, "f").mesh.positions.empty());
+}
