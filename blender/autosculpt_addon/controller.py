@@ -295,10 +295,22 @@ class Controller:
         except WorkflowError as e:
             self.error = str(e)
             return
-        snapshot = Workflow.from_json(self.workflow.to_json())
+        # The session text is made here, on the main thread: it fits poses with
+        # numpy (BLAS), and a BLAS call on the worker while the main thread's
+        # handlers call BLAS too crashed Blender 3.4.1 (a segfault in fit_pose
+        # on the worker during an undo, seen once under load). The worker then
+        # runs only the library, which releases the GIL and uses no BLAS.
+        t0 = time.perf_counter()
+        try:
+            text = json.dumps(self.workflow.session_dict(shapes))
+        except Exception as e:  # shown in the panel, as the worker's errors are
+            self.error = "autosculpt: %s" % e
+            return
+        json_ms = (time.perf_counter() - t0) * 1000.0
+        inverted = self.workflow.inverted_ids()
         self.generation += 1
         self._requested_at = time.perf_counter()
-        job = (self.generation, snapshot, shapes, self.workflow.current, tools)
+        job = (self.generation, text, json_ms, inverted, self.workflow.current, tools)
         if self._worker is None or not self._worker.is_alive():
             self._worker = threading.Thread(target=self._work, name="autosculpt-hints", daemon=True)
             self._worker.start()
@@ -309,13 +321,10 @@ class Controller:
             job = self._jobs.get()
             while not self._jobs.empty():  # only the newest request matters
                 job = self._jobs.get()
-            gen, snapshot, shapes, cur, tools = job
+            gen, text, json_ms, inverted, cur, tools = job
             try:
-                t0 = time.perf_counter()
-                text = json.dumps(snapshot.session_dict(shapes))
-                t1 = time.perf_counter()
-                hints, info = compute_hints(text, cur, tools, self._cache, snapshot.inverted_ids())
-                info["json_ms"] = (t1 - t0) * 1000.0
+                hints, info = compute_hints(text, cur, tools, self._cache, inverted)
+                info["json_ms"] = json_ms
                 if DEBUG:
                     print("[autosculpt] worker: json %.1f ms, compute %.1f ms" % (info["json_ms"], info["compute_ms"]),
                           flush=True)
