@@ -171,3 +171,27 @@ TEST_CASE("registration residual: zero on the source strokes, the offset beside 
   CHECK(registration_residual(src, index, {}) == 0.0);
   CHECK(registration_residual(src, index, {line(0, 0, 1, /*brush=*/3)}) == 0.0);  // no stroke of its brush
 }
+
+TEST_CASE("registration: where both strokes run on beyond the inliers, the ends are mapped to the ends",
+          "[predict][registration]") {
+  // The deformed source veers off the current stroke over its last fifth (a
+  // bend not bent far enough yet) while the current stroke runs on as far:
+  // the end of one is the end of the other, not the last inlier.
+  std::vector<Vec3> sp;
+  for (int i = 0; i <= 20; ++i) {
+    const double x = 0.05 * i;
+    sp.push_back(Vec3(x, x > 0.8 ? 2.0 * (x - 0.8) : 0.0, 0));
+  }
+  const Polyline src = make_polyline(sp, std::vector<double>(sp.size(), kR), 0);
+  const Polyline cur = line(0, 0, 1.0);
+  const auto pairs = run({src}, {cur});
+  REQUIRE(pairs.size() == 1);
+  const StrokePairing& p = pairs[0];
+  CHECK(p.u1 == Approx(src.length()));
+  CHECK(p.c_at_u1 == Approx(cur.length()));
+  CHECK((pairing_target(p, cur, src.length(), src.p.back()) - Vec3(1, 0, 0)).norm() < 1e-9);
+  // A tail on the source's side only (the current stroke trimmed) stays unmapped.
+  const auto trimmed = run({src}, {line(0, 0, 0.6)});
+  REQUIRE(trimmed.size() == 1);
+  CHECK(trimmed[0].u1 < 0.8 * src.length());
+}
