@@ -105,15 +105,20 @@ class ShapeStore:
         m.use_fake_user = True
         return {"kind": "mesh", "name": m.name}
 
+    def _key_coords(self, desc):
+        """(storage mesh, flat float32 coordinates) of a stored shape key."""
+        st = self.store
+        kb = st.shape_keys.key_blocks.get(desc["name"]) if st and st.shape_keys else None
+        if kb is None:
+            raise WorkflowError("the stored shape %r is missing from the .blend" % desc["name"])
+        co = np.empty(len(kb.data) * 3, dtype=np.float32)
+        kb.data.foreach_get("co", co)
+        return st, co
+
     def arrays(self, desc):
         """(vertices, triangles) of a stored shape."""
         if desc["kind"] == "key":
-            st = self.store
-            kb = st.shape_keys.key_blocks.get(desc["name"]) if st and st.shape_keys else None
-            if kb is None:
-                raise WorkflowError("the stored shape %r is missing from the .blend" % desc["name"])
-            co = np.empty(len(kb.data) * 3, dtype=np.float32)
-            kb.data.foreach_get("co", co)
+            st, co = self._key_coords(desc)
             _, tris = mesh_arrays(st)
             return co.reshape(-1, 3).astype(np.float64), tris
         m = bpy.data.meshes.get(desc["name"])
@@ -125,12 +130,7 @@ class ShapeStore:
         """Gives the object the stored shape (object mode only)."""
         obj = self.obj
         if desc["kind"] == "key":
-            st = self.store
-            kb = st.shape_keys.key_blocks.get(desc["name"]) if st and st.shape_keys else None
-            if kb is None:
-                raise WorkflowError("the stored shape %r is missing from the .blend" % desc["name"])
-            co = np.empty(len(kb.data) * 3, dtype=np.float32)
-            kb.data.foreach_get("co", co)
+            st, co = self._key_coords(desc)
             if not same_topology(st, obj.data):
                 old = obj.data
                 new = st.copy()

@@ -543,12 +543,7 @@ int Journal::rebase(const std::string& base, const std::string& hash, std::uint6
     }
   }
   if (prefix.empty() && base == "session" && kept == 0) {
-    close();
-    ::unlink(path_.c_str());
-    set_base(base, hash);
-    records_ = 0;
-    file_base_ = static_cast<std::int64_t>(total_);
-    file_known_ = true;
+    remove(base, hash);  // nothing to keep: no journal (the mutex is recursive)
     return 0;
   }
   std::string bytes = header_line(base, hash);
