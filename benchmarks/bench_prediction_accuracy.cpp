@@ -23,6 +23,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <map>
 #include <string>
@@ -126,8 +127,10 @@ struct Variant {
 
 int main(int argc, char** argv) {
   // --quick: one seed; --variant TEXT / --motion NAME / --method TEXT: only the
-  // variants (columns) and motions (tables) containing TEXT; --method NAME: that row only.
+  // variants (columns) and motions (tables) containing TEXT; --method NAME: that row only;
+  // --seeds N: N seeds per cell instead of 3 (the tables in benchmarks/README.md use 3).
   bool quick = false, replay = false;
+  int seed_count = 3;
   std::string only_variant, only_motion, only_method;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -136,8 +139,9 @@ int main(int argc, char** argv) {
     else if (a == "--variant" && i + 1 < argc) only_variant = argv[++i];
     else if (a == "--motion" && i + 1 < argc) only_motion = argv[++i];
     else if (a == "--method" && i + 1 < argc) only_method = argv[++i];
+    else if (a == "--seeds" && i + 1 < argc) seed_count = std::max(1, std::atoi(argv[++i]));
     else {
-      std::fprintf(stderr, "usage: bench_prediction_accuracy [--quick] [--replay] [--variant TEXT] [--motion NAME] [--method NAME]\n");
+      std::fprintf(stderr, "usage: bench_prediction_accuracy [--quick] [--replay] [--seeds N] [--variant TEXT] [--motion NAME] [--method NAME]\n");
       return 2;
     }
   }
@@ -154,7 +158,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> methods = {"semi-causal", "semi-causal --refine", "causal", "identity",
                                             "rigid fit to truth (reference)", "deformation from true handles (reference)"};
   if (replay) methods = {"semi-causal replay"};
-  const int seeds = quick ? 1 : 3;
+  const int seeds = quick ? 1 : seed_count;
   auto keep = [](auto& v, const std::string& text, auto name) {
     if (text.empty()) return;
     v.erase(std::remove_if(v.begin(), v.end(), [&](const auto& x) { return name(x).find(text) == std::string::npos; }),

@@ -141,7 +141,8 @@ struct BrushPredictor::Impl {
   // units, +inf for none. With `pairs`, the (source sample, current sample)
   // of each current sample within 2.5 medians.
   double alignment_residual(const Eigen::Affine3d& T, const std::vector<const Stroke*>& cur,
-                            std::pair<std::vector<Vec3>, std::vector<Vec3>>* pairs = nullptr) const {
+                            std::pair<std::vector<Vec3>, std::vector<Vec3>>* pairs = nullptr,
+                            int* explained = nullptr, double* median_radius = nullptr) const {
     const Eigen::Affine3d inv = T.inverse();
     if (!inv.matrix().allFinite()) return std::numeric_limits<double>::infinity();
     const double scale = std::cbrt(std::abs(T.linear().determinant()));
@@ -157,7 +158,10 @@ struct BrushPredictor::Impl {
     for (const Stroke* st : cur) total += st->samples.size();
     const std::size_t stride = std::max<std::size_t>(1, total / 256);
     std::size_t counter = 0;
-    for (const Stroke* st : cur)
+    std::vector<double> radii;
+    if (explained) *explained = 0;
+    for (const Stroke* st : cur) {
+      const std::size_t first = d.size();
       for (std::size_t i = 0; i < st->samples.size(); ++i) {
         const Sample& x = st->samples[i];
         if (counter++ % stride != 0 || !x.p.allFinite()) continue;
@@ -177,7 +181,24 @@ struct BrushPredictor::Impl {
         if (!std::isfinite(best)) continue;
         d.push_back(best * scale);
         match.push_back({at, &x.p});
+        radii.push_back(r * scale);
       }
+      // The stroke is explained when its samples' median lies within its radius.
+      if (explained && d.size() > first) {
+        std::vector<double> mine(d.begin() + static_cast<long>(first), d.end());
+        const std::size_t h = mine.size() / 2;
+        std::nth_element(mine.begin(), mine.begin() + static_cast<long>(h), mine.end());
+        if (mine[h] <= radii[first]) ++*explained;
+      }
+    }
+    if (median_radius) {
+      std::vector<double> rr = radii;
+      *median_radius = 0;
+      if (!rr.empty()) {
+        std::nth_element(rr.begin(), rr.begin() + static_cast<long>(rr.size() / 2), rr.end());
+        *median_radius = rr[rr.size() / 2];
+      }
+    }
     if (d.empty()) return std::numeric_limits<double>::infinity();
     std::vector<double> sorted = d;
     std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(sorted.size() / 2), sorted.end());
@@ -333,23 +354,55 @@ Hints BrushPredictor::predict(const Keyframe& target) {
       add_reversed();
       add_reversed = nullptr;
     }
-    double best = std::numeric_limits<double>::infinity();
+    // Of the hypotheses explaining the most strokes (a stroke's median sample
+    // within its radius), those within half a radius of the least residual are
+    // equally good: the one moving F(k-1) least from where the manipulations
+    // put it. One straight stroke fits a similarity and its flip equally well;
+    // a frame that only grew (a limb longer) is no reason to move the body.
+    struct Hyp {
+      Eigen::Affine3d T;
+      double r;
+      int explained;
+    };
+    std::vector<Hyp> hyps;
+    double radius = 0;
     std::pair<std::vector<Vec3>, std::vector<Vec3>> pairs;
     for (Eigen::Affine3d T : align_hypotheses) {
       // Each hypothesis refined by a few steps of ICP (a similarity fitted to
       // the nearest, like-directed samples): the similarity's candidates only
       // need to start in the right basin.
-      double r = s.alignment_residual(T, cur, &pairs);
+      int explained = 0;
+      double r = s.alignment_residual(T, cur, &pairs, &explained, &radius);
       for (int it = 0; it < ro.alignment_icp_steps && pairs.first.size() >= 3; ++it) {
         const Eigen::Affine3d U = detail::fit_similarity(pairs.first, pairs.second, std::vector<double>(pairs.first.size(), 1.0));
         std::pair<std::vector<Vec3>, std::vector<Vec3>> next;
-        const double rn = s.alignment_residual(U, cur, &next);
+        int en = 0;
+        const double rn = s.alignment_residual(U, cur, &next, &en);
         if (!(rn < r)) break;
         r = rn;
         T = U;
+        explained = en;
         pairs.swap(next);
       }
-      if (r < best) best = r, align = T;
+      if (std::isfinite(r)) hyps.push_back({T, r, explained});
+    }
+    if (hyps.empty()) return std::numeric_limits<double>::infinity();
+    int most = 0;
+    for (const Hyp& h : hyps) most = std::max(most, h.explained);
+    double rmin = std::numeric_limits<double>::infinity();
+    for (const Hyp& h : hyps)
+      if (h.explained == most) rmin = std::min(rmin, h.r);
+    const std::size_t stride = std::max<std::size_t>(1, s.src_pts.size() / 256);
+    auto motion = [&](const Eigen::Affine3d& T) {
+      double m = 0;
+      for (std::size_t i = 0; i < s.src_pts.size(); i += stride) m += (T * s.src_pts[i] - manip * s.src_pts[i]).squaredNorm();
+      return m;
+    };
+    double best = std::numeric_limits<double>::infinity(), least = best;
+    for (const Hyp& h : hyps) {
+      if (h.explained != most || h.r > rmin + 0.5 * radius) continue;
+      const double m = motion(h.T);
+      if (m < least) least = m, best = h.r, align = h.T;
     }
     return best;
   };
@@ -371,7 +424,10 @@ Hints BrushPredictor::predict(const Keyframe& target) {
       for (const Eigen::Affine3d& c : rb.candidates) align_hypotheses.push_back(c * manip);
     };
     const std::vector<double>& gres = ra.group_residual;
-    align = ra.transform * manip;
+    // A similarity fitted to one stroke correspondence has nothing to confirm
+    // it (it fits that stroke by construction, a limb that grew included):
+    // the manipulations stay the pre-alignment until a second stroke agrees.
+    align = group_count >= 2 ? ra.transform * manip : manip;
     align_hypotheses = {align, manip};
     for (const Eigen::Affine3d& c : ra.candidates) align_hypotheses.push_back(c * manip);
     if (registration && !s.forward_ready_for(manip)) verify_alignment();
@@ -405,7 +461,22 @@ Hints BrushPredictor::predict(const Keyframe& target) {
   // frame still in its start shape while the strokes already show the new
   // pose (re-sculpted from a copy or the base) would pull hints back.
   const SurfaceQuery* tsurf = s.target_surface(target);
-  if (tsurf && !strokes_lie_on(*tsurf, cur)) tsurf = nullptr;
+  // Before F(k)'s first stroke: evidence where F(k-1)'s strokes, aligned, lie
+  // on it (a copy of F(k-1), posed or imported), not where F(k) was started
+  // afresh from a base shape the strokes have not shaped yet.
+  if (tsurf && cur.empty()) {
+    std::vector<Stroke> moved;
+    moved.reserve(s.src_strokes.size());
+    for (const Stroke* st : s.src_strokes) {
+      moved.push_back(*st);
+      transform_stroke(moved.back(), align);
+    }
+    std::vector<const Stroke*> view;
+    for (const Stroke& st : moved) view.push_back(&st);
+    if (!strokes_lie_on(*tsurf, view)) tsurf = nullptr;
+  } else if (tsurf && !strokes_lie_on(*tsurf, cur)) {
+    tsurf = nullptr;
+  }
   const bool own_shape = s.opt.use_target_shape && tsurf && target.start_mesh &&
                          target.current_mesh != target.start_mesh;
   const bool has_src_mesh = s.source.current_mesh && !s.source.current_mesh->empty();
@@ -424,6 +495,14 @@ Hints BrushPredictor::predict(const Keyframe& target) {
     if (!tsurf) return false;
     const SurfacePoint sp = tsurf->closest(p_mapped);
     if (sp.triangle < 0) return false;
+    // Not evidence where F(k)'s surface is more than a brush radius from
+    // where the pre-alignment puts the sample: that part of the shape is not
+    // there (yet) in F(k), e.g. a branch root on a trunk F(k) has not grown.
+    const SampleRef ref = s.point_ref[static_cast<std::size_t>(point)];
+    const Stroke& st = *s.src_strokes[static_cast<std::size_t>(ref.stroke)];
+    const double rad = st.samples[static_cast<std::size_t>(ref.sample)].radius > 0
+                           ? st.samples[static_cast<std::size_t>(ref.sample)].radius : st.radius;
+    if (!(sp.distance <= rad * align_scale)) return false;
     *out = sp.point;
     return true;
   };
@@ -994,14 +1073,14 @@ Hints BrushPredictor::predict(const Keyframe& target) {
           int& last = s.tgt_tri[static_cast<std::size_t>(out_point[k])];
           const SurfacePoint sp = tsurf->closest(o.p, last >= 0 ? last : tri);
           tri = last = sp.triangle;
-          if (sp.triangle < 0 || sp.distance > 3.0 * o.radius) continue;
+          if (sp.triangle < 0 || sp.distance > 2.0 * o.radius) continue;
           o.p = sp.point;
           o.n = sp.normal;
         }
       } else {
         // Freeform: the stroke starts on the surface; the rest keeps its shape.
         const SurfacePoint sp = tsurf->closest(out[0].p);
-        if (sp.triangle >= 0 && sp.distance <= 3.0 * out[0].radius) {
+        if (sp.triangle >= 0 && sp.distance <= 2.0 * out[0].radius) {
           const Vec3 shift = sp.point - out[0].p;
           for (Sample& o : out) o.p += shift;
           out[0].n = sp.normal;

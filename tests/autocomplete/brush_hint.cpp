@@ -151,3 +151,59 @@ TEST_CASE("brush hint: frames posed afresh by their manipulations get hints wher
   const StrokeId brushed = tool.hints().matches.at(0).source;
   for (const SuggestedStroke& h : sg.strokes) CHECK(h.provenance.source_strokes.front() != brushed);
 }
+
+TEST_CASE("brush hint: a frame re-sculpted from the base keeps the body where it is while a limb grows",
+          "[brush_hint]") {
+  // Frame 0: a trunk pulled up from the top, two branches pulled from the
+  // sides, a clay stroke across the trunk. Frame 1 starts afresh from the
+  // sphere (turned a little about z, the trunk's axis).
+  auto rotate = [](double a) {
+    Manipulation m;
+    m.op = ManipulationOp::Rotate;
+    m.axis = Vec3::UnitZ();
+    m.angle = a;
+    m.center = Vec3::Zero();
+    return m;
+  };
+  SculptDocument doc;
+  doc.add_frame_from_mesh(0, make_icosphere(3));
+  doc.apply(pull(doc, BrushType::Drag, Vec3(0, 0, 1), Vec3(0, 0, 1), 0.9, 0.35, 4));
+  doc.apply(pull(doc, BrushType::Drag, Vec3(1, 0, 0.3), Vec3(1, 0, 0.6), 0.4, 0.2, 4));
+  doc.apply(pull(doc, BrushType::Drag, Vec3(-0.5, 0.8, 0.3), Vec3(-0.5, 0.8, 0.6), 0.4, 0.2, 4));
+  {
+    Sample a = surface_sample(doc, Vec3(0.2, 0, 1), 0.3), b = surface_sample(doc, Vec3(-0.2, 0.1, 1), 0.3);
+    REQUIRE(std::min(a.p.z(), b.p.z()) > 1.1);  // on the trunk, above the unit sphere
+    doc.apply(make_stroke(BrushType::Clay, 0.3, 0.5, {a, b}));
+  }
+  const double turn = 0.1;
+  const Eigen::Affine3d carry(Eigen::AngleAxisd(turn, Vec3::UnitZ()));
+  doc.add_frame_from_mesh(1, make_icosphere(3));
+  doc.apply(rotate(turn));
+  const std::vector<const Stroke*> src = doc.session().frames[0].strokes();
+  auto hint_error = [&](const Suggestion& sg, std::size_t k) {
+    // The mean distance of the hint for source stroke k to that stroke carried by the turn.
+    for (const SuggestedStroke& h : sg.strokes) {
+      if (h.provenance.source_strokes.empty() || h.provenance.source_strokes[0] != src[k]->id) continue;
+      REQUIRE(h.stroke.samples.size() == src[k]->samples.size());
+      double d = 0;
+      for (std::size_t i = 0; i < src[k]->samples.size(); ++i)
+        d += (h.stroke.samples[i].p - carry * src[k]->samples[i].p).norm();
+      return d / static_cast<double>(src[k]->samples.size());
+    }
+    return std::numeric_limits<double>::infinity();
+  };
+  BrushHintTool tool;
+  // Before the first stroke nothing of frame 1 tells the strokes apart from
+  // frame 0's: the sphere has no trunk yet, so it is no evidence (the clay
+  // stroke on the trunk stays up there, the trunk straight).
+  const Suggestion before = tool.update(doc);
+  REQUIRE(before.strokes.size() == 4);
+  for (std::size_t k = 0; k < 4; ++k) CHECK(hint_error(before, k) <= 0.01 * src[k]->radius);
+  // The trunk brushed longer: one straight stroke fits the body's pose and
+  // its flip equally well; the body stays, the branches' hints with it
+  // (within a radius: the trunk's growth drags its surroundings a little).
+  doc.apply(pull(doc, BrushType::Drag, Vec3(0, 0, 1), Vec3(0, 0, 1), 1.4, 0.35, 4));
+  const Suggestion after = tool.update(doc);
+  REQUIRE(after.strokes.size() == 3);
+  for (std::size_t k = 1; k < 3; ++k) CHECK(hint_error(after, k) <= src[k]->radius);
+}
