@@ -139,7 +139,10 @@ struct BrushPredictor::Impl {
   // most points, rarely one running the same way); the median (over at most
   // about 256 of F(k)'s samples), in F(k)'s
   // units, +inf for none. With `pairs`, the (source sample, current sample)
-  // of each current sample within 2.5 medians.
+  // of each current sample within 2.5 medians; with `explained`, how many of
+  // F(k)'s strokes have the median distance (direction aside) of their
+  // probed samples within their radius; with `median_radius`, the median
+  // radius of the probed samples.
   double alignment_residual(const Eigen::Affine3d& T, const std::vector<const Stroke*>& cur,
                             std::pair<std::vector<Vec3>, std::vector<Vec3>>* pairs = nullptr,
                             int* explained = nullptr, double* median_radius = nullptr) const {
@@ -158,7 +161,7 @@ struct BrushPredictor::Impl {
     for (const Stroke* st : cur) total += st->samples.size();
     const std::size_t stride = std::max<std::size_t>(1, total / 256);
     std::size_t counter = 0;
-    std::vector<double> radii;
+    std::vector<double> radii, dist;
     if (explained) *explained = 0;
     for (const Stroke* st : cur) {
       const std::size_t first = d.size();
@@ -169,23 +172,24 @@ struct BrushPredictor::Impl {
         Vec3 t = inv.linear() * direction(st->samples, i);
         if (t.norm() > 0) t.normalize();
         const double r = (x.radius > 0 ? x.radius : st->radius) / (scale > 0 ? scale : 1.0);
-        double best = std::numeric_limits<double>::infinity();
+        double best = std::numeric_limits<double>::infinity(), raw = best;
         const Vec3* at = nullptr;
         for (const SampleRef& nr : src_index->nearest(st->brush, q, 4)) {
           const std::vector<Sample>& sm = src_strokes[static_cast<std::size_t>(nr.stroke)]->samples;
           const Vec3 u = direction(sm, static_cast<std::size_t>(nr.sample));
           const double c = (t.norm() > 0 && u.norm() > 0) ? std::abs(t.dot(u)) : 1.0;
           const double e = (source_sample(nr) - q).norm() + r * (1.0 - c);
-          if (e < best) best = e, at = &source_sample(nr);
+          if (e < best) best = e, at = &source_sample(nr), raw = (source_sample(nr) - q).norm();
         }
         if (!std::isfinite(best)) continue;
         d.push_back(best * scale);
+        dist.push_back(raw * scale);
         match.push_back({at, &x.p});
         radii.push_back(r * scale);
       }
       // The stroke is explained when its samples' median lies within its radius.
       if (explained && d.size() > first) {
-        std::vector<double> mine(d.begin() + static_cast<long>(first), d.end());
+        std::vector<double> mine(dist.begin() + static_cast<long>(first), dist.end());
         const std::size_t h = mine.size() / 2;
         std::nth_element(mine.begin(), mine.begin() + static_cast<long>(h), mine.end());
         if (mine[h] <= radii[first]) ++*explained;
@@ -354,11 +358,13 @@ Hints BrushPredictor::predict(const Keyframe& target) {
       add_reversed();
       add_reversed = nullptr;
     }
-    // Of the hypotheses explaining the most strokes (a stroke's median sample
-    // within its radius), those within half a radius of the least residual are
-    // equally good: the one moving F(k-1) least from where the manipulations
-    // put it. One straight stroke fits a similarity and its flip equally well;
-    // a frame that only grew (a limb longer) is no reason to move the body.
+    // The hypothesis of least residual, except when at most one of F(k)'s
+    // strokes is explained by any (a stroke's median sample within its radius
+    // of F(k-1)'s): one stroke fits a similarity and its flip equally well (a
+    // straight one exactly), so of the hypotheses explaining it, those within
+    // half a radius of the least residual are equally good and the one moving
+    // F(k-1) least from where the manipulations put it is kept (a limb that
+    // grew is no reason to move the body).
     struct Hyp {
       Eigen::Affine3d T;
       double r;
@@ -400,6 +406,10 @@ Hints BrushPredictor::predict(const Keyframe& target) {
     };
     double best = std::numeric_limits<double>::infinity(), least = best;
     for (const Hyp& h : hyps) {
+      if (most != 1) {
+        if (h.r < best) best = h.r, align = h.T;
+        continue;
+      }
       if (h.explained != most || h.r > rmin + 0.5 * radius) continue;
       const double m = motion(h.T);
       if (m < least) least = m, best = h.r, align = h.T;
