@@ -807,10 +807,12 @@ Hints BrushPredictor::predict(const Keyframe& target) {
           detail::register_strokes(src_lines, src_index, cur_lines, prior, residual, so);
       // The warm state was registered on fewer strokes: register afresh when
       // it is now worse than a plain similarity fitted to them all, or still
-      // coarse while the strokes have grown by half since the last time.
+      // coarse while the strokes have grown by half since the last time, or
+      // (not yet settled) the strokes have doubled since the last time.
       const bool coarse_now = ro.residual_factor * residual > ro.inlier_radius * median_radius;
       if (level < 0 && round == 0 && !align_hypotheses.empty() && residual > ro.settled * median_radius &&
           ((coarse_now && static_cast<double>(cur.size()) >= 1.5 * static_cast<double>(s.cold_strokes)) ||
+           (ro.restart_growth > 0 && static_cast<double>(cur.size()) >= ro.restart_growth * static_cast<double>(s.cold_strokes)) ||
            s.alignment_residual(align_hypotheses.front(), cur) < ro.restart_ratio * residual)) {
         verify_alignment();
         s.forward.set_similarity(align);

@@ -155,6 +155,15 @@ struct BrushPredictorOptions {
     /// the warm state is still coarse and F(k) has 1.5 times the strokes it had
     /// at the last fresh registration.
     double restart_ratio = 0.5;
+    /// ... and, whatever the residuals say, when F(k) has this many times the
+    /// strokes it had at the last fresh registration (0: never): a warm state
+    /// found on the first strokes keeps their basin. At most log2(strokes)
+    /// fresh registrations per frame. Measured (bench_prediction_accuracy
+    /// --replay --seeds 10, last update, rigid / bend / twist / growth / wave):
+    /// other mesh resolution 98/51/61/63/67% -> 98/68/69/63/79%, F(k) bare
+    /// 98/60/54/66/64% -> 98/66/68/62/76%; update p50 at 2,000 samples 7.1 ->
+    /// 7.5 ms (bench_prediction_latency, same minutes).
+    double restart_growth = 2.0;
     /// ICP steps refining each alignment hypothesis before it is verified.
     int alignment_icp_steps = 4;
     double covered_fraction = 0.8;  ///< a source stroke this much within inlier_radius of F(k)'s strokes is covered
