@@ -113,7 +113,14 @@ struct BrushPredictorOptions {
     double residual_factor = 2.5;   ///< ...or this many times what the registration is still off by
     double direction_weight = 0.5;
     double extent_weight = 0.5;
-    double prior_weight = 0.5;
+    /// Weight of the similarity (Eq. 13-16) in a pair's cost, against the
+    /// geometric terms (distance, direction, extent) of the registration.
+    /// Measured, session 8 (bench_similarity_accuracy, 20 seeds, 40% brushed
+    /// shuffled, rigid / bend / twist / growth / wave): 0.5: 100 / 95.0 / 87.3 /
+    /// 94.5 / 95.5%; 0.35: 100 / 97.7 / 87.3 / 97.7 / 96.8%; 0.25: 100 / 97.7 /
+    /// 93.6 / 96.4 / 96.8%; 0.15: 100 / 98.2 / 93.2 / 94.1 / 96.8% (twist with
+    /// 0.1-radius jitter 90.5 / 90.5 / 88.2 / 88.6%).
+    double prior_weight = 0.25;
     double min_inliers = 0.25;      ///< share of a current stroke's samples a pair must explain
     double max_overlap = 0.5;       ///< of two pairs' parts of one stroke
     /// An end where both strokes of a pair run on beyond its inliers, by tails
