@@ -12,11 +12,21 @@
 // in the same run; bytes / (frames x triangles) is the cost per triangle per
 // keyframe, and the slope between 10 and 30 frames the cost of one more frame.
 //
+// Second argument: 1 keeps the frames away from the shown one in blocks
+// shared with the frame they copy (EditorOptions::share_frame_shapes, the
+// default), 0 each as a plain TriangleMesh of its own (what every frame did
+// before): both in the same run. Also reported: the peak resident memory
+// during the open (VmHWM after resetting it; the replay holds full meshes
+// while it runs), the blocks' own bytes (each shared block counted once),
+// and the fraction of a kept frame's blocks that are the ones of the frame
+// it copies.
+//
 //   bench_session_memory [--benchmark_...]   (AUTOSCULPT_BENCH_GRID=N: N x N quads, default 500)
 #include <benchmark/benchmark.h>
 #include <malloc.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -98,6 +108,16 @@ Session copied_frames(int frames, int grid) {
   return s;
 }
 
+// VmHWM (peak resident) in bytes; reset_peak() starts it again from now (Linux >= 4.0).
+double peak_bytes() {
+  std::ifstream in("/proc/self/status");
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind("VmHWM:", 0) == 0) return std::atof(line.c_str() + 6) * 1024.0;
+  return 0;
+}
+void reset_peak() { std::ofstream("/proc/self/clear_refs") << "5"; }
+
 double resident_bytes() {
   std::ifstream in("/proc/self/statm");
   long pages = 0, resident = 0;
@@ -107,6 +127,7 @@ double resident_bytes() {
 
 void BM_OpenCopiedFrames(benchmark::State& state) {
   const int frames = static_cast<int>(state.range(0));
+  const bool share = state.range(1) == 1;
   const int grid = env_int("AUTOSCULPT_BENCH_GRID", 500);
   const char* t = std::getenv("AUTOSCULPT_TMP");
   const fs::path dir = fs::path(t && *t ? t : fs::temp_directory_path().string()) /
@@ -114,29 +135,57 @@ void BM_OpenCopiedFrames(benchmark::State& state) {
   fs::create_directories(dir);
   const std::string path = (dir / "copies.autosculpt.json").string();
   write_session(copied_frames(frames, grid), path);
-  double triangles = 0, bytes = 0;
+  double triangles = 0, bytes = 0, peak = 0, blocks = 0, shared = 0, kept = 0, load_s = 0;
   for (auto _ : state) {
     malloc_trim(0);
     const double before = resident_bytes();
+    reset_peak();
     editing::EditorOptions o;
+    o.share_frame_shapes = share;
     o.suggestions = false;
     o.autosave_seconds = 0;
     o.log = [](const std::string&) {};
     {
       editing::Editor e(o);
+      const auto t0 = std::chrono::steady_clock::now();
       e.load(path);
       triangles = static_cast<double>(e.doc().mesh().triangle_count());
+      load_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       malloc_trim(0);
       bytes = resident_bytes() - before;
+      peak = peak_bytes() - before;
+      std::vector<const BlockMesh*> all;
+      double n = 0, same = 0;
+      for (int pos = 0; pos < e.doc().frame_count(); ++pos) {
+        const auto b = e.doc().kept_shape(pos);
+        if (!b) continue;
+        all.push_back(b.get());
+        ++kept;
+        if (pos > 0 && e.doc().kept_shape(pos - 1)) {
+          n += static_cast<double>(b->block_count());
+          same += static_cast<double>(b->blocks_shared_with(*e.doc().kept_shape(pos - 1)));
+        }
+      }
+      blocks = static_cast<double>(BlockMesh::distinct_bytes(all));
+      shared = n > 0 ? same / n : 0;
     }
   }
   fs::remove_all(dir);
   state.counters["frames"] = frames;
+  state.counters["shared_blocks"] = share;
+  state.counters["peak_MB"] = peak / 1e6;
+  state.counters["blocks_MB"] = blocks / 1e6;
+  state.counters["kept_frames"] = kept;
+  state.counters["block_share"] = shared;
+  state.counters["open_s"] = load_s;
   state.counters["triangles_per_frame"] = triangles;
   state.counters["resident_MB"] = bytes / 1e6;
   state.counters["bytes_per_tri_per_frame"] = bytes / (frames * triangles);
 }
-BENCHMARK(BM_OpenCopiedFrames)->Arg(1)->Arg(10)->Arg(30)->Unit(benchmark::kSecond)->Iterations(1);
+BENCHMARK(BM_OpenCopiedFrames)
+    ->ArgNames({"frames", "shared"})
+    ->Args({1, 0})->Args({1, 1})->Args({10, 0})->Args({10, 1})->Args({30, 0})->Args({30, 1})
+    ->Unit(benchmark::kSecond)->Iterations(1);
 
 }  // namespace
 

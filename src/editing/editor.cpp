@@ -56,6 +56,7 @@ std::string fingerprint(const std::string& bytes) {
 
 Editor::Editor(EditorOptions options)
     : opt_(std::move(options)), doc_(std::make_unique<SculptDocument>()), settings_detail_(DyntopoOptions().detail) {
+  doc_->set_shape_sharing(opt_.share_frame_shapes);
   if (opt_.suggestions) worker_ = std::make_unique<SuggestionWorker>(opt_.compute);
   last_autosave_ = std::chrono::steady_clock::now();
 }
@@ -151,6 +152,7 @@ void Editor::load(const std::string& session_path) {
     source = nullptr;
   }
   doc_ = std::make_unique<SculptDocument>(std::move(s), session_options(), replayed);
+  doc_->set_shape_sharing(opt_.share_frame_shapes);
   doc_->set_frame_source(std::move(source));
   if (doc_->frame_count() > 0) doc_->set_current_frame(doc_->frame_count() - 1);
   ++epoch_;
@@ -242,6 +244,7 @@ void Editor::recover(bool yes) {
     const std::string path = base_path(session_path_, j.base);
     const std::string bytes = read_file_bytes(path);
     doc_ = std::make_unique<SculptDocument>(parse_session(bytes, path, dir_of(session_path_)), session_options());
+    doc_->set_shape_sharing(opt_.share_frame_shapes);
     if (doc_->frame_count() > 0) doc_->set_current_frame(doc_->frame_count() - 1);
     base_hash_ = fingerprint(bytes);
     current_autosave_ = path;
@@ -280,7 +283,7 @@ SaveJob Editor::snapshot_job(SaveJob::Kind kind, const std::string& target) {
   // The snapshot: the operations are copied, the meshes are shared
   // (immutable); a frame not built yet goes without its mesh (the file holds
   // operations; the mesh cache is written for the frames built).
-  job.snapshot = std::make_shared<const Session>(doc_->built_frames());
+  job.snapshot = std::make_shared<const Session>(doc_->built_frames(&job.shapes));
   job.options = doc_->options();
   job.editor_ops = ops_since_autosave_;
   const double d = job.options.dyntopo.detail;
@@ -866,7 +869,7 @@ void Editor::request_suggestions() {
   const long generation = lifecycle_.request();
   if (worker_ && manipulation_pending_) {
     SuggestionRequest r;
-    r.session = std::make_shared<const Session>(doc_->built_frames());
+    r.session = std::make_shared<const Session>(doc_->built_frames(&r.shapes));
     r.sculpt = doc_->options();
     r.session_path = session_path_;
     r.frame_pos = doc_->structure().find_frame(*manipulation_pending_);
@@ -883,7 +886,7 @@ void Editor::request_suggestions() {
     return;
   }
   SuggestionRequest r;
-  r.session = std::make_shared<const Session>(doc_->built_frames());
+  r.session = std::make_shared<const Session>(doc_->built_frames(&r.shapes));
   r.sculpt = doc_->options();
   r.session_path = session_path_;
   r.frame_pos = doc_->current_frame();

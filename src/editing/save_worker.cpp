@@ -103,7 +103,7 @@ SaveOutcome run_save_job(const SaveJob& job) {
       // A failure loses nothing: the session is saved, the next load replays.
       t0 = std::chrono::steady_clock::now();
       try {
-        write_frame_cache(*job.snapshot, job.target, job.options);
+        write_frame_cache(*job.snapshot, job.target, job.options, {}, job.shapes);
       } catch (const Error& e) {
         out.note += std::string(out.note.empty() ? "" : "; ") + "the mesh cache was not written: " + e.what();
       }

@@ -19,6 +19,15 @@ namespace {
 // opened without its mesh cache builds only the frame shown).
 void complete_snapshot(SuggestionRequest& r) {
   if (!r.session) return;
+  bool shapes = false;
+  for (const auto& b : r.shapes) shapes = shapes || b;
+  if (shapes) {
+    // The frames the editor keeps in shared blocks: materialised here, not on its thread.
+    Session copy = *r.session;
+    SculptDocument::complete_frames(copy, r.shapes);
+    r.session = std::make_shared<const Session>(std::move(copy));
+    r.shapes.clear();
+  }
   std::vector<bool> built;
   bool missing = false;
   for (const Keyframe& f : r.session->frames) {

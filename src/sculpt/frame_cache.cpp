@@ -330,7 +330,8 @@ void FrameLoader::load_all() {
 }
 
 FrameCacheWriteResult write_frame_cache(const Session& s, const std::string& session_path,
-                                        const SculptOptions& options, const std::vector<bool>& skip) {
+                                        const SculptOptions& options, const std::vector<bool>& skip,
+                                        const std::vector<std::shared_ptr<const BlockMesh>>& shapes) {
   FrameCacheWriteResult r;
   const std::string dir = frame_cache_dir(session_path);
   std::error_code ec;
@@ -343,7 +344,8 @@ FrameCacheWriteResult write_frame_cache(const Session& s, const std::string& ses
     if ((f.mesh.present() && f.mesh.mesh) || f.operations.empty()) continue;
     const std::string file = frame_cache_file(session_path, f.index);
     keep.insert(fs::path(file).filename().string());  // a frame not loaded keeps its file
-    if (!f.current_mesh) continue;
+    const BlockMesh* shape = i < shapes.size() ? shapes[i].get() : nullptr;
+    if (!f.current_mesh && !shape) continue;
     if (i < skip.size() && skip[i]) {
       ++r.up_to_date;
       continue;
@@ -361,7 +363,7 @@ FrameCacheWriteResult write_frame_cache(const Session& s, const std::string& ses
     MeshCacheEntry e;
     e.frame_index = f.index;
     e.key = keys[i];
-    e.mesh = *f.current_mesh;
+    e.mesh = f.current_mesh ? *f.current_mesh : shape->to_triangle_mesh();
     const std::string bytes = encode_mesh_cache(e);
     write_file_atomically(file, bytes);
     ++r.written;

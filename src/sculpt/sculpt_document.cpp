@@ -11,6 +11,12 @@ namespace {
 inline std::size_t z(int i) { return static_cast<std::size_t>(i); }
 }  // namespace
 
+void SculptDocument::unsync(Live& l) {
+  l.synced = false;
+  l.kept.reset();  // the shape it held is no longer the frame's
+  l.made.reset();
+}
+
 SculptDocument::SculptDocument(Session session, const SculptOptions& options, const std::vector<bool>& replayed)
     : session_(std::move(session)), options_(options) {
   live_.resize(session_.frames.size());
@@ -31,6 +37,7 @@ SculptDocument::SculptDocument(Session session, const SculptOptions& options, co
   }
   next_id_ = session_.next_id();
   current_ = session_.frames.empty() ? -1 : static_cast<int>(session_.frames.size()) - 1;
+  trim();
 }
 
 SculptDocument::~SculptDocument() = default;
@@ -45,13 +52,117 @@ void SculptDocument::require_frame(int pos) const {
 void SculptDocument::set_current_frame(int pos) {
   require_frame(pos);
   current_ = pos;
+  trim();
+}
+
+int SculptDocument::copy_source(int pos) const {
+  const Keyframe& f = session_.frames[z(pos)];
+  if (f.start.kind != StartShape::Kind::Copy) return -1;
+  for (int j = 0; j < pos; ++j)
+    if (session_.frames[z(j)].index == f.start.copy_of) return j;
+  return -1;
+}
+
+bool SculptDocument::hot(int pos) const {
+  // The shown frame, the one before it (the predictors' source) and the one
+  // it copies (its replay's start) keep full meshes: they are read at every
+  // stroke and suggestion, and their objects' identity keys the predictors' caches.
+  return current_ >= 0 && (pos == current_ || pos == current_ - 1 || pos == copy_source(current_));
+}
+
+std::shared_ptr<const TriangleMesh> SculptDocument::current_shape(int pos) const {
+  sync(pos);
+  Keyframe& f = session_.frames[z(pos)];
+  if (f.current_mesh) return f.current_mesh;
+  Live& l = live_[z(pos)];
+  if (!l.kept) throw Error("", "frames[" + std::to_string(pos) + "]", "the current mesh is not loaded");
+  std::shared_ptr<const TriangleMesh> m = l.made.lock();
+  if (!m) {
+    m = std::make_shared<const TriangleMesh>(l.kept->to_triangle_mesh());
+    l.made = m;
+  }
+  return m;
+}
+
+std::shared_ptr<const TriangleMesh> SculptDocument::start_shape(int pos) const {
+  const Keyframe& f = session_.frames[z(pos)];
+  if (f.start_mesh) return f.start_mesh;
+  switch (f.start.kind) {
+    case StartShape::Kind::Base: return session_.base_mesh();
+    case StartShape::Kind::Mesh: return f.start.mesh.mesh;
+    case StartShape::Kind::Copy: break;
+  }
+  const int src = copy_source(pos);
+  if (src < 0) throw Error("", "frames[" + std::to_string(pos) + "].start.copy", "not an earlier frame");
+  return current_shape(src);
+}
+
+void SculptDocument::keep(int pos) const {
+  Keyframe& f = session_.frames[z(pos)];
+  Live& l = live_[z(pos)];
+  if (l.kept || !l.synced || l.from_stored || !f.current_mesh) return;
+  const int src = copy_source(pos);
+  const BlockMesh* like = nullptr;
+  if (src >= 0 && live_[z(src)].synced) {
+    keep(src);
+    like = live_[z(src)].kept.get();
+  }
+  if (f.operations.empty()) {
+    // A copy nothing changed is the very same shape; from the base or an
+    // explicit mesh the shape is that mesh, held anyway.
+    if (like && *like == *f.current_mesh) l.kept = live_[z(src)].kept;
+    return;
+  }
+  l.kept = std::make_shared<const BlockMesh>(*f.current_mesh, like);
+}
+
+void SculptDocument::trim() const {
+  if (!share_) return;
+  for (int pos = 0; pos < frame_count(); ++pos) {
+    if (hot(pos)) continue;
+    Keyframe& f = session_.frames[z(pos)];
+    Live& l = live_[z(pos)];
+    keep(pos);
+    if (!l.synced || !l.kept) continue;
+    if (f.current_mesh) {
+      l.made = f.current_mesh;
+      f.current_mesh.reset();
+    }
+    // The start is known without work (the base, an explicit mesh, or the
+    // shape of a copied frame that is synced): made again when needed.
+    const int src = copy_source(pos);
+    if (f.start_mesh && (src < 0 || live_[z(src)].synced)) f.start_mesh.reset();
+  }
+}
+
+std::shared_ptr<const BlockMesh> SculptDocument::kept_shape(int pos) const {
+  require_frame(pos);
+  const Live& l = live_[z(pos)];
+  return l.synced && !session_.frames[z(pos)].current_mesh ? l.kept : nullptr;
+}
+
+void SculptDocument::set_shape_sharing(bool on) {
+  share_ = on;
+  if (on) {
+    trim();
+    return;
+  }
+  for (int pos = 0; pos < frame_count(); ++pos) {
+    Live& l = live_[z(pos)];
+    if (!l.synced) continue;
+    Keyframe& f = session_.frames[z(pos)];
+    if (!f.current_mesh && l.kept) f.current_mesh = current_shape(pos);
+    if (!f.start_mesh) f.start_mesh = start_shape(pos);
+    l.kept.reset();
+    l.made.reset();
+  }
 }
 
 void SculptDocument::rebuild(int pos, bool use_stored) const {
   Keyframe& f = session_.frames[z(pos)];
   Live& l = live_[z(pos)];
   std::shared_ptr<const TriangleMesh> start;
-  if (l.prebuilt) start = f.start_mesh;
+  if (l.prebuilt) start = start_shape(pos);
   else switch (f.start.kind) {
     case StartShape::Kind::Base: start = session_.base_mesh(); break;
     case StartShape::Kind::Copy: {
@@ -60,14 +171,12 @@ void SculptDocument::rebuild(int pos, bool use_stored) const {
         if (session_.frames[z(j)].index == f.start.copy_of) src = j;
       if (src < 0)
         throw Error("", "frames[" + std::to_string(pos) + "].start.copy", "not an earlier frame");
-      sync(src);
-      start = session_.frames[z(src)].current_mesh;
+      start = current_shape(src);
       // The source was built only to be copied (nobody sculpts it, no
       // history): keep its shape, not its engine mesh, as a frame loaded from
       // the cache (shown again, it is rebuilt from that shape; edited, replayed).
       Live& sl = live_[z(src)];
-      if (src != current_ && sl.mesh && sl.synced && !sl.from_stored && sl.undo.empty() && sl.redo.empty() &&
-          session_.frames[z(src)].start_mesh && session_.frames[z(src)].current_mesh) {
+      if (src != current_ && sl.mesh && sl.synced && !sl.from_stored && sl.undo.empty() && sl.redo.empty()) {
         sl.mesh.reset();
         sl.prebuilt = true;
         sl.stale = true;
@@ -82,7 +191,7 @@ void SculptDocument::rebuild(int pos, bool use_stored) const {
   if (l.prebuilt) {
     // current_mesh is this frame's replay already (the mesh cache): shown as
     // it is; apply() replays the frame before its first edit.
-    m = std::make_unique<SculptMesh>(*f.current_mesh);
+    m = std::make_unique<SculptMesh>(*current_shape(pos));
   } else if (use_stored && f.mesh.present() && f.mesh.mesh) {
     m = std::make_unique<SculptMesh>(*f.mesh.mesh);
   } else {
@@ -102,7 +211,7 @@ void SculptDocument::rebuild(int pos, bool use_stored) const {
   l.undo.clear();
   l.redo.clear();
   l.stale = false;
-  l.synced = l.prebuilt;
+  if (!l.prebuilt) unsync(l);
 }
 
 void SculptDocument::try_source(int pos) const {
@@ -113,6 +222,8 @@ void SculptDocument::try_source(int pos) const {
   if (!source_(f.index, start, current) || !start || !current) return;
   f.start_mesh = std::move(start);
   f.current_mesh = std::move(current);
+  l.kept.reset();
+  l.made.reset();
   l.prebuilt = true;
   l.synced = true;
 }
@@ -134,14 +245,20 @@ void SculptDocument::sync(int pos) const {
   Keyframe& f = session_.frames[z(pos)];
   // The same shapes replay_session() gives: the stored mesh, the start shape
   // itself for a frame without operations, else the replayed mesh.
+  l.kept.reset();
+  l.made.reset();
   if (l.from_stored) f.current_mesh = f.mesh.mesh;
-  else if (f.operations.empty()) f.current_mesh = f.start_mesh;
+  else if (f.operations.empty()) f.current_mesh = start_shape(pos);
   else f.current_mesh = std::make_shared<const TriangleMesh>(l.mesh->to_triangle_mesh());
   l.synced = true;
 }
 
 const Session& SculptDocument::session() const {
-  for (int pos = 0; pos < frame_count(); ++pos) sync(pos);
+  for (int pos = 0; pos < frame_count(); ++pos) {
+    Keyframe& f = session_.frames[z(pos)];
+    f.current_mesh = current_shape(pos);
+    f.start_mesh = start_shape(pos);
+  }
   return session_;
 }
 
@@ -152,7 +269,7 @@ bool SculptDocument::frame_built(int pos) const {
   return (l.prebuilt && l.synced) || (!l.stale && l.mesh);
 }
 
-Session SculptDocument::built_frames() const {
+Session SculptDocument::built_frames(std::vector<std::shared_ptr<const BlockMesh>>* shapes) const {
   // A frame is copied with meshes when it and every frame its start depends on are built.
   std::vector<bool> ok(session_.frames.size(), false);
   for (int pos = 0; pos < frame_count(); ++pos) {
@@ -162,15 +279,59 @@ Session SculptDocument::built_frames() const {
       for (int j = 0; j < pos; ++j)
         if (session_.frames[z(j)].index == f.start.copy_of) start_ok = ok[z(j)];
     ok[z(pos)] = start_ok && frame_built(pos);
-    if (ok[z(pos)]) sync(pos);
+    if (!ok[z(pos)]) continue;
+    sync(pos);
+    // The frames read at every request keep full meshes (the same objects
+    // from one request to the next); the others go as shared blocks.
+    Keyframe& k = session_.frames[z(pos)];
+    if (!shapes || hot(pos) || !kept_shape(pos)) {
+      if (!k.current_mesh && hot(pos)) k.current_mesh = current_shape(pos);
+      if (!k.start_mesh && hot(pos)) k.start_mesh = start_shape(pos);
+    }
   }
   Session copy = session_;
-  for (std::size_t i = 0; i < copy.frames.size(); ++i)
+  if (shapes) shapes->assign(copy.frames.size(), nullptr);
+  for (std::size_t i = 0; i < copy.frames.size(); ++i) {
+    Keyframe& k = copy.frames[i];
     if (!ok[i]) {
-      copy.frames[i].start_mesh.reset();
-      copy.frames[i].current_mesh.reset();
+      k.start_mesh.reset();
+      k.current_mesh.reset();
+      continue;
     }
+    const int pos = static_cast<int>(i);
+    if (shapes && kept_shape(pos)) {
+      (*shapes)[i] = kept_shape(pos);
+      k.start_mesh.reset();
+      continue;
+    }
+    if (!k.current_mesh) k.current_mesh = current_shape(pos);
+    if (!k.start_mesh) k.start_mesh = start_shape(pos);
+  }
   return copy;
+}
+
+int SculptDocument::complete_frames(Session& s, const std::vector<std::shared_ptr<const BlockMesh>>& shapes) {
+  int given = 0;
+  for (std::size_t i = 0; i < s.frames.size() && i < shapes.size(); ++i) {
+    Keyframe& f = s.frames[i];
+    if (f.current_mesh || !shapes[i]) continue;
+    f.current_mesh = std::make_shared<const TriangleMesh>(shapes[i]->to_triangle_mesh());
+    ++given;
+  }
+  // Starts after every current mesh is there (a copy's start is its source's shape).
+  for (std::size_t i = 0; i < s.frames.size() && i < shapes.size(); ++i) {
+    Keyframe& f = s.frames[i];
+    if (f.start_mesh || !shapes[i]) continue;
+    switch (f.start.kind) {
+      case StartShape::Kind::Base: f.start_mesh = s.base_mesh(); break;
+      case StartShape::Kind::Mesh: f.start_mesh = f.start.mesh.mesh; break;
+      case StartShape::Kind::Copy:
+        for (std::size_t j = 0; j < i; ++j)
+          if (s.frames[j].index == f.start.copy_of) f.start_mesh = s.frames[j].current_mesh;
+        break;
+    }
+  }
+  return given;
 }
 
 const SculptMesh& SculptDocument::mesh(int pos) const {
@@ -193,7 +354,7 @@ void SculptDocument::mark_dependents_stale(int pos) {
       live_[z(q)].prebuilt = false;
       live_[z(q)].pristine = false;
       live_[z(q)].stale = true;
-      live_[z(q)].synced = false;
+      unsync(live_[z(q)]);
       mark_dependents_stale(q);
     }
   }
@@ -219,6 +380,7 @@ int SculptDocument::insert_frame(Keyframe f) {
   session_.invalidate_all();
   current_ = pos;
   ensure_live(pos);
+  trim();
   return pos;
 }
 
@@ -282,7 +444,7 @@ std::vector<StrokeId> SculptDocument::apply_step(Step& step, std::vector<Operati
   session_.reindex();
   l.pristine = false;
   l.prebuilt = false;  // the live mesh is the truth from now on
-  l.synced = false;
+  unsync(l);
   mark_dependents_stale(current_);
   return ids;
 }
@@ -406,7 +568,7 @@ bool SculptDocument::undo() {
   for (std::size_t k = 0; k < step.ops.size(); ++k) f.operations.pop_back();
   step.changes.clear();
   l.redo.push_back(std::move(step));
-  l.synced = false;
+  unsync(l);
   l.pristine = false;
   session_.reindex();
   mark_dependents_stale(current_);
@@ -440,7 +602,7 @@ bool SculptDocument::undo_by_replay(std::size_t n) {
   l.undo = std::move(undo);  // older steps (none, when called as documented) stay undoable
   l.redo = std::move(redo);
   l.redo.push_back(std::move(step));
-  l.synced = false;
+  unsync(l);
   session_.reindex();
   mark_dependents_stale(current_);
   return true;
@@ -478,7 +640,11 @@ std::vector<Keyframe> SculptDocument::remove_frames(const std::vector<int>& indi
       throw Error("sculpt document: frame " + std::to_string(f.index) + " copies frame " +
                   std::to_string(f.start.copy_of) + ", which cannot be removed while it stays");
   }
-  for (int pos : doomed) sync(pos);  // current_mesh up to date in what is returned
+  for (int pos : doomed) {  // current_mesh up to date in what is returned
+    Keyframe& f = session_.frames[z(pos)];
+    f.current_mesh = current_shape(pos);
+    f.start_mesh = start_shape(pos);
+  }
   const int current_index = current_ >= 0 ? session_.frames[z(current_)].index : -1;
   std::vector<Keyframe> out;
   for (auto it = doomed.rbegin(); it != doomed.rend(); ++it) {
@@ -492,6 +658,7 @@ std::vector<Keyframe> SculptDocument::remove_frames(const std::vector<int>& indi
   for (int pos = 0; pos < frame_count(); ++pos)
     if (session_.frames[z(pos)].index <= current_index) current_ = pos;
   if (current_ < 0 && frame_count() > 0) current_ = 0;
+  trim();
   return out;
 }
 
@@ -540,6 +707,7 @@ std::vector<int> SculptDocument::insert_frames(std::vector<Keyframe> frames) {
   next_id_ = std::max(next_id_, session_.next_id());
   const int keep = current_index >= 0 ? current_index : indices.front();
   current_ = session_.find_frame(keep);
+  trim();
   return indices;
 }
 
@@ -555,9 +723,10 @@ void SculptDocument::replay_all() {
     live_[z(pos)].prebuilt = false;
     live_[z(pos)].pristine = false;
     live_[z(pos)].stale = true;
-    live_[z(pos)].synced = false;
+    unsync(live_[z(pos)]);
   }
   for (int pos = 0; pos < frame_count(); ++pos) ensure_live(pos);
+  trim();
 }
 
 }  // namespace autosculpt

@@ -2,7 +2,11 @@
 // from base / copy / mesh, replay equals the recorded meshes, undo and redo.
 #include <catch2/catch.hpp>
 
+#include <atomic>
+#include <cmath>
+#include <cstring>
 #include <set>
+#include <thread>
 
 #include "autosculpt/core/error.h"
 #include "autosculpt/mesh/icosphere.h"
@@ -311,4 +315,204 @@ TEST_CASE("document: set_options rebuilds every frame with the new dynamic-topol
   CHECK(doc.mesh().triangle_count() == fine);
   CHECK(replay_operations(*doc.session().frames[0].start_mesh, doc.session().frames[0].operations, o) ==
         *doc.session().frames[0].current_mesh);
+}
+
+// ---------------------------------------------------------------- shapes kept in shared blocks (issue 16)
+
+namespace {
+
+template <class T>
+bool same_bytes(const std::vector<T>& a, const std::vector<T>& b) {
+  return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
+}
+bool bit_identical(const TriangleMesh& a, const TriangleMesh& b) {
+  return same_bytes(a.positions, b.positions) && same_bytes(a.normals, b.normals) &&
+         same_bytes(a.triangles, b.triangles);
+}
+
+// Frame 0 from the base with two strokes, frames 1..7 each a copy of the one
+// before with a stroke of its own somewhere else on the sphere (dynamic
+// topology on: each adds vertices and triangles).
+SculptDocument copy_chain(int frames = 8) {
+  SculptDocument doc;
+  doc.add_frame_from_base(0);
+  doc.apply(arc_stroke(BrushType::Draw, Vec3(1, 0, 0), Vec3(0, 1, 0), 5, 0.2, 0.5));
+  doc.apply(arc_stroke(BrushType::Clay, Vec3(0, 0, 1), Vec3(0, 1, 1), 4, 0.15, 0.5));
+  for (int k = 1; k < frames; ++k) {
+    doc.add_frame_copy(k, k - 1);
+    const double a = 0.8 * k;
+    doc.apply(arc_stroke(k % 2 ? BrushType::Inflate : BrushType::Crease, Vec3(std::cos(a), std::sin(a), 0.3),
+                         Vec3(std::cos(a + 0.3), std::sin(a + 0.3), 0.1), 4, 0.12, 0.5));
+  }
+  return doc;
+}
+
+// Every frame's shape as a clean replay of the document's operations gives it.
+Session replay_of(const SculptDocument& doc) {
+  Session r = doc.structure();
+  for (Keyframe& f : r.frames) {
+    f.start_mesh.reset();
+    f.current_mesh.reset();
+  }
+  replay_session(r);
+  return r;
+}
+
+// The frames' shapes as a thread of its own gets them: built_frames with
+// shapes, complete_frames on the copy, then the frames not built (edited
+// since, or copying an edited one) replayed on it, as the suggestion worker does.
+Session worker_view(const SculptDocument& doc) {
+  std::vector<std::shared_ptr<const BlockMesh>> shapes;
+  Session s = doc.built_frames(&shapes);
+  SculptDocument::complete_frames(s, shapes);
+  std::vector<bool> built;
+  for (const Keyframe& f : s.frames) built.push_back(f.start_mesh && f.current_mesh);
+  SculptDocument d(std::move(s), doc.options(), built);
+  return d.session();
+}
+
+}  // namespace
+
+TEST_CASE("document: frames away from the shown one share unchanged blocks and materialise bit for bit",
+          "[document][sharing]") {
+  SculptDocument doc = copy_chain();
+  doc.set_current_frame(7);
+  const Session ref = replay_of(doc);
+  // Kept in blocks: every frame but the shown one (7) and the one before it, which it copies (6).
+  for (int pos = 0; pos < 8; ++pos) {
+    INFO("frame " << pos);
+    CHECK((doc.kept_shape(pos) != nullptr) == (pos < 6));
+  }
+  for (int pos = 1; pos < 6; ++pos) {
+    INFO("frame " << pos);
+    const BlockMesh& b = *doc.kept_shape(pos);
+    const std::size_t shared = b.blocks_shared_with(*doc.kept_shape(pos - 1));
+    // One stroke of radius 0.12 on a 20k-triangle sphere changes a few blocks, not most.
+    CHECK(shared > b.block_count() / 2);
+    CHECK(shared < b.block_count());
+  }
+  std::vector<std::shared_ptr<const BlockMesh>> shapes;
+  const Session snap = doc.built_frames(&shapes);
+  for (int pos = 0; pos < 8; ++pos) {
+    INFO("frame " << pos);
+    const Keyframe& f = snap.frames[static_cast<std::size_t>(pos)];
+    CHECK((f.current_mesh == nullptr) == (pos < 6));  // no mesh copied for them, their blocks instead
+    CHECK((shapes[static_cast<std::size_t>(pos)] != nullptr) == (pos < 6));
+  }
+  const Session w = worker_view(doc);
+  const Session& s = doc.session();
+  for (std::size_t i = 0; i < 8; ++i) {
+    INFO("frame " << i);
+    REQUIRE(w.frames[i].current_mesh);
+    CHECK(bit_identical(*w.frames[i].current_mesh, *ref.frames[i].current_mesh));
+    CHECK(bit_identical(*s.frames[i].current_mesh, *ref.frames[i].current_mesh));
+    CHECK(bit_identical(*w.frames[i].start_mesh, *ref.frames[i].start_mesh));
+    CHECK(bit_identical(*s.frames[i].start_mesh, *ref.frames[i].start_mesh));
+  }
+  // Another frame shown: the blocks follow it (6 and 7 are kept now, 2 and 3 full).
+  doc.set_current_frame(3);
+  CHECK(doc.kept_shape(7) != nullptr);
+  CHECK(doc.kept_shape(3) == nullptr);
+  CHECK(doc.kept_shape(2) == nullptr);
+  CHECK(bit_identical(doc.mesh().to_triangle_mesh(), *ref.frames[3].current_mesh));
+  const Session w3 = worker_view(doc);
+  for (std::size_t i = 0; i < 8; ++i) CHECK(bit_identical(*w3.frames[i].current_mesh, *ref.frames[i].current_mesh));
+}
+
+TEST_CASE("document: editing a frame whose blocks others share changes no other frame", "[document][sharing]") {
+  SculptDocument doc = copy_chain();
+  doc.set_current_frame(7);
+  const Session before = worker_view(doc);  // deep: its own meshes
+  std::vector<std::shared_ptr<const BlockMesh>> old_shapes;
+  (void)doc.built_frames(&old_shapes);
+  doc.set_current_frame(3);
+  doc.apply(arc_stroke(BrushType::Inflate, Vec3(0, 1, 0), Vec3(0, 1, 0.4), 5, 0.3, 0.8));
+  const Session ref = replay_of(doc);
+  const Session after = worker_view(doc);
+  for (std::size_t i = 0; i < 8; ++i) {
+    INFO("frame " << i);
+    CHECK(bit_identical(*after.frames[i].current_mesh, *ref.frames[i].current_mesh));
+    if (i < 3) CHECK(bit_identical(*after.frames[i].current_mesh, *before.frames[i].current_mesh));
+    else CHECK_FALSE(*after.frames[i].current_mesh == *before.frames[i].current_mesh);  // 3 and the frames copying it
+  }
+  // The blocks handed out before the edit still hold the old shapes (a worker may be reading them).
+  for (std::size_t i = 0; i < 6; ++i) {
+    REQUIRE(old_shapes[i]);
+    CHECK(bit_identical(old_shapes[i]->to_triangle_mesh(), *before.frames[i].current_mesh));
+  }
+  // Undo: every frame as before, bit for bit.
+  REQUIRE(doc.undo());
+  const Session undone = worker_view(doc);
+  for (std::size_t i = 0; i < 8; ++i) CHECK(bit_identical(*undone.frames[i].current_mesh, *before.frames[i].current_mesh));
+  // Editing the last frame leaves every kept one as it was.
+  doc.set_current_frame(7);
+  doc.apply(arc_stroke(BrushType::Draw, Vec3(0, -1, 0), Vec3(0.3, -1, 0), 4, 0.2, 0.5));
+  const Session last = worker_view(doc);
+  for (std::size_t i = 0; i < 7; ++i) CHECK(bit_identical(*last.frames[i].current_mesh, *before.frames[i].current_mesh));
+  CHECK(bit_identical(*last.frames[7].current_mesh, *replay_of(doc).frames[7].current_mesh));
+}
+
+TEST_CASE("document: without shape sharing every frame keeps a plain mesh, the same shapes", "[document][sharing]") {
+  SculptDocument shared = copy_chain(), plain = copy_chain();
+  plain.set_shape_sharing(false);
+  shared.set_current_frame(7);
+  plain.set_current_frame(7);
+  for (int pos = 0; pos < 8; ++pos) CHECK(plain.kept_shape(pos) == nullptr);
+  std::vector<std::shared_ptr<const BlockMesh>> shapes;
+  const Session p = plain.built_frames(&shapes);
+  for (const auto& b : shapes) CHECK(b == nullptr);
+  const Session s = worker_view(shared);
+  for (std::size_t i = 0; i < 8; ++i) {
+    REQUIRE(p.frames[i].current_mesh);
+    CHECK(bit_identical(*p.frames[i].current_mesh, *s.frames[i].current_mesh));
+  }
+  // Turned on again: the blocks come back.
+  plain.set_shape_sharing(true);
+  CHECK(plain.kept_shape(0) != nullptr);
+}
+
+TEST_CASE("document: frames removed and put back, and rebuilt, keep materialising exactly", "[document][sharing]") {
+  SculptDocument doc = copy_chain();
+  doc.set_current_frame(2);
+  const Session ref = replay_of(doc);
+  std::vector<Keyframe> gone = doc.remove_frames({7});
+  REQUIRE(gone.size() == 1);
+  REQUIRE(gone[0].current_mesh);
+  CHECK(bit_identical(*gone[0].current_mesh, *ref.frames[7].current_mesh));
+  doc.insert_frames(std::move(gone));
+  doc.replay_all();
+  const Session w = worker_view(doc);
+  for (std::size_t i = 0; i < 8; ++i) CHECK(bit_identical(*w.frames[i].current_mesh, *ref.frames[i].current_mesh));
+}
+
+TEST_CASE("document: a thread materialising shared blocks while the document is edited", "[document][sharing][threads]") {
+  SculptDocument doc = copy_chain(6);
+  doc.set_current_frame(5);
+  std::vector<std::shared_ptr<const BlockMesh>> shapes;
+  const Session snap = doc.built_frames(&shapes);
+  const Session expected = worker_view(doc);
+  std::atomic<bool> stop{false};
+  std::atomic<int> rounds{0}, wrong{0};
+  std::thread reader([&] {
+    while (!stop || rounds < 3) {
+      Session mine = snap;  // the worker's own copy, sharing the blocks
+      SculptDocument::complete_frames(mine, shapes);
+      for (std::size_t i = 0; i < mine.frames.size(); ++i)
+        if (!mine.frames[i].current_mesh || !bit_identical(*mine.frames[i].current_mesh, *expected.frames[i].current_mesh))
+          ++wrong;
+      ++rounds;
+    }
+  });
+  // Meanwhile: edits of frames whose blocks the reader holds, other frames shown (blocks made and dropped).
+  for (int k = 0; k < 4; ++k) {
+    doc.set_current_frame(k);
+    doc.apply(arc_stroke(BrushType::Draw, Vec3(1, 0, 0.2 * k), Vec3(1, 0.3, 0.2 * k), 4, 0.15, 0.5));
+    (void)doc.built_frames();
+    std::vector<std::shared_ptr<const BlockMesh>> now;
+    (void)doc.built_frames(&now);
+  }
+  stop = true;
+  reader.join();
+  CHECK(wrong == 0);
+  CHECK(rounds >= 3);
 }

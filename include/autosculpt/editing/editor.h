@@ -89,6 +89,10 @@ struct EditorOptions {
   /// The undo history's memory bound (every frame's steps together): past
   /// it, the oldest steps are dropped first and history_notice() says so.
   std::size_t undo_memory_bytes = std::size_t(256) << 20;
+  /// Frames away from the shown one keep their shapes in blocks shared with
+  /// the frame they copy (SculptDocument::set_shape_sharing); false: each a
+  /// plain mesh of its own (more memory; for comparison).
+  bool share_frame_shapes = true;
   PredictMethod method = PredictMethod::SemiCausal;
   /// What the worker computes (SuggestionWorker::compute when empty; tests inject their own).
   SuggestionWorker::Compute compute;

@@ -15,11 +15,19 @@
 // A frame loaded with a stored `mesh` shows that mesh; its first edit drops the
 // reference and replays the frame from its start shape and operations, so the
 // session stays replayable.
+//
+// Memory: the shape of a frame that is neither shown nor next to the shown
+// one is kept as a BlockMesh (mesh/block_mesh.h) that shares every unchanged
+// block with the frame it copies, instead of a TriangleMesh of its own; the
+// full mesh is made from it where one is needed (showing the frame, replaying
+// a frame that copies it, session(), built_frames() without `shapes`), and
+// reused while someone holds it.
 #include <functional>
 #include <memory>
 #include <vector>
 
 #include "autosculpt/core/session.h"
+#include "autosculpt/mesh/block_mesh.h"
 #include "autosculpt/sculpt/apply_stroke.h"
 #include "autosculpt/sculpt/sculpt_mesh.h"
 
@@ -43,6 +51,9 @@ public:
 
   /// The session, with every frame's start_mesh and current_mesh up to date
   /// (replaying the frames not built yet: all of them, after a load without cache).
+  /// The full meshes of frames kept in shared blocks are made for this and
+  /// held until the next change of frame or edit (copy the Session, or hold
+  /// the shared_ptrs, to keep them longer).
   const Session& session() const;
   /// The session's frames, starts and operations as they are now, without
   /// building any frame: for indices, strokes and operations. A frame's
@@ -52,7 +63,26 @@ public:
   /// date (others have no start_mesh / current_mesh): what a thread of its own
   /// completes (SculptDocument on the copy, then session()) without making
   /// this thread replay frames nobody looked at.
-  Session built_frames() const;
+  /// With `shapes`, the frames built whose shape is kept in shared blocks
+  /// (see above; not the current frame, the one before it or the one it
+  /// copies) come without start_mesh / current_mesh in the Session and with
+  /// their shape in (*shapes)[pos] instead (nullptr for the others), so the
+  /// copy costs no mesh: a thread of its own materialises them
+  /// (complete_frames()). Without, they are materialised here.
+  Session built_frames(std::vector<std::shared_ptr<const BlockMesh>>* shapes = nullptr) const;
+  /// Gives every frame of `session` (a built_frames() copy) that has no
+  /// current_mesh but a shape in `shapes` its current_mesh (materialised) and
+  /// start_mesh (the shape of the frame it copies, or the base or explicit
+  /// start); any thread, on its own copy. Returns how many it gave.
+  static int complete_frames(Session& session, const std::vector<std::shared_ptr<const BlockMesh>>& shapes);
+  /// The shape of frames[pos] in shared blocks, when it is kept that way now
+  /// (nullptr otherwise: not built, shown, or kept as a plain mesh).
+  std::shared_ptr<const BlockMesh> kept_shape(int pos) const;
+  /// Whether the shapes of frames away from the shown one are kept in shared
+  /// blocks (true, the default) or each as a TriangleMesh of its own (more
+  /// memory, no materialising: what every frame did before).
+  void set_shape_sharing(bool on);
+  bool shape_sharing() const { return share_; }
   /// Whether frames[pos]'s current mesh is built and up to date.
   bool frame_built(int pos) const;
 
@@ -156,6 +186,11 @@ private:
     bool prebuilt = false;  // current_mesh is the replay already (see the constructor)
     bool pristine = false;  // neither it nor its start chain changed since construction (FrameSource)
     std::vector<Step> undo, redo;
+    // The current shape in shared blocks (meaningful while synced; the
+    // Keyframe's current_mesh may then be null), and the last full mesh made
+    // of it, reused while someone (a snapshot, a worker) still holds it.
+    std::shared_ptr<const BlockMesh> kept;
+    mutable std::weak_ptr<const TriangleMesh> made;
   };
 
   mutable Session session_;
@@ -165,7 +200,15 @@ private:
   StrokeId next_id_ = 1;
   std::uint64_t step_seq_ = 0;
   FrameSource source_;
+  bool share_ = true;
   void try_source(int pos) const;
+  int copy_source(int pos) const;
+  std::shared_ptr<const TriangleMesh> current_shape(int pos) const;
+  std::shared_ptr<const TriangleMesh> start_shape(int pos) const;
+  bool hot(int pos) const;
+  void keep(int pos) const;
+  void trim() const;
+  static void unsync(Live& l);
 
   void require_frame(int pos) const;
   int insert_frame(Keyframe f);
