@@ -86,6 +86,13 @@ int Editor::current_index() const {
 
 // ====================================================================== loading and recovery
 
+namespace {
+void release_hits(FrameLoader& loader) {
+  for (int pos = 0; pos < loader.frame_count(); ++pos)
+    if (loader.from_cache(pos)) loader.release(pos);
+}
+}  // namespace
+
 void Editor::load(const std::string& session_path) {
   wait_saves();  // the saves in flight write the session open now, with its journal
   session_path_ = session_path;
@@ -144,8 +151,13 @@ void Editor::load(const std::string& session_path) {
         }
         start = cached->frames[static_cast<std::size_t>(pos)].start_mesh;
         current = cached->frames[static_cast<std::size_t>(pos)].current_mesh;
+        release_hits(*loader);
         return true;
       };
+      // The document keeps what the cache gave (in shared blocks away from
+      // the shown frame): the loader need not hold a full copy of it too.
+      // (Frames it replayed stay: replaying them again would cost more.)
+      release_hits(*loader);
     }
   } catch (const Error&) {
     replayed.clear();  // the document says what is wrong when it replays the frame

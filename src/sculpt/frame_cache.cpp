@@ -325,6 +325,13 @@ void FrameLoader::load_current(int pos) {
   current_done_[z(pos)] = true;
 }
 
+void FrameLoader::release(int pos) {
+  if (pos < 0 || z(pos) >= s_.frames.size()) throw Error("frame loader: no frame at position " + std::to_string(pos));
+  s_.frames[z(pos)].start_mesh.reset();
+  s_.frames[z(pos)].current_mesh.reset();
+  current_done_[z(pos)] = start_done_[z(pos)] = false;
+}
+
 void FrameLoader::load_all() {
   for (int pos = 0; pos < static_cast<int>(s_.frames.size()); ++pos) load(pos);
 }

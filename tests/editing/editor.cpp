@@ -8,12 +8,14 @@
 #include <catch2/catch.hpp>
 #include <atomic>
 #include <chrono>
+#include <mutex>
 #include <thread>
 
 #include "autosculpt/core/error.h"
 #include "autosculpt/io/atomic_file.h"
 #include "autosculpt/io/session_io.h"
 #include "autosculpt/sculpt/frame_cache.h"
+#include "autosculpt/sculpt/replay.h"
 #include "editing_test_util.h"
 
 using namespace autosculpt;
@@ -561,4 +563,99 @@ TEST_CASE("frames not shown come from the cache when shown, unless their copy ch
   replayed.replay_all();
   for (int p = 0; p < 4; ++p) CHECK(e.doc().mesh(p).positions() == replayed.mesh(p).positions());
   CHECK(told.empty());
+}
+
+namespace {
+// Frames 0..5: 0 from the base sphere, each later one a copy of the one before, a stroke each.
+std::string copy_chain_file(const std::string& name) {
+  const std::string path = editing_test::scratch_dir(name) + "/s.autosculpt.json";
+  SculptDocument d{Session()};
+  d.add_frame_from_base(0);
+  d.apply(editing_test::sphere_stroke(-0.3));
+  for (int k = 1; k < 6; ++k) {
+    d.add_frame_copy(k, k - 1);
+    d.apply(editing_test::sphere_stroke(-0.3 + 0.12 * k));
+  }
+  write_file_atomically(path, serialize_session(d.session()));
+  return path;
+}
+Session replayed(const Session& structure) {
+  Session r = structure;
+  replay_session(r);
+  return r;
+}
+}  // namespace
+
+TEST_CASE("frames kept in shared blocks reach the suggestion worker and the saved cache exactly", "[editor][sharing]") {
+  const std::string path = copy_chain_file("editor_shared_blocks");
+  std::mutex mu;
+  std::vector<std::shared_ptr<const Session>> seen;  // what the worker computed on
+  EditorOptions o = quiet(true);
+  o.compute = [&](const SuggestionRequest& r) {
+    std::lock_guard<std::mutex> l(mu);
+    seen.push_back(r.session);
+    SuggestionResult res;
+    res.generation = r.generation;
+    return res;
+  };
+  Editor e(o);
+  e.load(path);  // no cache: the chain of the last frame (every frame) is replayed
+  for (int p = 0; p < 4; ++p) CHECK(e.doc().kept_shape(p) != nullptr);  // away from the shown frame (5) and 4
+  auto check_seen = [&](const Session& ref) {
+    e.request_suggestions();
+    e.wait_suggestions();
+    std::lock_guard<std::mutex> l(mu);
+    REQUIRE_FALSE(seen.empty());
+    const Session& w = *seen.back();
+    REQUIRE(w.frames.size() == ref.frames.size());
+    for (std::size_t i = 0; i < w.frames.size(); ++i) {
+      INFO("frame " << i);
+      REQUIRE(w.frames[i].current_mesh);
+      REQUIRE(w.frames[i].start_mesh);
+      CHECK(*w.frames[i].current_mesh == *ref.frames[i].current_mesh);
+      CHECK(*w.frames[i].start_mesh == *ref.frames[i].start_mesh);
+    }
+  };
+  check_seen(replayed(e.doc().structure()));
+  // An edit in the middle of the chain: the frames after it are re-derived, the ones before stay shared.
+  stroke_on(e, 2, 0.5);
+  CHECK(e.doc().kept_shape(0) != nullptr);
+  check_seen(replayed(e.doc().structure()));
+  // The save writes the cache files of the frames built: 0 from its blocks,
+  // 1 and 2 (the shown frame and the one it copies) from their meshes; 3-5
+  // copy the edited frame and are not rebuilt until needed. Each equal to a replay.
+  REQUIRE(e.doc().kept_shape(0));
+  REQUIRE_FALSE(e.doc().kept_shape(1));
+  e.save();
+  e.wait_saves();
+  REQUIRE(e.status().rfind("saved ", 0) == 0);
+  const Session ref = replayed(e.doc().structure());
+  Session back = read_session(path);
+  FrameLoader loader(back, path);
+  loader.load_all();
+  CHECK(loader.report().from_cache == 3);
+  for (int p = 0; p < 3; ++p) CHECK(loader.from_cache(p));
+  for (std::size_t i = 0; i < back.frames.size(); ++i) CHECK(*back.frames[i].current_mesh == *ref.frames[i].current_mesh);
+}
+
+TEST_CASE("a session opened from its cache: the frames shown keep their shapes, the loader lets go of its copies",
+          "[editor][sharing]") {
+  const std::string path = copy_chain_file("editor_shared_cache");
+  {
+    Session s = read_session(path);
+    FrameLoader l(s, path, {}, false);
+    l.load_all();
+    write_frame_cache(s, path);
+  }
+  Editor e(quiet());
+  e.load(path);
+  const Session ref = replayed(e.doc().structure());
+  // Every frame shown in turn comes from the cache, equal to a replay; the blocks follow the shown frame.
+  for (int k = 0; k < 6; ++k) {
+    e.go_to_frame(k);
+    CHECK(e.doc().mesh(k).to_triangle_mesh() == *ref.frames[static_cast<std::size_t>(k)].current_mesh);
+  }
+  for (int p = 0; p < 4; ++p) CHECK(e.doc().kept_shape(p) != nullptr);
+  const Session& s = e.doc().session();
+  for (std::size_t i = 0; i < 6; ++i) CHECK(*s.frames[i].current_mesh == *ref.frames[i].current_mesh);
 }

@@ -3,7 +3,8 @@
 // saving a long session never stalls the canvas (Editor, editor.h).
 //
 // The editor takes a snapshot on its thread (a copy of the Session: the
-// operations are copied, the meshes are shared immutable TriangleMeshes, so
+// operations are copied, the meshes are shared immutable TriangleMeshes or,
+// for the frames away from the shown one, shared immutable BlockMeshes, so
 // the copy costs the operations only) and hands it over as a SaveJob with
 // the journal position the snapshot stands at. The worker serialises the
 // snapshot, writes the file atomically (io/atomic_file.h: a failure leaves

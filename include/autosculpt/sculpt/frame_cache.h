@@ -84,6 +84,7 @@ public:
   void load_current(int pos);
   void load_all();
 
+  int frame_count() const { return static_cast<int>(s_.frames.size()); }
   /// Whether frames[pos]'s start and current mesh are loaded.
   bool loaded(int pos) const {
     return current_done_[static_cast<std::size_t>(pos)] && start_done_[static_cast<std::size_t>(pos)];
@@ -93,6 +94,10 @@ public:
   void mark_loaded(int pos) {
     current_done_[static_cast<std::size_t>(pos)] = start_done_[static_cast<std::size_t>(pos)] = true;
   }
+  /// Lets go of frames[pos]'s start and current mesh (another owner keeps
+  /// them, e.g. a SculptDocument that shares their blocks): a later load()
+  /// that needs them reads (or replays) them again.
+  void release(int pos);
   /// Whether frames[pos]'s current mesh came from the cache.
   bool from_cache(int pos) const { return hit_[static_cast<std::size_t>(pos)]; }
   std::uint64_t key(int pos) const { return keys_[static_cast<std::size_t>(pos)]; }
