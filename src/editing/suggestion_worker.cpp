@@ -20,11 +20,12 @@ namespace {
 void complete_snapshot(SuggestionRequest& r) {
   if (!r.session) return;
   bool shapes = false;
-  for (const auto& b : r.shapes) shapes = shapes || b;
+  for (const FrameShape& b : r.shapes) shapes = shapes || b.present();
   if (shapes) {
-    // The frames the editor keeps in shared blocks: materialised here, not on its thread.
+    // The frames the editor keeps in shared blocks, and the one being
+    // sculpted: materialised here, not on its thread.
     Session copy = *r.session;
-    SculptDocument::complete_frames(copy, r.shapes);
+    complete_frames(copy, r.shapes);
     r.session = std::make_shared<const Session>(std::move(copy));
     r.shapes.clear();
   }

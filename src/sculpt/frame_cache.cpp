@@ -338,7 +338,7 @@ void FrameLoader::load_all() {
 
 FrameCacheWriteResult write_frame_cache(const Session& s, const std::string& session_path,
                                         const SculptOptions& options, const std::vector<bool>& skip,
-                                        const std::vector<std::shared_ptr<const BlockMesh>>& shapes) {
+                                        const std::vector<FrameShape>& shapes) {
   FrameCacheWriteResult r;
   const std::string dir = frame_cache_dir(session_path);
   std::error_code ec;
@@ -351,7 +351,7 @@ FrameCacheWriteResult write_frame_cache(const Session& s, const std::string& ses
     if ((f.mesh.present() && f.mesh.mesh) || f.operations.empty()) continue;
     const std::string file = frame_cache_file(session_path, f.index);
     keep.insert(fs::path(file).filename().string());  // a frame not loaded keeps its file
-    const BlockMesh* shape = i < shapes.size() ? shapes[i].get() : nullptr;
+    const FrameShape* shape = i < shapes.size() && shapes[i].present() ? &shapes[i] : nullptr;
     if (!f.current_mesh && !shape) continue;
     if (i < skip.size() && skip[i]) {
       ++r.up_to_date;
@@ -370,7 +370,7 @@ FrameCacheWriteResult write_frame_cache(const Session& s, const std::string& ses
     MeshCacheEntry e;
     e.frame_index = f.index;
     e.key = keys[i];
-    e.mesh = f.current_mesh ? *f.current_mesh : shape->to_triangle_mesh();
+    e.mesh = f.current_mesh ? *f.current_mesh : shape->materialise();
     const std::string bytes = encode_mesh_cache(e);
     write_file_atomically(file, bytes);
     ++r.written;

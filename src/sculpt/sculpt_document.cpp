@@ -135,6 +135,12 @@ void SculptDocument::trim() const {
   }
 }
 
+bool SculptDocument::deferred(int pos) const {
+  const Live& l = live_[z(pos)];
+  return pos == current_ && !l.synced && l.mesh && !l.stale && !l.from_stored &&
+         !session_.frames[z(pos)].operations.empty();
+}
+
 std::shared_ptr<const BlockMesh> SculptDocument::kept_shape(int pos) const {
   require_frame(pos);
   const Live& l = live_[z(pos)];
@@ -269,7 +275,7 @@ bool SculptDocument::frame_built(int pos) const {
   return (l.prebuilt && l.synced) || (!l.stale && l.mesh);
 }
 
-Session SculptDocument::built_frames(std::vector<std::shared_ptr<const BlockMesh>>* shapes) const {
+Session SculptDocument::built_frames(std::vector<FrameShape>* shapes) const {
   // A frame is copied with meshes when it and every frame its start depends on are built.
   std::vector<bool> ok(session_.frames.size(), false);
   for (int pos = 0; pos < frame_count(); ++pos) {
@@ -280,6 +286,7 @@ Session SculptDocument::built_frames(std::vector<std::shared_ptr<const BlockMesh
         if (session_.frames[z(j)].index == f.start.copy_of) start_ok = ok[z(j)];
     ok[z(pos)] = start_ok && frame_built(pos);
     if (!ok[z(pos)]) continue;
+    if (shapes && deferred(pos)) continue;  // its engine mesh's arrays go instead (below)
     sync(pos);
     // The frames read at every request keep full meshes (the same objects
     // from one request to the next); the others go as shared blocks.
@@ -290,7 +297,7 @@ Session SculptDocument::built_frames(std::vector<std::shared_ptr<const BlockMesh
     }
   }
   Session copy = session_;
-  if (shapes) shapes->assign(copy.frames.size(), nullptr);
+  if (shapes) shapes->assign(copy.frames.size(), FrameShape());
   for (std::size_t i = 0; i < copy.frames.size(); ++i) {
     Keyframe& k = copy.frames[i];
     if (!ok[i]) {
@@ -300,38 +307,24 @@ Session SculptDocument::built_frames(std::vector<std::shared_ptr<const BlockMesh
     }
     const int pos = static_cast<int>(i);
     if (shapes && kept_shape(pos)) {
-      (*shapes)[i] = kept_shape(pos);
+      (*shapes)[i].blocks = kept_shape(pos);
       k.start_mesh.reset();
+      continue;
+    }
+    if (shapes && deferred(pos)) {
+      // The frame being sculpted: a copy of its arrays (cheap) instead of its
+      // converted mesh (normals recomputed over the whole mesh: not cheap).
+      const SculptMesh& m = *live_[i].mesh;
+      (*shapes)[i].positions = std::make_shared<const std::vector<Vec3>>(m.positions());
+      (*shapes)[i].corners = std::make_shared<const std::vector<int32_t>>(m.corner_vertices());
+      k.current_mesh.reset();
+      if (!k.start_mesh) k.start_mesh = start_shape(pos);
       continue;
     }
     if (!k.current_mesh) k.current_mesh = current_shape(pos);
     if (!k.start_mesh) k.start_mesh = start_shape(pos);
   }
   return copy;
-}
-
-int SculptDocument::complete_frames(Session& s, const std::vector<std::shared_ptr<const BlockMesh>>& shapes) {
-  int given = 0;
-  for (std::size_t i = 0; i < s.frames.size() && i < shapes.size(); ++i) {
-    Keyframe& f = s.frames[i];
-    if (f.current_mesh || !shapes[i]) continue;
-    f.current_mesh = std::make_shared<const TriangleMesh>(shapes[i]->to_triangle_mesh());
-    ++given;
-  }
-  // Starts after every current mesh is there (a copy's start is its source's shape).
-  for (std::size_t i = 0; i < s.frames.size() && i < shapes.size(); ++i) {
-    Keyframe& f = s.frames[i];
-    if (f.start_mesh || !shapes[i]) continue;
-    switch (f.start.kind) {
-      case StartShape::Kind::Base: f.start_mesh = s.base_mesh(); break;
-      case StartShape::Kind::Mesh: f.start_mesh = f.start.mesh.mesh; break;
-      case StartShape::Kind::Copy:
-        for (std::size_t j = 0; j < i; ++j)
-          if (s.frames[j].index == f.start.copy_of) f.start_mesh = s.frames[j].current_mesh;
-        break;
-    }
-  }
-  return given;
 }
 
 const SculptMesh& SculptDocument::mesh(int pos) const {

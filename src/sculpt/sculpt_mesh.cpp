@@ -1188,13 +1188,15 @@ void SculptMesh::undo(const MeshChange& ch) {
 
 // ====================================================================== conversion
 
-TriangleMesh SculptMesh::to_triangle_mesh() const {
+TriangleMesh SculptMesh::to_triangle_mesh() const { return to_triangle_mesh(pos_, cv_); }
+
+TriangleMesh SculptMesh::to_triangle_mesh(std::vector<Vec3> positions, const std::vector<int32_t>& cv) {
   TriangleMesh m;
-  m.positions = pos_;
-  m.triangles.reserve(cv_.size() / 3);
-  for (std::size_t c = 0; c + 2 < cv_.size(); c += 3) {
-    if (cv_[c] < 0) continue;
-    m.triangles.push_back({cv_[c], cv_[c + 1], cv_[c + 2]});
+  m.positions = std::move(positions);
+  m.triangles.reserve(cv.size() / 3);
+  for (std::size_t c = 0; c + 2 < cv.size(); c += 3) {
+    if (cv[c] < 0) continue;
+    m.triangles.push_back({cv[c], cv[c + 1], cv[c + 2]});
   }
   m.compute_vertex_normals();
   return m;

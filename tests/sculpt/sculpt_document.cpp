@@ -362,9 +362,9 @@ Session replay_of(const SculptDocument& doc) {
 // shapes, complete_frames on the copy, then the frames not built (edited
 // since, or copying an edited one) replayed on it, as the suggestion worker does.
 Session worker_view(const SculptDocument& doc) {
-  std::vector<std::shared_ptr<const BlockMesh>> shapes;
+  std::vector<FrameShape> shapes;
   Session s = doc.built_frames(&shapes);
-  SculptDocument::complete_frames(s, shapes);
+  complete_frames(s, shapes);
   std::vector<bool> built;
   for (const Keyframe& f : s.frames) built.push_back(f.start_mesh && f.current_mesh);
   SculptDocument d(std::move(s), doc.options(), built);
@@ -391,14 +391,18 @@ TEST_CASE("document: frames away from the shown one share unchanged blocks and m
     CHECK(shared > b.block_count() / 2);
     CHECK(shared < b.block_count());
   }
-  std::vector<std::shared_ptr<const BlockMesh>> shapes;
+  std::vector<FrameShape> shapes;
   const Session snap = doc.built_frames(&shapes);
   for (int pos = 0; pos < 8; ++pos) {
     INFO("frame " << pos);
     const Keyframe& f = snap.frames[static_cast<std::size_t>(pos)];
-    CHECK((f.current_mesh == nullptr) == (pos < 6));  // no mesh copied for them, their blocks instead
-    CHECK((shapes[static_cast<std::size_t>(pos)] != nullptr) == (pos < 6));
+    const FrameShape& b = shapes[static_cast<std::size_t>(pos)];
+    CHECK((f.current_mesh == nullptr) == (pos != 6));  // no mesh copied for them: their blocks instead
+    CHECK((b.blocks != nullptr) == (pos < 6));
+    // The frame just sculpted (7) goes as its engine mesh's arrays, converted by whoever needs it.
+    CHECK((b.positions != nullptr) == (pos == 7));
   }
+  CHECK(bit_identical(shapes[7].materialise(), *ref.frames[7].current_mesh));
   const Session w = worker_view(doc);
   const Session& s = doc.session();
   for (std::size_t i = 0; i < 8; ++i) {
@@ -423,7 +427,7 @@ TEST_CASE("document: editing a frame whose blocks others share changes no other 
   SculptDocument doc = copy_chain();
   doc.set_current_frame(7);
   const Session before = worker_view(doc);  // deep: its own meshes
-  std::vector<std::shared_ptr<const BlockMesh>> old_shapes;
+  std::vector<FrameShape> old_shapes;
   (void)doc.built_frames(&old_shapes);
   doc.set_current_frame(3);
   doc.apply(arc_stroke(BrushType::Inflate, Vec3(0, 1, 0), Vec3(0, 1, 0.4), 5, 0.3, 0.8));
@@ -437,8 +441,8 @@ TEST_CASE("document: editing a frame whose blocks others share changes no other 
   }
   // The blocks handed out before the edit still hold the old shapes (a worker may be reading them).
   for (std::size_t i = 0; i < 6; ++i) {
-    REQUIRE(old_shapes[i]);
-    CHECK(bit_identical(old_shapes[i]->to_triangle_mesh(), *before.frames[i].current_mesh));
+    REQUIRE(old_shapes[i].blocks);
+    CHECK(bit_identical(old_shapes[i].materialise(), *before.frames[i].current_mesh));
   }
   // Undo: every frame as before, bit for bit.
   REQUIRE(doc.undo());
@@ -458,9 +462,11 @@ TEST_CASE("document: without shape sharing every frame keeps a plain mesh, the s
   shared.set_current_frame(7);
   plain.set_current_frame(7);
   for (int pos = 0; pos < 8; ++pos) CHECK(plain.kept_shape(pos) == nullptr);
-  std::vector<std::shared_ptr<const BlockMesh>> shapes;
-  const Session p = plain.built_frames(&shapes);
-  for (const auto& b : shapes) CHECK(b == nullptr);
+  std::vector<FrameShape> shapes;
+  Session p = plain.built_frames(&shapes);
+  for (const FrameShape& b : shapes) CHECK(b.blocks == nullptr);
+  for (std::size_t i = 0; i < 7; ++i) CHECK(p.frames[i].current_mesh != nullptr);
+  CHECK(complete_frames(p, shapes) == 1);  // the frame just sculpted (7), from its arrays
   const Session s = worker_view(shared);
   for (std::size_t i = 0; i < 8; ++i) {
     REQUIRE(p.frames[i].current_mesh);
@@ -488,7 +494,7 @@ TEST_CASE("document: frames removed and put back, and rebuilt, keep materialisin
 TEST_CASE("document: a thread materialising shared blocks while the document is edited", "[document][sharing][threads]") {
   SculptDocument doc = copy_chain(6);
   doc.set_current_frame(5);
-  std::vector<std::shared_ptr<const BlockMesh>> shapes;
+  std::vector<FrameShape> shapes;
   const Session snap = doc.built_frames(&shapes);
   const Session expected = worker_view(doc);
   std::atomic<bool> stop{false};
@@ -496,7 +502,7 @@ TEST_CASE("document: a thread materialising shared blocks while the document is 
   std::thread reader([&] {
     while (!stop || rounds < 3) {
       Session mine = snap;  // the worker's own copy, sharing the blocks
-      SculptDocument::complete_frames(mine, shapes);
+      complete_frames(mine, shapes);
       for (std::size_t i = 0; i < mine.frames.size(); ++i)
         if (!mine.frames[i].current_mesh || !bit_identical(*mine.frames[i].current_mesh, *expected.frames[i].current_mesh))
           ++wrong;
@@ -508,7 +514,7 @@ TEST_CASE("document: a thread materialising shared blocks while the document is 
     doc.set_current_frame(k);
     doc.apply(arc_stroke(BrushType::Draw, Vec3(1, 0, 0.2 * k), Vec3(1, 0.3, 0.2 * k), 4, 0.15, 0.5));
     (void)doc.built_frames();
-    std::vector<std::shared_ptr<const BlockMesh>> now;
+    std::vector<FrameShape> now;
     (void)doc.built_frames(&now);
   }
   stop = true;

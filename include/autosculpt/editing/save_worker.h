@@ -24,7 +24,7 @@
 
 #include "autosculpt/core/session.h"
 #include "autosculpt/editing/journal.h"
-#include "autosculpt/mesh/block_mesh.h"
+#include "autosculpt/sculpt/frame_shape.h"
 #include "autosculpt/sculpt/apply_stroke.h"
 
 namespace autosculpt::editing {
@@ -36,10 +36,10 @@ struct SaveJob {
   std::string target;        ///< the file written (the session, a copy, or SESSION.autosave-N.json)
   std::string session_path;  ///< the session being edited (its autosaves and journal)
   std::shared_ptr<const Session> snapshot;
-  /// The shapes of the snapshot's frames that come without meshes, in shared
-  /// blocks (SculptDocument::built_frames(shapes)): the mesh cache is written
-  /// from them, one frame at a time, on the worker.
-  std::vector<std::shared_ptr<const BlockMesh>> shapes;
+  /// The shapes of the snapshot's frames that come without meshes (shared
+  /// blocks, or the edited frame's arrays: SculptDocument::built_frames(shapes)):
+  /// the mesh cache is written from them, one frame at a time, on the worker.
+  std::vector<FrameShape> shapes;
   SculptOptions options;     ///< the engine settings of the snapshot (the mesh cache's key)
   /// Save: SESSION.viewer.json written next to target ("" for none).
   std::string settings_path, settings_json;

@@ -17,7 +17,7 @@
 #include "autosculpt/autocomplete/suggestion.h"
 #include "autosculpt/autocomplete/workflow_clone.h"
 #include "autosculpt/core/session.h"
-#include "autosculpt/mesh/block_mesh.h"
+#include "autosculpt/sculpt/frame_shape.h"
 #include "autosculpt/sculpt/apply_stroke.h"
 #include "autosculpt/predict/predictor.h"
 
@@ -28,9 +28,10 @@ struct SuggestionRequest {
   /// built by the editor yet: SculptDocument::built_frames()) are replayed
   /// on the worker with `sculpt` before computing.
   std::shared_ptr<const Session> session;
-  /// Shapes, in shared blocks, of the frames that come without meshes
-  /// (SculptDocument::built_frames(shapes)): materialised on the worker.
-  std::vector<std::shared_ptr<const BlockMesh>> shapes;
+  /// Shapes of the frames that come without meshes (shared blocks, or the
+  /// edited frame's arrays: SculptDocument::built_frames(shapes)):
+  /// materialised on the worker.
+  std::vector<FrameShape> shapes;
   SculptOptions sculpt;
   std::string session_path;  ///< the session's file: missing frames come from its mesh cache where valid
   int frame_pos = -1;                      ///< position in session->frames

@@ -31,7 +31,7 @@
 #include <vector>
 
 #include "autosculpt/core/session.h"
-#include "autosculpt/mesh/block_mesh.h"
+#include "autosculpt/sculpt/frame_shape.h"
 #include "autosculpt/sculpt/replay.h"
 
 namespace autosculpt {
@@ -130,12 +130,12 @@ struct FrameCacheWriteResult {
 /// are not even read. Throws Error naming the folder or file when it cannot write
 /// (read-only folder, full disk): nothing already in the session is touched.
 /// A frame without current_mesh but with shapes[pos] (SculptDocument::
-/// built_frames() with shapes) is written from that shape, materialised one
-/// frame at a time and only when its file must be written.
+/// built_frames() with shapes, frame_shape.h) is written from that shape,
+/// materialised one frame at a time and only when its file must be written.
 FrameCacheWriteResult write_frame_cache(const Session& session, const std::string& session_path,
                                         const SculptOptions& options = {},
                                         const std::vector<bool>& skip = {},
-                                        const std::vector<std::shared_ptr<const BlockMesh>>& shapes = {});
+                                        const std::vector<FrameShape>& shapes = {});
 
 /// Deletes SESSION.cache/ and everything in it; returns the files removed.
 int clear_frame_cache(const std::string& session_path);

@@ -29,6 +29,7 @@
 #include "autosculpt/core/session.h"
 #include "autosculpt/mesh/block_mesh.h"
 #include "autosculpt/sculpt/apply_stroke.h"
+#include "autosculpt/sculpt/frame_shape.h"
 #include "autosculpt/sculpt/sculpt_mesh.h"
 
 namespace autosculpt {
@@ -66,15 +67,12 @@ public:
   /// With `shapes`, the frames built whose shape is kept in shared blocks
   /// (see above; not the current frame, the one before it or the one it
   /// copies) come without start_mesh / current_mesh in the Session and with
-  /// their shape in (*shapes)[pos] instead (nullptr for the others), so the
-  /// copy costs no mesh: a thread of its own materialises them
-  /// (complete_frames()). Without, they are materialised here.
-  Session built_frames(std::vector<std::shared_ptr<const BlockMesh>>* shapes = nullptr) const;
-  /// Gives every frame of `session` (a built_frames() copy) that has no
-  /// current_mesh but a shape in `shapes` its current_mesh (materialised) and
-  /// start_mesh (the shape of the frame it copies, or the base or explicit
-  /// start); any thread, on its own copy. Returns how many it gave.
-  static int complete_frames(Session& session, const std::vector<std::shared_ptr<const BlockMesh>>& shapes);
+  /// their blocks in (*shapes)[pos] instead, and the current frame, when
+  /// edited since its mesh was last made, without current_mesh and with a
+  /// copy of its engine mesh's positions and corners there: the copy costs
+  /// no mesh conversion on this thread; a thread of its own materialises
+  /// them (complete_frames(), frame_shape.h). Without, they are made here.
+  Session built_frames(std::vector<FrameShape>* shapes = nullptr) const;
   /// The shape of frames[pos] in shared blocks, when it is kept that way now
   /// (nullptr otherwise: not built, shown, or kept as a plain mesh).
   std::shared_ptr<const BlockMesh> kept_shape(int pos) const;
@@ -206,6 +204,7 @@ private:
   std::shared_ptr<const TriangleMesh> current_shape(int pos) const;
   std::shared_ptr<const TriangleMesh> start_shape(int pos) const;
   bool hot(int pos) const;
+  bool deferred(int pos) const;
   void keep(int pos) const;
   void trim() const;
   static void unsync(Live& l);

@@ -100,6 +100,9 @@ public:
   /// computed by TriangleMesh::compute_vertex_normals (so it compares equal to
   /// the same mesh written and read back).
   TriangleMesh to_triangle_mesh() const;
+  /// The same from copies of positions() and corner_vertices() (what another
+  /// thread gets of this mesh): bit for bit what to_triangle_mesh() gave then.
+  static TriangleMesh to_triangle_mesh(std::vector<Vec3> positions, const std::vector<int32_t>& corner_vertices);
 
   // ------------------------------------------------------------ access
   int vertex_count() const { return static_cast<int>(pos_.size()); }
