@@ -57,7 +57,7 @@ std::string fingerprint(const std::string& bytes) {
 Editor::Editor(EditorOptions options)
     : opt_(std::move(options)), doc_(std::make_unique<SculptDocument>()), settings_detail_(DyntopoOptions().detail) {
   doc_->set_shape_sharing(opt_.share_frame_shapes);
-  if (opt_.suggestions) worker_ = std::make_unique<SuggestionWorker>(opt_.compute);
+  if (opt_.suggestions) worker_ = std::make_unique<SuggestionWorker>(opt_.compute, opt_.worker_frames);
   last_autosave_ = std::chrono::steady_clock::now();
 }
 
@@ -873,7 +873,7 @@ void Editor::set_autocomplete(std::optional<SuggestionTool> tool) {
 bool Editor::suggestions_busy() const { return worker_ && worker_->busy(); }
 
 void Editor::enable_suggestions(bool on) {
-  if (on && !worker_) worker_ = std::make_unique<SuggestionWorker>(opt_.compute);
+  if (on && !worker_) worker_ = std::make_unique<SuggestionWorker>(opt_.compute, opt_.worker_frames);
   if (!on) worker_.reset();
 }
 

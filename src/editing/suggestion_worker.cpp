@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <exception>
+#include <map>
 
 #include "autosculpt/autocomplete/edit_propagation.h"
 #include "autosculpt/autocomplete/manipulation_hint.h"
@@ -15,15 +16,21 @@
 namespace autosculpt::editing {
 
 namespace {
-// Replays, on this thread, the frames the editor had not built (a session
-// opened without its mesh cache builds only the frame shown).
-void complete_snapshot(SuggestionRequest& r) {
-  if (!r.session) return;
+
+int copy_source_of(const Session& s, std::size_t i) {
+  const Keyframe& f = s.frames[i];
+  if (f.start.kind != StartShape::Kind::Copy) return -1;
+  for (std::size_t j = 0; j < i; ++j)
+    if (s.frames[j].index == f.start.copy_of) return static_cast<int>(j);
+  return -1;
+}
+
+// FrameCompletion::All: every frame the editor had not built, replayed or
+// read from the cache on this thread, for every request.
+void complete_all(SuggestionRequest& r) {
   bool shapes = false;
   for (const FrameShape& b : r.shapes) shapes = shapes || b.present();
   if (shapes) {
-    // The frames the editor keeps in shared blocks, and the one being
-    // sculpted: materialised here, not on its thread.
     Session copy = *r.session;
     complete_frames(copy, r.shapes);
     r.session = std::make_shared<const Session>(std::move(copy));
@@ -57,10 +64,138 @@ void complete_snapshot(SuggestionRequest& r) {
   SculptDocument doc(std::move(copy), r.sculpt, built);
   r.session = std::make_shared<const Session>(doc.session());
 }
+
 }  // namespace
 
-SuggestionWorker::SuggestionWorker(Compute compute)
+std::vector<bool> frames_needed(const SuggestionRequest& r) {
+  const int n = r.session ? static_cast<int>(r.session->frames.size()) : 0;
+  std::vector<bool> need(static_cast<std::size_t>(n), false);
+  auto add = [&](int p) {
+    if (p >= 0 && p < n) need[static_cast<std::size_t>(p)] = true;
+  };
+  if (r.frame_pos >= 0 && r.frame_pos < n) {
+    add(r.frame_pos);
+    add(r.frame_pos - 1);
+    add(r.frame_pos + 1);
+  }
+  for (int p : r.push_to) add(p);
+  if (r.clone_source) add(r.clone_source->frame);
+  if (r.clone_target) add(r.clone_target->frame);
+  return need;
+}
+
+// What the worker read for its last request, reused by the next one: meshes
+// materialised from shared blocks (by the blocks, held here so their
+// address is not reused), and frames read from the cache or replayed (by the
+// frame's cache key: its operations, its start chain's and the engine's).
+struct SuggestionWorker::Kept {
+  std::map<const BlockMesh*, std::pair<std::shared_ptr<const BlockMesh>, std::shared_ptr<const TriangleMesh>>> blocks;
+  std::string path;
+  std::map<std::uint64_t, std::shared_ptr<const TriangleMesh>> by_key;
+};
+
+namespace {
+
+// FrameCompletion::Needed: only the frames the tool reads, reusing what the
+// last request read while it is unchanged.
+template <class Kept>
+void complete_needed(SuggestionRequest& r, Kept& kept) {
+  const Session& in = *r.session;
+  const std::size_t n = in.frames.size();
+  const std::vector<bool> need = frames_needed(r);
+  std::vector<bool> need_current = need;  // the frames they copy give their start
+  for (std::size_t i = 0; i < n; ++i) {
+    const int q = need[i] ? copy_source_of(in, i) : -1;
+    if (q >= 0) need_current[static_cast<std::size_t>(q)] = true;
+  }
+  Kept next;
+  next.path = r.session_path;
+  bool missing = false;
+  for (std::size_t i = 0; i < n; ++i)
+    missing = missing || (need_current[i] && !in.frames[i].current_mesh) || (need[i] && !in.frames[i].start_mesh);
+  if (!missing) {
+    kept = std::move(next);
+    return;
+  }
+  Session copy = in;
+  // 1. From the shapes the editor handed over (shared blocks, the frame being sculpted).
+  for (std::size_t i = 0; i < n && i < r.shapes.size(); ++i) {
+    Keyframe& f = copy.frames[i];
+    const FrameShape& shape = r.shapes[i];
+    if (!need_current[i] || f.current_mesh || !shape.present()) continue;
+    if (shape.blocks) {
+      auto it = kept.blocks.find(shape.blocks.get());
+      std::shared_ptr<const TriangleMesh> m =
+          it != kept.blocks.end() ? it->second.second : std::make_shared<const TriangleMesh>(shape.materialise());
+      next.blocks[shape.blocks.get()] = {shape.blocks, m};
+      f.current_mesh = std::move(m);
+    } else {
+      f.current_mesh = std::make_shared<const TriangleMesh>(shape.materialise());
+    }
+  }
+  // 2. Frames the editor had not built: kept from the last request, else the cache or a replay.
+  bool unbuilt = false;
+  for (std::size_t i = 0; i < n; ++i) unbuilt = unbuilt || (need_current[i] && !copy.frames[i].current_mesh);
+  if (unbuilt && r.session_path.empty()) {
+    // No file, no cache: replay on a document of the copy (every frame it needs).
+    std::vector<bool> built;
+    for (const Keyframe& f : copy.frames) built.push_back(f.start_mesh && f.current_mesh);
+    SculptDocument doc(std::move(copy), r.sculpt, built);
+    copy = doc.session();
+    unbuilt = false;
+  }
+  if (unbuilt) {
+    const std::vector<std::uint64_t> keys = frame_cache_keys(copy, r.sculpt);
+    const bool same_file = kept.path == r.session_path;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!need_current[i] || copy.frames[i].current_mesh || !same_file) continue;
+      auto it = kept.by_key.find(keys[i]);
+      if (it != kept.by_key.end()) copy.frames[i].current_mesh = it->second;
+    }
+    Session work = copy;  // the loader clears its session's meshes: its own copy
+    ReplayOptions ro;
+    ro.sculpt = r.sculpt;
+    FrameLoader loader(work, r.session_path, ro);
+    for (std::size_t i = 0; i < n; ++i) {
+      work.frames[i].start_mesh = copy.frames[i].start_mesh;
+      work.frames[i].current_mesh = copy.frames[i].current_mesh;
+      if (copy.frames[i].current_mesh) loader.mark_current_loaded(static_cast<int>(i));
+      if (copy.frames[i].current_mesh && copy.frames[i].start_mesh) loader.mark_loaded(static_cast<int>(i));
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!need_current[i]) continue;
+      if (!copy.frames[i].current_mesh) {
+        loader.load_current(static_cast<int>(i));
+        copy.frames[i].current_mesh = work.frames[i].current_mesh;
+      }
+      next.by_key[keys[i]] = copy.frames[i].current_mesh;
+    }
+  }
+  // 3. The starts of the frames the tool reads.
+  for (std::size_t i = 0; i < n; ++i) {
+    Keyframe& f = copy.frames[i];
+    if (!need[i] || f.start_mesh) continue;
+    switch (f.start.kind) {
+      case StartShape::Kind::Base: f.start_mesh = copy.base_mesh(); break;
+      case StartShape::Kind::Mesh: f.start_mesh = f.start.mesh.mesh; break;
+      case StartShape::Kind::Copy: {
+        const int q = copy_source_of(copy, i);
+        if (q >= 0) f.start_mesh = copy.frames[static_cast<std::size_t>(q)].current_mesh;
+        break;
+      }
+    }
+  }
+  kept = std::move(next);
+  r.session = std::make_shared<const Session>(std::move(copy));
+  r.shapes.clear();
+}
+
+}  // namespace
+
+SuggestionWorker::SuggestionWorker(Compute compute, FrameCompletion frames)
     : compute_(compute ? std::move(compute) : Compute(&SuggestionWorker::compute)),
+      frames_(frames),
+      kept_(std::make_unique<Kept>()),
       thread_([this] { run(); }) {}
 
 SuggestionWorker::~SuggestionWorker() {
@@ -110,7 +245,10 @@ void SuggestionWorker::run() {
     }
     SuggestionResult res;
     try {
-      complete_snapshot(r);
+      if (r.session) {
+        if (frames_ == FrameCompletion::All) complete_all(r);
+        else complete_needed(r, *kept_);
+      }
       res = compute_(r);
     } catch (const std::exception& e) {
       res = SuggestionResult();

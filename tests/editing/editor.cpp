@@ -318,12 +318,19 @@ TEST_CASE("a session opened without its mesh cache builds only the frame shown; 
     d.apply(editing_test::sphere_stroke(0.3));
     write_file_atomically(path, serialize_session(d.session()));
   }
-  // Whatever the worker is asked, it gets every frame's meshes (it replays the missing ones).
+  // Whatever the worker is asked, it gets the meshes of the frames the tool
+  // reads (it replays the missing ones); with FrameCompletion::All, every frame's.
+  const FrameCompletion mode = GENERATE(FrameCompletion::Needed, FrameCompletion::All);
   std::atomic<int> complete{0}, requests{0};
   EditorOptions o = quiet(true);
+  o.worker_frames = mode;
   o.compute = [&](const SuggestionRequest& r) {
     bool all = true;
-    for (const Keyframe& f : r.session->frames) all = all && f.start_mesh && f.current_mesh;
+    const std::vector<bool> need = frames_needed(r);
+    for (std::size_t i = 0; i < r.session->frames.size(); ++i) {
+      const Keyframe& f = r.session->frames[i];
+      if (mode == FrameCompletion::All || need[i]) all = all && f.start_mesh && f.current_mesh;
+    }
     complete += all;
     ++requests;
     SuggestionResult res;
@@ -591,6 +598,7 @@ TEST_CASE("frames kept in shared blocks reach the suggestion worker and the save
   std::mutex mu;
   std::vector<std::shared_ptr<const Session>> seen;  // what the worker computed on
   EditorOptions o = quiet(true);
+  o.worker_frames = FrameCompletion::All;  // every frame: those kept in blocks too
   o.compute = [&](const SuggestionRequest& r) {
     std::lock_guard<std::mutex> l(mu);
     seen.push_back(r.session);
@@ -658,4 +666,76 @@ TEST_CASE("a session opened from its cache: the frames shown keep their shapes, 
   for (int p = 0; p < 4; ++p) CHECK(e.doc().kept_shape(p) != nullptr);
   const Session& s = e.doc().session();
   for (std::size_t i = 0; i < 6; ++i) CHECK(*s.frames[i].current_mesh == *ref.frames[i].current_mesh);
+}
+
+TEST_CASE("the worker keeps the frames it read between requests while they and the frames they copy are unchanged",
+          "[editor][sharing][worker]") {
+  const std::string path = copy_chain_file("editor_worker_keeps");
+  std::mutex mu;
+  std::vector<std::shared_ptr<const Session>> seen;
+  EditorOptions o = quiet(true);
+  o.compute = [&](const SuggestionRequest& r) {
+    std::lock_guard<std::mutex> l(mu);
+    seen.push_back(r.session);
+    SuggestionResult res;
+    res.generation = r.generation;
+    return res;
+  };
+  auto ask = [&](Editor& e) {
+    e.request_suggestions();
+    e.wait_suggestions();
+    std::lock_guard<std::mutex> l(mu);
+    REQUIRE_FALSE(seen.empty());
+    return seen.back();
+  };
+  SECTION("frames read from the mesh cache") {
+    {
+      Session s = read_session(path);
+      FrameLoader l(s, path, {}, false);
+      l.load_all();
+      write_frame_cache(s, path);
+    }
+    Editor e(o);
+    e.load(path);  // frame 5 shown, from the cache; 4 not built by the editor
+    REQUIRE_FALSE(e.doc().frame_built(4));
+    const Session ref = replayed(e.doc().structure());
+    const auto a = ask(e);
+    REQUIRE(a->frames[4].current_mesh);
+    CHECK(*a->frames[4].current_mesh == *ref.frames[4].current_mesh);
+    CHECK(*a->frames[5].start_mesh == *ref.frames[5].start_mesh);
+    CHECK_FALSE(a->frames[1].current_mesh);  // not read: the tool does not need it
+    // Again, and after a stroke on frame 5: frame 4 is the very object read the first time.
+    const auto b = ask(e);
+    CHECK(b->frames[4].current_mesh == a->frames[4].current_mesh);
+    e.commit({editing_test::sphere_stroke(0.45)});
+    const auto c = ask(e);
+    CHECK(c->frames[4].current_mesh == a->frames[4].current_mesh);
+    // Frame 3 edited: 4 copies it, so it is read (replayed) again, equal to a replay of the new operations.
+    stroke_on(e, 3, 0.5);
+    e.go_to_frame(5);
+    const Session ref2 = replayed(e.doc().structure());
+    const auto d = ask(e);
+    REQUIRE(d->frames[4].current_mesh);
+    CHECK(d->frames[4].current_mesh != a->frames[4].current_mesh);
+    CHECK(*d->frames[4].current_mesh == *ref2.frames[4].current_mesh);
+    CHECK(*d->frames[5].current_mesh == *ref2.frames[5].current_mesh);
+  }
+  SECTION("frames materialised from shared blocks") {
+    Editor e(o);
+    e.load(path);  // no cache: every frame replayed, 0-3 kept in blocks
+    e.go_to_frame(1);
+    REQUIRE(e.doc().kept_shape(2));  // the frame after the shown one (interpolation, the tools' neighbours)
+    const Session ref = replayed(e.doc().structure());
+    const auto a = ask(e);
+    REQUIRE(a->frames[2].current_mesh);
+    CHECK(*a->frames[2].current_mesh == *ref.frames[2].current_mesh);
+    const auto b = ask(e);
+    CHECK(b->frames[2].current_mesh == a->frames[2].current_mesh);
+    e.commit({editing_test::sphere_stroke(0.45)});  // frame 2 copies 1: made again
+    const Session ref2 = replayed(e.doc().structure());
+    const auto c = ask(e);
+    REQUIRE(c->frames[2].current_mesh);
+    CHECK(*c->frames[2].current_mesh == *ref2.frames[2].current_mesh);
+    CHECK_FALSE(*c->frames[2].current_mesh == *a->frames[2].current_mesh);
+  }
 }

@@ -96,6 +96,9 @@ struct EditorOptions {
   PredictMethod method = PredictMethod::SemiCausal;
   /// What the worker computes (SuggestionWorker::compute when empty; tests inject their own).
   SuggestionWorker::Compute compute;
+  /// Which frames the worker gives meshes (the ones the tool reads, kept
+  /// between requests; All: every frame, every request).
+  FrameCompletion worker_frames = FrameCompletion::Needed;
   /// Diagnostics a person should see (a mesh cache not written, a recovery);
   /// standard error with the prefix "autosculpt: " when not set.
   std::function<void(const std::string&)> log;

@@ -23,10 +23,24 @@
 
 namespace autosculpt::editing {
 
+/// Which frames the worker gives meshes before computing a request.
+enum class FrameCompletion {
+  /// The frames the request's tool reads (frames_needed()): their
+  /// current_mesh, and the start_mesh of the request's own frames; the
+  /// others may have none. What it read (from shared blocks, the mesh cache
+  /// or a replay) is kept until the next request, reused while the frame
+  /// and the frames it copies are unchanged, then let go.
+  Needed,
+  /// Every frame, made again for every request (what the worker did before;
+  /// for a Compute that reads any frame).
+  All
+};
+
 struct SuggestionRequest {
   /// Immutable snapshot. Frames without start_mesh / current_mesh (not
-  /// built by the editor yet: SculptDocument::built_frames()) are replayed
-  /// on the worker with `sculpt` before computing.
+  /// built by the editor yet: SculptDocument::built_frames()) are made on
+  /// the worker before computing (FrameCompletion): from `shapes`, the mesh
+  /// cache of `session_path`, or a replay with `sculpt`.
   std::shared_ptr<const Session> session;
   /// Shapes of the frames that come without meshes (shared blocks, or the
   /// edited frame's arrays: SculptDocument::built_frames(shapes)):
@@ -76,12 +90,18 @@ struct SuggestionResult {
   std::vector<Suggestion> push;
 };
 
+/// The positions of the frames whose meshes the request's tool reads: its
+/// frame, the ones before and after it (the across-frame predictor, edit
+/// propagation, the manipulation hint, interpolation), the push targets and
+/// the clone gestures' frames.
+std::vector<bool> frames_needed(const SuggestionRequest& r);
+
 class SuggestionWorker {
 public:
   /// The function computing a request (compute() by default; tests inject
   /// slow or failing ones).
   using Compute = std::function<SuggestionResult(const SuggestionRequest&)>;
-  explicit SuggestionWorker(Compute compute = {});
+  explicit SuggestionWorker(Compute compute = {}, FrameCompletion frames = FrameCompletion::Needed);
   ~SuggestionWorker();
   SuggestionWorker(const SuggestionWorker&) = delete;
   SuggestionWorker& operator=(const SuggestionWorker&) = delete;
@@ -121,6 +141,9 @@ public:
 
 private:
   Compute compute_;
+  FrameCompletion frames_;
+  struct Kept;                  // the frames read for the last request (worker thread only)
+  std::unique_ptr<Kept> kept_;
   mutable std::mutex mu_;
   std::condition_variable cv_, idle_cv_;
   std::optional<SuggestionRequest> pending_;

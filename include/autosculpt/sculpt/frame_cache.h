@@ -94,6 +94,8 @@ public:
   void mark_loaded(int pos) {
     current_done_[static_cast<std::size_t>(pos)] = start_done_[static_cast<std::size_t>(pos)] = true;
   }
+  /// The same for frames[pos]'s current_mesh alone.
+  void mark_current_loaded(int pos) { current_done_[static_cast<std::size_t>(pos)] = true; }
   /// Lets go of frames[pos]'s start and current mesh (another owner keeps
   /// them, e.g. a SculptDocument that shares their blocks): a later load()
   /// that needs them reads (or replays) them again.
