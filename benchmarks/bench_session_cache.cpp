@@ -19,10 +19,12 @@
 //       frame on it with and without `autosculpt cache`.
 #include <benchmark/benchmark.h>
 
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <mutex>
 #include <random>
 #include <string>
 #include <unistd.h>
@@ -218,6 +220,77 @@ void BM_SaveUiStall(benchmark::State& state) {
 BENCHMARK(BM_SaveUiStall)
     ->Args({0, 0})->Args({1, 0})->Args({0, 1})->Args({1, 1})
     ->Unit(benchmark::kMillisecond)->Iterations(10);
+
+// Issue 16, third part: what the suggestion worker does before it can
+// compute, after the session was opened from its cache (only the shown
+// frame built by the editor). Arg 0: FrameCompletion::All, every frame the
+// editor has not built read from the cache again for every request (what
+// the worker did before); 1: FrameCompletion::Needed, only the frames the
+// tool reads (the shown frame and the one before it), kept between requests
+// while unchanged. Each iteration commits a stroke on the shown frame (not
+// timed), then asks for suggestions; the time is from the request to the
+// moment the worker starts computing (the compute itself is a no-op here,
+// so the predictor's time is not in it).
+void BM_SuggestionFrames(benchmark::State& state) {
+  const Fixture& f = fixture();
+  // One file per run: an editor leaves its journal (unsaved strokes) next to it.
+  const std::string path = f.dir + "/suggest-" + std::to_string(state.range(0)) + ".autosculpt.json";
+  fs::copy_file(f.path, path, fs::copy_options::overwrite_existing);
+  fs::remove_all(frame_cache_dir(path));
+  fs::copy(frame_cache_dir(f.path), frame_cache_dir(path), fs::copy_options::recursive);
+  std::mutex mu;
+  std::chrono::steady_clock::time_point started;
+  int meshes = 0;
+  editing::EditorOptions o;
+  o.autosave_seconds = 0;
+  o.log = [](const std::string&) {};
+  o.worker_frames = state.range(0) == 1 ? editing::FrameCompletion::Needed : editing::FrameCompletion::All;
+  o.compute = [&](const editing::SuggestionRequest& r) {
+    std::lock_guard<std::mutex> l(mu);
+    started = std::chrono::steady_clock::now();
+    meshes = 0;
+    for (const Keyframe& k : r.session->frames) meshes += k.current_mesh != nullptr;
+    editing::SuggestionResult res;
+    res.generation = r.generation;
+    return res;
+  };
+  editing::Editor e(o);
+  e.load(path);
+  e.wait_suggestions();
+  double z = -0.5, total_ms = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    Stroke st;
+    st.brush = BrushType::Clay;
+    st.radius = 0.08;
+    st.strength = 0.4;
+    for (int j = 0; j < 12; ++j) {
+      Sample smp;
+      smp.p = Vec3(1, 0.02 * j - 0.1, z).normalized();
+      smp.n = smp.p;
+      smp.radius = st.radius;
+      st.samples.push_back(smp);
+    }
+    z = z > 0.5 ? -0.5 : z + 0.05;
+    e.commit({st});
+    e.wait_suggestions();  // the request commit() made
+    const auto t0 = std::chrono::steady_clock::now();
+    state.ResumeTiming();
+    e.request_suggestions();
+    e.wait_suggestions();
+    state.PauseTiming();
+    {
+      std::lock_guard<std::mutex> l(mu);
+      const double ms = std::chrono::duration<double, std::milli>(started - t0).count();
+      total_ms += ms;
+      state.SetIterationTime(ms / 1000.0);
+    }
+    state.ResumeTiming();
+  }
+  state.counters["frames_with_meshes"] = meshes;
+  state.counters["to_compute_ms"] = total_ms / static_cast<double>(state.iterations());
+}
+BENCHMARK(BM_SuggestionFrames)->Arg(0)->Arg(1)->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(10);
 
 }  // namespace
 
