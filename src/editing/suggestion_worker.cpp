@@ -152,24 +152,27 @@ void complete_needed(SuggestionRequest& r, Kept& kept) {
       auto it = kept.by_key.find(keys[i]);
       if (it != kept.by_key.end()) copy.frames[i].current_mesh = it->second;
     }
-    Session work = copy;  // the loader clears its session's meshes: its own copy
-    ReplayOptions ro;
-    ro.sculpt = r.sculpt;
-    FrameLoader loader(work, r.session_path, ro);
-    for (std::size_t i = 0; i < n; ++i) {
-      work.frames[i].start_mesh = copy.frames[i].start_mesh;
-      work.frames[i].current_mesh = copy.frames[i].current_mesh;
-      if (copy.frames[i].current_mesh) loader.mark_current_loaded(static_cast<int>(i));
-      if (copy.frames[i].current_mesh && copy.frames[i].start_mesh) loader.mark_loaded(static_cast<int>(i));
-    }
-    for (std::size_t i = 0; i < n; ++i) {
-      if (!need_current[i]) continue;
-      if (!copy.frames[i].current_mesh) {
-        loader.load_current(static_cast<int>(i));
-        copy.frames[i].current_mesh = work.frames[i].current_mesh;
+    bool read = false;  // anything the last request did not read already
+    for (std::size_t i = 0; i < n; ++i) read = read || (need_current[i] && !copy.frames[i].current_mesh);
+    if (read) {
+      Session work = copy;  // the loader clears its session's meshes: its own copy
+      ReplayOptions ro;
+      ro.sculpt = r.sculpt;
+      FrameLoader loader(work, r.session_path, ro);
+      for (std::size_t i = 0; i < n; ++i) {
+        work.frames[i].start_mesh = copy.frames[i].start_mesh;
+        work.frames[i].current_mesh = copy.frames[i].current_mesh;
+        if (copy.frames[i].current_mesh) loader.mark_current_loaded(static_cast<int>(i));
+        if (copy.frames[i].current_mesh && copy.frames[i].start_mesh) loader.mark_loaded(static_cast<int>(i));
       }
-      next.by_key[keys[i]] = copy.frames[i].current_mesh;
+      for (std::size_t i = 0; i < n; ++i)
+        if (need_current[i] && !copy.frames[i].current_mesh) {
+          loader.load_current(static_cast<int>(i));
+          copy.frames[i].current_mesh = work.frames[i].current_mesh;
+        }
     }
+    for (std::size_t i = 0; i < n; ++i)
+      if (need_current[i]) next.by_key[keys[i]] = copy.frames[i].current_mesh;
   }
   // 3. The starts of the frames the tool reads.
   for (std::size_t i = 0; i < n; ++i) {
