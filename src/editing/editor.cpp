@@ -431,6 +431,7 @@ void Editor::export_gltf(const std::string& path, double frame_rate) {
   AnimationExportOptions o;
   o.frame_rate = frame_rate;
   write_animation_glb(doc_->session(), path, o);
+  doc_->release_full_meshes();  // session() made every frame's full mesh: back to the shared blocks
   status_ = "exported " + path;
 }
 

@@ -413,6 +413,11 @@ TEST_CASE("document: frames away from the shown one share unchanged blocks and m
     CHECK(bit_identical(*w.frames[i].start_mesh, *ref.frames[i].start_mesh));
     CHECK(bit_identical(*s.frames[i].start_mesh, *ref.frames[i].start_mesh));
   }
+  // session() made the full meshes; released, the frames are back to their blocks only.
+  CHECK(doc.kept_shape(0) == nullptr);
+  doc.release_full_meshes();
+  CHECK(doc.kept_shape(0) != nullptr);
+  CHECK(doc.session().frames[0].current_mesh != nullptr);  // and made again when asked
   // Another frame shown: the blocks follow it (6 and 7 are kept now, 2 and 3 full).
   doc.set_current_frame(3);
   CHECK(doc.kept_shape(7) != nullptr);

@@ -80,6 +80,10 @@ public:
   /// blocks (true, the default) or each as a TriangleMesh of its own (more
   /// memory, no materialising: what every frame did before).
   void set_shape_sharing(bool on);
+  /// Lets go of the full meshes session() made for the frames kept in
+  /// shared blocks (a change of frame does it too); the Session session()
+  /// returned then lacks them.
+  void release_full_meshes() { trim(); }
   bool shape_sharing() const { return share_; }
   /// Whether frames[pos]'s current mesh is built and up to date.
   bool frame_built(int pos) const;
