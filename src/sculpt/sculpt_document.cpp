@@ -218,6 +218,9 @@ void SculptDocument::rebuild(int pos, bool use_stored) const {
   l.redo.clear();
   l.stale = false;
   if (!l.prebuilt) unsync(l);
+  // The shown frame built at the end of its copy chain: the frames replayed
+  // on the way keep their shapes in blocks, not as full meshes.
+  if (pos == current_) trim();
 }
 
 void SculptDocument::try_source(int pos) const {
@@ -260,6 +263,9 @@ void SculptDocument::sync(int pos) const {
 }
 
 const Session& SculptDocument::session() const {
+  // Build first (building the shown frame's chain keeps the others in
+  // blocks), then hold every frame's full mesh.
+  for (int pos = 0; pos < frame_count(); ++pos) sync(pos);
   for (int pos = 0; pos < frame_count(); ++pos) {
     Keyframe& f = session_.frames[z(pos)];
     f.current_mesh = current_shape(pos);
@@ -633,6 +639,7 @@ std::vector<Keyframe> SculptDocument::remove_frames(const std::vector<int>& indi
       throw Error("sculpt document: frame " + std::to_string(f.index) + " copies frame " +
                   std::to_string(f.start.copy_of) + ", which cannot be removed while it stays");
   }
+  for (int pos : doomed) sync(pos);
   for (int pos : doomed) {  // current_mesh up to date in what is returned
     Keyframe& f = session_.frames[z(pos)];
     f.current_mesh = current_shape(pos);

@@ -461,6 +461,23 @@ TEST_CASE("document: editing a frame whose blocks others share changes no other 
   CHECK(bit_identical(*last.frames[7].current_mesh, *replay_of(doc).frames[7].current_mesh));
 }
 
+TEST_CASE("document: the frames a chain replays on the way to the shown frame are kept in blocks", "[document][sharing]") {
+  SculptDocument doc = copy_chain();
+  doc.set_current_frame(2);
+  doc.apply(arc_stroke(BrushType::Inflate, Vec3(0, 1, 0), Vec3(0, 1, 0.4), 5, 0.3, 0.8));  // 3-7 re-derived when needed
+  for (int pos = 3; pos < 8; ++pos) CHECK_FALSE(doc.frame_built(pos));
+  doc.set_current_frame(7);
+  (void)doc.mesh();  // replays 3, 4, 5 and 6 on the way
+  for (int pos = 0; pos < 8; ++pos) {
+    INFO("frame " << pos);
+    CHECK(doc.frame_built(pos));
+    CHECK((doc.kept_shape(pos) != nullptr) == (pos < 6));
+  }
+  const Session ref = replay_of(doc);
+  const Session w = worker_view(doc);
+  for (std::size_t i = 0; i < 8; ++i) CHECK(bit_identical(*w.frames[i].current_mesh, *ref.frames[i].current_mesh));
+}
+
 TEST_CASE("document: without shape sharing every frame keeps a plain mesh, the same shapes", "[document][sharing]") {
   SculptDocument shared = copy_chain(), plain = copy_chain();
   plain.set_shape_sharing(false);
