@@ -87,6 +87,50 @@ int Editor::current_index() const {
 // ====================================================================== loading and recovery
 
 namespace {
+// Without a cache the shown frame's copy chain is replayed: frame by frame
+// from its start, each frame's shape stored in blocks shared with the frame
+// it copies as soon as the next one is replayed, so the loader never holds
+// the whole chain's full meshes at once (the shown frame and the one it
+// copies stay full: the document shows them). Only for a plain chain (each
+// frame of it copied by the next one alone); false: not done, load() it.
+bool share_chain_while_loading(Session& s, int last, FrameLoader& loader,
+                               std::vector<std::shared_ptr<const BlockMesh>>& kept) {
+  std::vector<int> chain{last};  // last first
+  for (;;) {
+    const Keyframe& f = s.frames[static_cast<std::size_t>(chain.back())];
+    if (f.start.kind != StartShape::Kind::Copy) break;
+    const int src = s.find_frame(f.start.copy_of);
+    if (src < 0 || src >= chain.back()) return false;  // the loader says what is wrong
+    chain.push_back(src);
+  }
+  std::reverse(chain.begin(), chain.end());
+  for (std::size_t k = 0; k < chain.size(); ++k)
+    for (std::size_t q = 0; q < s.frames.size(); ++q) {
+      const Keyframe& f = s.frames[q];
+      if (k + 1 < chain.size() && static_cast<int>(q) != chain[k + 1] && f.start.kind == StartShape::Kind::Copy &&
+          f.start.copy_of == s.frames[static_cast<std::size_t>(chain[k])].index)
+        return false;  // another frame copies it too: keep the plain load
+    }
+  for (std::size_t k = 0; k < chain.size(); ++k) {
+    loader.load(chain[k]);
+    // chain[k - 1] is copied by chain[k] alone, loaded now: keep it in blocks
+    // (not what the shown frame copies: the document keeps that one full).
+    if (k == 0 || k + 1 == chain.size()) continue;
+    const std::size_t q = static_cast<std::size_t>(chain[k - 1]);
+    Keyframe& f = s.frames[q];
+    const std::shared_ptr<const BlockMesh> like = k >= 2 ? kept[static_cast<std::size_t>(chain[k - 2])] : nullptr;
+    if (!f.current_mesh) continue;
+    if (!f.operations.empty()) kept[q] = std::make_shared<const BlockMesh>(*f.current_mesh, like.get());
+    else if (like) kept[q] = like;  // the very shape of the frame it copies
+    else continue;  // from the base without operations: the base itself
+    // The document makes the full meshes again from the blocks where needed.
+    f.current_mesh.reset();
+    f.start_mesh.reset();
+    s.frames[static_cast<std::size_t>(chain[k])].start_mesh.reset();
+  }
+  return true;
+}
+
 void release_hits(FrameLoader& loader) {
   for (int pos = 0; pos < loader.frame_count(); ++pos)
     if (loader.from_cache(pos)) loader.release(pos);
@@ -110,6 +154,7 @@ void Editor::load(const std::string& session_path) {
   // cache through the document's frame source while they are unchanged, else
   // replayed (by the document, or on the suggestion worker's copy).
   std::vector<bool> replayed;
+  std::vector<std::shared_ptr<const BlockMesh>> kept;
   SculptDocument::FrameSource source;
   try {
     ReplayOptions ro;
@@ -118,10 +163,20 @@ void Editor::load(const std::string& session_path) {
     auto loader = std::make_shared<FrameLoader>(*cached, session_path_, ro);
     if (!s.frames.empty()) {
       const int last = static_cast<int>(s.frames.size()) - 1;
-      loader->load(last);
+      kept.assign(s.frames.size(), nullptr);
+      std::vector<bool> blocks(s.frames.size(), false);  // given to the document as `kept`
+      if (opt_.share_frame_shapes && !loader->report().cache_present &&
+          share_chain_while_loading(*cached, last, *loader, kept)) {
+        for (std::size_t i = 0; i < kept.size(); ++i) blocks[i] = kept[i] != nullptr;
+      } else {
+        loader->load(last);
+      }
       for (int pos = 0; pos <= last; ++pos) {
-        replayed.push_back(loader->loaded(pos));
-        if (replayed.back()) {
+        replayed.push_back(blocks[static_cast<std::size_t>(pos)] || loader->loaded(pos));
+        if (blocks[static_cast<std::size_t>(pos)]) {
+          s.frames[static_cast<std::size_t>(pos)].start_mesh.reset();  // read_session's: not the replay
+          s.frames[static_cast<std::size_t>(pos)].current_mesh.reset();
+        } else if (replayed.back()) {
           s.frames[static_cast<std::size_t>(pos)].start_mesh = cached->frames[static_cast<std::size_t>(pos)].start_mesh;
           s.frames[static_cast<std::size_t>(pos)].current_mesh = cached->frames[static_cast<std::size_t>(pos)].current_mesh;
         }
@@ -163,7 +218,7 @@ void Editor::load(const std::string& session_path) {
     replayed.clear();  // the document says what is wrong when it replays the frame
     source = nullptr;
   }
-  doc_ = std::make_unique<SculptDocument>(std::move(s), session_options(), replayed);
+  doc_ = std::make_unique<SculptDocument>(std::move(s), session_options(), replayed, kept);
   doc_->set_shape_sharing(opt_.share_frame_shapes);
   doc_->set_frame_source(std::move(source));
   if (doc_->frame_count() > 0) doc_->set_current_frame(doc_->frame_count() - 1);

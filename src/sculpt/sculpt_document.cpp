@@ -17,7 +17,8 @@ void SculptDocument::unsync(Live& l) {
   l.made.reset();
 }
 
-SculptDocument::SculptDocument(Session session, const SculptOptions& options, const std::vector<bool>& replayed)
+SculptDocument::SculptDocument(Session session, const SculptOptions& options, const std::vector<bool>& replayed,
+                               const std::vector<std::shared_ptr<const BlockMesh>>& kept)
     : session_(std::move(session)), options_(options) {
   live_.resize(session_.frames.size());
   for (std::size_t i = 0; i < session_.frames.size(); ++i) {
@@ -30,8 +31,16 @@ SculptDocument::SculptDocument(Session session, const SculptOptions& options, co
                     "frame " + std::to_string(f.start.copy_of) + " is not an earlier frame");
     }
     live_[i].from_stored = f.mesh.present() && f.mesh.mesh != nullptr;
-    live_[i].prebuilt = i < replayed.size() && replayed[i] && !live_[i].from_stored && f.current_mesh &&
-                        f.start_mesh;
+    const bool given = i < replayed.size() && replayed[i] && !live_[i].from_stored;
+    const bool blocks = i < kept.size() && kept[i] && !f.current_mesh;
+    // Its start: given, the base, its explicit mesh, or the shape of the
+    // frame it copies when that one is given too.
+    const int src = copy_source(static_cast<int>(i));
+    const bool start = f.start_mesh || f.start.kind == StartShape::Kind::Base ||
+                       (f.start.kind == StartShape::Kind::Mesh && f.start.mesh.mesh) ||
+                       (f.start.kind == StartShape::Kind::Copy && src >= 0 && live_[z(src)].prebuilt);
+    live_[i].prebuilt = given && (f.current_mesh || blocks) && start;
+    if (live_[i].prebuilt && blocks) live_[i].kept = kept[i];
     live_[i].synced = live_[i].prebuilt;
     live_[i].pristine = true;
   }

@@ -44,8 +44,12 @@ public:
   /// shown, and copied by later frames, without replaying it; its first edit
   /// replays it (only it: its start is exact), because dynamic topology
   /// depends on engine state a mesh alone does not carry.
+  /// `kept[i]`, for a frame with replayed[i] and no current_mesh, is its
+  /// shape in shared blocks instead. A frame given without start_mesh whose
+  /// start copies a frame given too starts from that frame's shape.
   explicit SculptDocument(Session session = {}, const SculptOptions& options = {},
-                          const std::vector<bool>& replayed = {});
+                          const std::vector<bool>& replayed = {},
+                          const std::vector<std::shared_ptr<const BlockMesh>>& kept = {});
   ~SculptDocument();
   SculptDocument(SculptDocument&&) noexcept;
   SculptDocument& operator=(SculptDocument&&) noexcept;
