@@ -739,3 +739,34 @@ TEST_CASE("the worker keeps the frames it read between requests while they and t
     CHECK_FALSE(*c->frames[2].current_mesh == *a->frames[2].current_mesh);
   }
 }
+
+TEST_CASE("a session opened without its cache: a plain copy chain and a branching one give the replay's shapes",
+          "[editor][sharing]") {
+  const bool branch = GENERATE(false, true);
+  const std::string path = editing_test::scratch_dir(branch ? "editor_open_branch" : "editor_open_chain") + "/s.autosculpt.json";
+  {
+    SculptDocument d{Session()};
+    d.add_frame_from_base(0);
+    d.apply(editing_test::sphere_stroke(-0.3));
+    for (int k = 1; k < 6; ++k) {
+      d.add_frame_copy(k, branch && k == 3 ? 1 : k - 1);  // branch: frames 2 and 3 both copy frame 1
+      d.apply(editing_test::sphere_stroke(-0.3 + 0.12 * k));
+    }
+    write_file_atomically(path, serialize_session(d.session()));
+  }
+  Editor e(quiet());
+  e.load(path);
+  const Session ref = replayed(e.doc().structure());
+  std::vector<FrameShape> shapes;
+  Session s = e.doc().built_frames(&shapes);
+  complete_frames(s, shapes);
+  for (std::size_t i = 0; i < 6; ++i) {
+    INFO("frame " << i);
+    if (!s.frames[i].current_mesh) continue;  // not on the shown frame's chain (the branch)
+    CHECK(*s.frames[i].current_mesh == *ref.frames[i].current_mesh);
+    CHECK(*s.frames[i].start_mesh == *ref.frames[i].start_mesh);
+  }
+  CHECK(e.doc().mesh().to_triangle_mesh() == *ref.frames[5].current_mesh);
+  const Session& all = e.doc().session();
+  for (std::size_t i = 0; i < 6; ++i) CHECK(*all.frames[i].current_mesh == *ref.frames[i].current_mesh);
+}
