@@ -56,7 +56,8 @@ std::string fingerprint(const std::string& bytes) {
 
 Editor::Editor(EditorOptions options)
     : opt_(std::move(options)), doc_(std::make_unique<SculptDocument>()), settings_detail_(DyntopoOptions().detail) {
-  if (opt_.suggestions) worker_ = std::make_unique<SuggestionWorker>(opt_.compute);
+  doc_->set_shape_sharing(opt_.share_frame_shapes);
+  if (opt_.suggestions) worker_ = std::make_unique<SuggestionWorker>(opt_.compute, opt_.worker_frames);
   last_autosave_ = std::chrono::steady_clock::now();
 }
 
@@ -85,6 +86,57 @@ int Editor::current_index() const {
 
 // ====================================================================== loading and recovery
 
+namespace {
+// Without a cache the shown frame's copy chain is replayed: frame by frame
+// from its start, each frame's shape stored in blocks shared with the frame
+// it copies as soon as the next one is replayed, so the loader never holds
+// the whole chain's full meshes at once (the shown frame and the one it
+// copies stay full: the document shows them). Only for a plain chain (each
+// frame of it copied by the next one alone); false: not done, load() it.
+bool share_chain_while_loading(Session& s, int last, FrameLoader& loader,
+                               std::vector<std::shared_ptr<const BlockMesh>>& kept) {
+  std::vector<int> chain{last};  // last first
+  for (;;) {
+    const Keyframe& f = s.frames[static_cast<std::size_t>(chain.back())];
+    if (f.start.kind != StartShape::Kind::Copy) break;
+    const int src = s.find_frame(f.start.copy_of);
+    if (src < 0 || src >= chain.back()) return false;  // the loader says what is wrong
+    chain.push_back(src);
+  }
+  std::reverse(chain.begin(), chain.end());
+  for (std::size_t k = 0; k < chain.size(); ++k)
+    for (std::size_t q = 0; q < s.frames.size(); ++q) {
+      const Keyframe& f = s.frames[q];
+      if (k + 1 < chain.size() && static_cast<int>(q) != chain[k + 1] && f.start.kind == StartShape::Kind::Copy &&
+          f.start.copy_of == s.frames[static_cast<std::size_t>(chain[k])].index)
+        return false;  // another frame copies it too: keep the plain load
+    }
+  for (std::size_t k = 0; k < chain.size(); ++k) {
+    loader.load(chain[k]);
+    // chain[k - 1] is copied by chain[k] alone, loaded now: keep it in blocks
+    // (not what the shown frame copies: the document keeps that one full).
+    if (k == 0 || k + 1 == chain.size()) continue;
+    const std::size_t q = static_cast<std::size_t>(chain[k - 1]);
+    Keyframe& f = s.frames[q];
+    const std::shared_ptr<const BlockMesh> like = k >= 2 ? kept[static_cast<std::size_t>(chain[k - 2])] : nullptr;
+    if (!f.current_mesh) continue;
+    if (!f.operations.empty()) kept[q] = std::make_shared<const BlockMesh>(*f.current_mesh, like.get());
+    else if (like) kept[q] = like;  // the very shape of the frame it copies
+    else continue;  // from the base without operations: the base itself
+    // The document makes the full meshes again from the blocks where needed.
+    f.current_mesh.reset();
+    f.start_mesh.reset();
+    s.frames[static_cast<std::size_t>(chain[k])].start_mesh.reset();
+  }
+  return true;
+}
+
+void release_hits(FrameLoader& loader) {
+  for (int pos = 0; pos < loader.frame_count(); ++pos)
+    if (loader.from_cache(pos)) loader.release(pos);
+}
+}  // namespace
+
 void Editor::load(const std::string& session_path) {
   wait_saves();  // the saves in flight write the session open now, with its journal
   session_path_ = session_path;
@@ -102,6 +154,7 @@ void Editor::load(const std::string& session_path) {
   // cache through the document's frame source while they are unchanged, else
   // replayed (by the document, or on the suggestion worker's copy).
   std::vector<bool> replayed;
+  std::vector<std::shared_ptr<const BlockMesh>> kept;
   SculptDocument::FrameSource source;
   try {
     ReplayOptions ro;
@@ -110,10 +163,20 @@ void Editor::load(const std::string& session_path) {
     auto loader = std::make_shared<FrameLoader>(*cached, session_path_, ro);
     if (!s.frames.empty()) {
       const int last = static_cast<int>(s.frames.size()) - 1;
-      loader->load(last);
+      kept.assign(s.frames.size(), nullptr);
+      std::vector<bool> blocks(s.frames.size(), false);  // given to the document as `kept`
+      if (opt_.share_frame_shapes && !loader->report().cache_present &&
+          share_chain_while_loading(*cached, last, *loader, kept)) {
+        for (std::size_t i = 0; i < kept.size(); ++i) blocks[i] = kept[i] != nullptr;
+      } else {
+        loader->load(last);
+      }
       for (int pos = 0; pos <= last; ++pos) {
-        replayed.push_back(loader->loaded(pos));
-        if (replayed.back()) {
+        replayed.push_back(blocks[static_cast<std::size_t>(pos)] || loader->loaded(pos));
+        if (blocks[static_cast<std::size_t>(pos)]) {
+          s.frames[static_cast<std::size_t>(pos)].start_mesh.reset();  // read_session's: not the replay
+          s.frames[static_cast<std::size_t>(pos)].current_mesh.reset();
+        } else if (replayed.back()) {
           s.frames[static_cast<std::size_t>(pos)].start_mesh = cached->frames[static_cast<std::size_t>(pos)].start_mesh;
           s.frames[static_cast<std::size_t>(pos)].current_mesh = cached->frames[static_cast<std::size_t>(pos)].current_mesh;
         }
@@ -143,14 +206,20 @@ void Editor::load(const std::string& session_path) {
         }
         start = cached->frames[static_cast<std::size_t>(pos)].start_mesh;
         current = cached->frames[static_cast<std::size_t>(pos)].current_mesh;
+        release_hits(*loader);
         return true;
       };
+      // The document keeps what the cache gave (in shared blocks away from
+      // the shown frame): the loader need not hold a full copy of it too.
+      // (Frames it replayed stay: replaying them again would cost more.)
+      release_hits(*loader);
     }
   } catch (const Error&) {
     replayed.clear();  // the document says what is wrong when it replays the frame
     source = nullptr;
   }
-  doc_ = std::make_unique<SculptDocument>(std::move(s), session_options(), replayed);
+  doc_ = std::make_unique<SculptDocument>(std::move(s), session_options(), replayed, kept);
+  doc_->set_shape_sharing(opt_.share_frame_shapes);
   doc_->set_frame_source(std::move(source));
   if (doc_->frame_count() > 0) doc_->set_current_frame(doc_->frame_count() - 1);
   ++epoch_;
@@ -242,6 +311,7 @@ void Editor::recover(bool yes) {
     const std::string path = base_path(session_path_, j.base);
     const std::string bytes = read_file_bytes(path);
     doc_ = std::make_unique<SculptDocument>(parse_session(bytes, path, dir_of(session_path_)), session_options());
+    doc_->set_shape_sharing(opt_.share_frame_shapes);
     if (doc_->frame_count() > 0) doc_->set_current_frame(doc_->frame_count() - 1);
     base_hash_ = fingerprint(bytes);
     current_autosave_ = path;
@@ -280,7 +350,7 @@ SaveJob Editor::snapshot_job(SaveJob::Kind kind, const std::string& target) {
   // The snapshot: the operations are copied, the meshes are shared
   // (immutable); a frame not built yet goes without its mesh (the file holds
   // operations; the mesh cache is written for the frames built).
-  job.snapshot = std::make_shared<const Session>(doc_->built_frames());
+  job.snapshot = std::make_shared<const Session>(doc_->built_frames(&job.shapes));
   job.options = doc_->options();
   job.editor_ops = ops_since_autosave_;
   const double d = job.options.dyntopo.detail;
@@ -416,6 +486,7 @@ void Editor::export_gltf(const std::string& path, double frame_rate) {
   AnimationExportOptions o;
   o.frame_rate = frame_rate;
   write_animation_glb(doc_->session(), path, o);
+  doc_->release_full_meshes();  // session() made every frame's full mesh: back to the shared blocks
   status_ = "exported " + path;
 }
 
@@ -858,7 +929,7 @@ void Editor::set_autocomplete(std::optional<SuggestionTool> tool) {
 bool Editor::suggestions_busy() const { return worker_ && worker_->busy(); }
 
 void Editor::enable_suggestions(bool on) {
-  if (on && !worker_) worker_ = std::make_unique<SuggestionWorker>(opt_.compute);
+  if (on && !worker_) worker_ = std::make_unique<SuggestionWorker>(opt_.compute, opt_.worker_frames);
   if (!on) worker_.reset();
 }
 
@@ -866,7 +937,7 @@ void Editor::request_suggestions() {
   const long generation = lifecycle_.request();
   if (worker_ && manipulation_pending_) {
     SuggestionRequest r;
-    r.session = std::make_shared<const Session>(doc_->built_frames());
+    r.session = std::make_shared<const Session>(doc_->built_frames(&r.shapes));
     r.sculpt = doc_->options();
     r.session_path = session_path_;
     r.frame_pos = doc_->structure().find_frame(*manipulation_pending_);
@@ -883,7 +954,7 @@ void Editor::request_suggestions() {
     return;
   }
   SuggestionRequest r;
-  r.session = std::make_shared<const Session>(doc_->built_frames());
+  r.session = std::make_shared<const Session>(doc_->built_frames(&r.shapes));
   r.sculpt = doc_->options();
   r.session_path = session_path_;
   r.frame_pos = doc_->current_frame();

@@ -325,12 +325,20 @@ void FrameLoader::load_current(int pos) {
   current_done_[z(pos)] = true;
 }
 
+void FrameLoader::release(int pos) {
+  if (pos < 0 || z(pos) >= s_.frames.size()) throw Error("frame loader: no frame at position " + std::to_string(pos));
+  s_.frames[z(pos)].start_mesh.reset();
+  s_.frames[z(pos)].current_mesh.reset();
+  current_done_[z(pos)] = start_done_[z(pos)] = false;
+}
+
 void FrameLoader::load_all() {
   for (int pos = 0; pos < static_cast<int>(s_.frames.size()); ++pos) load(pos);
 }
 
 FrameCacheWriteResult write_frame_cache(const Session& s, const std::string& session_path,
-                                        const SculptOptions& options, const std::vector<bool>& skip) {
+                                        const SculptOptions& options, const std::vector<bool>& skip,
+                                        const std::vector<FrameShape>& shapes) {
   FrameCacheWriteResult r;
   const std::string dir = frame_cache_dir(session_path);
   std::error_code ec;
@@ -343,7 +351,8 @@ FrameCacheWriteResult write_frame_cache(const Session& s, const std::string& ses
     if ((f.mesh.present() && f.mesh.mesh) || f.operations.empty()) continue;
     const std::string file = frame_cache_file(session_path, f.index);
     keep.insert(fs::path(file).filename().string());  // a frame not loaded keeps its file
-    if (!f.current_mesh) continue;
+    const FrameShape* shape = i < shapes.size() && shapes[i].present() ? &shapes[i] : nullptr;
+    if (!f.current_mesh && !shape) continue;
     if (i < skip.size() && skip[i]) {
       ++r.up_to_date;
       continue;
@@ -361,7 +370,7 @@ FrameCacheWriteResult write_frame_cache(const Session& s, const std::string& ses
     MeshCacheEntry e;
     e.frame_index = f.index;
     e.key = keys[i];
-    e.mesh = *f.current_mesh;
+    e.mesh = f.current_mesh ? *f.current_mesh : shape->materialise();
     const std::string bytes = encode_mesh_cache(e);
     write_file_atomically(file, bytes);
     ++r.written;

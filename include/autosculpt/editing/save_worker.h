@@ -3,7 +3,8 @@
 // saving a long session never stalls the canvas (Editor, editor.h).
 //
 // The editor takes a snapshot on its thread (a copy of the Session: the
-// operations are copied, the meshes are shared immutable TriangleMeshes, so
+// operations are copied, the meshes are shared immutable TriangleMeshes or,
+// for the frames away from the shown one, shared immutable BlockMeshes, so
 // the copy costs the operations only) and hands it over as a SaveJob with
 // the journal position the snapshot stands at. The worker serialises the
 // snapshot, writes the file atomically (io/atomic_file.h: a failure leaves
@@ -23,6 +24,7 @@
 
 #include "autosculpt/core/session.h"
 #include "autosculpt/editing/journal.h"
+#include "autosculpt/sculpt/frame_shape.h"
 #include "autosculpt/sculpt/apply_stroke.h"
 
 namespace autosculpt::editing {
@@ -34,6 +36,10 @@ struct SaveJob {
   std::string target;        ///< the file written (the session, a copy, or SESSION.autosave-N.json)
   std::string session_path;  ///< the session being edited (its autosaves and journal)
   std::shared_ptr<const Session> snapshot;
+  /// The shapes of the snapshot's frames that come without meshes (shared
+  /// blocks, or the edited frame's arrays: SculptDocument::built_frames(shapes)):
+  /// the mesh cache is written from them, one frame at a time, on the worker.
+  std::vector<FrameShape> shapes;
   SculptOptions options;     ///< the engine settings of the snapshot (the mesh cache's key)
   /// Save: SESSION.viewer.json written next to target ("" for none).
   std::string settings_path, settings_json;

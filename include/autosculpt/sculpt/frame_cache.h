@@ -31,6 +31,7 @@
 #include <vector>
 
 #include "autosculpt/core/session.h"
+#include "autosculpt/sculpt/frame_shape.h"
 #include "autosculpt/sculpt/replay.h"
 
 namespace autosculpt {
@@ -83,6 +84,7 @@ public:
   void load_current(int pos);
   void load_all();
 
+  int frame_count() const { return static_cast<int>(s_.frames.size()); }
   /// Whether frames[pos]'s start and current mesh are loaded.
   bool loaded(int pos) const {
     return current_done_[static_cast<std::size_t>(pos)] && start_done_[static_cast<std::size_t>(pos)];
@@ -92,6 +94,12 @@ public:
   void mark_loaded(int pos) {
     current_done_[static_cast<std::size_t>(pos)] = start_done_[static_cast<std::size_t>(pos)] = true;
   }
+  /// The same for frames[pos]'s current_mesh alone.
+  void mark_current_loaded(int pos) { current_done_[static_cast<std::size_t>(pos)] = true; }
+  /// Lets go of frames[pos]'s start and current mesh (another owner keeps
+  /// them, e.g. a SculptDocument that shares their blocks): a later load()
+  /// that needs them reads (or replays) them again.
+  void release(int pos);
   /// Whether frames[pos]'s current mesh came from the cache.
   bool from_cache(int pos) const { return hit_[static_cast<std::size_t>(pos)]; }
   std::uint64_t key(int pos) const { return keys_[static_cast<std::size_t>(pos)]; }
@@ -123,9 +131,13 @@ struct FrameCacheWriteResult {
 /// is kept; frames with skip[pos] true (their file was just read and matched)
 /// are not even read. Throws Error naming the folder or file when it cannot write
 /// (read-only folder, full disk): nothing already in the session is touched.
+/// A frame without current_mesh but with shapes[pos] (SculptDocument::
+/// built_frames() with shapes, frame_shape.h) is written from that shape,
+/// materialised one frame at a time and only when its file must be written.
 FrameCacheWriteResult write_frame_cache(const Session& session, const std::string& session_path,
                                         const SculptOptions& options = {},
-                                        const std::vector<bool>& skip = {});
+                                        const std::vector<bool>& skip = {},
+                                        const std::vector<FrameShape>& shapes = {});
 
 /// Deletes SESSION.cache/ and everything in it; returns the files removed.
 int clear_frame_cache(const std::string& session_path);
