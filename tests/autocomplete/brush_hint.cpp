@@ -20,6 +20,16 @@ Stroke ridge(const SculptDocument& doc, int k, double shift = 0.0) {
   return across(doc, BrushType::Draw, 0.25, 0.6, {d + Vec3(0, 0, 0.3), d, d - Vec3(0, 0, 0.3)});
 }
 
+// A rotation by `a` about the z axis through the origin.
+Manipulation rotate(double a) {
+  Manipulation m;
+  m.op = ManipulationOp::Rotate;
+  m.axis = Vec3::UnitZ();
+  m.angle = a;
+  m.center = Vec3::Zero();
+  return m;
+}
+
 }  // namespace
 
 TEST_CASE("brush hint: the suggestion follows each new stroke", "[brush_hint]") {
@@ -93,14 +103,6 @@ TEST_CASE("brush hint: alternatives are ranked best first, distinct, and bounded
 TEST_CASE("brush hint: frames posed afresh by their manipulations get hints where the body went", "[brush_hint]") {
   // Each frame starts from the sphere and is posed by a rotation about z, then
   // brushed: frame 1's hints are frame 0's ridges carried by the pose change.
-  auto rotate = [](double a) {
-    Manipulation m;
-    m.op = ManipulationOp::Rotate;
-    m.axis = Vec3::UnitZ();
-    m.angle = a;
-    m.center = Vec3::Zero();
-    return m;
-  };
   // (a1 = 0.9 would hit a SculptMesh::pick miss on the rotated icosphere: reported.)
   const double a0 = 0.3, a1 = 0.8;
   auto posed_ridge = [&](const SculptDocument& doc, int k, double angle) {
@@ -157,14 +159,6 @@ TEST_CASE("brush hint: a frame re-sculpted from the base keeps the body where it
   // Frame 0: a trunk pulled up from the top, two branches pulled from the
   // sides, a clay stroke across the trunk. Frame 1 starts afresh from the
   // sphere (turned a little about z, the trunk's axis).
-  auto rotate = [](double a) {
-    Manipulation m;
-    m.op = ManipulationOp::Rotate;
-    m.axis = Vec3::UnitZ();
-    m.angle = a;
-    m.center = Vec3::Zero();
-    return m;
-  };
   SculptDocument doc;
   doc.add_frame_from_mesh(0, make_icosphere(3));
   doc.apply(pull(doc, BrushType::Drag, Vec3(0, 0, 1), Vec3(0, 0, 1), 0.9, 0.35, 4));
