@@ -176,6 +176,24 @@ BENCHMARK(BM_ReadSessionOnly)->Unit(benchmark::kMillisecond);
 // arg 0: as opened (only the shown frame built, so only its cache file is
 // written); 1: every frame built first (as after visiting them all: the
 // save then checks and writes the cache of all 30).
+// A short clay stroke on the side of the unit sphere at height z; z then moves
+// on (a band of strokes, each on fresh surface).
+Stroke next_dab_stroke(double& z) {
+  Stroke st;
+  st.brush = BrushType::Clay;
+  st.radius = 0.08;
+  st.strength = 0.4;
+  for (int j = 0; j < 12; ++j) {
+    Sample smp;
+    smp.p = Vec3(1, 0.02 * j - 0.1, z).normalized();
+    smp.n = smp.p;
+    smp.radius = st.radius;
+    st.samples.push_back(smp);
+  }
+  z = z > 0.5 ? -0.5 : z + 0.05;
+  return st;
+}
+
 void BM_SaveUiStall(benchmark::State& state) {
   const Fixture& f = fixture();
   const bool background = state.range(0) == 1;
@@ -194,19 +212,7 @@ void BM_SaveUiStall(benchmark::State& state) {
   double z = -0.5;
   for (auto _ : state) {
     state.PauseTiming();
-    Stroke st;
-    st.brush = BrushType::Clay;
-    st.radius = 0.08;
-    st.strength = 0.4;
-    for (int j = 0; j < 12; ++j) {
-      Sample smp;
-      smp.p = Vec3(1, 0.02 * j - 0.1, z).normalized();
-      smp.n = smp.p;
-      smp.radius = st.radius;
-      st.samples.push_back(smp);
-    }
-    z = z > 0.5 ? -0.5 : z + 0.05;
-    e.commit({st});
+    e.commit({next_dab_stroke(z)});
     state.ResumeTiming();
     e.save();
     state.PauseTiming();
@@ -260,19 +266,7 @@ void BM_SuggestionFrames(benchmark::State& state) {
   double z = -0.5, total_ms = 0;
   for (auto _ : state) {
     state.PauseTiming();
-    Stroke st;
-    st.brush = BrushType::Clay;
-    st.radius = 0.08;
-    st.strength = 0.4;
-    for (int j = 0; j < 12; ++j) {
-      Sample smp;
-      smp.p = Vec3(1, 0.02 * j - 0.1, z).normalized();
-      smp.n = smp.p;
-      smp.radius = st.radius;
-      st.samples.push_back(smp);
-    }
-    z = z > 0.5 ? -0.5 : z + 0.05;
-    e.commit({st});
+    e.commit({next_dab_stroke(z)});
     e.wait_suggestions();  // the request commit() made
     const auto t0 = std::chrono::steady_clock::now();
     state.ResumeTiming();
