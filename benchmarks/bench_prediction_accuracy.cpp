@@ -20,6 +20,11 @@
 // the cold mode does; below it, the mean over the updates after the first of
 // each update's hit rate on the source strokes not re-brushed yet at that
 // update (per pair.truth).
+//
+// With ACC_DEBUG set, prints on stderr per frame pair and method how many
+// hints were hits and how many of the stroke matches were right (and, for the
+// true-handles reference, its hits); ACC_DEBUG=2 adds per current stroke its
+// height, the source stroke it re-brushes and the one it was matched to.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -267,8 +272,14 @@ int main(int argc, char** argv) {
             solver.solve(handles, {}, so);
             std::vector<std::vector<Vec3>> moved(src.size());
             for (std::size_t i = 0; i < pts.size(); ++i) moved[static_cast<std::size_t>(stroke_of[i])].push_back(solver.deformed_point(static_cast<int>(i)));
+            int dn = 0, dok = 0;
             for (std::size_t j = 0; j < src.size(); ++j)
-              if (!brushed[j]) tally.add(100.0 * stroke_distance(moved[j], truth[j]) / diag);
+              if (!brushed[j]) {
+                tally.add(100.0 * stroke_distance(moved[j], truth[j]) / diag);
+                ++dn;
+                dok += 100.0 * stroke_distance(moved[j], truth[j]) / diag <= 2.0;
+              }
+            if (std::getenv("ACC_DEBUG")) std::fprintf(stderr, "DBG %s | true handles | seed %d: within2 %d/%d\n", v.name, seed, dok, dn);
             continue;
           }
           if (method.rfind("rigid", 0) == 0) {
@@ -332,6 +343,34 @@ int main(int argc, char** argv) {
           }
           std::map<StrokeId, const StrokeHint*> by_source;
           for (const StrokeHint& hint : h.hints) by_source[hint.source] = &hint;
+          if (std::getenv("ACC_DEBUG")) {
+            int n = 0, ok = 0, good = 0, wrong = 0;
+            const std::vector<const Stroke*> cs = static_cast<const Keyframe&>(session.frames[1]).strokes();
+            for (std::size_t j = 0; j < src.size(); ++j)
+              if (!brushed[j]) ++n, ok += error_pct(j, by_source) <= 2.0;
+            for (const StrokeMatch& m : h.matches) {
+              std::size_t c = 0;
+              while (c < cs.size() && cs[c]->id != m.stroke) ++c;
+              if (c >= pair.truth.size()) continue;
+              bool right = false;
+              for (int j : pair.truth[c]) right = right || src[static_cast<std::size_t>(j)]->id == m.source;
+              (right ? good : wrong)++;
+            }
+            std::fprintf(stderr, "DBG %s | %s | seed %d: within2 %d/%d, matches right %d wrong %d (current strokes %zu)\n",
+                         v.name, method.c_str(), seed, ok, n, good, wrong, cs.size());
+            if (std::getenv("ACC_DEBUG") && std::atoi(std::getenv("ACC_DEBUG")) >= 2)
+              for (std::size_t c = 0; c < cs.size() && c < pair.truth.size(); ++c) {
+                Vec3 cen = Vec3::Zero();
+                for (const Sample& x : cs[c]->samples) cen += x.p;
+                cen /= std::max<std::size_t>(1, cs[c]->samples.size());
+                long got = -1;
+                for (const StrokeMatch& m : h.matches)
+                  if (m.stroke == cs[c]->id) got = static_cast<long>(m.source);
+                long want = pair.truth[c].empty() ? -1 : static_cast<long>(src[static_cast<std::size_t>(pair.truth[c][0])]->id);
+                std::fprintf(stderr, "    cur %ld z %.2f r %.2f n %zu: truth %ld got %ld %s\n", static_cast<long>(cs[c]->id), cen.z(),
+                             std::hypot(cen.x(), cen.y()), cs[c]->samples.size(), want, got, want == got ? "" : "<<<");
+              }
+          }
           for (std::size_t j = 0; j < src.size(); ++j) {
             if (brushed[j]) {
               // A hint for a stroke the user has brushed again already repeats their work.

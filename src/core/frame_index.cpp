@@ -38,6 +38,14 @@ std::vector<SampleRef> FrameIndex::nearest(BrushType b, const Vec3& q, int k,
   return out;
 }
 
+void FrameIndex::nearest(BrushType b, const Vec3& q, int k, std::vector<SampleRef>& out, std::vector<int>& scratch,
+                         std::vector<double>* distances) const {
+  const int bi = static_cast<int>(b);
+  trees_[bi].nearest(q, k, scratch, distances);
+  out.clear();
+  for (int i : scratch) out.push_back(samples_by_brush_[bi][static_cast<std::size_t>(i)]);
+}
+
 std::vector<SampleRef> FrameIndex::within(BrushType b, const Vec3& q, double radius,
                                           std::vector<double>* distances) const {
   const int bi = static_cast<int>(b);

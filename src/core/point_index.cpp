@@ -47,33 +47,62 @@ const std::vector<Vec3>& PointIndex::points() const {
   return impl_ ? impl_->cloud.pts : kEmpty;
 }
 
+namespace {
+// The k nearest of q into idx / d2 (squared), nearest first, ties by index;
+// returns how many. The caller provides room for k.
+std::size_t knn(const Tree& tree, const Vec3& q, std::size_t k, std::size_t* idx, double* d2) {
+  const std::size_t found = tree.knnSearch(q.data(), k, idx, d2);
+  // Deterministic order for equal distances: by index. nanoflann returns them
+  // by distance already: an insertion sort only reorders ties (no allocation).
+  for (std::size_t i = 1; i < found; ++i)
+    for (std::size_t j = i; j > 0 && (d2[j] < d2[j - 1] || (d2[j] == d2[j - 1] && idx[j] < idx[j - 1])); --j) {
+      std::swap(d2[j], d2[j - 1]);
+      std::swap(idx[j], idx[j - 1]);
+    }
+  return found;
+}
+constexpr std::size_t kStackK = 32;
+}  // namespace
+
 std::vector<int> PointIndex::nearest(const Vec3& q, int k, std::vector<double>* distances) const {
   std::vector<int> out;
-  if (distances) distances->clear();
-  if (!impl_ || !impl_->tree || k <= 0 || !q.allFinite()) return out;
-  const std::size_t n = std::min<std::size_t>(static_cast<std::size_t>(k), size());
-  std::vector<std::size_t> idx(n);
-  std::vector<double> d2(n);
-  const std::size_t found = impl_->tree->knnSearch(q.data(), n, idx.data(), d2.data());
-  // Deterministic order for equal distances: by index.
-  std::vector<std::pair<double, std::size_t>> order(found);
-  for (std::size_t i = 0; i < found; ++i) order[i] = {d2[i], idx[i]};
-  std::sort(order.begin(), order.end());
-  out.reserve(found);
-  if (distances) distances->reserve(found);
-  for (const auto& [d, i] : order) {
-    out.push_back(static_cast<int>(i));
-    if (distances) distances->push_back(std::sqrt(d));
-  }
+  nearest(q, k, out, distances);
   return out;
 }
 
+void PointIndex::nearest(const Vec3& q, int k, std::vector<int>& out, std::vector<double>* distances) const {
+  out.clear();
+  if (distances) distances->clear();
+  if (!impl_ || !impl_->tree || k <= 0 || !q.allFinite()) return;
+  const std::size_t n = std::min<std::size_t>(static_cast<std::size_t>(k), size());
+  std::size_t idx_stack[kStackK];
+  double d2_stack[kStackK];
+  std::vector<std::size_t> idx_heap;
+  std::vector<double> d2_heap;
+  std::size_t* idx = idx_stack;
+  double* d2 = d2_stack;
+  if (n > kStackK) {
+    idx_heap.resize(n);
+    d2_heap.resize(n);
+    idx = idx_heap.data();
+    d2 = d2_heap.data();
+  }
+  const std::size_t found = knn(*impl_->tree, q, n, idx, d2);
+  out.reserve(found);
+  if (distances) distances->reserve(found);
+  for (std::size_t i = 0; i < found; ++i) {
+    out.push_back(static_cast<int>(idx[i]));
+    if (distances) distances->push_back(std::sqrt(d2[i]));
+  }
+}
+
 int PointIndex::nearest_one(const Vec3& q, double* distance) const {
-  std::vector<double> d;
-  std::vector<int> r = nearest(q, 1, distance ? &d : nullptr);
-  if (r.empty()) return -1;
-  if (distance) *distance = d[0];
-  return r[0];
+  if (!impl_ || !impl_->tree || !q.allFinite()) return -1;
+  std::size_t i = 0;
+  double d2 = 0;
+  if (knn(*impl_->tree, q, 1, &i, &d2) == 0) return -1;
+  if (distance) *distance = std::sqrt(d2);
+  return static_cast<int>(i);
 }
 
 std::vector<int> PointIndex::within(const Vec3& q, double radius, std::vector<double>* distances) const {

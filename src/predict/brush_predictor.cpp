@@ -162,6 +162,8 @@ struct BrushPredictor::Impl {
     const std::size_t stride = std::max<std::size_t>(1, total / 256);
     std::size_t counter = 0;
     std::vector<double> radii, dist;
+    std::vector<SampleRef> hits;
+    std::vector<int> scratch;
     if (explained) *explained = 0;
     for (const Stroke* st : cur) {
       const std::size_t first = d.size();
@@ -174,7 +176,8 @@ struct BrushPredictor::Impl {
         const double r = (x.radius > 0 ? x.radius : st->radius) / (scale > 0 ? scale : 1.0);
         double best = std::numeric_limits<double>::infinity(), raw = best;
         const Vec3* at = nullptr;
-        for (const SampleRef& nr : src_index->nearest(st->brush, q, 4)) {
+        src_index->nearest(st->brush, q, 4, hits, scratch);
+        for (const SampleRef& nr : hits) {
           const std::vector<Sample>& sm = src_strokes[static_cast<std::size_t>(nr.stroke)]->samples;
           const Vec3 u = direction(sm, static_cast<std::size_t>(nr.sample));
           const double c = (t.norm() > 0 && u.norm() > 0) ? std::abs(t.dot(u)) : 1.0;

@@ -348,7 +348,7 @@ struct FrameMatcher::Impl {
           g.index.add(g.s[i].p, i);
         }
       } else {
-        for (int i = 0; i < n; ++i) g.index.add(g.s[i].p, i);
+        add_points(g, 0, n);
         for (int i = 0; i < n; ++i) {
           g.index.nearest(g.s[i].p, g.K, hits, i);
           set_neighbours(g, i, hits);
@@ -365,6 +365,17 @@ struct FrameMatcher::Impl {
         g.batch.build(n, packed, any_m);
       }
     }
+  }
+
+  // Samples [from, to) of group g into its index, at once.
+  static void add_points(Group& g, int from, int to) {
+    std::vector<Vec3> p;
+    std::vector<int> ids;
+    for (int i = from; i < to; ++i) {
+      p.push_back(g.s[i].p);
+      ids.push_back(i);
+    }
+    g.index.add(p, ids);
   }
 
   // Computes column c of brush b (its predecessor column must be up to date).
@@ -523,7 +534,7 @@ struct FrameMatcher::Impl {
           compute_features(g, i, opt);
         }
       } else {
-        for (int i = f0; i < n; ++i) g.index.add(g.s[i].p, i);
+        add_points(g, f0, n);
         for (int i = f0; i < n; ++i) {
           g.index.nearest(g.s[i].p, g.K, hits, i);
           set_neighbours(g, i, hits);

@@ -15,7 +15,17 @@ void GrowingPointIndex::add(const Vec3& p, int id) {
   tail_.push_back(p);
   tail_ids_.push_back(id);
   ++size_;
-  if (tail_.size() < kTail) return;
+  if (tail_.size() >= kTail) flush();
+}
+
+void GrowingPointIndex::add(const std::vector<Vec3>& p, const std::vector<int>& ids) {
+  tail_.insert(tail_.end(), p.begin(), p.end());
+  tail_ids_.insert(tail_ids_.end(), ids.begin(), ids.begin() + static_cast<std::ptrdiff_t>(p.size()));
+  size_ += p.size();
+  if (tail_.size() >= kTail) flush();
+}
+
+void GrowingPointIndex::flush() {
   Block b;
   b.ids = std::move(tail_ids_);
   std::vector<Vec3> pts = std::move(tail_);
@@ -38,13 +48,31 @@ void GrowingPointIndex::add(const Vec3& p, int id) {
 void GrowingPointIndex::nearest(const Vec3& q, int k, std::vector<Hit>& out, int exclude) const {
   out.clear();
   if (k <= 0 || size_ == 0) return;
-  const int want = k + (exclude >= 0 ? 1 : 0);
-  std::vector<double> dist;
+  const std::size_t want = static_cast<std::size_t>(k) + (exclude >= 0 ? 1 : 0);
+  // Scratch kept per thread: this runs per sample in the similarity's loops.
+  thread_local std::vector<int> idx;
+  thread_local std::vector<Hit> mine;
   for (const Block& b : blocks_) {
-    const std::vector<int> idx = b.tree.nearest(q, want, &dist);
-    for (std::size_t i = 0; i < idx.size(); ++i) {
-      const int id = b.ids[static_cast<std::size_t>(idx[i])];
-      if (id != exclude) out.emplace_back(dist[i], id);
+    // One more than needed: a tie at the cut is then seen, and all points at
+    // that distance are taken, so that the (distance, id) order decides and
+    // not how the points were split into blocks (added at once or one by one).
+    b.tree.nearest(q, static_cast<int>(want + 1), idx);
+    const std::vector<Vec3>& P = b.tree.points();
+    mine.clear();
+    for (int i : idx) mine.emplace_back((P[static_cast<std::size_t>(i)] - q).norm(), i);
+    std::sort(mine.begin(), mine.end());
+    if (mine.size() > want) {
+      if (mine[want].first == mine[want - 1].first) {
+        idx = b.tree.within(q, mine[want - 1].first * (1.0 + 1e-9));
+        mine.clear();
+        for (int i : idx) mine.emplace_back((P[static_cast<std::size_t>(i)] - q).norm(), i);
+      } else {
+        mine.resize(want);
+      }
+    }
+    for (const Hit& h : mine) {
+      const int id = b.ids[static_cast<std::size_t>(h.second)];
+      if (id != exclude) out.emplace_back(h.first, id);
     }
   }
   for (std::size_t i = 0; i < tail_.size(); ++i)

@@ -19,6 +19,9 @@ public:
   void clear();
   /// Adds a point with id `id`; ids must increase from call to call.
   void add(const Vec3& p, int id);
+  /// Adds the points `p` with ids `ids` (as many, increasing) at once: one
+  /// block for them all instead of the merges of adding them one by one.
+  void add(const std::vector<Vec3>& p, const std::vector<int>& ids);
   std::size_t size() const { return size_; }
 
   /// The min(k, size) points nearest q (excluding id `exclude`), ordered by
@@ -26,6 +29,7 @@ public:
   void nearest(const Vec3& q, int k, std::vector<Hit>& out, int exclude = -1) const;
 
 private:
+  void flush();  // the tail becomes a block (merged with the smaller ones)
   struct Block {
     PointIndex tree;
     std::vector<int> ids;

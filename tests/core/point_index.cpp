@@ -49,3 +49,40 @@ TEST_CASE("empty index and degenerate queries return nothing", "[core][point_ind
   CHECK(one.nearest(Vec3(NAN, 0, 0), 1).empty());
   CHECK(one.within(Vec3::Zero(), -1.0).empty());
 }
+
+TEST_CASE("nearest into a reused vector: the same neighbours, ties by index, any k", "[core][point_index]") {
+  // Duplicated points make exact ties: they must come in index order.
+  std::vector<Vec3> pts = random_points(300, 11, 2.0);
+  for (int i = 0; i < 40; ++i) pts.push_back(pts[static_cast<std::size_t>(i)]);
+  PointIndex idx(pts);
+  std::vector<int> out = {99, 98};  // stale content is replaced
+  std::vector<double> d;
+  for (int k : {1, 4, 32, 33, 100, 400}) {
+    for (int qi : {0, 5, 17, 123}) {
+      const Vec3 q = pts[static_cast<std::size_t>(qi)];
+      std::vector<double> dref;
+      const std::vector<int> ref = idx.nearest(q, k, &dref);
+      idx.nearest(q, k, out, &d);
+      CHECK(out == ref);
+      CHECK(d == dref);
+      REQUIRE(out.size() == std::min<std::size_t>(static_cast<std::size_t>(k), pts.size()));
+      for (std::size_t i = 1; i < out.size(); ++i) {
+        CHECK(d[i - 1] <= d[i]);
+        if (d[i - 1] == d[i]) CHECK(out[i - 1] < out[i]);
+      }
+      // The query point and its duplicate first, in index order.
+      if (qi < 40 && k >= 2) {
+        CHECK(out[0] == qi);
+        CHECK(out[1] == qi + 300);
+      }
+    }
+  }
+  idx.nearest(Vec3(NAN, 0, 0), 3, out, &d);
+  CHECK(out.empty());
+  CHECK(d.empty());
+  // One of two equally near points (which one at the cut is the tree's choice).
+  double dist = -1;
+  const int one = idx.nearest_one(pts[7], &dist);
+  CHECK((one == 7 || one == 307));
+  CHECK(dist == 0.0);
+}

@@ -50,6 +50,10 @@ public:
   /// The k samples of brush `b` nearest `q` (real distances in `distances`).
   std::vector<SampleRef> nearest(BrushType b, const Vec3& q, int k,
                                  std::vector<double>* distances = nullptr) const;
+  /// The same into `out` (cleared first), reusing its storage (and that of
+  /// `scratch`, the tree's indices): no allocation in query loops once warm.
+  void nearest(BrushType b, const Vec3& q, int k, std::vector<SampleRef>& out, std::vector<int>& scratch,
+               std::vector<double>* distances = nullptr) const;
   /// The samples of brush `b` within `radius` of `q`, nearest first.
   std::vector<SampleRef> within(BrushType b, const Vec3& q, double radius,
                                 std::vector<double>* distances = nullptr) const;

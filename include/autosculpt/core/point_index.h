@@ -30,9 +30,13 @@ public:
   std::size_t size() const;
   const std::vector<Vec3>& points() const;
 
-  /// The min(k, size()) points nearest `q`, nearest first (ties by index).
+  /// The min(k, size()) points nearest `q`, nearest first (ties among them
+  /// by index; of points tied at the k-th distance, the tree picks).
   /// `distances`, when given, receives their Euclidean distances.
   std::vector<int> nearest(const Vec3& q, int k, std::vector<double>* distances = nullptr) const;
+  /// The same into `out` (cleared first), reusing its storage: no allocation
+  /// once `out` (and `distances`) have room, for query loops.
+  void nearest(const Vec3& q, int k, std::vector<int>& out, std::vector<double>* distances = nullptr) const;
 
   /// The index of the point nearest q, or -1 when empty.
   int nearest_one(const Vec3& q, double* distance = nullptr) const;
