@@ -330,16 +330,68 @@ struct JsonTreeBuilder {
   }
 };
 
+namespace {
+
+// What a file that is not JSON text is, from its first bytes: a file of
+// another kind picked by mistake (a compressed session, a model, a picture)
+// is named as such instead of reported as a syntax error at its first byte.
+// Empty when it may be JSON.
+struct NonJson {
+  std::string kind, advice;
+};
+NonJson sniff_non_json(const std::string& text) {
+  const auto starts = [&](const char* magic, std::size_t n) { return text.size() >= n && text.compare(0, n, magic, n) == 0; };
+  if (starts("\x1f\x8b", 2)) return {"gzip-compressed data", "decompress it first"};
+  if (starts("PK\x03\x04", 4)) return {"a zip archive", "extract the file from it first"};
+  if (starts("glTF", 4)) return {"a binary glTF model (.glb)", "a mesh, not a session or hints file"};
+  if (starts("BLENDER", 7)) return {"a Blender file (.blend)", "the Blender add-on exports the session"};
+  if (starts("\x89PNG", 4)) return {"a PNG image", ""};
+  if (starts("\xff\xd8\xff", 3)) return {"a JPEG image", ""};
+  if (starts("%PDF", 4)) return {"a PDF document", ""};
+  if (starts("ply\n", 4) || starts("ply\r\n", 5)) return {"a PLY mesh", "a mesh, not a session or hints file"};
+  // Text that is not JSON: a Wavefront OBJ mesh (its first keyword after comments and blank lines).
+  std::size_t i = 0;
+  while (i < text.size()) {
+    while (i < text.size() && (text[i] == ' ' || text[i] == '\t' || text[i] == '\r' || text[i] == '\n')) ++i;
+    if (i < text.size() && text[i] == '#') {
+      while (i < text.size() && text[i] != '\n') ++i;
+      continue;
+    }
+    break;
+  }
+  for (const char* kw : {"v ", "vn ", "vt ", "f ", "o ", "g ", "mtllib ", "usemtl "})
+    if (text.compare(i, std::strlen(kw), kw) == 0) return {"a Wavefront OBJ mesh", "a mesh, not a session or hints file"};
+  // Other binary data: a NUL byte (UTF-16 aside) or mostly control bytes in the first 512.
+  const std::size_t n = std::min<std::size_t>(text.size(), 512);
+  std::size_t control = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const auto u = static_cast<unsigned char>(text[k]);
+    if (u == 0) return {"binary data", ""};
+    if (u < 0x20 && u != '\t' && u != '\r' && u != '\n') ++control;
+  }
+  if (n > 0 && control * 8 > n) return {"binary data", ""};
+  return {};
+}
+
+}  // namespace
+
 JsonTree JsonTree::parse(const std::string& text, const std::string& name) {
   // Below 2^29 bytes there are fewer than 2^29 keys, so a key id fits in JsonNode::meta.
   if (text.size() >= (std::size_t{1} << 29))
     throw Error(name, "", "file too large (" + std::to_string(text.size()) + " bytes; at most 512 MiB)");
   // Windows editors save "Unicode" text as UTF-16: say so instead of
   // reporting a syntax error at the first byte.
+  // Without a byte-order mark, JSON's first character (ASCII) next to a zero byte.
   const auto byte = [&](std::size_t i) { return i < text.size() ? static_cast<unsigned char>(text[i]) : 0x100u; };
+  const auto json_start = [](unsigned u) { return u == '{' || u == '[' || u == ' ' || u == '\t' || u == '\r' || u == '\n'; };
   if ((byte(0) == 0xFF && byte(1) == 0xFE) || (byte(0) == 0xFE && byte(1) == 0xFF) ||
-      (text.size() >= 2 && (byte(0) == 0) != (byte(1) == 0)))
+      (byte(0) == 0 && byte(1) == 0 && byte(2) == 0xFE && byte(3) == 0xFF) ||
+      (byte(0) == 0 && json_start(byte(1))) || (json_start(byte(0)) && byte(1) == 0) ||
+      (byte(0) == 0 && byte(1) == 0 && byte(2) == 0 && json_start(byte(3))))
     throw Error(name, "", "the file is UTF-16 (or UTF-32) encoded; it must be UTF-8");
+  const NonJson other = sniff_non_json(text);
+  if (!other.kind.empty())
+    throw Error(name, "", "the file is " + other.kind + ", not JSON text" + (other.advice.empty() ? "" : ": " + other.advice));
   JsonTree tree;
   // Reserved pages that are never touched cost nothing; growing the vector
   // would copy it. A session has about one value per 3 to 20 bytes.
