@@ -766,6 +766,8 @@ Hints BrushPredictor::predict(const Keyframe& target) {
     so.max_overlap = ro.max_overlap;
     so.tail_ratio = ro.tail_ratio;
     so.end_to_end_share = ro.end_to_end_share;
+    so.crossing_current = ro.crossing_current;
+    so.crossing_source = ro.crossing_source;
     s.timings.matching += ms_since(tm);
     bool warm = solved || forward_warm;
     // Cold (from the pre-alignment): the weights are lowered one level per

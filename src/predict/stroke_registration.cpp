@@ -227,6 +227,9 @@ std::vector<StrokePairing> register_strokes(const std::vector<Polyline>& source,
         }
         p.along = p.u1 - p.u0 > 0.5 * rr && std::abs(p.c_at_u1 - p.c_at_u0) > 0.5 * rr;
       }
+      // Explaining little of the current stroke and touching little of the
+      // source: the strokes cross or graze, one does not re-brush the other.
+      if (share_c < o.crossing_current && share_j < o.crossing_source) continue;
       p.cost = cost_d / k + o.direction_weight * (1.0 - cosine) + o.extent_weight * (1.0 - std::max(share_c, share_j)) +
                o.prior_weight * (1.0 - pr);
       pairs.push_back(p);

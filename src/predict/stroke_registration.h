@@ -16,7 +16,9 @@
 //          + direction_weight * (1 - |cos|) between c's inlier chord and j's chord over the same part
 //          + extent_weight * (1 - max(inlier share of c, covered share of j))
 //          + prior_weight * (1 - prior(c, j))        (prior: the similarity's stroke score, in [0, 1]).
-// A pair is valid with at least max(1, min_inliers * |c|) inliers.
+// A pair is valid with at least max(1, min_inliers * |c|) inliers, unless
+// its inliers are less than crossing_current of c and cover less than
+// crossing_source of j's length (strokes that cross or graze).
 // Assignment: valid pairs by increasing cost (ties: c, then j), accepted when
 // the part of c it explains overlaps no more than max_overlap of an accepted
 // pair of c (a merged stroke explains two source strokes with two halves), and
@@ -93,6 +95,8 @@ struct StrokeRegistrationOptions {
   /// While the tolerance follows the residual (coarse), a pair explaining this
   /// share of both strokes is mapped end to end.
   double end_to_end_share = 0.9;
+  double crossing_current = 0.5;
+  double crossing_source = 0.1;
 };
 
 /// An accepted (current, source) pair and the parts of both it covers.

@@ -195,3 +195,27 @@ TEST_CASE("registration: where both strokes run on beyond the inliers, the ends 
   REQUIRE(trimmed.size() == 1);
   CHECK(trimmed[0].u1 < 0.8 * src.length());
 }
+
+TEST_CASE("registration: a new stroke that only grazes the end of a long one re-brushes nothing",
+          "[predict][registration]") {
+  // A long source stroke along x; a new stroke starting over its last 5% and
+  // running on at 60 degrees: under half of it lies on the source, which it
+  // covers by a twentieth. A re-brush of the source's first third still pairs,
+  // as does a short re-brush lying wholly on it.
+  const std::vector<Polyline> src = {line(0, 0, 2)};
+  std::vector<Vec3> p;
+  for (int i = 0; i <= 4; ++i) p.push_back(Vec3(1.9 + 0.025 * i, 0, 0));
+  for (int i = 1; i <= 14; ++i) p.push_back(Vec3(2.0 + 0.025 * i, 0.0433 * i, 0));
+  const Polyline graze = make_polyline(p, std::vector<double>(p.size(), kR), 0);
+  const auto none = run(src, {graze});
+  CHECK(none.empty());
+  StrokeRegistrationOptions off;
+  off.crossing_current = 0;  // the rule off: the grazing stroke pairs
+  const PolylineIndex index(src);
+  CHECK(register_strokes(src, index, {graze}, {}, 0, off).size() == 1);
+  const auto part = run(src, {jittered(line(0, 0, 0.7), 0.1, 3)});
+  REQUIRE(part.size() == 1);
+  CHECK(part[0].share_source == Approx(0.35).margin(0.05));
+  const auto short_one = run(src, {line(0, 1.0, 1.15)});
+  CHECK(short_one.size() == 1);
+}

@@ -122,6 +122,16 @@ struct BrushPredictorOptions {
     /// 0.1-radius jitter 90.5 / 90.5 / 88.2 / 88.6%).
     double prior_weight = 0.25;
     double min_inliers = 0.25;      ///< share of a current stroke's samples a pair must explain
+    /// ...and not a pair explaining less than crossing_current of the current
+    /// stroke while covering less than crossing_source of the source's length:
+    /// strokes that cross or graze (a new stroke beside an old one). Measured
+    /// (bench_similarity_accuracy, 20 seeds, rigid / bend / twist / growth /
+    /// wave): new strokes left unmatched 97.2 / 88.7 / 85.8 / 92.5 / 93.4 ->
+    /// 98.1 / 89.6 / 85.8 / 92.5 / 94.3%, twist with 0.1-radius jitter 88.2 ->
+    /// 90.0%, all rows 98.0 / 92.5 / 84.1 / 91.5 / 91.8 -> 98.0 / 92.5 / 84.3 /
+    /// 91.5 / 91.6%; 0.6 / 0.2 was worse on bend and twist.
+    double crossing_current = 0.5;
+    double crossing_source = 0.1;
     double max_overlap = 0.5;       ///< of two pairs' parts of one stroke
     /// An end where both strokes of a pair run on beyond its inliers, by tails
     /// within this ratio of each other, is mapped to that end (else only the
