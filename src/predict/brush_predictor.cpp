@@ -34,6 +34,14 @@ bool same_topology(const TriangleMesh& a, const TriangleMesh& b) {
 
 bool affine_equal(const Eigen::Affine3d& a, const Eigen::Affine3d& b) { return a.matrix() == b.matrix(); }
 
+// The unit direction of a stroke at sample i (central difference; one-sided
+// at the ends), zero where it has none.
+Vec3 sample_direction(const std::vector<Sample>& sm, std::size_t i) {
+  const std::size_t a = i > 0 ? i - 1 : i, b = i + 1 < sm.size() ? i + 1 : i;
+  const Vec3 e = sm[b].p - sm[a].p;
+  return e.allFinite() && e.norm() > 0 ? Vec3(e.normalized()) : Vec3(Vec3::Zero());
+}
+
 
 // Whether the surface is where the strokes brushed on it are: three quarters
 // of (up to 64, evenly spread) samples of the surface strokes lie within one
@@ -86,6 +94,7 @@ struct BrushPredictor::Impl {
   std::vector<std::vector<int>> src_point;  // [stroke][sample] -> index into src_pts
   std::vector<Vec3> src_pts;                // in F(k-1)'s coordinates
   std::vector<SampleRef> point_ref;         // inverse of src_point
+  std::vector<std::vector<Vec3>> src_direction;  // [stroke][sample]: sample_direction, for alignment_residual
   std::unique_ptr<FrameIndex> src_index;    // per-brush KD-trees of F(k-1)
   std::unique_ptr<SurfaceQuery> src_surface;
   // Closest points of the source samples on F(k-1)'s own surface: they do
@@ -149,11 +158,6 @@ struct BrushPredictor::Impl {
     const Eigen::Affine3d inv = T.inverse();
     if (!inv.matrix().allFinite()) return std::numeric_limits<double>::infinity();
     const double scale = std::cbrt(std::abs(T.linear().determinant()));
-    auto direction = [](const std::vector<Sample>& sm, std::size_t i) {
-      const std::size_t a = i > 0 ? i - 1 : i, b = i + 1 < sm.size() ? i + 1 : i;
-      const Vec3 e = sm[b].p - sm[a].p;
-      return e.allFinite() && e.norm() > 0 ? Vec3(e.normalized()) : Vec3(Vec3::Zero());
-    };
     std::vector<double> d;
     std::vector<std::pair<const Vec3*, const Vec3*>> match;
     // At most about 256 samples, evenly spread over F(k)'s strokes.
@@ -171,15 +175,14 @@ struct BrushPredictor::Impl {
         const Sample& x = st->samples[i];
         if (counter++ % stride != 0 || !x.p.allFinite()) continue;
         const Vec3 q = inv * x.p;
-        Vec3 t = inv.linear() * direction(st->samples, i);
+        Vec3 t = inv.linear() * sample_direction(st->samples, i);
         if (t.norm() > 0) t.normalize();
         const double r = (x.radius > 0 ? x.radius : st->radius) / (scale > 0 ? scale : 1.0);
         double best = std::numeric_limits<double>::infinity(), raw = best;
         const Vec3* at = nullptr;
         src_index->nearest(st->brush, q, 4, hits, scratch);
         for (const SampleRef& nr : hits) {
-          const std::vector<Sample>& sm = src_strokes[static_cast<std::size_t>(nr.stroke)]->samples;
-          const Vec3 u = direction(sm, static_cast<std::size_t>(nr.sample));
+          const Vec3& u = src_direction[static_cast<std::size_t>(nr.stroke)][static_cast<std::size_t>(nr.sample)];
           const double c = (t.norm() > 0 && u.norm() > 0) ? std::abs(t.dot(u)) : 1.0;
           const double e = (source_sample(nr) - q).norm() + r * (1.0 - c);
           if (e < best) best = e, at = &source_sample(nr), raw = (source_sample(nr) - q).norm();
@@ -272,6 +275,10 @@ void BrushPredictor::set_source(const Keyframe& source) {
   double rmax = 0;
   for (const Stroke* st : s.src_strokes) rmax = std::max(rmax, st->radius);
   s.scene_length = rms > 0 ? rms : (rmax > 0 ? rmax : 1.0);
+  s.src_direction.assign(s.src_strokes.size(), {});
+  for (std::size_t j = 0; j < s.src_strokes.size(); ++j)
+    for (std::size_t i = 0; i < s.src_strokes[j]->samples.size(); ++i)
+      s.src_direction[j].push_back(sample_direction(s.src_strokes[j]->samples, i));
   s.src_index = std::make_unique<FrameIndex>(s.source);
   s.src_surface.reset();  // built on first use (a surface transfer needs it)
   s.src_closest.assign(s.src_pts.size(), SurfacePoint{});
