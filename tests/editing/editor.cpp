@@ -41,6 +41,17 @@ EditorOptions quiet(bool suggestions = false) {
   return o;
 }
 
+// A worker computation that records the session of every request (under `mu`) and computes nothing.
+SuggestionWorker::Compute recording(std::mutex& mu, std::vector<std::shared_ptr<const Session>>& seen) {
+  return [&mu, &seen](const SuggestionRequest& r) {
+    std::lock_guard<std::mutex> l(mu);
+    seen.push_back(r.session);
+    SuggestionResult res;
+    res.generation = r.generation;
+    return res;
+  };
+}
+
 bool fs_exists(const std::string& p) {
   struct stat st;
   return ::stat(p.c_str(), &st) == 0;
@@ -599,13 +610,7 @@ TEST_CASE("frames kept in shared blocks reach the suggestion worker and the save
   std::vector<std::shared_ptr<const Session>> seen;  // what the worker computed on
   EditorOptions o = quiet(true);
   o.worker_frames = FrameCompletion::All;  // every frame: those kept in blocks too
-  o.compute = [&](const SuggestionRequest& r) {
-    std::lock_guard<std::mutex> l(mu);
-    seen.push_back(r.session);
-    SuggestionResult res;
-    res.generation = r.generation;
-    return res;
-  };
+  o.compute = recording(mu, seen);
   Editor e(o);
   e.load(path);  // no cache: the chain of the last frame (every frame) is replayed
   for (int p = 0; p < 4; ++p) CHECK(e.doc().kept_shape(p) != nullptr);  // away from the shown frame (5) and 4
@@ -674,13 +679,7 @@ TEST_CASE("the worker keeps the frames it read between requests while they and t
   std::mutex mu;
   std::vector<std::shared_ptr<const Session>> seen;
   EditorOptions o = quiet(true);
-  o.compute = [&](const SuggestionRequest& r) {
-    std::lock_guard<std::mutex> l(mu);
-    seen.push_back(r.session);
-    SuggestionResult res;
-    res.generation = r.generation;
-    return res;
-  };
+  o.compute = recording(mu, seen);
   auto ask = [&](Editor& e) {
     e.request_suggestions();
     e.wait_suggestions();

@@ -10,15 +10,8 @@ using namespace autosculpt;
 
 namespace {
 
-template <class T>
-bool same_bytes(const std::vector<T>& a, const std::vector<T>& b) {
-  return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
-}
-
-bool bit_identical(const TriangleMesh& a, const TriangleMesh& b) {
-  return same_bytes(a.positions, b.positions) && same_bytes(a.normals, b.normals) &&
-         same_bytes(a.triangles, b.triangles);
-}
+using test::bit_identical;
+using test::same_bytes;
 
 std::size_t blocks_for(std::size_t n) { return (n + BlockMesh::kBlockSize - 1) / BlockMesh::kBlockSize; }
 

@@ -3,10 +3,12 @@
 #include <catch2/catch.hpp>
 
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <map>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "autosculpt/core/error.h"
 #include "autosculpt/mesh/triangle_mesh.h"
@@ -20,6 +22,18 @@ inline std::string tmp_dir(const std::string& sub) {
   dir /= sub;
   std::filesystem::create_directories(dir);
   return dir.string();
+}
+
+/// The same bytes (not only equal values: -0.0 and NaN payloads count).
+template <class T>
+bool same_bytes(const std::vector<T>& a, const std::vector<T>& b) {
+  return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
+}
+
+/// Positions, normals and triangles the same bit for bit.
+inline bool bit_identical(const TriangleMesh& a, const TriangleMesh& b) {
+  return same_bytes(a.positions, b.positions) && same_bytes(a.normals, b.normals) &&
+         same_bytes(a.triangles, b.triangles);
 }
 
 /// Runs `f`, which must throw autosculpt::Error; returns its what().

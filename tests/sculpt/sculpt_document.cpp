@@ -12,6 +12,7 @@
 #include "autosculpt/mesh/icosphere.h"
 #include "autosculpt/sculpt/replay.h"
 #include "autosculpt/sculpt/sculpt_document.h"
+#include "mesh/mesh_test_util.h"
 #include "sculpt/sculpt_test_util.h"
 
 using namespace autosculpt;
@@ -321,14 +322,8 @@ TEST_CASE("document: set_options rebuilds every frame with the new dynamic-topol
 
 namespace {
 
-template <class T>
-bool same_bytes(const std::vector<T>& a, const std::vector<T>& b) {
-  return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
-}
-bool bit_identical(const TriangleMesh& a, const TriangleMesh& b) {
-  return same_bytes(a.positions, b.positions) && same_bytes(a.normals, b.normals) &&
-         same_bytes(a.triangles, b.triangles);
-}
+using test::bit_identical;
+using test::same_bytes;
 
 // Frame 0 from the base with two strokes, frames 1..7 each a copy of the one
 // before with a stroke of its own somewhere else on the sphere (dynamic
