@@ -206,6 +206,9 @@ public:
   void set_source(const Keyframe& source);
   /// Predicts for `target` (F(k)) in its current state. Call again after each
   /// new stroke: the matcher and the solver continue from the previous update.
+  /// F(k)'s shape (current_mesh) is indexed once per mesh object, as meshes
+  /// are shared and immutable (keyframe.h): a changed shape must come as a new
+  /// mesh, not be edited in place through another pointer to it.
   Hints predict(const Keyframe& target);
 
   const PredictionTimings& timings() const;
