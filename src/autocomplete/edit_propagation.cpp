@@ -210,7 +210,7 @@ bool deform_by_pairs(const Stroke& source, const Pairs& pairs, Stroke* out, doub
   double scale_sum = 0, res_sum = 0;
   for (Sample& x : out->samples) {
     if (!x.p.allFinite()) return false;
-    const double r = x.radius > 0 ? x.radius : source.radius;
+    const double r = source.sample_radius(x);
     for (std::size_t k = 0; k < pairs.src.size(); ++k) w[k] = 1.0 / ((pairs.src[k] - x.p).squaredNorm() + r * r);
     Eigen::Affine3d t;
     if (!fit_similarity(pairs.src, pairs.dst, w, &t)) return false;

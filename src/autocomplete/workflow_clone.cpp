@@ -137,7 +137,7 @@ void CloneTool::set_source(const Session& session, const CloneGesture& gesture, 
     } else {
       int inside = 0;
       for (const Sample& smp : st->samples) {
-        const double r = smp.radius > 0 ? smp.radius : st->radius;
+        const double r = st->sample_radius(smp);
         if (g.distance(smp.p) <= radius + r) ++inside;
       }
       if (inside == 0 || inside < s.opt.min_inside_fraction * static_cast<double>(st->samples.size())) continue;

@@ -63,7 +63,7 @@ bool strokes_lie_on(const SurfaceQuery& surface, const std::vector<const Stroke*
     for (std::size_t i = 0; i < n; ++i) {
       const Sample& x = st->samples[i];
       if (!x.p.allFinite()) continue;
-      probe.push_back({&x, x.radius > 0 ? x.radius : st->radius});
+      probe.push_back({&x, st->sample_radius(x)});
     }
   }
   if (probe.empty()) return true;
@@ -177,7 +177,7 @@ struct BrushPredictor::Impl {
         const Vec3 q = inv * x.p;
         Vec3 t = inv.linear() * sample_direction(st->samples, i);
         if (t.norm() > 0) t.normalize();
-        const double r = (x.radius > 0 ? x.radius : st->radius) / (scale > 0 ? scale : 1.0);
+        const double r = st->sample_radius(x) / (scale > 0 ? scale : 1.0);
         double best = std::numeric_limits<double>::infinity(), raw = best;
         const Vec3* at = nullptr;
         src_index->nearest(st->brush, q, 4, hits, scratch);
@@ -520,8 +520,7 @@ Hints BrushPredictor::predict(const Keyframe& target) {
     // there (yet) in F(k), e.g. a branch root on a trunk F(k) has not grown.
     const SampleRef ref = s.point_ref[static_cast<std::size_t>(point)];
     const Stroke& st = *s.src_strokes[static_cast<std::size_t>(ref.stroke)];
-    const double rad = st.samples[static_cast<std::size_t>(ref.sample)].radius > 0
-                           ? st.samples[static_cast<std::size_t>(ref.sample)].radius : st.radius;
+    const double rad = st.sample_radius(st.samples[static_cast<std::size_t>(ref.sample)]);
     if (!(sp.distance <= rad * align_scale)) return false;
     *out = sp.point;
     return true;
@@ -737,7 +736,7 @@ Hints BrushPredictor::predict(const Keyframe& target) {
         if (!q.allFinite()) q = align * s.src_pts[static_cast<std::size_t>(pi)];  // never a NaN in the KD-tree
         if (transfer && own_shape && st.mode == StrokeMode::Surface) registered(pi, q, &q);
         p.push_back(q);
-        r.push_back((st.samples[i].radius > 0 ? st.samples[i].radius : st.radius) * align_scale);
+        r.push_back(st.sample_radius(st.samples[i]) * align_scale);
         src_line_point[j].push_back(pi);
       }
       src_lines[j] = detail::make_polyline(std::move(p), std::move(r), static_cast<int>(st.brush));
@@ -752,7 +751,7 @@ Hints BrushPredictor::predict(const Keyframe& target) {
       for (const Sample& x : cur[c]->samples)
         if (x.p.allFinite()) {
           p.push_back(x.p);
-          r.push_back(x.radius > 0 ? x.radius : cur[c]->radius);
+          r.push_back(cur[c]->sample_radius(x));
         }
       cur_lines[c] = detail::make_polyline(std::move(p), std::move(r), static_cast<int>(cur[c]->brush));
     }
@@ -931,7 +930,7 @@ Hints BrushPredictor::predict(const Keyframe& target) {
     if (k < 0) return d;
     const auto [c, i] = cref[static_cast<std::size_t>(b)][static_cast<std::size_t>(k)];
     const std::vector<Sample>& sm = cur[static_cast<std::size_t>(c)]->samples;
-    *radius = sm[static_cast<std::size_t>(i)].radius > 0 ? sm[static_cast<std::size_t>(i)].radius : cur[static_cast<std::size_t>(c)]->radius;
+    *radius = cur[static_cast<std::size_t>(c)]->sample_radius(sm[static_cast<std::size_t>(i)]);
     for (int o : {i - 1, i + 1}) {
       if (o < 0 || o >= static_cast<int>(sm.size()) || !sm[static_cast<std::size_t>(o)].p.allFinite()) continue;
       d = std::min(d, detail::closest_on_segment(sm[static_cast<std::size_t>(i)].p, sm[static_cast<std::size_t>(o)].p, q).distance);
@@ -964,7 +963,7 @@ Hints BrushPredictor::predict(const Keyframe& target) {
         if (pi < 0) continue;
         ++valid;
         double r_src = 0, r_cur = 0;
-        const Vec3 q = deformed(pi, src.samples[static_cast<std::size_t>(i)].radius > 0 ? src.samples[static_cast<std::size_t>(i)].radius : src.radius, &r_src);
+        const Vec3 q = deformed(pi, src.sample_radius(src.samples[static_cast<std::size_t>(i)]), &r_src);
         if (b >= 0 && b < kBrushTypeCount) near += polyline_distance(b, q, &r_cur) <= ro.inlier_radius * std::max(r_src, r_cur);
       }
       if (valid == 0) continue;
@@ -1028,7 +1027,7 @@ Hints BrushPredictor::predict(const Keyframe& target) {
         const int pi = s.src_point[j][i];
         if (pi < 0) continue;
         double r_src = 0, r_cur = 0;
-        const Vec3 q = deformed(pi, src.samples[i].radius > 0 ? src.samples[i].radius : src.radius, &r_src);
+        const Vec3 q = deformed(pi, src.sample_radius(src.samples[i]), &r_src);
         const double d = polyline_distance(b, q, &r_cur);
         ++n;
         near += d <= s.opt.coverage_radius * std::max(r_src, r_cur);

@@ -24,6 +24,9 @@ struct Stroke {
   bool has_strength = true;
   bool has_origin = true;
 
+  /// The brush radius at sample x (one of this stroke's): its own when it
+  /// gives one (> 0), else the stroke's.
+  double sample_radius(const Sample& x) const { return x.radius > 0 ? x.radius : radius; }
   /// Total polyline length through the sample positions.
   double arc_length() const;
   /// Mean of the sample positions (zero for no samples).
