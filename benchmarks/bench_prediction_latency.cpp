@@ -62,7 +62,10 @@ struct Scene {
   std::size_t samples = 0;
 };
 
-Scene make_scene(int n) {
+// other_resolution: F(k)'s mesh is the bent body at another resolution (as
+// dynamic topology leaves it): no surface correspondence, F(k)'s surface held
+// by point-to-plane targets.
+Scene make_scene(int n, bool other_resolution = false) {
   // The default creature with one sample per radius holds about 300 samples;
   // the count grows about as f^1.87 with the factor below (measured).
   const double f = std::pow(std::max(1.0, n / 300.0), 1.0 / 1.87);
@@ -80,7 +83,7 @@ Scene make_scene(int n) {
   syn::FramePair pair = syn::make_frame_pair(co, fo);
   Scene sc;
   const TriangleMesh body = syn::make_body_mesh(48, 48);
-  TriangleMesh bent = body;
+  TriangleMesh bent = other_resolution ? syn::make_body_mesh(37, 41) : body;
   for (Vec3& p : bent.positions) p = syn::move_point(fo.motion, fo.amount, p);
   bent.compute_vertex_normals();
   sc.source = pair.source;
@@ -95,11 +98,11 @@ Scene make_scene(int n) {
   return sc;
 }
 
-const Scene& scene(int n) {
-  static std::vector<std::pair<int, std::unique_ptr<Scene>>> cache;
+const Scene& scene(int n, bool other_resolution = false) {
+  static std::vector<std::pair<std::pair<int, bool>, std::unique_ptr<Scene>>> cache;
   for (auto& [k, s] : cache)
-    if (k == n) return *s;
-  cache.emplace_back(n, std::make_unique<Scene>(make_scene(n)));
+    if (k == std::make_pair(n, other_resolution)) return *s;
+  cache.emplace_back(std::make_pair(n, other_resolution), std::make_unique<Scene>(make_scene(n, other_resolution)));
   return *cache.back().second;
 }
 
@@ -121,8 +124,9 @@ BrushPredictorOptions reference_options() {
   return o;
 }
 
-void run_updates(benchmark::State& state, const BrushPredictorOptions& options, std::size_t max_updates) {
-  const Scene& sc = scene(static_cast<int>(state.range(0)));
+void run_updates(benchmark::State& state, const BrushPredictorOptions& options, std::size_t max_updates,
+                 bool other_resolution = false) {
+  const Scene& sc = scene(static_cast<int>(state.range(0)), other_resolution);
   const std::size_t updates = std::min(max_updates, sc.strokes.size());
   std::vector<double> later, first;
   PredictionTimings sum;
@@ -193,6 +197,14 @@ Session scene_session(int n) {
 }
 
 void BM_Update(benchmark::State& state) { run_updates(state, BrushPredictorOptions{}, 1000); }
+// F(k)'s mesh at another resolution: its surface as point-to-plane targets
+// (the full 12n system), against the same scene without them.
+void BM_UpdateOtherResolution(benchmark::State& state) { run_updates(state, BrushPredictorOptions{}, 1000, true); }
+void BM_UpdateOtherResolution_NoPlanes(benchmark::State& state) {
+  BrushPredictorOptions o;
+  o.surface_planes = false;
+  run_updates(state, o, 1000, true);
+}
 
 // A cold prediction as `autosculpt predict` runs it (graph build, matching,
 // solve, output; the file reading and writing are timed by the CLI benchmark
@@ -224,6 +236,8 @@ void BM_Update_CeresReduced(benchmark::State& state) {
 }  // namespace
 
 BENCHMARK(BM_Update)->Arg(500)->Arg(2000)->Arg(5000)->Arg(20000)->UseManualTime()->Iterations(3)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_UpdateOtherResolution)->Arg(500)->Arg(2000)->Arg(5000)->UseManualTime()->Iterations(3)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_UpdateOtherResolution_NoPlanes)->Arg(500)->Arg(2000)->Arg(5000)->UseManualTime()->Iterations(3)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ColdPredict)->Arg(500)->Arg(2000)->Arg(5000)->UseManualTime()->Iterations(5)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Update_CeresReduced)->Arg(500)->Arg(2000)->UseManualTime()->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Update_Reference)->Arg(500)->Arg(2000)->UseManualTime()->Iterations(1)->Unit(benchmark::kMillisecond);

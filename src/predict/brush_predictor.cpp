@@ -104,6 +104,26 @@ struct BrushPredictor::Impl {
   // Per source point, the triangle of F(k)'s surface nearest its deformed
   // position at the last query: a search hint only (any value gives the exact answer).
   std::vector<int> tgt_tri;
+  // Per source point, its last projection onto F(k)'s surface for a plane
+  // target and where it was made from: a tangent plane stays a good model
+  // while the point moves less than a fraction of its radius, so it is reused
+  // (within an update's solve and across updates). Cleared with F(k)'s mesh.
+  struct Projection {
+    Vec3 from = Vec3::Zero();
+    SurfacePoint sp;
+    bool valid = false;
+  };
+  std::vector<Projection> tgt_proj;
+  const SurfacePoint& project(int point, const Vec3& q, double reuse_within) {
+    Projection& pr = tgt_proj[static_cast<std::size_t>(point)];
+    if (pr.valid && (q - pr.from).norm() <= reuse_within) return pr.sp;
+    int& last = tgt_tri[static_cast<std::size_t>(point)];
+    pr.sp = tgt_surface->closest(q, last);
+    last = pr.sp.triangle;
+    pr.from = q;
+    pr.valid = true;
+    return pr.sp;
+  }
   const SurfacePoint& source_closest(int point) {
     const std::size_t k = static_cast<std::size_t>(point);
     if (!src_closest_done[k]) {
@@ -233,6 +253,7 @@ struct BrushPredictor::Impl {
     if (target.current_mesh != tgt_mesh) {
       tgt_mesh = target.current_mesh;
       tgt_surface = std::make_unique<SurfaceQuery>(*tgt_mesh);
+      tgt_proj.assign(tgt_proj.size(), Projection{});
     }
     return tgt_surface.get();
   }
@@ -284,6 +305,7 @@ void BrushPredictor::set_source(const Keyframe& source) {
   s.src_closest.assign(s.src_pts.size(), SurfacePoint{});
   s.src_closest_done.assign(s.src_pts.size(), 0);
   s.tgt_tri.assign(s.src_pts.size(), -1);
+  s.tgt_proj.assign(s.src_pts.size(), Impl::Projection{});
   s.matcher.set_source(s.src_strokes);
   s.forward.set_source(s.src_pts, s.opt.graph);
   s.forward_ready = false;
@@ -502,7 +524,10 @@ Hints BrushPredictor::predict(const Keyframe& target) {
   const bool has_src_mesh = s.source.current_mesh && !s.source.current_mesh->empty();
   const bool transfer = tsurf && has_src_mesh && same_topology(*s.source.current_mesh, tsurf->mesh());
   if (transfer && !s.src_surface) s.src_surface = std::make_unique<SurfaceQuery>(*s.source.current_mesh);
-  auto registered = [&](int point, const Vec3& p_mapped, Vec3* out) {
+  // A plane target's projection is reused while its point stays within this
+  // many radii of where it was made.
+  const double plane_reuse = 0.25;
+  auto registered = [&](int point, const Vec3& p_mapped, Vec3* out, Vec3* normal = nullptr) {
     if (transfer) {
       const SurfacePoint& sp = s.source_closest(point);
       if (sp.triangle < 0) return false;
@@ -513,16 +538,17 @@ Hints BrushPredictor::predict(const Keyframe& target) {
       return true;
     }
     if (!tsurf) return false;
-    const SurfacePoint sp = tsurf->closest(p_mapped);
+    const SampleRef ref = s.point_ref[static_cast<std::size_t>(point)];
+    const Stroke& st = *s.src_strokes[static_cast<std::size_t>(ref.stroke)];
+    const double rad = st.sample_radius(st.samples[static_cast<std::size_t>(ref.sample)]);
+    const SurfacePoint sp = normal ? s.project(point, p_mapped, plane_reuse * rad * align_scale) : tsurf->closest(p_mapped);
     if (sp.triangle < 0) return false;
     // Not evidence where F(k)'s surface is more than a brush radius from
     // where the pre-alignment puts the sample: that part of the shape is not
     // there (yet) in F(k), e.g. a branch root on a trunk F(k) has not grown.
-    const SampleRef ref = s.point_ref[static_cast<std::size_t>(point)];
-    const Stroke& st = *s.src_strokes[static_cast<std::size_t>(ref.stroke)];
-    const double rad = st.sample_radius(st.samples[static_cast<std::size_t>(ref.sample)]);
     if (!(sp.distance <= rad * align_scale)) return false;
     *out = sp.point;
+    if (normal) *normal = sp.normal;
     return true;
   };
 
@@ -553,16 +579,21 @@ Hints BrushPredictor::predict(const Keyframe& target) {
     // surface towards wherever the pre-alignment left a stroke (measured with
     // the registration loop, bench_prediction_accuracy "other mesh resolution":
     // within 2% 31/8/31/19% -> 67/33/52/73% on bend/twist/growth/wave).
-    if (own_shape && (transfer || !registration)) {
+    // Point-to-plane targets instead (surface_planes) do not slide: the
+    // tangent plane at the closest point, re-projected during the solve.
+    const bool planes = !transfer && s.opt.surface_planes;
+    if (own_shape && (transfer || !registration || planes)) {
       for (std::size_t j = 0; j < s.src_strokes.size(); ++j) {
         if (s.src_strokes[j]->mode != StrokeMode::Surface || matched[j]) continue;
         for (int pi : s.src_point[j]) {
           if (pi < 0 || has[static_cast<std::size_t>(pi)]) continue;
-          Vec3 q;
+          Vec3 q, nrm = Vec3::Zero();
           const Vec3& p = s.src_pts[static_cast<std::size_t>(pi)];
-          if (!registered(pi, align * p, &q)) continue;
+          // Planes: from where the forward state (the pre-alignment when cold) puts the point.
+          const Vec3 at = planes ? s.forward.deformed_point(pi) : align * p;
+          if (!registered(pi, at, &q, planes ? &nrm : nullptr)) continue;
           if (!transfer) surface_prior.push_back(static_cast<int>(fit.size()));
-          fit.push_back({pi, q});
+          fit.push_back({pi, q, nrm});
         }
       }
     }
@@ -608,6 +639,18 @@ Hints BrushPredictor::predict(const Keyframe& target) {
       update = [&](const DeformationSolver& solver, std::vector<PointTarget>& targets) {
         for (int k : surface_prior) {
           PointTarget& pt = targets[static_cast<std::size_t>(k)];
+          if (planes) {
+            // Re-projected once the point has left its tangent plane's neighbourhood.
+            const SampleRef ref = s.point_ref[static_cast<std::size_t>(pt.point)];
+            const Stroke& st = *s.src_strokes[static_cast<std::size_t>(ref.stroke)];
+            const double rad = st.sample_radius(st.samples[static_cast<std::size_t>(ref.sample)]);
+            const SurfacePoint& sp = s.project(pt.point, solver.deformed_point(pt.point), plane_reuse * rad * align_scale);
+            if (sp.triangle >= 0) {
+              pt.target = sp.point;
+              pt.normal = sp.normal;
+            }
+            continue;
+          }
           // The point moved little since the last query: its triangle then bounds the search.
           int& last = s.tgt_tri[static_cast<std::size_t>(pt.point)];
           const SurfacePoint sp = tsurf->closest(solver.deformed_point(pt.point), last);

@@ -101,15 +101,17 @@ private:
 /// problem (R, T folded into the nodes): 3 residuals
 ///   sqrt(weight) * phi * (sum_m w_m (A_m (p - g_m) + g_m + delta_m) - t)
 /// over the blocks [A_0, delta_0, ..., A_{n-1}, delta_{n-1}]; linear in them.
-/// phi is read through a pointer (nullptr: 1, as for E_sculpt).
+/// phi is read through a pointer (nullptr: 1, as for E_sculpt). With a
+/// (unit) normal n the term is point-to-plane: 1 residual, n . (that vector).
 /// Example: every A = I, delta = 0 gives sqrt(weight) phi (p - t).
 class LinearPointCost final : public ceres::CostFunction {
 public:
   LinearPointCost(const Vec3& p, const Vec3& target, std::vector<double> weights, std::vector<Vec3> nodes,
-                  const double* sqrt_weight, const double* phi, double multiplicity = 1.0)
-      : p_(p), t_(target), wm_(std::move(weights)), g_(std::move(nodes)), w_(sqrt_weight), phi_(phi),
-        mult_(std::sqrt(multiplicity)) {
-    set_num_residuals(3);
+                  const double* sqrt_weight, const double* phi, double multiplicity = 1.0,
+                  const Vec3& normal = Vec3::Zero())
+      : p_(p), t_(target), n_(normal), plane_(!normal.isZero(0.0)), wm_(std::move(weights)), g_(std::move(nodes)),
+        w_(sqrt_weight), phi_(phi), mult_(std::sqrt(multiplicity)) {
+    set_num_residuals(plane_ ? 1 : 3);
     for (std::size_t m = 0; m < g_.size(); ++m) {
       mutable_parameter_block_sizes()->push_back(9);
       mutable_parameter_block_sizes()->push_back(3);
@@ -125,6 +127,19 @@ public:
       q += wm_[m] * (A * (p_ - g_[m]) + g_[m] + d);
     }
     const double s = *w_ * mult_ * (phi_ ? *phi_ : 1.0);
+    if (plane_) {
+      residuals[0] = s * n_.dot(q - t_);
+      if (!jacobians) return true;
+      for (std::size_t m = 0; m < n; ++m) {
+        const Vec3 e = p_ - g_[m];
+        if (double* JA = jacobians[2 * m])
+          for (int col = 0; col < 3; ++col)
+            for (int row = 0; row < 3; ++row) JA[3 * col + row] = s * wm_[m] * n_[row] * e[col];
+        if (double* Jd = jacobians[2 * m + 1])
+          for (int row = 0; row < 3; ++row) Jd[row] = s * wm_[m] * n_[row];
+      }
+      return true;
+    }
     Eigen::Map<Vec3> r(residuals);
     r = s * (q - t_);
     if (!jacobians) return true;
@@ -145,7 +160,8 @@ public:
   }
 
 private:
-  Vec3 p_, t_;
+  Vec3 p_, t_, n_;
+  bool plane_;
   std::vector<double> wm_;
   std::vector<Vec3> g_;
   const double* w_;
@@ -189,6 +205,7 @@ struct NaivePoint {
   const double* w;
   bool with_phi;
   double mult;
+  Vec3 normal = Vec3::Zero();  ///< nonzero (unit): one point-to-plane residual
   template <typename T>
   bool operator()(T const* const* params, T* r) const {
     const std::size_t n = g.size();
@@ -207,6 +224,12 @@ struct NaivePoint {
     const T* tr = params[2 * n + 1];
     T s = T(*w * std::sqrt(mult));
     if (with_phi) s = s * params[2 * n + 2][0];
+    if (!normal.isZero(0.0)) {
+      r[0] = T(0.0);
+      for (int k = 0; k < 3; ++k) r[0] += T(normal[k]) * (Rq[k] + tr[k] - T(t[k]));
+      r[0] = s * r[0];
+      return true;
+    }
     for (int k = 0; k < 3; ++k) r[k] = s * (Rq[k] + tr[k] - T(t[k]));
     return true;
   }

@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <cstdlib>
 #include <string>
 #include <cmath>
 #include <map>
@@ -114,7 +113,15 @@ struct Term {
   Vec3 target = Vec3::Zero();  // normalised
   double mult = 1.0;
   int fit = -1;
+  Vec3 normal = Vec3::Zero();  // unit: a point-to-plane term; zero: point-to-point
+  bool plane() const { return normal.x() != 0.0 || normal.y() != 0.0 || normal.z() != 0.0; }
 };
+
+// The unit normal of a target (zero when it has none or it is degenerate).
+Vec3 unit_normal(const Vec3& n) {
+  const double len = n.norm();
+  return len > 0 && std::isfinite(len) ? Vec3(n / len) : Vec3::Zero();
+}
 
 // Ceres path: confidences and the weight schedule between LM iterations.
 struct ScheduleCallback;
@@ -148,8 +155,10 @@ struct DeformationSolver::Impl {
   double nu = 2.0;       // its growth factor after a rejected step
 
   // Workspace of the Gauss-Newton steps.
-  Eigen::MatrixXd K, G, Kdd, KAd, Z, S, H, X;
-  Eigen::VectorXd rhs, sol;
+  Eigen::MatrixXd K, G, Kdd, KAd, Z, S, H, X, Hfull;
+  Eigen::VectorXd rhs, sol, gfull, dfull;
+  std::vector<Eigen::Matrix<double, 9, 9>> B;  // E_rigid's Gauss-Newton block per node
+  std::vector<Eigen::Matrix<double, 9, 1>> gB;  // and its gradient
 
   // Ceres path: square roots of the current weights, read by the cost functors.
   double sw_alpha = 0, sw_beta = 0, sw_gamma = 0, sw_xi = 0, sw_eta = 0;
@@ -179,6 +188,13 @@ struct DeformationSolver::Impl {
   Vec3 rho_point(int i) const {
     const std::size_t k = static_cast<std::size_t>(i);
     return rho(skins[k], points[k]);
+  }
+  // A term's squared residual: |rho(p) - t|^2, or (n . (rho(p) - t))^2 for a plane term.
+  double residual2(const Term& t) const {
+    const Vec3 e = rho_point(t.point) - t.target;
+    if (!t.plane()) return e.squaredNorm();
+    const double d = t.normal.dot(e);
+    return d * d;
   }
   // A skinned point's nodes and its Ceres parameter blocks [A_0, delta_0, ...].
   void skin_blocks(const Skin& sk, std::vector<Vec3>& g, std::vector<double*>& blocks) {
@@ -240,7 +256,7 @@ struct DeformationSolver::Impl {
   double energy(const std::vector<Term>& terms, const EnergyWeights& w) const {
     double fit = 0, conf = 0, scul = 0;
     for (const Term& t : terms) {
-      const double r2 = (rho_point(t.point) - t.target).squaredNorm();
+      const double r2 = residual2(t);
       if (t.fit >= 0) {
         const double ph = phi[static_cast<std::size_t>(t.fit)];
         fit += t.mult * ph * ph * r2;
@@ -255,7 +271,7 @@ struct DeformationSolver::Impl {
   void update_phi(const std::vector<Term>& terms, const EnergyWeights& w) {
     for (const Term& t : terms) {
       if (t.fit < 0) continue;
-      const double r2 = (rho_point(t.point) - t.target).squaredNorm();
+      const double r2 = residual2(t);
       const double u = w.eta > 0 ? std::clamp(1.0 - w.gamma * r2 / (2.0 * w.eta), 0.0, 1.0) : 0.0;
       phi[static_cast<std::size_t>(t.fit)] = std::sqrt(u);
     }
@@ -265,6 +281,22 @@ struct DeformationSolver::Impl {
   // (see the header). Returns the energy after the step (== e0 if every trial
   // was rejected); counts the linear solves.
   double lm_step(const std::vector<Term>& terms, const EnergyWeights& w, double e0, int* solves);
+  // The same step when point-to-plane terms couple the coordinates: the full
+  // 12n system (K, G, B, gB of the other terms already built by lm_step).
+  double lm_step_full(const std::vector<Term>& terms, const EnergyWeights& w, double e0, int* solves);
+  // Levenberg-Marquardt's damping update after a trial with energy e1 against
+  // e0 and the model's predicted decrease: true when the step is accepted.
+  bool accept_step(double e0, double e1, double predicted) {
+    if (e1 <= e0) {
+      const double rho_gain = predicted > 0 ? (e0 - e1) / predicted : 1.0;
+      lambda = std::max(lambda * std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * rho_gain - 1.0, 3)), 1e-9);
+      nu = 2.0;
+      return true;
+    }
+    lambda = std::min(lambda * nu, 1e12);
+    nu *= 2.0;
+    return false;
+  }
 
   void fold_global(const Eigen::Quaterniond& q, const Vec3& T) {
     const Mat3 R = q.normalized().toRotationMatrix();
@@ -288,7 +320,12 @@ double DeformationSolver::Impl::lm_step(const std::vector<Term>& terms, const En
   // Shared normal matrix K and gradient G of the linear terms.
   K = w.beta * Kreg;
   G = w.beta * (Kreg * X - Greg);
+  bool any_plane = false;
   for (const Term& t : terms) {
+    if (t.plane()) {
+      any_plane = true;  // coordinates coupled: the full system below
+      continue;
+    }
     const double ph = t.fit >= 0 ? phi[static_cast<std::size_t>(t.fit)] : 1.0;
     const double wt = (t.fit >= 0 ? w.gamma * ph * ph : w.xi) * t.mult;
     if (!(wt > 0)) continue;
@@ -310,8 +347,8 @@ double DeformationSolver::Impl::lm_step(const std::vector<Term>& terms, const En
   }
   // E_rigid: per node f (6), J (6 x 9); its Gauss-Newton block alpha J^T J
   // couples the coordinates of the node's A.
-  std::vector<Eigen::Matrix<double, 9, 9>> B(static_cast<std::size_t>(n));
-  std::vector<Eigen::Matrix<double, 9, 1>> gB(static_cast<std::size_t>(n));
+  B.resize(static_cast<std::size_t>(n));
+  gB.resize(static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i) {
     Eigen::Matrix<double, 6, 1> f;
     Eigen::Matrix<double, 6, 9> J;
@@ -319,6 +356,7 @@ double DeformationSolver::Impl::lm_step(const std::vector<Term>& terms, const En
     B[static_cast<std::size_t>(i)] = w.alpha * J.transpose() * J;
     gB[static_cast<std::size_t>(i)] = w.alpha * J.transpose() * f;
   }
+  if (any_plane) return lm_step_full(terms, w, e0, solves);
   // Unknowns: a (9n), index r * 3n + 3 i + c for A_i(r, c); delta (3n), per
   // coordinate r the n-vector of delta_i(r).
   auto ia = [n3](int r, int i, int c) { return r * n3 + 3 * i + c; };
@@ -404,17 +442,96 @@ double DeformationSolver::Impl::lm_step(const std::vector<Term>& terms, const En
         gd_dot += -gd(i, r) * di;
         dDd += (lambda * std::max(dd(i), floor) + floor) * di * di;
       }
-    const double predicted = gd_dot + dDd;
-    if (e1 <= e0) {
-      const double rho_gain = predicted > 0 ? (e0 - e1) / predicted : 1.0;
-      lambda = std::max(lambda * std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * rho_gain - 1.0, 3)), 1e-9);
-      nu = 2.0;
-      return e1;
-    }
+    if (accept_step(e0, e1, gd_dot + dDd)) return e1;
     A = A0;
     delta = d0;
-    lambda = std::min(lambda * nu, 1e12);
-    nu *= 2.0;
+  }
+  return e0;
+}
+
+double DeformationSolver::Impl::lm_step_full(const std::vector<Term>& terms, const EnergyWeights& w, double e0,
+                                             int* solves) {
+  const int n = static_cast<int>(nodes.size());
+  const int N = 12 * n;
+  // Unknowns: 12 i + 4 r + c for row r of M_i = [A_i | delta_i], column c
+  // (c = 3: delta_i(r)). The isotropic terms act on each row alike (K, G).
+  Hfull.setZero(N, N);
+  gfull.setZero(N);
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) {
+      const Eigen::Matrix4d k = K.block<4, 4>(4 * i, 4 * j);
+      if (k.isZero(0.0)) continue;
+      for (int r = 0; r < 3; ++r) Hfull.block<4, 4>(12 * i + 4 * r, 12 * j + 4 * r) = k;
+    }
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 4; ++c) gfull(12 * i + 4 * r + c) = G(4 * i + c, r);
+    // E_rigid: B's index 3 c + r is A_i(r, c).
+    const auto& Bi = B[static_cast<std::size_t>(i)];
+    const auto& gi = gB[static_cast<std::size_t>(i)];
+    for (int k = 0; k < 9; ++k) {
+      const int rk = k % 3, ck = k / 3;
+      gfull(12 * i + 4 * rk + ck) += gi(k);
+      for (int l = 0; l < 9; ++l) Hfull(12 * i + 4 * rk + ck, 12 * i + 4 * (l % 3) + l / 3) += Bi(k, l);
+    }
+  }
+  // Point-to-plane terms: residual n . (rho(p) - t), Jacobian n_r u_a(c).
+  for (const Term& t : terms) {
+    if (!t.plane()) continue;
+    const double ph = t.fit >= 0 ? phi[static_cast<std::size_t>(t.fit)] : 1.0;
+    const double wt = (t.fit >= 0 ? w.gamma * ph * ph : w.xi) * t.mult;
+    if (!(wt > 0)) continue;
+    const std::size_t k = static_cast<std::size_t>(t.point);
+    const Skin& sk = skins[k];
+    const Vec3& p = points[k];
+    const double e = t.normal.dot(rho(sk, p) - t.target);
+    const std::size_t m = std::min<std::size_t>(sk.node.size(), 16);
+    Eigen::Matrix<double, 12, 1> J[16];
+    for (std::size_t a = 0; a < m; ++a) {
+      const Vec3 d = p - nodes[static_cast<std::size_t>(sk.node[a])];
+      const Eigen::Vector4d u = sk.w[a] * Eigen::Vector4d(d.x(), d.y(), d.z(), 1.0);
+      for (int r = 0; r < 3; ++r) J[a].segment<4>(4 * r) = t.normal[r] * u;
+    }
+    // Only the lower triangle (the factorisation reads no other).
+    for (std::size_t a = 0; a < m; ++a) {
+      const int ia = 12 * sk.node[a];
+      gfull.segment<12>(ia) += (wt * e) * J[a];
+      const Eigen::Matrix<double, 12, 1> wJ = wt * J[a];
+      for (std::size_t b = 0; b < m; ++b) {
+        const int ib = 12 * sk.node[b];
+        if (ib < ia) Hfull.block<12, 12>(ia, ib).noalias() += wJ * J[b].transpose();
+        else if (ib == ia) Hfull.block<12, 12>(ia, ia).triangularView<Eigen::Lower>() += wJ * J[a].transpose();
+      }
+    }
+  }
+  dfull = Hfull.diagonal();
+  const double floor = 1e-12 * (1.0 + dfull.maxCoeff());
+  for (int q = 0; q < N; ++q) dfull(q) = std::max(dfull(q), floor);
+
+  const std::vector<Mat3> A0 = A;
+  const std::vector<Vec3> d0 = delta;
+  for (int trial = 0; trial < 8; ++trial) {
+    ++*solves;
+    H = Hfull;
+    for (int q = 0; q < N; ++q) H(q, q) += lambda * dfull(q) + floor;
+    Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> lh(H);
+    if (lh.info() != Eigen::Success) {
+      lambda *= 10;
+      continue;
+    }
+    sol = lh.solve(-gfull);
+    for (int i = 0; i < n; ++i)
+      for (int r = 0; r < 3; ++r) {
+        for (int c = 0; c < 3; ++c)
+          A[static_cast<std::size_t>(i)](r, c) = A0[static_cast<std::size_t>(i)](r, c) + sol(12 * i + 4 * r + c);
+        delta[static_cast<std::size_t>(i)](r) = d0[static_cast<std::size_t>(i)](r) + sol(12 * i + 4 * r + 3);
+      }
+    bool finite = sol.allFinite();
+    const double e1 = finite ? energy(terms, w) : std::numeric_limits<double>::infinity();
+    double predicted = -gfull.dot(sol);
+    for (int q = 0; q < N; ++q) predicted += (lambda * dfull(q) + floor) * sol(q) * sol(q);
+    if (accept_step(e0, e1, predicted)) return e1;
+    A = A0;
+    delta = d0;
   }
   return e0;
 }
@@ -578,11 +695,14 @@ double DeformationSolver::energy(const std::vector<PointTarget>& fitness, const 
   const int np = static_cast<int>(s.points.size());
   std::vector<Term> terms;
   for (std::size_t c = 0; c < fitness.size(); ++c) {
-    if (fitness[c].point < 0 || fitness[c].point >= np || !fitness[c].target.allFinite()) continue;
-    terms.push_back({fitness[c].point, s.to_norm(fitness[c].target), 1.0, static_cast<int>(c)});
+    if (fitness[c].point < 0 || fitness[c].point >= np || !fitness[c].target.allFinite() ||
+        !fitness[c].normal.allFinite())
+      continue;
+    terms.push_back({fitness[c].point, s.to_norm(fitness[c].target), 1.0, static_cast<int>(c), unit_normal(fitness[c].normal)});
   }
   for (const PointTarget& t : sculpt)
-    if (t.point >= 0 && t.point < np && t.target.allFinite()) terms.push_back({t.point, s.to_norm(t.target), 1.0, -1});
+    if (t.point >= 0 && t.point < np && t.target.allFinite() && t.normal.allFinite())
+      terms.push_back({t.point, s.to_norm(t.target), 1.0, -1, unit_normal(t.normal)});
   const std::vector<double> saved = s.phi;
   s.phi.assign(fitness.size(), 1.0);
   if (phi.size() == fitness.size()) s.phi = phi;
@@ -612,7 +732,9 @@ DeformationReport DeformationSolver::solve(std::vector<PointTarget> fitness, con
   DeformationReport report;
   if (!options.warm_start) s.reset();
   const int np = static_cast<int>(s.points.size());
-  auto valid = [np](const PointTarget& t) { return t.point >= 0 && t.point < np && t.target.allFinite(); };
+  auto valid = [np](const PointTarget& t) {
+    return t.point >= 0 && t.point < np && t.target.allFinite() && t.normal.allFinite();
+  };
   fitness.erase(std::remove_if(fitness.begin(), fitness.end(), [&](const PointTarget& t) { return !valid(t); }),
                 fitness.end());
   std::vector<PointTarget> sc;
@@ -633,30 +755,35 @@ DeformationReport DeformationSolver::solve(std::vector<PointTarget> fitness, con
     if (ref || options.max_fitness_per_node <= 0 || static_cast<double>(fitness.size()) <= cap ||
         !(s.node_spacing > 0)) {
       for (std::size_t c = 0; c < fitness.size(); ++c)
-        terms.push_back({fitness[c].point, s.to_norm(fitness[c].target), 1.0, static_cast<int>(c)});
+        terms.push_back({fitness[c].point, s.to_norm(fitness[c].target), 1.0, static_cast<int>(c),
+                         unit_normal(fitness[c].normal)});
     } else {
       // One representative per cell of half the node spacing, in the source and
-      // in the target (targets far apart are never merged).
+      // in the target (targets far apart are never merged), and for a plane
+      // term per direction of its normal (a cell of 1/2 per coordinate).
       const double cell = 0.5 * s.node_spacing;
-      std::map<std::array<long long, 6>, std::size_t> slot;
+      std::map<std::array<long long, 9>, std::size_t> slot;
       for (std::size_t c = 0; c < fitness.size(); ++c) {
         const Vec3& p = s.points[static_cast<std::size_t>(fitness[c].point)];
         const Vec3 q = s.to_norm(fitness[c].target);
-        std::array<long long, 6> key;
+        const Vec3 nrm = unit_normal(fitness[c].normal);
+        std::array<long long, 9> key;
         for (int k = 0; k < 3; ++k) {
           key[static_cast<std::size_t>(k)] = static_cast<long long>(std::floor(p[k] / cell));
           key[static_cast<std::size_t>(k + 3)] = static_cast<long long>(std::floor(q[k] / cell));
+          key[static_cast<std::size_t>(k + 6)] = static_cast<long long>(std::lround(2.0 * nrm[k]));
         }
+        if (nrm.isZero(0.0)) key[6] = 9;  // point terms apart from plane terms
         auto it = slot.find(key);
         if (it == slot.end()) {
           slot.emplace(key, terms.size());
-          terms.push_back({fitness[c].point, q, 1.0, static_cast<int>(c)});
+          terms.push_back({fitness[c].point, q, 1.0, static_cast<int>(c), nrm});
         } else {
           terms[it->second].mult += 1.0;
         }
       }
     }
-    for (const PointTarget& t : sc) terms.push_back({t.point, s.to_norm(t.target), 1.0, -1});
+    for (const PointTarget& t : sc) terms.push_back({t.point, s.to_norm(t.target), 1.0, -1, unit_normal(t.normal)});
   };
   build_terms();
   // A callback may replace the fitness targets: keep phi by index.
@@ -711,7 +838,8 @@ DeformationReport DeformationSolver::solve(std::vector<PointTarget> fitness, con
       const Vec3 Tv(T[0], T[1], T[2]);
       double fit = 0, conf = 0, scul = 0;
       for (const Term& t : terms) {
-        const double r2 = (R * s.rho_point(t.point) + Tv - t.target).squaredNorm();
+        const Vec3 e = R * s.rho_point(t.point) + Tv - t.target;
+        const double r2 = t.plane() ? std::pow(t.normal.dot(e), 2) : e.squaredNorm();
         if (t.fit >= 0) {
           const double ph = phi_param[static_cast<std::size_t>(t.fit)][0];
           fit += ph * ph * r2;
@@ -746,7 +874,8 @@ DeformationReport DeformationSolver::solve(std::vector<PointTarget> fitness, con
         blocks.push_back(T.data());
         const bool is_fit = t.fit >= 0;
         auto* f = new ceres::DynamicAutoDiffCostFunction<detail::NaivePoint, 4>(new detail::NaivePoint{
-            s.points[static_cast<std::size_t>(t.point)], t.target, sk.w, g, is_fit ? &s.sw_gamma : &s.sw_xi, is_fit, 1.0});
+            s.points[static_cast<std::size_t>(t.point)], t.target, sk.w, g, is_fit ? &s.sw_gamma : &s.sw_xi, is_fit, 1.0,
+            t.normal});
         for (std::size_t m = 0; m < sk.node.size(); ++m) {
           f->AddParameterBlock(9);
           f->AddParameterBlock(3);
@@ -757,7 +886,7 @@ DeformationReport DeformationSolver::solve(std::vector<PointTarget> fitness, con
           f->AddParameterBlock(1);
           blocks.push_back(phi_param[static_cast<std::size_t>(t.fit)].data());
         }
-        f->SetNumResiduals(3);
+        f->SetNumResiduals(t.plane() ? 1 : 3);
         problem.AddResidualBlock(f, nullptr, blocks);
         if (is_fit) {
           double* ph = phi_param[static_cast<std::size_t>(t.fit)].data();
@@ -830,7 +959,8 @@ DeformationReport DeformationSolver::solve(std::vector<PointTarget> fitness, con
         const bool is_fit = t.fit >= 0;
         problem.AddResidualBlock(new detail::LinearPointCost(s.points[static_cast<std::size_t>(t.point)], t.target, sk.w,
                                                              std::move(g), is_fit ? &s.sw_gamma : &s.sw_xi,
-                                                             is_fit ? &s.phi[static_cast<std::size_t>(t.fit)] : nullptr, t.mult),
+                                                             is_fit ? &s.phi[static_cast<std::size_t>(t.fit)] : nullptr, t.mult,
+                                                             t.normal),
                                  nullptr, blocks);
       }
       bool final_flat = false;

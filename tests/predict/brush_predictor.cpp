@@ -21,7 +21,7 @@ namespace {
 // A two-frame session from a synthetic pair: F(k-1) on the body, F(k) on the
 // moved body (own shape) or on a bare copy of F(k-1)'s shape.
 Session pair_session(syn::Motion motion, double brushed, bool own_shape, double scale = 1.0,
-                     std::uint32_t seed = 3) {
+                     std::uint32_t seed = 3, int own_rings = 32) {
   syn::CreatureOptions co;
   co.seed = seed;
   syn::FramePairOptions fo;
@@ -45,7 +45,7 @@ Session pair_session(syn::Motion motion, double brushed, bool own_shape, double 
   pair.current.start.kind = StartShape::Kind::Copy;
   pair.current.start.copy_of = 0;
   if (own_shape) {
-    TriangleMesh moved = syn::make_body_mesh(32, 32);
+    TriangleMesh moved = syn::make_body_mesh(own_rings, own_rings);
     for (Vec3& p : moved.positions) p = S * syn::move_point(motion, fo.amount, p);
     moved.compute_vertex_normals();
     pair.current.mesh.kind = MeshRef::Kind::Inline;
@@ -310,6 +310,43 @@ TEST_CASE("F(k)'s own shape helps the prediction, and a bare F(k) changes nothin
   REQUIRE(a.hints.size() == b.hints.size());
   for (std::size_t k = 0; k < a.hints.size(); ++k)
     for (std::size_t i = 0; i < a.hints[k].samples.size(); ++i) CHECK(a.hints[k].samples[i].p == b.hints[k].samples[i].p);
+}
+
+TEST_CASE("F(k) at another resolution: its surface held by plane targets helps, finite, deterministic, scale-free",
+          "[predict]") {
+  // No surface correspondence (other triangles): without the plane targets
+  // the unbrushed strokes follow the handles only.
+  for (syn::Motion motion : {syn::Motion::Bend, syn::Motion::Growth, syn::Motion::Wave}) {
+    double with_sum = 0, without_sum = 0;
+    for (std::uint32_t seed : {3u, 4u, 5u}) {
+      const Session s = pair_session(motion, 0.4, true, 1.0, seed, 23);
+      BrushPredictorOptions with, without;
+      without.surface_planes = false;
+      BrushPredictor pw(with), po(without);
+      pw.set_source(s.frames[0]);
+      po.set_source(s.frames[0]);
+      const Hints hw = pw.predict(s.frames[1]);
+      for (const StrokeHint& hint : hw.hints)
+        for (const Sample& x : hint.samples) REQUIRE(x.p.allFinite());
+      with_sum += mean_error(s, hw, motion);
+      without_sum += mean_error(s, po.predict(s.frames[1]), motion);
+    }
+    INFO(syn::to_string(motion) << ": with " << with_sum / 3 << ", without " << without_sum / 3);
+    CHECK(with_sum < without_sum);
+  }
+  const Session s = pair_session(syn::Motion::Bend, 0.4, true, 1.0, 3, 23);
+  const Session big = pair_session(syn::Motion::Bend, 0.4, true, 1000.0, 3, 23);
+  const Hints a = predict(s, 1), b = predict(s, 1), c = predict(big, 1);
+  REQUIRE(a.hints.size() == b.hints.size());
+  REQUIRE(a.hints.size() == c.hints.size());
+  REQUIRE(!a.hints.empty());
+  for (std::size_t k = 0; k < a.hints.size(); ++k) {
+    REQUIRE(a.hints[k].samples.size() == c.hints[k].samples.size());
+    for (std::size_t i = 0; i < a.hints[k].samples.size(); ++i) {
+      CHECK(a.hints[k].samples[i].p == b.hints[k].samples[i].p);
+      CHECK((c.hints[k].samples[i].p - 1000.0 * a.hints[k].samples[i].p).norm() <= 1e-6 * 1000.0 * (1.0 + a.hints[k].samples[i].p.norm()));
+    }
+  }
 }
 
 TEST_CASE("frames posed afresh from the base: hints carry the relative pose, not the whole pose", "[predict]") {

@@ -74,6 +74,11 @@ TEST_CASE("cost functors' analytic Jacobians match finite differences", "[predic
   // A point skinned to two nodes.
   detail::LinearPointCost lc(Vec3(0.1, 0.2, 0.3), Vec3(1, 0, -1), {0.4, 0.6}, {Vec3(0, 0, 0), Vec3(0.5, 0.1, 0)}, &sw, &phi);
   check_jacobians(lc, {rnd(9), rnd(3), rnd(9), rnd(3)});
+  // The same point, point-to-plane: one residual.
+  detail::LinearPointCost pc(Vec3(0.1, 0.2, 0.3), Vec3(1, 0, -1), {0.4, 0.6}, {Vec3(0, 0, 0), Vec3(0.5, 0.1, 0)}, &sw, &phi,
+                             1.0, Vec3(0.6, 0.0, 0.8));
+  CHECK(pc.num_residuals() == 1);
+  check_jacobians(pc, {rnd(9), rnd(3), rnd(9), rnd(3)});
 }
 
 TEST_CASE("a pure rigid motion is recovered to 1e-6 relative", "[predict][deformation]") {
@@ -255,4 +260,113 @@ TEST_CASE("degenerate inputs do not break the solver", "[predict][deformation]")
   s.set_source({Vec3(0, 0, 0), Vec3(0, 0, 0), Vec3(0, 0, 0)});
   s.solve({{5, Vec3(1, 1, 1)}, {0, Vec3(NAN, 0, 0)}, {1, Vec3(1, 0, 0)}}, {});
   for (int i = 0; i < 3; ++i) CHECK(s.deformed_point(i).allFinite());
+}
+
+namespace {
+
+// The bend's targets as point-to-plane terms: per target, the plane through
+// it perpendicular to `normal_of(point)`.
+template <class F>
+std::vector<PointTarget> as_planes(const std::vector<PointTarget>& fit, const std::vector<Vec3>& src, F normal_of) {
+  std::vector<PointTarget> out;
+  for (const PointTarget& t : fit) out.push_back({t.point, t.target, normal_of(src[static_cast<std::size_t>(t.point)])});
+  return out;
+}
+
+DeformationSolveOptions converged_fixed_weights() {
+  DeformationSolveOptions o;
+  o.weights = {0.9765625, 0.78125, 10.0, 0.78125 * 8, 10.0};
+  o.weight_decay = 1.0;
+  o.min_weight = 0.0;
+  o.relative_tolerance = 1e-12;
+  o.convergence_tolerance = 1e-12;
+  o.max_iterations = 200;
+  o.max_fitness_per_node = 0;
+  return o;
+}
+
+}  // namespace
+
+TEST_CASE("a point target and three plane targets through it along orthonormal normals are the same term",
+          "[predict][deformation]") {
+  // The plane terms take the solver's full 12n system (coordinates coupled),
+  // the point terms its per-coordinate one: both must reach the same minimum.
+  const std::vector<Vec3> src = stroke_points(9);
+  const std::vector<PointTarget> fit = bend_targets(src, true);
+  const Mat3 Q = Eigen::AngleAxisd(0.7, Vec3(1, 2, 3).normalized()).toRotationMatrix();
+  std::vector<PointTarget> planes;
+  for (const PointTarget& t : fit)
+    for (int k = 0; k < 3; ++k) planes.push_back({t.point, t.target, 2.5 * Q.col(k)});  // any length
+  DeformationSolveOptions o = converged_fixed_weights();
+  o.weights.eta = 1e6;  // confidences pinned near 1: three plane confidences act as one
+  o.max_iterations = 40;
+  DeformationSolver a, b;
+  a.set_source(src);
+  b.set_source(src);
+  a.solve(fit, {}, o);
+  b.solve(planes, {}, o);
+  double diag = 0;
+  for (const Vec3& p : src) diag = std::max(diag, p.norm());
+  for (std::size_t i = 0; i < src.size(); ++i)
+    CHECK((a.deformed_point(static_cast<int>(i)) - b.deformed_point(static_cast<int>(i))).norm() < 1e-6 * diag);
+}
+
+TEST_CASE("plane targets let points slide along the plane and hold them on it", "[predict][deformation]") {
+  // Every target is the point moved by (3, -2, 0.5), but only along z (its
+  // plane's normal): the solution lifts the points by 0.5 and leaves x and y
+  // where they were (nothing pulls sideways).
+  const std::vector<Vec3> src = stroke_points(4);
+  const Vec3 move(3.0, -2.0, 0.5);
+  std::vector<PointTarget> fit;
+  for (std::size_t i = 0; i < src.size(); i += 2) fit.push_back({static_cast<int>(i), src[i] + move, Vec3(0, 0, 7)});
+  DeformationSolveOptions o;
+  o.max_iterations = 40;
+  DeformationSolver solver;
+  solver.set_source(src);
+  const DeformationReport rep = solver.solve(fit, {}, o);
+  for (std::size_t i = 0; i < rep.energy.size(); ++i) CHECK(rep.energy[i] <= rep.energy_before[i]);
+  for (std::size_t i = 0; i < src.size(); ++i) {
+    const Vec3 q = solver.deformed_point(static_cast<int>(i));
+    CHECK((q - (src[i] + Vec3(0, 0, 0.5))).norm() < 1e-6);
+  }
+}
+
+TEST_CASE("Gauss-Newton and Ceres reach the same energy with plane targets", "[predict][deformation]") {
+  const std::vector<Vec3> src = stroke_points(7);
+  std::vector<PointTarget> fit = bend_targets(src, false);
+  const std::vector<PointTarget> planes =
+      as_planes(bend_targets(src, true), src, [](const Vec3& p) { return Vec3(p.x(), 1.0, -0.5 * p.z()); });
+  fit.insert(fit.end(), planes.begin(), planes.end());
+  DeformationSolveOptions o = converged_fixed_weights();
+  DeformationSolver gn, cs;
+  gn.set_source(src);
+  cs.set_source(src);
+  o.backend = DeformationBackend::GaussNewton;
+  const DeformationReport rg = gn.solve(fit, {}, o);
+  for (std::size_t i = 0; i < rg.energy.size(); ++i) CHECK(rg.energy[i] <= rg.energy_before[i]);
+  o.backend = DeformationBackend::Ceres;
+  cs.solve(fit, {}, o);
+  const double eg = gn.energy(fit, {}, o.weights), ec = cs.energy(fit, {}, o.weights);
+  INFO("Gauss-Newton " << eg << ", Ceres " << ec);
+  CHECK(std::abs(eg - ec) <= 1e-6 * ec);
+  DeformationSolver id;
+  id.set_source(src);
+  CHECK(id.energy(fit, {}, o.weights) > 2 * eg);
+}
+
+TEST_CASE("a non-finite plane normal makes its target invalid, a zero one a point target", "[predict][deformation]") {
+  const std::vector<Vec3> src = stroke_points(2);
+  std::vector<PointTarget> fit = bend_targets(src, false);
+  DeformationSolver a, b;
+  a.set_source(src);
+  b.set_source(src);
+  a.solve(fit, {}, {});
+  std::vector<PointTarget> bad = fit;
+  bad.push_back({0, Vec3(5, 5, 5), Vec3(std::nan(""), 0, 1)});
+  bad.push_back({1, Vec3(-5, 5, 5), Vec3(0, std::numeric_limits<double>::infinity(), 0)});
+  b.solve(bad, {}, {});
+  for (std::size_t i = 0; i < src.size(); ++i) {
+    CHECK(b.deformed_point(static_cast<int>(i)).allFinite());
+    CHECK((a.deformed_point(static_cast<int>(i)) - b.deformed_point(static_cast<int>(i))).norm() < 1e-12);
+  }
 }

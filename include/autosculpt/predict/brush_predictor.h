@@ -81,6 +81,12 @@ struct BrushPredictorOptions {
   int backward_iterations = 2;
   /// Use F(k)'s own shape, when it has one, as surface targets.
   bool use_target_shape = true;
+  /// When F(k)'s mesh is at another resolution than F(k-1)'s (no surface
+  /// correspondence), its surface holds the source strokes not re-brushed by
+  /// point-to-plane targets (the tangent plane at the closest point,
+  /// re-projected during the solve: they may slide along F(k)'s surface, not
+  /// off it); false: closest points on the first update only (the paper).
+  bool surface_planes = true;
   /// The paper's passes only (Registration::rounds = 0):
   /// a source stroke the matcher paired with F(k) still gets a hint unless at
   /// least this fraction of its samples, deformed, lies within coverage_radius

@@ -131,10 +131,15 @@ struct DeformationSolveOptions {
   bool reference = false;
 };
 
-/// A point of the source whose deformed position should reach `target`.
+/// A point of the source whose deformed position should reach `target`; with
+/// a nonzero `normal`, only the plane through `target` perpendicular to it
+/// (point-to-plane: the residual is normal . (rho(p) - target), so the point
+/// may slide along a surface but not off it). The normal need not be unit
+/// (it is normalised); a non-finite one makes the target invalid (skipped).
 struct PointTarget {
   int point = -1;        ///< index into the source points
   Vec3 target = Vec3::Zero();
+  Vec3 normal = Vec3::Zero();
 };
 
 struct DeformationReport {
