@@ -580,7 +580,8 @@ Hints BrushPredictor::predict(const Keyframe& target) {
     // the registration loop, bench_prediction_accuracy "other mesh resolution":
     // within 2% 31/8/31/19% -> 67/33/52/73% on bend/twist/growth/wave).
     // Point-to-plane targets instead (surface_planes) do not slide: the
-    // tangent plane at the closest point, re-projected during the solve.
+    // tangent plane at the closest point to where the forward state puts the
+    // sample, in every solve of the registration loop.
     const bool planes = !transfer && s.opt.surface_planes;
     if (own_shape && (transfer || !registration || planes)) {
       for (std::size_t j = 0; j < s.src_strokes.size(); ++j) {
@@ -635,22 +636,15 @@ Hints BrushPredictor::predict(const Keyframe& target) {
       fwd.weights.eta *= f;
     }
     DeformationSolver::CorrespondenceUpdate update;
-    if (!surface_prior.empty()) {
+    // Plane targets are re-projected between solves (each round and update
+    // projects anew what has left its tangent plane's neighbourhood), not
+    // within one: re-projecting every other step too changed no hint on
+    // bench_prediction_accuracy's other-resolution frames beyond noise
+    // (replay growth 82 vs 86% without) and cost 8% of the update.
+    if (!surface_prior.empty() && !planes) {
       update = [&](const DeformationSolver& solver, std::vector<PointTarget>& targets) {
         for (int k : surface_prior) {
           PointTarget& pt = targets[static_cast<std::size_t>(k)];
-          if (planes) {
-            // Re-projected once the point has left its tangent plane's neighbourhood.
-            const SampleRef ref = s.point_ref[static_cast<std::size_t>(pt.point)];
-            const Stroke& st = *s.src_strokes[static_cast<std::size_t>(ref.stroke)];
-            const double rad = st.sample_radius(st.samples[static_cast<std::size_t>(ref.sample)]);
-            const SurfacePoint& sp = s.project(pt.point, solver.deformed_point(pt.point), plane_reuse * rad * align_scale);
-            if (sp.triangle >= 0) {
-              pt.target = sp.point;
-              pt.normal = sp.normal;
-            }
-            continue;
-          }
           // The point moved little since the last query: its triangle then bounds the search.
           int& last = s.tgt_tri[static_cast<std::size_t>(pt.point)];
           const SurfacePoint sp = tsurf->closest(solver.deformed_point(pt.point), last);

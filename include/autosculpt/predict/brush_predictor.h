@@ -84,8 +84,11 @@ struct BrushPredictorOptions {
   /// When F(k)'s mesh is at another resolution than F(k-1)'s (no surface
   /// correspondence), its surface holds the source strokes not re-brushed by
   /// point-to-plane targets (the tangent plane at the closest point,
-  /// re-projected during the solve: they may slide along F(k)'s surface, not
-  /// off it); false: closest points on the first update only (the paper).
+  /// projected anew in every solve of the registration loop once the point has
+  /// moved a quarter radius: they may slide along F(k)'s surface, not off it;
+  /// costs the full 12n system per step, about 1.7x the update on
+  /// bench_prediction_latency's other-resolution scene); false: closest
+  /// points on the first update only (the paper).
   bool surface_planes = true;
   /// The paper's passes only (Registration::rounds = 0):
   /// a source stroke the matcher paired with F(k) still gets a hint unless at
