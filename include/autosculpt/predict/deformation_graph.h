@@ -37,6 +37,9 @@
 //    (Schur complement of the shared n x n block) and solves the remaining 9n
 //    unknowns with a dense Cholesky; a step is accepted only if it lowers the
 //    energy (at that step's weights and confidences), else the damping grows.
+//    Point-to-plane targets (PointTarget::normal; in E_fitness / E_sculpt the
+//    residual is then n . (rho(p) - t)) couple the coordinates: a step with
+//    any of them solves the full 12n system with a dense Cholesky instead.
 //  - Ceres: the same reduced problem (no R, T) in Ceres (LM, sparse normal
 //    Cholesky), one Solve per call with the confidence and weight updates in
 //    an iteration callback: the library's reference and cross-check.
