@@ -43,6 +43,29 @@ Vec3 sample_direction(const std::vector<Sample>& sm, std::size_t i) {
 }
 
 
+// The normal of a plane target at surface point `sp`: the interpolated vertex
+// normal (continuous across edges: a closest point on an edge gives the same
+// plane whichever triangle holds it), unless the file's vertex normals there
+// are missing, cancel out or disagree with the triangle by more than 70
+// degrees: then the triangle's own normal. Zero (a point target) when neither
+// is usable (a degenerate triangle without usable normals). Sign-free.
+Vec3 plane_normal(const TriangleMesh& mesh, const SurfacePoint& sp) {
+  Vec3 face = Vec3::Zero();
+  if (sp.triangle >= 0 && static_cast<std::size_t>(sp.triangle) < mesh.triangles.size()) {
+    const auto& t = mesh.triangles[static_cast<std::size_t>(sp.triangle)];
+    const Vec3& a = mesh.positions[static_cast<std::size_t>(t[0])];
+    const Vec3 e1 = mesh.positions[static_cast<std::size_t>(t[1])] - a, e2 = mesh.positions[static_cast<std::size_t>(t[2])] - a;
+    const Vec3 n = e1.cross(e2);
+    const double len = n.norm();
+    // Degenerate when the sine of its angle at a is below 1e-9 (scale-free).
+    if (std::isfinite(len) && len > 1e-9 * e1.norm() * e2.norm()) face = n / len;
+  }
+  const double len = sp.normal.norm();
+  const bool usable = std::isfinite(len) && len > 0.5;  // interpolated unit normals that did not cancel
+  if (usable && (face.isZero(0.0) || std::abs(face.dot(sp.normal / len)) >= 0.34)) return sp.normal / len;
+  return face;
+}
+
 // Whether the surface is where the strokes brushed on it are: three quarters
 // of (up to 64, evenly spread) samples of the surface strokes lie within one
 // brush radius of the surface (a stroke displaces the surface it was brushed
@@ -548,7 +571,7 @@ Hints BrushPredictor::predict(const Keyframe& target) {
     // there (yet) in F(k), e.g. a branch root on a trunk F(k) has not grown.
     if (!(sp.distance <= rad * align_scale)) return false;
     *out = sp.point;
-    if (normal) *normal = sp.normal;
+    if (normal) *normal = plane_normal(tsurf->mesh(), sp);
     return true;
   };
 

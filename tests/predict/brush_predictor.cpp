@@ -282,6 +282,23 @@ TEST_CASE("semi-causal: one-sample strokes, one brush type and degenerate meshes
     for (const StrokeHint& hint : h.hints)
       for (const Sample& x : hint.samples) CHECK(x.p.allFinite());
   }
+  SECTION("F(k) at another resolution, partly collapsed, with zero and flipped normals") {
+    // The plane targets' normals come from this mesh: zero ones fall back to
+    // point targets, flipped ones are the same planes.
+    Session s = pair_session(syn::Motion::Bend, 0.4, true, 1.0, 3, 23);
+    TriangleMesh m = *s.frames[1].current_mesh;
+    for (std::size_t t = 0; t < m.triangles.size(); t += 3) {
+      const auto& tri = m.triangles[t];
+      m.positions[static_cast<std::size_t>(tri[1])] = m.positions[static_cast<std::size_t>(tri[0])];
+    }
+    m.compute_vertex_normals();
+    for (std::size_t v = 0; v < m.normals.size(); v += 2) m.normals[v] = v % 4 ? Vec3::Zero() : Vec3(-m.normals[v]);
+    s.frames[1].current_mesh = std::make_shared<const TriangleMesh>(m);
+    const Hints h = predict(s, 1);
+    CHECK(!h.hints.empty());
+    for (const StrokeHint& hint : h.hints)
+      for (const Sample& x : hint.samples) CHECK(x.p.allFinite());
+  }
 }
 
 TEST_CASE("F(k)'s own shape helps the prediction, and a bare F(k) changes nothing", "[predict]") {
