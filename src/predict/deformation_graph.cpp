@@ -189,6 +189,11 @@ struct DeformationSolver::Impl {
     const std::size_t k = static_cast<std::size_t>(i);
     return rho(skins[k], points[k]);
   }
+  // A term's weight in the Gauss-Newton system: gamma phi^2 (fitness) or xi (sculpt), times its multiplicity.
+  double term_weight(const Term& t, const EnergyWeights& w) const {
+    const double ph = t.fit >= 0 ? phi[static_cast<std::size_t>(t.fit)] : 1.0;
+    return (t.fit >= 0 ? w.gamma * ph * ph : w.xi) * t.mult;
+  }
   // A term's squared residual: |rho(p) - t|^2, or (n . (rho(p) - t))^2 for a plane term.
   double residual2(const Term& t) const {
     const Vec3 e = rho_point(t.point) - t.target;
@@ -326,8 +331,7 @@ double DeformationSolver::Impl::lm_step(const std::vector<Term>& terms, const En
       any_plane = true;  // coordinates coupled: the full system below
       continue;
     }
-    const double ph = t.fit >= 0 ? phi[static_cast<std::size_t>(t.fit)] : 1.0;
-    const double wt = (t.fit >= 0 ? w.gamma * ph * ph : w.xi) * t.mult;
+    const double wt = term_weight(t, w);
     if (!(wt > 0)) continue;
     const std::size_t k = static_cast<std::size_t>(t.point);
     const Skin& sk = skins[k];
@@ -477,8 +481,7 @@ double DeformationSolver::Impl::lm_step_full(const std::vector<Term>& terms, con
   // Point-to-plane terms: residual n . (rho(p) - t), Jacobian n_r u_a(c).
   for (const Term& t : terms) {
     if (!t.plane()) continue;
-    const double ph = t.fit >= 0 ? phi[static_cast<std::size_t>(t.fit)] : 1.0;
-    const double wt = (t.fit >= 0 ? w.gamma * ph * ph : w.xi) * t.mult;
+    const double wt = term_weight(t, w);
     if (!(wt > 0)) continue;
     const std::size_t k = static_cast<std::size_t>(t.point);
     const Skin& sk = skins[k];

@@ -152,10 +152,19 @@ TEST_CASE("every accepted step lowers the energy, at both schedules and both bac
   }
 }
 
-TEST_CASE("Gauss-Newton and Ceres reach the same energy on the same problem", "[predict][deformation]") {
-  const std::vector<Vec3> src = stroke_points(7);
-  const std::vector<PointTarget> fit = bend_targets(src, false);
-  // Fixed weights (the paper's final ones), run to convergence by both.
+namespace {
+
+// The bend's targets as point-to-plane terms: per target, the plane through
+// it perpendicular to `normal_of(point)`.
+template <class F>
+std::vector<PointTarget> as_planes(const std::vector<PointTarget>& fit, const std::vector<Vec3>& src, F normal_of) {
+  std::vector<PointTarget> out;
+  for (const PointTarget& t : fit) out.push_back({t.point, t.target, normal_of(src[static_cast<std::size_t>(t.point)])});
+  return out;
+}
+
+// Fixed weights (the paper's final ones), run to convergence.
+DeformationSolveOptions converged_fixed_weights() {
   DeformationSolveOptions o;
   o.weights = {0.9765625, 0.78125, 10.0, 0.78125 * 8, 10.0};
   o.weight_decay = 1.0;
@@ -164,20 +173,35 @@ TEST_CASE("Gauss-Newton and Ceres reach the same energy on the same problem", "[
   o.convergence_tolerance = 1e-12;
   o.max_iterations = 200;
   o.max_fitness_per_node = 0;
+  return o;
+}
+
+// Gauss-Newton and Ceres, both to convergence at fixed weights, reach the same
+// energy (1e-6 relative), every accepted Gauss-Newton step lowers it, and
+// both are a minimum (the identity start is far worse).
+void check_gauss_newton_equals_ceres(const std::vector<Vec3>& src, const std::vector<PointTarget>& fit) {
+  DeformationSolveOptions o = converged_fixed_weights();
   DeformationSolver gn, cs;
   gn.set_source(src);
   cs.set_source(src);
   o.backend = DeformationBackend::GaussNewton;
-  gn.solve(fit, {}, o);
+  const DeformationReport rg = gn.solve(fit, {}, o);
+  for (std::size_t i = 0; i < rg.energy.size(); ++i) CHECK(rg.energy[i] <= rg.energy_before[i]);
   o.backend = DeformationBackend::Ceres;
   cs.solve(fit, {}, o);
   const double eg = gn.energy(fit, {}, o.weights), ec = cs.energy(fit, {}, o.weights);
   INFO("Gauss-Newton " << eg << ", Ceres " << ec);
   CHECK(std::abs(eg - ec) <= 1e-6 * ec);
-  // And both are a minimum: the identity start is far worse.
   DeformationSolver id;
   id.set_source(src);
   CHECK(id.energy(fit, {}, o.weights) > 2 * eg);
+}
+
+}  // namespace
+
+TEST_CASE("Gauss-Newton and Ceres reach the same energy on the same problem", "[predict][deformation]") {
+  const std::vector<Vec3> src = stroke_points(7);
+  check_gauss_newton_equals_ceres(src, bend_targets(src, false));
 }
 
 TEST_CASE("a pre-alignment is written into the nodes exactly", "[predict][deformation]") {
@@ -262,30 +286,6 @@ TEST_CASE("degenerate inputs do not break the solver", "[predict][deformation]")
   for (int i = 0; i < 3; ++i) CHECK(s.deformed_point(i).allFinite());
 }
 
-namespace {
-
-// The bend's targets as point-to-plane terms: per target, the plane through
-// it perpendicular to `normal_of(point)`.
-template <class F>
-std::vector<PointTarget> as_planes(const std::vector<PointTarget>& fit, const std::vector<Vec3>& src, F normal_of) {
-  std::vector<PointTarget> out;
-  for (const PointTarget& t : fit) out.push_back({t.point, t.target, normal_of(src[static_cast<std::size_t>(t.point)])});
-  return out;
-}
-
-DeformationSolveOptions converged_fixed_weights() {
-  DeformationSolveOptions o;
-  o.weights = {0.9765625, 0.78125, 10.0, 0.78125 * 8, 10.0};
-  o.weight_decay = 1.0;
-  o.min_weight = 0.0;
-  o.relative_tolerance = 1e-12;
-  o.convergence_tolerance = 1e-12;
-  o.max_iterations = 200;
-  o.max_fitness_per_node = 0;
-  return o;
-}
-
-}  // namespace
 
 TEST_CASE("a point target and three plane targets through it along orthonormal normals are the same term",
           "[predict][deformation]") {
@@ -337,24 +337,10 @@ TEST_CASE("Gauss-Newton and Ceres reach the same energy with plane targets", "[p
   const std::vector<PointTarget> planes =
       as_planes(bend_targets(src, true), src, [](const Vec3& p) { return Vec3(p.x(), 1.0, -0.5 * p.z()); });
   fit.insert(fit.end(), planes.begin(), planes.end());
-  DeformationSolveOptions o = converged_fixed_weights();
-  DeformationSolver gn, cs;
-  gn.set_source(src);
-  cs.set_source(src);
-  o.backend = DeformationBackend::GaussNewton;
-  const DeformationReport rg = gn.solve(fit, {}, o);
-  for (std::size_t i = 0; i < rg.energy.size(); ++i) CHECK(rg.energy[i] <= rg.energy_before[i]);
-  o.backend = DeformationBackend::Ceres;
-  cs.solve(fit, {}, o);
-  const double eg = gn.energy(fit, {}, o.weights), ec = cs.energy(fit, {}, o.weights);
-  INFO("Gauss-Newton " << eg << ", Ceres " << ec);
-  CHECK(std::abs(eg - ec) <= 1e-6 * ec);
-  DeformationSolver id;
-  id.set_source(src);
-  CHECK(id.energy(fit, {}, o.weights) > 2 * eg);
+  check_gauss_newton_equals_ceres(src, fit);
 }
 
-TEST_CASE("a non-finite plane normal makes its target invalid, a zero one a point target", "[predict][deformation]") {
+TEST_CASE("a non-finite plane normal makes its target invalid", "[predict][deformation]") {
   const std::vector<Vec3> src = stroke_points(2);
   std::vector<PointTarget> fit = bend_targets(src, false);
   DeformationSolver a, b;
