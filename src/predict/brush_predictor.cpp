@@ -60,9 +60,18 @@ Vec3 plane_normal(const TriangleMesh& mesh, const SurfacePoint& sp) {
     // Degenerate when the sine of its angle at a is below 1e-9 (scale-free).
     if (std::isfinite(len) && len > 1e-9 * e1.norm() * e2.norm()) face = n / len;
   }
-  const double len = sp.normal.norm();
+  // Interpolated here from the mesh's own normals (SurfacePoint::normal falls
+  // back to an arbitrary unit vector on a degenerate triangle).
+  Vec3 interp = Vec3::Zero();
+  if (sp.triangle >= 0 && static_cast<std::size_t>(sp.triangle) < mesh.triangles.size()) {
+    const auto& t = mesh.triangles[static_cast<std::size_t>(sp.triangle)];
+    for (int k = 0; k < 3; ++k)
+      if (static_cast<std::size_t>(t[k]) < mesh.normals.size())
+        interp += sp.barycentric[k] * mesh.normals[static_cast<std::size_t>(t[k])];
+  }
+  const double len = interp.norm();
   const bool usable = std::isfinite(len) && len > 0.5;  // interpolated unit normals that did not cancel
-  if (usable && (face.isZero(0.0) || std::abs(face.dot(sp.normal / len)) >= 0.34)) return sp.normal / len;
+  if (usable && (face.isZero(0.0) || std::abs(face.dot(interp / len)) >= 0.34)) return interp / len;
   return face;
 }
 
