@@ -175,13 +175,14 @@ struct BrushPredictorOptions {
     /// A warm update's pairs stand when its last solve moved no source sample
     /// by this many (median) brush radii: re-pairing could not change them much.
     double settled = 0.1;
-    /// A warm update registers afresh (annealed, from the verified
-    /// alignment) when the similarity fitted to all of F(k)'s strokes leaves
+    /// While the warm state is not settled (F(k)'s samples' median distance
+    /// to it above `settled` radii), a warm update registers afresh (annealed,
+    /// from the verified alignment) when the similarity fitted to all of F(k)'s strokes leaves
     /// them nearer F(k-1)'s than the warm state does, by this factor, or when
     /// the warm state is still coarse and F(k) has 1.5 times the strokes it had
     /// at the last fresh registration.
     double restart_ratio = 0.5;
-    /// ... and, whatever the residuals say, when F(k) has this many times the
+    /// ... and, whatever the two residuals compare to, when F(k) has this many times the
     /// strokes it had at the last fresh registration (0: never): a warm state
     /// found on the first strokes keeps their basin. At most log2(strokes)
     /// fresh registrations per frame. Measured (bench_prediction_accuracy
