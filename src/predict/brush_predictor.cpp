@@ -50,25 +50,21 @@ Vec3 sample_direction(const std::vector<Sample>& sm, std::size_t i) {
 // degrees: then the triangle's own normal. Zero (a point target) when neither
 // is usable (a degenerate triangle without usable normals). Sign-free.
 Vec3 plane_normal(const TriangleMesh& mesh, const SurfacePoint& sp) {
+  if (sp.triangle < 0 || static_cast<std::size_t>(sp.triangle) >= mesh.triangles.size()) return Vec3::Zero();
+  const auto& t = mesh.triangles[static_cast<std::size_t>(sp.triangle)];
   Vec3 face = Vec3::Zero();
-  if (sp.triangle >= 0 && static_cast<std::size_t>(sp.triangle) < mesh.triangles.size()) {
-    const auto& t = mesh.triangles[static_cast<std::size_t>(sp.triangle)];
-    const Vec3& a = mesh.positions[static_cast<std::size_t>(t[0])];
-    const Vec3 e1 = mesh.positions[static_cast<std::size_t>(t[1])] - a, e2 = mesh.positions[static_cast<std::size_t>(t[2])] - a;
-    const Vec3 n = e1.cross(e2);
-    const double len = n.norm();
-    // Degenerate when the sine of its angle at a is below 1e-9 (scale-free).
-    if (std::isfinite(len) && len > 1e-9 * e1.norm() * e2.norm()) face = n / len;
-  }
+  const Vec3& a = mesh.positions[static_cast<std::size_t>(t[0])];
+  const Vec3 e1 = mesh.positions[static_cast<std::size_t>(t[1])] - a, e2 = mesh.positions[static_cast<std::size_t>(t[2])] - a;
+  const Vec3 n = e1.cross(e2);
+  const double flen = n.norm();
+  // Degenerate when the sine of its angle at a is below 1e-9 (scale-free).
+  if (std::isfinite(flen) && flen > 1e-9 * e1.norm() * e2.norm()) face = n / flen;
   // Interpolated here from the mesh's own normals (SurfacePoint::normal falls
   // back to an arbitrary unit vector on a degenerate triangle).
   Vec3 interp = Vec3::Zero();
-  if (sp.triangle >= 0 && static_cast<std::size_t>(sp.triangle) < mesh.triangles.size()) {
-    const auto& t = mesh.triangles[static_cast<std::size_t>(sp.triangle)];
-    for (int k = 0; k < 3; ++k)
-      if (static_cast<std::size_t>(t[k]) < mesh.normals.size())
-        interp += sp.barycentric[k] * mesh.normals[static_cast<std::size_t>(t[k])];
-  }
+  for (int k = 0; k < 3; ++k)
+    if (static_cast<std::size_t>(t[k]) < mesh.normals.size())
+      interp += sp.barycentric[k] * mesh.normals[static_cast<std::size_t>(t[k])];
   const double len = interp.norm();
   const bool usable = std::isfinite(len) && len > 0.5;  // interpolated unit normals that did not cancel
   if (usable && (face.isZero(0.0) || std::abs(face.dot(interp / len)) >= 0.34)) return interp / len;
@@ -625,7 +621,7 @@ Hints BrushPredictor::predict(const Keyframe& target) {
           // Planes: from where the forward state (the pre-alignment when cold) puts the point.
           const Vec3 at = planes ? s.forward.deformed_point(pi) : align * p;
           if (!registered(pi, at, &q, planes ? &nrm : nullptr)) continue;
-          if (!transfer) surface_prior.push_back(static_cast<int>(fit.size()));
+          if (!transfer && !planes) surface_prior.push_back(static_cast<int>(fit.size()));  // re-projected in the solve
           fit.push_back({pi, q, nrm});
         }
       }
@@ -673,7 +669,7 @@ Hints BrushPredictor::predict(const Keyframe& target) {
     // within one: re-projecting every other step too changed no hint on
     // bench_prediction_accuracy's other-resolution frames beyond noise
     // (replay growth 82 vs 86% without) and cost 8% of the update.
-    if (!surface_prior.empty() && !planes) {
+    if (!surface_prior.empty()) {
       update = [&](const DeformationSolver& solver, std::vector<PointTarget>& targets) {
         for (int k : surface_prior) {
           PointTarget& pt = targets[static_cast<std::size_t>(k)];
