@@ -424,7 +424,10 @@ Hints BrushPredictor::predict(const Keyframe& target) {
     // straight one exactly), so of the hypotheses explaining it, those within
     // half a radius of the least residual are equally good and the one moving
     // F(k-1) least from where the manipulations put it is kept (a limb that
-    // grew is no reason to move the body).
+    // grew is no reason to move the body). The manipulations alone are one
+    // of the hypotheses also unrefined: ICP on one stroke's samples is free to
+    // slide and scale the body, a similarity fitted to one stroke that grew or
+    // shrank scales it.
     struct Hyp {
       Eigen::Affine3d T;
       double r;
@@ -451,6 +454,12 @@ Hints BrushPredictor::predict(const Keyframe& target) {
         pairs.swap(next);
       }
       if (std::isfinite(r)) hyps.push_back({T, r, explained});
+    }
+    // The manipulations alone, unrefined.
+    {
+      int explained = 0;
+      const double r = s.alignment_residual(manip, cur, nullptr, &explained);
+      if (std::isfinite(r)) hyps.push_back({manip, r, explained});
     }
     if (hyps.empty()) return std::numeric_limits<double>::infinity();
     int most = 0;

@@ -201,3 +201,60 @@ TEST_CASE("brush hint: a frame re-sculpted from the base keeps the body where it
   REQUIRE(after.strokes.size() == 3);
   for (std::size_t k = 1; k < 3; ++k) CHECK(hint_error(after, k) <= src[k]->radius);
 }
+
+TEST_CASE("brush hint: a limb brushed shorter does not shrink the body's other hints", "[brush_hint]") {
+  // Frame 0: a tail pulled out along -x, its tip swung to one side; two eyes
+  // drawn at +x, four legs. Frame 1 starts afresh from the sphere, moved
+  // along x by a manipulation, and the tail is brushed again, half as long,
+  // its tip straight or swung to the other side: the one stroke is all the
+  // evidence. A similarity fitted to it scales the whole body by about a
+  // half and ICP on its samples slides it; the manipulations alone explain
+  // it too and move the body least, so the eyes' hints stay where the
+  // manipulation put them (within a radius: the tail's change drags its
+  // surroundings a little).
+  auto tail = [](const SculptDocument& doc, double length, double swing) {
+    const Sample start = surface_sample(doc, Vec3(-1, 0, 0), 0.45);
+    std::vector<Sample> v{start};
+    for (int i = 1; i <= 4; ++i) {
+      Sample x = start;
+      const double f = i / 4.0;
+      x.p = start.p + Vec3(-f * length, f * f * swing, 0);
+      v.push_back(x);
+    }
+    Stroke st = make_stroke(BrushType::Drag, 0.45, 0.5, v);
+    return st;
+  };
+  for (const double swing : {0.0, 0.3}) {
+    CAPTURE(swing);
+    SculptDocument doc;
+    doc.add_frame_from_mesh(0, make_icosphere(3));
+    doc.apply(tail(doc, 1.2, -swing));
+    for (const double y : {0.4, -0.4}) doc.apply(across(doc, BrushType::Draw, 0.2, 1.0, {Vec3(0.8, y, 0.6), Vec3(0.8, 1.1 * y, 0.6)}));
+    // Four legs.
+    for (const Vec3& at : {Vec3(-0.4, 1, -0.8), Vec3(-0.4, -1, -0.8), Vec3(0.5, 1, -0.8), Vec3(0.5, -1, -0.8)})
+      doc.apply(pull(doc, BrushType::SnakeHook, at, Vec3(0.1, at.y(), -0.8), 0.5, 0.22, 4));
+    // Frame 1: the body moved along x by a manipulation (swimming forward), then the tail.
+    doc.add_frame_from_mesh(1, make_icosphere(3));
+    const Vec3 moved(0.5, 0, 0);
+    Manipulation m;
+    m.op = ManipulationOp::Translate;
+    m.translation = moved;
+    doc.apply(m);
+    doc.apply(tail(doc, 0.6, swing));
+    const std::vector<const Stroke*> src = doc.session().frames[0].strokes();
+    BrushHintTool tool;
+    const Suggestion sg = tool.update(doc);
+    for (std::size_t k = 1; k < 3; ++k) {
+      CAPTURE(k);
+      double err = std::numeric_limits<double>::infinity();
+      for (const SuggestedStroke& h : sg.strokes) {
+        if (h.provenance.source_strokes.empty() || h.provenance.source_strokes[0] != src[k]->id) continue;
+        REQUIRE(h.stroke.samples.size() == src[k]->samples.size());
+        err = 0;
+        for (std::size_t i = 0; i < src[k]->samples.size(); ++i) err += (h.stroke.samples[i].p - moved - src[k]->samples[i].p).norm();
+        err /= static_cast<double>(src[k]->samples.size());
+      }
+      CHECK(err <= src[k]->radius);
+    }
+  }
+}
