@@ -370,8 +370,18 @@ SculptDocument author(const Sequence& q, bool assist, double tolerance, Tally& t
           double nearest = 1e300;
           for (const SuggestedStroke& h : sg.strokes)
             if (h.stroke.brush == target.brush) nearest = std::min(nearest, path_distance(h.stroke, target));
-          std::fprintf(stderr, "%s frame %d op %zu: %zu hints, nearest %.2f radii (conf %.2f)\n", q.name.c_str(), k, i,
-                       sg.strokes.size(), nearest / target.radius, sg.strokes.empty() ? 0.0 : sg.strokes[0].confidence);
+          if (nearest < 1e300)
+            std::fprintf(stderr, "%s frame %d op %zu: %zu hints, nearest of its brush %.2f radii (conf %.2f);", q.name.c_str(),
+                         k, i, sg.strokes.size(), nearest / target.radius,
+                         sg.strokes.empty() ? 0.0 : sg.strokes[0].confidence);
+          else
+            std::fprintf(stderr, "%s frame %d op %zu: %zu hints, none of its brush;", q.name.c_str(), k, i, sg.strokes.size());
+          // The pairs behind the hint (current stroke -> source stroke) and each hint's source.
+          std::fprintf(stderr, " pairs");
+          for (const StrokeMatch& m : tool.hints().matches) std::fprintf(stderr, " %llu->%llu", (unsigned long long)m.stroke, (unsigned long long)m.source);
+          std::fprintf(stderr, "; hinted sources");
+          for (const StrokeHint& h : tool.hints().hints) std::fprintf(stderr, " %llu", (unsigned long long)h.source);
+          std::fprintf(stderr, "\n");
         }
         if (best >= 0) {
           accept(doc, sg, {static_cast<std::size_t>(best)});
