@@ -8,7 +8,10 @@
 //     sample and stroke correspondences between F(k-1) and F(k): the prior;
 //  2. alignment: a robust similarity fitted to those correspondences (and to
 //     them brushed the other way), each candidate refined by ICP and the one
-//     that puts F(k)'s strokes nearest F(k-1)'s kept (first update only);
+//     that puts F(k)'s strokes nearest F(k-1)'s kept, the manipulations alone
+//     (as they are and refined) among the candidates; while one stroke is all
+//     the evidence, of the candidates explaining it about as well, the one
+//     moving F(k-1) least (at the first update and every fresh registration);
 //  3. matching and registration in one loop (Registration): every F(k)
 //     stroke paired with the source strokes it lies on where the current
 //     deformation (or, when F(k) shares F(k-1)'s topology and has a shape of
