@@ -424,10 +424,9 @@ Hints BrushPredictor::predict(const Keyframe& target) {
     // straight one exactly), so of the hypotheses explaining it, those within
     // half a radius of the least residual are equally good and the one moving
     // F(k-1) least from where the manipulations put it is kept (a limb that
-    // grew is no reason to move the body). The manipulations alone are one
-    // of the hypotheses also unrefined: ICP on one stroke's samples is free to
-    // slide and scale the body, a similarity fitted to one stroke that grew or
-    // shrank scales it.
+    // grew is no reason to move the body). The manipulations alone compete
+    // unrefined too: ICP on one stroke's samples can slide and scale the
+    // body, as a similarity fitted to one stroke that grew or shrank does.
     struct Hyp {
       Eigen::Affine3d T;
       double r;

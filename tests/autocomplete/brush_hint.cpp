@@ -20,6 +20,19 @@ Stroke ridge(const SculptDocument& doc, int k, double shift = 0.0) {
   return across(doc, BrushType::Draw, 0.25, 0.6, {d + Vec3(0, 0, 0.3), d, d - Vec3(0, 0, 0.3)});
 }
 
+// The mean distance of the hint for source stroke `src` to that stroke carried
+// by `carry` (+inf when no hint comes from it).
+double hint_error(const Suggestion& sg, const Stroke& src, const Eigen::Affine3d& carry) {
+  for (const SuggestedStroke& h : sg.strokes) {
+    if (h.provenance.source_strokes.empty() || h.provenance.source_strokes[0] != src.id) continue;
+    REQUIRE(h.stroke.samples.size() == src.samples.size());
+    double d = 0;
+    for (std::size_t i = 0; i < src.samples.size(); ++i) d += (h.stroke.samples[i].p - carry * src.samples[i].p).norm();
+    return d / static_cast<double>(src.samples.size());
+  }
+  return std::numeric_limits<double>::infinity();
+}
+
 // A rotation by `a` about the z axis through the origin.
 Manipulation rotate(double a) {
   Manipulation m;
@@ -174,32 +187,20 @@ TEST_CASE("brush hint: a frame re-sculpted from the base keeps the body where it
   doc.add_frame_from_mesh(1, make_icosphere(3));
   doc.apply(rotate(turn));
   const std::vector<const Stroke*> src = doc.session().frames[0].strokes();
-  auto hint_error = [&](const Suggestion& sg, std::size_t k) {
-    // The mean distance of the hint for source stroke k to that stroke carried by the turn.
-    for (const SuggestedStroke& h : sg.strokes) {
-      if (h.provenance.source_strokes.empty() || h.provenance.source_strokes[0] != src[k]->id) continue;
-      REQUIRE(h.stroke.samples.size() == src[k]->samples.size());
-      double d = 0;
-      for (std::size_t i = 0; i < src[k]->samples.size(); ++i)
-        d += (h.stroke.samples[i].p - carry * src[k]->samples[i].p).norm();
-      return d / static_cast<double>(src[k]->samples.size());
-    }
-    return std::numeric_limits<double>::infinity();
-  };
   BrushHintTool tool;
   // Before the first stroke nothing of frame 1 tells the strokes apart from
   // frame 0's: the sphere has no trunk yet, so it is no evidence (the clay
   // stroke on the trunk stays up there, the trunk straight).
   const Suggestion before = tool.update(doc);
   REQUIRE(before.strokes.size() == 4);
-  for (std::size_t k = 0; k < 4; ++k) CHECK(hint_error(before, k) <= 0.01 * src[k]->radius);
+  for (std::size_t k = 0; k < 4; ++k) CHECK(hint_error(before, *src[k], carry) <= 0.01 * src[k]->radius);
   // The trunk brushed longer: one straight stroke fits the body's pose and
   // its flip equally well; the body stays, the branches' hints with it
   // (within a radius: the trunk's growth drags its surroundings a little).
   doc.apply(pull(doc, BrushType::Drag, Vec3(0, 0, 1), Vec3(0, 0, 1), 1.4, 0.35, 4));
   const Suggestion after = tool.update(doc);
   REQUIRE(after.strokes.size() == 3);
-  for (std::size_t k = 1; k < 3; ++k) CHECK(hint_error(after, k) <= src[k]->radius);
+  for (std::size_t k = 1; k < 3; ++k) CHECK(hint_error(after, *src[k], carry) <= src[k]->radius);
 }
 
 TEST_CASE("brush hint: a limb brushed shorter does not shrink the body's other hints", "[brush_hint]") {
@@ -221,8 +222,7 @@ TEST_CASE("brush hint: a limb brushed shorter does not shrink the body's other h
       x.p = start.p + Vec3(-f * length, f * f * swing, 0);
       v.push_back(x);
     }
-    Stroke st = make_stroke(BrushType::Drag, 0.45, 0.5, v);
-    return st;
+    return make_stroke(BrushType::Drag, 0.45, 0.5, v);
   };
   for (const double swing : {0.0, 0.3}) {
     CAPTURE(swing);
@@ -246,15 +246,7 @@ TEST_CASE("brush hint: a limb brushed shorter does not shrink the body's other h
     const Suggestion sg = tool.update(doc);
     for (std::size_t k = 1; k < 3; ++k) {
       CAPTURE(k);
-      double err = std::numeric_limits<double>::infinity();
-      for (const SuggestedStroke& h : sg.strokes) {
-        if (h.provenance.source_strokes.empty() || h.provenance.source_strokes[0] != src[k]->id) continue;
-        REQUIRE(h.stroke.samples.size() == src[k]->samples.size());
-        err = 0;
-        for (std::size_t i = 0; i < src[k]->samples.size(); ++i) err += (h.stroke.samples[i].p - moved - src[k]->samples[i].p).norm();
-        err /= static_cast<double>(src[k]->samples.size());
-      }
-      CHECK(err <= src[k]->radius);
+      CHECK(hint_error(sg, *src[k], Eigen::Affine3d(Eigen::Translation3d(moved))) <= src[k]->radius);
     }
   }
 }
