@@ -412,6 +412,7 @@ Hints BrushPredictor::predict(const Keyframe& target) {
   // samples nearest F(k-1)'s samples of their brush (the similarity picks
   // look-alike strokes, so its best fit can be a wrong one).
   std::vector<Eigen::Affine3d> align_hypotheses;
+  std::vector<Eigen::Affine3d> ranked;  // verify_alignment's hypotheses, best first
   std::function<void()> add_reversed;
   auto verify_alignment = [&]() {
     if (add_reversed) {
@@ -472,6 +473,16 @@ Hints BrushPredictor::predict(const Keyframe& target) {
       for (std::size_t i = 0; i < s.src_pts.size(); i += stride) m += (T * s.src_pts[i] - manip * s.src_pts[i]).squaredNorm();
       return m;
     };
+    // The hypotheses explaining the most strokes, least residual first: the
+    // starts a registration that goes wrong from the chosen one is redone from.
+    {
+      std::vector<const Hyp*> order;
+      for (const Hyp& h : hyps)
+        if (h.explained == most) order.push_back(&h);
+      std::stable_sort(order.begin(), order.end(), [](const Hyp* a, const Hyp* b) { return a->r < b->r; });
+      ranked.clear();
+      for (const Hyp* h : order) ranked.push_back(h->T);
+    }
     double best = std::numeric_limits<double>::infinity(), least = best;
     for (const Hyp& h : hyps) {
       if (most != 1) {
@@ -866,6 +877,39 @@ Hints BrushPredictor::predict(const Keyframe& target) {
       median_radius = radii[radii.size() / 2];
     }
     std::vector<Vec3> paired_at;  // the deformed source points the last pairs were found on
+    // A fresh registration (cold, or restarted) that leaves more than a
+    // quarter of F(k)'s strokes unpaired is redone from the next alignment
+    // hypotheses (Registration::starts); of those runs, the fine ones (the
+    // radii, not the residual, set their inlier distance) first, then the most
+    // strokes paired, then the least residual; the best is run again when it
+    // was not the last (runs are deterministic).
+    bool fresh = !warm;
+    struct Outcome {
+      Eigen::Affine3d T;
+      bool fine;
+      int paired;
+      double residual;
+    };
+    std::vector<Outcome> outcomes;
+    bool rerun_best = false;
+    auto start_from = [&](const Eigen::Affine3d& T) {
+      align = T;
+      s.forward.set_similarity(align);
+      warm = false;
+      level = 0;
+      max_rounds = final_level + ro.rounds;
+      s.cold_strokes = cur.size();
+      last.clear();
+    };
+    auto next_start = [&]() -> const Eigen::Affine3d* {
+      for (const Eigen::Affine3d& T : ranked) {
+        bool tried = false;
+        for (const Outcome& o : outcomes) tried = tried || affine_equal(o.T, T);
+        if (!tried) return &T;
+      }
+      return nullptr;
+    };
+    for (;;) {
     for (int round = 0; round <= max_rounds; ++round) {
       tm = Clock::now();
       make_source_lines();
@@ -899,6 +943,7 @@ Hints BrushPredictor::predict(const Keyframe& target) {
            (ro.restart_growth > 0 && static_cast<double>(cur.size()) >= ro.restart_growth * static_cast<double>(s.cold_strokes)) ||
            s.alignment_residual(align_hypotheses.front(), cur) < ro.restart_ratio * residual)) {
         verify_alignment();
+        fresh = true;
         s.forward.set_similarity(align);
         warm = false;
         level = 0;
@@ -940,6 +985,30 @@ Hints BrushPredictor::predict(const Keyframe& target) {
       warm = true;
       if (level >= 0 && level < final_level) ++level;
       s.timings.forward += ms_since(tm);
+    }
+    if (!fresh || rerun_best || ro.starts <= 1) break;
+    {
+      std::vector<char> is_paired(cur.size(), 0);
+      for (const detail::StrokePairing& p : pairs) is_paired[static_cast<std::size_t>(p.current)] = 1;
+      const int paired = static_cast<int>(std::count(is_paired.begin(), is_paired.end(), 1));
+      make_source_lines();
+      const double residual = detail::registration_residual(src_lines, detail::PolylineIndex(src_lines), cur_lines, 0.5);
+      outcomes.push_back({align, ro.residual_factor * residual <= ro.inlier_radius * median_radius, paired, residual});
+      const Eigen::Affine3d* next = next_start();
+      if (4 * (static_cast<int>(cur.size()) - paired) > static_cast<int>(cur.size()) &&
+          static_cast<int>(outcomes.size()) < ro.starts && next) {
+        start_from(*next);
+        continue;
+      }
+    }
+    if (outcomes.size() < 2) break;
+    auto key = [](const Outcome& o) { return std::make_tuple(o.fine, o.fine ? o.paired : 0, -o.residual); };
+    std::size_t b = 0;
+    for (std::size_t i = 1; i < outcomes.size(); ++i)
+      if (key(outcomes[i]) > key(outcomes[b])) b = i;
+    if (b + 1 == outcomes.size()) break;
+    rerun_best = true;
+    start_from(outcomes[b].T);
     }
     // The stroke correspondences are the pairs; per current stroke the one
     // explaining most of it first (ties: lower cost, then source position).

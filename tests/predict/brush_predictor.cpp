@@ -713,3 +713,27 @@ TEST_CASE("registration: the same input gives the same pairs and hints", "[predi
     CHECK(p1.stroke_pairs()[i].source == p2.stroke_pairs()[i].source);
   }
 }
+
+TEST_CASE("registration: a fresh registration that leaves strokes unpaired is redone from the other alignments",
+          "[predict][registration]") {
+  // F(k) bare (no surface evidence), twisted: from the alignment of least
+  // residual the registration can settle with a quarter or more of F(k)'s
+  // strokes unpaired (seed 10: 8 of 11); redone from the runners-up, the
+  // run pairing most strokes wins. Never notably worse, much better at least once.
+  int better = 0;
+  for (std::uint32_t seed = 1; seed <= 12; ++seed) {
+    CAPTURE(seed);
+    const Session s = pair_session(syn::Motion::Twist, 0.4, false, 1.0, seed);
+    BrushPredictorOptions one, three;
+    one.registration.starts = 1;
+    three.registration.starts = 3;
+    BrushPredictor p1(one), p3(three);
+    p1.set_source(s.frames[0]);
+    p3.set_source(s.frames[0]);
+    const double e1 = mean_error(s, p1.predict(s.frames[1]), syn::Motion::Twist);
+    const double e3 = mean_error(s, p3.predict(s.frames[1]), syn::Motion::Twist);
+    CHECK(e3 <= 1.01 * e1);
+    better += e3 < 0.5 * e1 && p3.stroke_pairs().size() > p1.stroke_pairs().size();
+  }
+  CHECK(better >= 1);
+}

@@ -194,6 +194,16 @@ struct BrushPredictorOptions {
     /// 98/60/54/66/64% -> 98/66/68/62/76%; update p50 at 2,000 samples 7.1 ->
     /// 7.5 ms (bench_prediction_latency, same minutes).
     double restart_growth = 2.0;
+    /// A fresh registration (cold or restarted) that leaves more than a
+    /// quarter of F(k)'s strokes unpaired is redone from the next alignment
+    /// hypotheses (least residual first), up to this many runs in all; the
+    /// run kept: a fine one (its inlier distance set by the radii, not by
+    /// its residual) first, then the most strokes paired, then the least
+    /// residual (1: one run). Measured (10 / 20 seeds): cold twist, F(k) bare,
+    /// 59 -> 64% within 2%; bench_similarity_accuracy twist with 0.1 / 0.3-
+    /// radius jitter 90.0 / 77.7 -> 91.4 / 81.4%, all rows 84.3 -> 84.8%; the
+    /// strokes that re-brush nothing left unmatched unchanged.
+    int starts = 3;
     /// ICP steps refining each alignment hypothesis before it is verified.
     int alignment_icp_steps = 4;
     double covered_fraction = 0.8;  ///< a source stroke this much within inlier_radius of F(k)'s strokes is covered
