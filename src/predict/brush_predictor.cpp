@@ -909,7 +909,7 @@ Hints BrushPredictor::predict(const Keyframe& target) {
       }
       return nullptr;
     };
-    for (;;) {
+    for (;;) {  // one registration run per alignment start (the loop's body is not indented again)
     for (int round = 0; round <= max_rounds; ++round) {
       tm = Clock::now();
       make_source_lines();
@@ -1009,7 +1009,7 @@ Hints BrushPredictor::predict(const Keyframe& target) {
     if (b + 1 == outcomes.size()) break;
     rerun_best = true;
     start_from(outcomes[b].T);
-    }
+    }  // the alignment starts
     // The stroke correspondences are the pairs; per current stroke the one
     // explaining most of it first (ties: lower cost, then source position).
     std::stable_sort(pairs.begin(), pairs.end(), [](const detail::StrokePairing& a, const detail::StrokePairing& b) {
