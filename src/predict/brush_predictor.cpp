@@ -892,6 +892,8 @@ Hints BrushPredictor::predict(const Keyframe& target) {
     };
     std::vector<Outcome> outcomes;
     bool rerun_best = false;
+    // A fresh, annealed registration from T (the pairs of the run before it
+    // are forgotten: a run compares its pairs only from its second round on).
     auto start_from = [&](const Eigen::Affine3d& T) {
       align = T;
       s.forward.set_similarity(align);
@@ -944,11 +946,7 @@ Hints BrushPredictor::predict(const Keyframe& target) {
            s.alignment_residual(align_hypotheses.front(), cur) < ro.restart_ratio * residual)) {
         verify_alignment();
         fresh = true;
-        s.forward.set_similarity(align);
-        warm = false;
-        level = 0;
-        max_rounds = final_level + ro.rounds;
-        s.cold_strokes = cur.size();
+        start_from(align);
         round = -1;
         s.timings.matching += ms_since(tm);
         continue;
