@@ -53,6 +53,7 @@ struct SurfaceQuery::Impl {
   };
   std::vector<Node> nodes;
   std::vector<int> order;  // triangle indices
+  std::vector<Vec3> corners;  // the corners of triangle order[i] at 3 i .. 3 i + 2 (leaf order: contiguous)
 
   Box3 tri_box(int t) const {
     Box3 b;
@@ -118,6 +119,11 @@ AUTOSCULPT_INLINE SurfaceQuery::SurfaceQuery(const TriangleMesh& mesh) : impl_(s
   std::iota(s.order.begin(), s.order.end(), 0);
   s.nodes.reserve(static_cast<std::size_t>(2 * nt / 4 + 2));
   s.build(0, nt, centroids);
+  s.corners.resize(3 * static_cast<std::size_t>(nt));
+  for (int i = 0; i < nt; ++i)
+    for (int k = 0; k < 3; ++k)
+      s.corners[3 * static_cast<std::size_t>(i) + static_cast<std::size_t>(k)] =
+          s.mesh.positions[static_cast<std::size_t>(s.mesh.triangles[static_cast<std::size_t>(s.order[static_cast<std::size_t>(i)])][k])];
 }
 
 AUTOSCULPT_INLINE bool SurfaceQuery::empty() const { return impl_->order.empty(); }
@@ -146,30 +152,24 @@ AUTOSCULPT_INLINE SurfacePoint SurfaceQuery::closest(const Vec3& q, int hint_tri
       best.barycentric = bc;
     }
   }
+  // Depth first, the nearer child first, on a stack reused between the
+  // queries of a thread: a node is skipped when its box is farther than the
+  // best point so far (ties still visited, so the smallest index wins).
   using Item = std::pair<double, int>;  // (squared box distance, node)
-  // A min-heap on a buffer reused between the queries of a thread.
-  thread_local std::vector<Item> heap;
-  heap.clear();
-  const auto cmp = std::greater<Item>();
-  auto push = [&](Item it) {
-    heap.push_back(it);
-    std::push_heap(heap.begin(), heap.end(), cmp);
-  };
-  push({s.nodes[0].box.squaredExteriorDistance(q), 0});
-  while (!heap.empty()) {
-    std::pop_heap(heap.begin(), heap.end(), cmp);
-    const auto [d2, id] = heap.back();
-    heap.pop_back();
-    if (d2 > best_d2) break;
+  thread_local std::vector<Item> stack;
+  stack.clear();
+  stack.push_back({s.nodes[0].box.squaredExteriorDistance(q), 0});
+  while (!stack.empty()) {
+    const auto [d2, id] = stack.back();
+    stack.pop_back();
+    if (d2 > best_d2) continue;
     const Impl::Node& n = s.nodes[static_cast<std::size_t>(id)];
     if (n.left < 0) {
       for (int i = n.begin; i < n.end; ++i) {
         const int t = s.order[static_cast<std::size_t>(i)];
-        const auto& tr = s.mesh.triangles[static_cast<std::size_t>(t)];
+        const Vec3* v = &s.corners[3 * static_cast<std::size_t>(i)];
         Vec3 bc;
-        const Vec3 p = closest_point_on_triangle(q, s.mesh.positions[static_cast<std::size_t>(tr[0])],
-                                                 s.mesh.positions[static_cast<std::size_t>(tr[1])],
-                                                 s.mesh.positions[static_cast<std::size_t>(tr[2])], &bc);
+        const Vec3 p = closest_point_on_triangle(q, v[0], v[1], v[2], &bc);
         const double pd2 = (p - q).squaredNorm();
         // best.triangle < 0: the first candidate is taken even when its
         // squared distance overflows (a query far out), so one is always found.
@@ -181,8 +181,16 @@ AUTOSCULPT_INLINE SurfacePoint SurfaceQuery::closest(const Vec3& q, int hint_tri
         }
       }
     } else {
-      push({s.nodes[static_cast<std::size_t>(n.left)].box.squaredExteriorDistance(q), n.left});
-      push({s.nodes[static_cast<std::size_t>(n.right)].box.squaredExteriorDistance(q), n.right});
+      const double dl = s.nodes[static_cast<std::size_t>(n.left)].box.squaredExteriorDistance(q);
+      const double dr = s.nodes[static_cast<std::size_t>(n.right)].box.squaredExteriorDistance(q);
+      // The nearer one on top of the stack: visited first, it tightens the bound for the other.
+      if (dl <= dr) {
+        if (dr <= best_d2) stack.push_back({dr, n.right});
+        if (dl <= best_d2) stack.push_back({dl, n.left});
+      } else {
+        if (dl <= best_d2) stack.push_back({dl, n.left});
+        if (dr <= best_d2) stack.push_back({dr, n.right});
+      }
     }
   }
   if (best.triangle < 0 || !best.point.allFinite()) return SurfacePoint{};
