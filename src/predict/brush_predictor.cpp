@@ -707,12 +707,30 @@ Hints BrushPredictor::predict(const Keyframe& target) {
     solved = true;
     if (!transfer && !sculpt.empty()) {
       // Without a surface correspondence, E_sculpt's targets are the surface
-      // points nearest the deformed starts: refine once from there.
+      // points nearest the deformed starts: refine once from there, when a
+      // target moved (by a tenth of its stroke's radius), as a continuation:
+      // at the weights the first solve ended at (the final ones, unless it
+      // was a stiff level of the annealing), not the schedule again.
+      double moved = 0;
       for (PointTarget& st : sculpt) {
         const SurfacePoint sp = tsurf->closest(s.forward.deformed_point(st.point));
-        if (sp.triangle >= 0) st.target = sp.point;
+        if (sp.triangle < 0) continue;
+        const SampleRef ref = s.point_ref[static_cast<std::size_t>(st.point)];
+        const Stroke& src = *s.src_strokes[static_cast<std::size_t>(ref.stroke)];
+        const double rad = src.sample_radius(src.samples[static_cast<std::size_t>(ref.sample)]) * align_scale;
+        moved = std::max(moved, (sp.point - st.target).norm() / rad);
+        st.target = sp.point;
       }
-      s.forward.solve(fit, sculpt, fwd, update);
+      if (!(moved <= 0.1)) {
+        DeformationSolveOptions cont = fwd;
+        if (level < 0 || level >= final_level) {
+          cont.schedule = WeightSchedule::PerStep;
+          cont.weights.alpha = final_weight(fo.weights.alpha);
+          cont.weights.beta = final_weight(fo.weights.beta);
+          cont.weights.eta = final_weight(fo.weights.eta);
+        }
+        s.forward.solve(fit, sculpt, cont, update);
+      }
     }
   };
 
