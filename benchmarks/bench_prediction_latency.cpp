@@ -19,6 +19,14 @@
 //
 // BM_ColdPredict: predict() on the whole of F(k), as `autosculpt predict` runs it.
 //
+// BM_Worker{Cold,Warm}/N/R: the viewer's path, the editor's suggestion worker
+// (editing/suggestion_worker.h) asked after every stroke (R = 1: F(k)'s mesh
+// at another resolution), F(k)'s mesh a new object in every request as the
+// editor hands the edited frame over: wall time from the request to its
+// result. Cold: a worker computing SuggestionWorker::compute (one predict()
+// per request, what the viewer did before session 12); warm: the default
+// worker (the predictor kept between requests).
+//
 // BM_Update_CeresReduced: the same updates with the reduced problem solved by
 // Ceres (DeformationBackend::Ceres) instead of the hand-written step.
 //
@@ -30,6 +38,7 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -39,6 +48,7 @@
 #include <vector>
 
 #include "autosculpt/core/session.h"
+#include "autosculpt/editing/suggestion_worker.h"
 #include "autosculpt/io/session_io.h"
 #include "autosculpt/predict/brush_predictor.h"
 #include "autosculpt/predict/predictor.h"
@@ -223,6 +233,56 @@ void BM_ColdPredict(benchmark::State& state) {
   state.counters["p50_ms"] = percentile(ms, 0.5);
   state.counters["samples"] = static_cast<double>(scene(static_cast<int>(state.range(0))).samples);
 }
+// The scene as the editor's worker sees it: F(k-1) and F(k) (a copy of it
+// with its own mesh), F(k) holding the first `strokes` of its strokes.
+std::shared_ptr<const Session> worker_session(const Scene& sc, std::size_t strokes) {
+  Session session;
+  Keyframe a = sc.source, b = sc.target;
+  a.start.kind = StartShape::Kind::Mesh;
+  a.start.mesh.kind = MeshRef::Kind::Inline;
+  a.start.mesh.mesh = sc.source.current_mesh;
+  b.start.kind = StartShape::Kind::Copy;
+  b.start.copy_of = a.index;
+  b.operations.assign(sc.strokes.begin(), sc.strokes.begin() + static_cast<long>(strokes));
+  // A new mesh object, as the edited frame comes in every request.
+  b.current_mesh = std::make_shared<const TriangleMesh>(*sc.target.current_mesh);
+  session.frames = {a, b};
+  return std::make_shared<const Session>(std::move(session));
+}
+
+void run_worker(benchmark::State& state, bool warm) {
+  const Scene& sc = scene(static_cast<int>(state.range(0)), state.range(1) != 0);
+  const std::size_t updates = sc.strokes.size();
+  std::vector<double> later, first;
+  for (auto _ : state) {
+    editing::SuggestionWorker worker(warm ? editing::SuggestionWorker::Compute{}
+                                          : editing::SuggestionWorker::Compute(&editing::SuggestionWorker::compute));
+    double total = 0;
+    for (std::size_t k = 1; k <= updates; ++k) {
+      editing::SuggestionRequest r;
+      r.session = worker_session(sc, k);
+      r.frame_pos = 1;
+      r.generation = static_cast<long>(k);
+      const auto t0 = std::chrono::steady_clock::now();
+      worker.request(std::move(r));
+      if (!worker.wait_idle(600000)) state.SkipWithError("the worker did not finish");
+      const std::optional<editing::SuggestionResult> res = worker.take();
+      const double dt = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      if (!res || !res->error.empty()) state.SkipWithError(res ? res->error.c_str() : "no result");
+      total += dt;
+      (k == 1 ? first : later).push_back(dt);
+    }
+    state.SetIterationTime(1e-3 * total / static_cast<double>(updates));
+  }
+  state.counters["samples"] = static_cast<double>(sc.samples);
+  state.counters["updates"] = static_cast<double>(updates);
+  state.counters["p50_ms"] = percentile(later, 0.5);
+  state.counters["p95_ms"] = percentile(later, 0.95);
+  state.counters["first_ms"] = percentile(first, 0.5);
+}
+void BM_WorkerCold(benchmark::State& state) { run_worker(state, false); }
+void BM_WorkerWarm(benchmark::State& state) { run_worker(state, true); }
+
 void BM_Update_Reference(benchmark::State& state) { run_updates(state, reference_options(), 3); }
 // The same reduced problem (R, T folded into the nodes) solved by Ceres
 // instead of the hand-written Gauss-Newton step: the side-by-side the solver
@@ -239,6 +299,8 @@ BENCHMARK(BM_Update)->Arg(500)->Arg(2000)->Arg(5000)->Arg(20000)->UseManualTime(
 BENCHMARK(BM_UpdateOtherResolution)->Arg(500)->Arg(2000)->Arg(5000)->UseManualTime()->Iterations(3)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_UpdateOtherResolution_NoPlanes)->Arg(500)->Arg(2000)->Arg(5000)->UseManualTime()->Iterations(3)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ColdPredict)->Arg(500)->Arg(2000)->Arg(5000)->UseManualTime()->Iterations(5)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_WorkerCold)->Args({2000, 0})->Args({2000, 1})->UseManualTime()->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_WorkerWarm)->Args({2000, 0})->Args({2000, 1})->UseManualTime()->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Update_CeresReduced)->Arg(500)->Arg(2000)->UseManualTime()->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Update_Reference)->Arg(500)->Arg(2000)->UseManualTime()->Iterations(1)->Unit(benchmark::kMillisecond);
 

@@ -19,6 +19,8 @@ struct BrushHintTool::Impl {
   // What the source frame looked like when the predictor was given it.
   std::vector<StrokeId> source_ops;
   std::shared_ptr<const TriangleMesh> source_mesh;
+  // The target's start kind decides how the source is seen (source_for).
+  StartShape::Kind target_start = StartShape::Kind::Base;
   Suggestion suggestion;
   Hints hints;
 
@@ -43,25 +45,46 @@ void BrushHintTool::reset() {
 }
 
 const Suggestion& BrushHintTool::update(const SculptDocument& doc) {
-  Impl& m = *impl_;
   const int pos = doc.current_frame();
+  if (pos < 0) {
+    impl_->suggestion = {};
+    impl_->suggestion.frame = pos;
+    impl_->hints = {};
+    return impl_->suggestion;
+  }
+  return update(doc.session(), pos);
+}
+
+const Suggestion& BrushHintTool::update(const Session& s, int pos) {
+  Impl& m = *impl_;
+  if (pos < 0 || pos >= static_cast<int>(s.frames.size()))
+    throw Error("brush hint: frame position " + std::to_string(pos) + " is not in the session (" +
+                std::to_string(s.frames.size()) + " frames)");
   m.suggestion = {};
   m.suggestion.frame = pos;
   m.hints = {};
-  if (pos < 1) return m.suggestion;
-  const Session& s = doc.session();
-  const Keyframe& source = s.frames[static_cast<std::size_t>(pos - 1)];
   const Keyframe& target = s.frames[static_cast<std::size_t>(pos)];
+  // The frame before it on the timeline (frames are in timeline order).
+  const int src_pos = pos - 1;
+  if (src_pos < 0) return m.suggestion;
+  const Keyframe& source = s.frames[static_cast<std::size_t>(src_pos)];
   std::vector<StrokeId> ops;
   for (const Operation& op : source.operations) ops.push_back(operation_id(op));
-  if (m.source_pos != pos - 1 || m.target_pos != pos || ops != m.source_ops || source.current_mesh != m.source_mesh) {
+  if (m.source_pos != src_pos || m.target_pos != pos || ops != m.source_ops || source.current_mesh != m.source_mesh ||
+      target.start.kind != m.target_start) {
     m.predictor.set_source(source_for(source, target));
-    m.source_pos = pos - 1;
+    m.source_pos = src_pos;
     m.target_pos = pos;
     m.source_ops = ops;
     m.source_mesh = source.current_mesh;
+    m.target_start = target.start.kind;
   }
-  m.hints = m.predictor.predict(target);
+  try {
+    m.hints = m.predictor.predict(target);
+  } catch (...) {
+    reset();  // the next update starts afresh
+    throw;
+  }
   m.hints.frame = target.index;
   m.hints.source_frame = source.index;
   m.suggestion = suggestion_from_hints(m.hints, pos, SuggestionTool::BrushHintAcross);

@@ -5,6 +5,7 @@
 #include <exception>
 #include <map>
 
+#include "autosculpt/autocomplete/brush_hint.h"
 #include "autosculpt/autocomplete/edit_propagation.h"
 #include "autosculpt/autocomplete/manipulation_hint.h"
 #include "autosculpt/autocomplete/within_frame_hint.h"
@@ -195,10 +196,18 @@ void complete_needed(SuggestionRequest& r, Kept& kept) {
 
 }  // namespace
 
+// The across-frame predictor kept between requests, for the method it was made with.
+struct SuggestionWorker::Warm {
+  PredictMethod method = PredictMethod::SemiCausal;
+  std::unique_ptr<BrushHintTool> tool;
+};
+
 SuggestionWorker::SuggestionWorker(Compute compute, FrameCompletion frames)
-    : compute_(compute ? std::move(compute) : Compute(&SuggestionWorker::compute)),
+    : default_compute_(!compute),
+      compute_(compute ? std::move(compute) : Compute(&SuggestionWorker::compute)),
       frames_(frames),
       kept_(std::make_unique<Kept>()),
+      warm_(std::make_unique<Warm>()),
       thread_([this] { run(); }) {}
 
 SuggestionWorker::~SuggestionWorker() {
@@ -252,7 +261,8 @@ void SuggestionWorker::run() {
         if (frames_ == FrameCompletion::All) complete_all(r);
         else complete_needed(r, *kept_);
       }
-      res = compute_(r);
+      const bool warm = default_compute_ && r.tool == SuggestionTool::BrushHintAcross && r.method != PredictMethod::Identity;
+      res = warm ? predict_across_warm(r) : compute_(r);
     } catch (const std::exception& e) {
       res = SuggestionResult();
       res.error = e.what();
@@ -294,6 +304,38 @@ SuggestionResult SuggestionWorker::predict_across(const SuggestionRequest& r) {
     alt.score = 0.5;
     if (!alt.empty()) res.suggestions.alternatives.push_back(std::move(alt));
   }
+  res.elapsed_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return res;
+}
+
+SuggestionResult SuggestionWorker::predict_across_warm(const SuggestionRequest& r) {
+  SuggestionResult res;
+  if (!r.session || r.frame_pos < 0 || r.frame_pos >= static_cast<int>(r.session->frames.size())) {
+    res.error = "no frame to suggest for";
+    return res;
+  }
+  if (r.frame_pos == 0) {
+    res.error = "the first frame has no earlier frame to predict from";
+    return res;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  Warm& w = *warm_;
+  if (!w.tool || w.method != r.method) {
+    BrushHintOptions o;
+    o.predictor.similarity.neighbourhood =
+        r.method == PredictMethod::Causal ? Neighbourhood::Causal : Neighbourhood::SemiCausal;
+    w.tool = std::make_unique<BrushHintTool>(o);
+    w.method = r.method;
+  }
+  Suggestion best = w.tool->update(*r.session, r.frame_pos);
+  best.score = 1.0;
+  if (!best.empty()) res.suggestions.alternatives.push_back(std::move(best));
+  PredictOptions o;
+  o.method = PredictMethod::Identity;
+  const int index = r.session->frames[static_cast<std::size_t>(r.frame_pos)].index;
+  Suggestion alt = suggestion_from_hints(predict(*r.session, index, o), r.frame_pos, r.tool);
+  alt.score = 0.5;
+  if (!alt.empty()) res.suggestions.alternatives.push_back(std::move(alt));
   res.elapsed_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return res;
 }

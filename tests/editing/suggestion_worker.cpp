@@ -9,6 +9,8 @@
 #include <thread>
 
 #include "autosculpt/io/session_io.h"
+#include "autosculpt/predict/brush_predictor.h"
+#include "autosculpt/sculpt/sculpt_document.h"
 
 using namespace autosculpt;
 using namespace autosculpt::editing;
@@ -77,6 +79,115 @@ TEST_CASE("the predictor hints the example session's last frame, with the baseli
   const SuggestionResult none = SuggestionWorker::predict_across(r);
   CHECK(none.suggestions.empty());
   CHECK_FALSE(none.error.empty());
+}
+
+TEST_CASE("the default worker keeps the across-frame predictor warm between requests", "[worker]") {
+  // The demo's frames with their meshes, as the editor hands them over.
+  const Session full =
+      SculptDocument(read_session(std::string(AUTOSCULPT_SOURCE_DIR) + "/examples/sessions/demo.autosculpt.json")).session();
+  const int pos = static_cast<int>(full.frames.size()) - 1;
+  std::vector<std::size_t> stroke_ops;  // positions of the last frame's strokes among its operations
+  for (std::size_t i = 0; i < full.frames[static_cast<std::size_t>(pos)].operations.size(); ++i)
+    if (std::holds_alternative<Stroke>(full.frames[static_cast<std::size_t>(pos)].operations[i])) stroke_ops.push_back(i);
+  REQUIRE(stroke_ops.size() >= 2);
+  // The session with the last frame's first m strokes; `edited`: the frame before it lost its last stroke.
+  auto snapshot = [&](std::size_t m, bool edited) {
+    Session s = full;
+    auto& ops = s.frames[static_cast<std::size_t>(pos)].operations;
+    for (std::size_t k = stroke_ops.size(); k-- > m;) ops.erase(ops.begin() + static_cast<long>(stroke_ops[k]));
+    if (edited) {
+      auto& src = s.frames[static_cast<std::size_t>(pos - 1)].operations;
+      for (std::size_t k = src.size(); k-- > 0;)
+        if (std::holds_alternative<Stroke>(src[k])) {
+          src.erase(src.begin() + static_cast<long>(k));
+          break;
+        }
+    }
+    return std::make_shared<const Session>(std::move(s));
+  };
+  SuggestionWorker w;
+  long generation = 0;
+  auto ask = [&](std::shared_ptr<const Session> s, int frame_pos) {
+    SuggestionRequest r;
+    r.session = std::move(s);
+    r.frame_pos = frame_pos;
+    r.generation = ++generation;
+    w.request(r);
+    REQUIRE(w.wait_idle(60000));
+    std::optional<SuggestionResult> res = w.take();
+    REQUIRE(res);
+    return *res;
+  };
+  auto cold = [&](std::shared_ptr<const Session> s) {
+    SuggestionRequest r;
+    r.session = std::move(s);
+    r.frame_pos = pos;
+    return SuggestionWorker::predict_across(r);
+  };
+  auto same = [](const SuggestionResult& a, const SuggestionResult& b) {
+    if (a.suggestions.alternatives.size() != b.suggestions.alternatives.size()) return false;
+    for (std::size_t k = 0; k < a.suggestions.alternatives.size(); ++k) {
+      const Suggestion &x = a.suggestions.alternatives[k], &y = b.suggestions.alternatives[k];
+      if (x.strokes.size() != y.strokes.size()) return false;
+      for (std::size_t i = 0; i < x.strokes.size(); ++i) {
+        const Stroke &p = x.strokes[i].stroke, &q = y.strokes[i].stroke;
+        if (p.samples.size() != q.samples.size()) return false;
+        for (std::size_t j = 0; j < p.samples.size(); ++j)
+          if (p.samples[j].p != q.samples[j].p) return false;
+      }
+    }
+    return true;
+  };
+  auto sound = [](const SuggestionResult& r) {
+    bool ok = r.error.empty() && !r.suggestions.empty();
+    for (const Suggestion& a : r.suggestions.alternatives)
+      for (const SuggestedStroke& st : a.strokes)
+        for (const Sample& x : st.stroke.samples) ok = ok && x.p.allFinite();
+    return ok;
+  };
+  // The first request: the state is fresh, so the answer is the cold computation's, bit for bit.
+  const auto first = snapshot(1, false);
+  const SuggestionResult a = ask(first, pos);
+  CHECK(sound(a));
+  CHECK(same(a, cold(first)));
+  // Strokes added one by one, then all but one undone: warm updates, each a
+  // sound answer, bit for bit what one BrushPredictor given the same frames
+  // in the same order answers (its source set once).
+  BrushPredictor reference;
+  reference.set_source(source_as_seen_by(first->frames[static_cast<std::size_t>(pos - 1)], first->frames[static_cast<std::size_t>(pos)]));
+  auto warm_reference = [&](const Session& s) {
+    SuggestionResult r;
+    r.suggestions.alternatives.push_back(suggestion_from_hints(reference.predict(s.frames[static_cast<std::size_t>(pos)]), pos));
+    return r;
+  };
+  auto first_of = [](SuggestionResult r) {
+    r.suggestions.alternatives.resize(std::min<std::size_t>(1, r.suggestions.alternatives.size()));
+    return r;
+  };
+  CHECK(same(first_of(a), warm_reference(*first)));
+  int differs_from_cold = 0;
+  for (std::size_t m = 2; m <= stroke_ops.size(); ++m) {
+    const auto s = snapshot(m, false);
+    const SuggestionResult r = ask(s, pos);
+    CHECK(sound(r));
+    CHECK(same(first_of(r), warm_reference(*s)));
+    differs_from_cold += !same(r, cold(s));
+  }
+  const SuggestionResult undone = ask(first, pos);
+  CHECK(sound(undone));
+  CHECK(same(first_of(undone), warm_reference(*first)));
+  differs_from_cold += !same(undone, cold(first));
+  // ...which is not what a cold prediction per request gives (on the demo
+  // the three warm answers all differ from it): the state was kept.
+  CHECK(differs_from_cold > 0);
+  // The frame before it edited: the predictor starts afresh, so the cold answer again.
+  const auto edited = snapshot(stroke_ops.size(), true);
+  CHECK(same(ask(edited, pos), cold(edited)));
+  // The first frame has nothing to predict from: a message, no suggestion; and a bad position.
+  const SuggestionResult none = ask(first, 0);
+  CHECK(none.suggestions.empty());
+  CHECK_FALSE(none.error.empty());
+  CHECK_FALSE(ask(first, 7).error.empty());
 }
 
 namespace {

@@ -43,6 +43,15 @@ public:
   /// Recomputes the suggestion for doc's current frame (call after every
   /// stroke). Empty when the current frame is the first one or there is none.
   const Suggestion& update(const SculptDocument& doc);
+  /// The same for session.frames[pos], predicted from the frame before it on
+  /// the timeline (as predict() and `autosculpt predict` take it), for callers that hold a session rather
+  /// than a document (the editor's suggestion worker, on snapshots). The
+  /// frames must have their meshes (current_mesh) as a document gives them.
+  /// The state is kept while the source frame (its operations, its mesh
+  /// object) and the positions are unchanged; the target frame may change
+  /// in any way between calls (strokes added, undone, edited). Throws Error
+  /// when pos is not a frame position.
+  const Suggestion& update(const Session& session, int pos);
   /// The last suggestion computed.
   const Suggestion& suggestion() const;
   /// The hints behind it (matches included).

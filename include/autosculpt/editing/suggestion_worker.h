@@ -115,9 +115,15 @@ public:
   /// Blocks until idle or `timeout_ms` passed; true when idle.
   bool wait_idle(int timeout_ms);
 
-  /// The default computation: the across-frame predictor (predict.h) on the
-  /// request's frame from the frame before it, as the ranked alternatives
-  /// `method` first, then the identity baseline (cheap) as an alternative.
+  /// The across-frame predictor (predict.h) on the request's frame from the
+  /// frame before it, cold (one predict() per request), as the ranked
+  /// alternatives `method` first, then the identity baseline (cheap) as an
+  /// alternative. A worker made without a Compute of its own does not call
+  /// this for the across-frame hint: it keeps the predictor warm between
+  /// requests (BrushHintTool: the matcher, the caches and the deformation
+  /// carried from the last request while the source frame is unchanged), the
+  /// same hints for a request computed from scratch as this gives, and an
+  /// update per stroke instead of a cold prediction.
   static SuggestionResult predict_across(const SuggestionRequest& r);
   /// The manipulation hint (manipulation_hint.h) for the request's frame.
   static SuggestionResult manipulation(const SuggestionRequest& r);
@@ -140,10 +146,14 @@ public:
   static SuggestionResult compute(const SuggestionRequest& r);
 
 private:
+  bool default_compute_ = false;  ///< no Compute given: the warm across-frame predictor below
   Compute compute_;
   FrameCompletion frames_;
   struct Kept;                  // the frames read for the last request (worker thread only)
   std::unique_ptr<Kept> kept_;
+  struct Warm;                  // the warm across-frame predictor (worker thread only)
+  std::unique_ptr<Warm> warm_;
+  SuggestionResult predict_across_warm(const SuggestionRequest& r);
   mutable std::mutex mu_;
   std::condition_variable cv_, idle_cv_;
   std::optional<SuggestionRequest> pending_;
