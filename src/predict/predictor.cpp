@@ -105,17 +105,33 @@ Hints predict_identity(const Keyframe& target, const Keyframe& source) {
   const std::vector<const Stroke*> src = source.strokes();
   const std::vector<const Stroke*> cur = target.strokes();
   std::vector<std::vector<Vec3>> src_pts;
+  std::vector<Eigen::AlignedBox3d> src_box;
   src_pts.reserve(src.size());
-  for (const Stroke* s : src) src_pts.push_back(positions_of(*s, t));
+  for (const Stroke* s : src) {
+    src_pts.push_back(positions_of(*s, t));
+    src_box.emplace_back();
+    for (const Vec3& p : src_pts.back())
+      if (p.allFinite()) src_box.back().extend(p);  // a non-finite point is within tol of nothing
+  }
 
   std::vector<char> matched(src.size(), 0);
   for (const Stroke* c : cur) {
     const std::vector<Vec3> cp = positions_of(*c, Eigen::Affine3d::Identity());
+    Eigen::AlignedBox3d cbox;
+    for (const Vec3& p : cp)
+      if (p.allFinite()) cbox.extend(p);
     double best = 0.0;
     int best_i = -1;
     for (std::size_t i = 0; i < src.size(); ++i) {
       if (src[i]->brush != c->brush) continue;
       const double tol = std::max(c->radius, src[i]->radius * radius_scale);
+      // Boxes farther apart than tol: no point of one is within tol of the
+      // other (both fractions 0), so the pair is skipped without the
+      // all-pairs distances (the same answer).
+      Eigen::AlignedBox3d grown = src_box[i];
+      grown.min().array() -= tol;
+      grown.max().array() += tol;
+      if (!grown.intersects(cbox)) continue;
       const double score = std::max(covered_fraction(cp, src_pts[i], tol),
                                     covered_fraction(src_pts[i], cp, tol));
       if (score >= 0.5 && score > best) {
