@@ -280,7 +280,11 @@ struct BrushPredictor::Impl {
     if (!target.current_mesh || target.current_mesh->empty()) return nullptr;
     if (target.current_mesh != tgt_mesh) {
       tgt_mesh = target.current_mesh;
-      tgt_surface = std::make_unique<SurfaceQuery>(*tgt_mesh);
+      // A new mesh object after every stroke (the editor's frame): the same
+      // triangles with moved vertices refit the tree (exact queries, O(n));
+      // rebuilt for another topology (dynamic topology) and every 16 refits.
+      if (!tgt_surface || tgt_surface->refits() >= 16 || !tgt_surface->refit(*tgt_mesh))
+        tgt_surface = std::make_unique<SurfaceQuery>(*tgt_mesh);
       tgt_proj.assign(tgt_proj.size(), Projection{});
     }
     return tgt_surface.get();

@@ -73,3 +73,41 @@ TEST_CASE("empty meshes and non-finite queries give no point", "[mesh][closest_p
   SurfaceQuery q(make_icosphere(1));
   CHECK(q.closest(Vec3(NAN, 0, 0)).triangle == -1);
 }
+
+TEST_CASE("a refit query answers exactly as one built on the moved mesh; another topology is refused", "[mesh][closest_point]") {
+  const TriangleMesh m = make_icosphere(3, 2.0, Vec3(1, 0, 0));
+  SurfaceQuery q(m);
+  // A stroke's worth of change: a bump pulled out of one side, twice (two refits).
+  TriangleMesh moved = m;
+  for (int pass = 1; pass <= 2; ++pass) {
+    for (Vec3& p : moved.positions) {
+      const double w = std::exp(-(p - Vec3(3, 0, 0)).squaredNorm() / 0.5);
+      p += 0.6 * w * Vec3(1, 0.3 * pass, 0);
+    }
+    moved.normals.clear();  // computed by the refit, as by the constructor
+    REQUIRE(q.refit(moved));
+    CHECK(q.refits() == pass);
+  }
+  const SurfaceQuery built(moved);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-4, 5);
+  for (int i = 0; i < 400; ++i) {
+    const Vec3 p(u(rng), u(rng), u(rng));
+    const SurfacePoint a = q.closest(p), b = built.closest(p);
+    CHECK(a.triangle == b.triangle);
+    CHECK(a.point == b.point);
+    CHECK(a.normal == b.normal);
+    CHECK(a.distance == b.distance);
+  }
+  CHECK(q.mesh().positions == moved.positions);
+  // Another topology (one triangle dropped, or another vertex count): refused, the query unchanged.
+  TriangleMesh other = moved;
+  other.triangles.pop_back();
+  CHECK_FALSE(q.refit(other));
+  const TriangleMesh finer = make_icosphere(4, 2.0, Vec3(1, 0, 0));
+  CHECK_FALSE(q.refit(finer));
+  CHECK(q.refits() == 2);
+  CHECK(q.closest(Vec3(4, 0, 0)).point == built.closest(Vec3(4, 0, 0)).point);
+  SurfaceQuery empty{TriangleMesh{}};
+  CHECK_FALSE(empty.refit(m));
+}

@@ -54,6 +54,16 @@ struct SurfaceQuery::Impl {
   std::vector<Node> nodes;
   std::vector<int> order;  // triangle indices
   std::vector<Vec3> corners;  // the corners of triangle order[i] at 3 i .. 3 i + 2 (leaf order: contiguous)
+  int refits = 0;
+
+  void fill_corners() {
+    const std::size_t nt = order.size();
+    corners.resize(3 * nt);
+    for (std::size_t i = 0; i < nt; ++i)
+      for (int k = 0; k < 3; ++k)
+        corners[3 * i + static_cast<std::size_t>(k)] =
+            mesh.positions[static_cast<std::size_t>(mesh.triangles[static_cast<std::size_t>(order[i])][k])];
+  }
 
   Box3 tri_box(int t) const {
     Box3 b;
@@ -119,12 +129,32 @@ AUTOSCULPT_INLINE SurfaceQuery::SurfaceQuery(const TriangleMesh& mesh) : impl_(s
   std::iota(s.order.begin(), s.order.end(), 0);
   s.nodes.reserve(static_cast<std::size_t>(2 * nt / 4 + 2));
   s.build(0, nt, centroids);
-  s.corners.resize(3 * static_cast<std::size_t>(nt));
-  for (int i = 0; i < nt; ++i)
-    for (int k = 0; k < 3; ++k)
-      s.corners[3 * static_cast<std::size_t>(i) + static_cast<std::size_t>(k)] =
-          s.mesh.positions[static_cast<std::size_t>(s.mesh.triangles[static_cast<std::size_t>(s.order[static_cast<std::size_t>(i)])][k])];
+  s.fill_corners();
 }
+
+AUTOSCULPT_INLINE bool SurfaceQuery::refit(const TriangleMesh& mesh) {
+  Impl& s = *impl_;
+  if (mesh.positions.size() != s.mesh.positions.size() || mesh.triangles != s.mesh.triangles) return false;
+  s.mesh.positions = mesh.positions;
+  if (mesh.normals.size() == mesh.positions.size()) s.mesh.normals = mesh.normals;
+  else s.mesh.compute_vertex_normals();
+  s.fill_corners();
+  // Children come after their parent (build's pre-order): boxes bottom-up.
+  for (std::size_t id = s.nodes.size(); id-- > 0;) {
+    Impl::Node& n = s.nodes[id];
+    n.box.setEmpty();
+    if (n.left < 0) {
+      for (int i = 3 * n.begin; i < 3 * n.end; ++i) n.box.extend(s.corners[static_cast<std::size_t>(i)]);
+    } else {
+      n.box.extend(s.nodes[static_cast<std::size_t>(n.left)].box);
+      n.box.extend(s.nodes[static_cast<std::size_t>(n.right)].box);
+    }
+  }
+  ++s.refits;
+  return true;
+}
+
+AUTOSCULPT_INLINE int SurfaceQuery::refits() const { return impl_->refits; }
 
 AUTOSCULPT_INLINE bool SurfaceQuery::empty() const { return impl_->order.empty(); }
 AUTOSCULPT_INLINE const TriangleMesh& SurfaceQuery::mesh() const { return impl_->mesh; }

@@ -32,6 +32,16 @@ public:
   bool empty() const;
   const TriangleMesh& mesh() const;
 
+  /// Takes `mesh`'s vertex positions (and normals, computed when it has
+  /// none) when it has the query's triangles and vertex count (a sculpted
+  /// shape without topology change): the tree keeps its order and only its
+  /// boxes are recomputed, O(n) instead of a rebuild. Queries stay exact;
+  /// they slow down as the shape drifts far from the one the tree was built
+  /// for (refits() counts the refits since the build, for callers that
+  /// rebuild now and then). False, the query unchanged, for another topology.
+  bool refit(const TriangleMesh& mesh);
+  int refits() const;
+
   /// The closest point of the surface to `q`. Non-finite q or an empty mesh
   /// give triangle == -1. A q so far out that squared distances overflow
   /// (|q| ~ 1e154) gets a surface point, not necessarily the closest.
