@@ -19,8 +19,11 @@ struct BrushHintTool::Impl {
   // What the source frame looked like when the predictor was given it.
   std::vector<StrokeId> source_ops;
   std::shared_ptr<const TriangleMesh> source_mesh;
-  // The target's start kind decides how the source is seen (source_for).
+  // The target's start kind decides how the source is seen (source_for);
+  // its timeline index tells another frame at the same position (a frame
+  // inserted or deleted before it).
   StartShape::Kind target_start = StartShape::Kind::Base;
+  int target_index = 0;
   Suggestion suggestion;
   Hints hints;
 
@@ -71,13 +74,14 @@ const Suggestion& BrushHintTool::update(const Session& s, int pos) {
   std::vector<StrokeId> ops;
   for (const Operation& op : source.operations) ops.push_back(operation_id(op));
   if (m.source_pos != src_pos || m.target_pos != pos || ops != m.source_ops || source.current_mesh != m.source_mesh ||
-      target.start.kind != m.target_start) {
+      target.start.kind != m.target_start || target.index != m.target_index) {
     m.predictor.set_source(source_for(source, target));
     m.source_pos = src_pos;
     m.target_pos = pos;
     m.source_ops = ops;
     m.source_mesh = source.current_mesh;
     m.target_start = target.start.kind;
+    m.target_index = target.index;
   }
   try {
     m.hints = m.predictor.predict(target);

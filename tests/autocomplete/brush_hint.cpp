@@ -250,3 +250,36 @@ TEST_CASE("brush hint: a limb brushed shorter does not shrink the body's other h
     }
   }
 }
+
+TEST_CASE("brush hint: another frame at the same position (a frame inserted before it) starts the state afresh",
+          "[brush_hint]") {
+  SculptDocument doc;
+  doc.add_frame_from_mesh(0, make_icosphere(3));
+  for (int k = 0; k < 4; ++k) doc.apply(ridge(doc, k));
+  doc.add_frame_from_mesh(4, make_icosphere(3));
+  doc.apply(ridge(doc, 0, 0.1));
+  doc.apply(ridge(doc, 1, 0.1));
+  const Session a = doc.session();
+  // The same source frame (same operations, same mesh object), and at position
+  // 1 another frame: index 2, the other two ridges brushed lower.
+  Session b = a;
+  doc.add_frame_from_mesh(2, make_icosphere(3));
+  doc.apply(ridge(doc, 2, -0.1));
+  doc.apply(ridge(doc, 3, -0.1));
+  b.frames[1] = doc.session().frames[1];
+  REQUIRE(b.frames[1].index == 2);
+  REQUIRE(b.frames[0].current_mesh == a.frames[0].current_mesh);
+  BrushHintTool tool;
+  tool.update(a, 1);
+  const Suggestion warm = tool.update(b, 1);
+  const Suggestion cold = suggestion_from_hints(predict(b, 2), 1);
+  REQUIRE(warm.strokes.size() == cold.strokes.size());
+  REQUIRE_FALSE(warm.strokes.empty());
+  for (std::size_t i = 0; i < warm.strokes.size(); ++i) {
+    REQUIRE(warm.strokes[i].stroke.samples.size() == cold.strokes[i].stroke.samples.size());
+    for (std::size_t j = 0; j < warm.strokes[i].stroke.samples.size(); ++j)
+      CHECK(warm.strokes[i].stroke.samples[j].p == cold.strokes[i].stroke.samples[j].p);
+  }
+  CHECK_THROWS_AS(tool.update(b, 2), Error);
+  CHECK(tool.update(b, 0).empty());
+}

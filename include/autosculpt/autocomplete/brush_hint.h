@@ -48,8 +48,9 @@ public:
   /// than a document (the editor's suggestion worker, on snapshots). The
   /// frames must have their meshes (current_mesh) as a document gives them.
   /// The state is kept while the source frame (its operations, its mesh
-  /// object) and the positions are unchanged; the target frame may change
-  /// in any way between calls (strokes added, undone, edited). Throws Error
+  /// object), the positions and the target frame's timeline index are
+  /// unchanged; the target frame's operations may change in any way between
+  /// calls (strokes added, undone, edited). Throws Error
   /// when pos is not a frame position.
   const Suggestion& update(const Session& session, int pos);
   /// The last suggestion computed.
