@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <exception>
+#include <functional>
 #include <map>
 
 #include "autosculpt/autocomplete/brush_hint.h"
@@ -277,7 +278,12 @@ void SuggestionWorker::run() {
   }
 }
 
-SuggestionResult SuggestionWorker::predict_across(const SuggestionRequest& r) {
+namespace {
+
+// The across-frame tool's result for r: the method's suggestion (`best`,
+// called once the request is checked) ranked first, the identity baseline
+// (cheap) as the alternative.
+SuggestionResult across_result(const SuggestionRequest& r, const std::function<Suggestion()>& best) {
   SuggestionResult res;
   if (!r.session || r.frame_pos < 0 || r.frame_pos >= static_cast<int>(r.session->frames.size())) {
     res.error = "no frame to suggest for";
@@ -292,14 +298,13 @@ SuggestionResult SuggestionWorker::predict_across(const SuggestionRequest& r) {
     return res;
   }
   const auto t0 = std::chrono::steady_clock::now();
-  const int index = r.session->frames[static_cast<std::size_t>(r.frame_pos)].index;
-  PredictOptions o;
-  o.method = r.method;
-  Suggestion best = suggestion_from_hints(predict(*r.session, index, o), r.frame_pos, r.tool);
-  best.score = 1.0;
-  if (!best.empty()) res.suggestions.alternatives.push_back(std::move(best));
+  Suggestion first = best();
+  first.score = 1.0;
+  if (!first.empty()) res.suggestions.alternatives.push_back(std::move(first));
   if (r.method != PredictMethod::Identity) {
+    PredictOptions o;
     o.method = PredictMethod::Identity;
+    const int index = r.session->frames[static_cast<std::size_t>(r.frame_pos)].index;
     Suggestion alt = suggestion_from_hints(predict(*r.session, index, o), r.frame_pos, r.tool);
     alt.score = 0.5;
     if (!alt.empty()) res.suggestions.alternatives.push_back(std::move(alt));
@@ -308,36 +313,29 @@ SuggestionResult SuggestionWorker::predict_across(const SuggestionRequest& r) {
   return res;
 }
 
+}  // namespace
+
+SuggestionResult SuggestionWorker::predict_across(const SuggestionRequest& r) {
+  return across_result(r, [&r] {
+    PredictOptions o;
+    o.method = r.method;
+    const int index = r.session->frames[static_cast<std::size_t>(r.frame_pos)].index;
+    return suggestion_from_hints(predict(*r.session, index, o), r.frame_pos, r.tool);
+  });
+}
+
 SuggestionResult SuggestionWorker::predict_across_warm(const SuggestionRequest& r) {
-  SuggestionResult res;
-  if (!r.session || r.frame_pos < 0 || r.frame_pos >= static_cast<int>(r.session->frames.size())) {
-    res.error = "no frame to suggest for";
-    return res;
-  }
-  if (r.frame_pos == 0) {
-    res.error = "the first frame has no earlier frame to predict from";
-    return res;
-  }
-  const auto t0 = std::chrono::steady_clock::now();
-  Warm& w = *warm_;
-  if (!w.tool || w.method != r.method) {
-    BrushHintOptions o;
-    o.predictor.similarity.neighbourhood =
-        r.method == PredictMethod::Causal ? Neighbourhood::Causal : Neighbourhood::SemiCausal;
-    w.tool = std::make_unique<BrushHintTool>(o);
-    w.method = r.method;
-  }
-  Suggestion best = w.tool->update(*r.session, r.frame_pos);
-  best.score = 1.0;
-  if (!best.empty()) res.suggestions.alternatives.push_back(std::move(best));
-  PredictOptions o;
-  o.method = PredictMethod::Identity;
-  const int index = r.session->frames[static_cast<std::size_t>(r.frame_pos)].index;
-  Suggestion alt = suggestion_from_hints(predict(*r.session, index, o), r.frame_pos, r.tool);
-  alt.score = 0.5;
-  if (!alt.empty()) res.suggestions.alternatives.push_back(std::move(alt));
-  res.elapsed_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  return res;
+  return across_result(r, [&] {
+    Warm& w = *warm_;
+    if (!w.tool || w.method != r.method) {
+      BrushHintOptions o;
+      o.predictor.similarity.neighbourhood =
+          r.method == PredictMethod::Causal ? Neighbourhood::Causal : Neighbourhood::SemiCausal;
+      w.tool = std::make_unique<BrushHintTool>(o);
+      w.method = r.method;
+    }
+    return w.tool->update(*r.session, r.frame_pos);
+  });
 }
 
 namespace {
