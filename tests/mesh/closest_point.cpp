@@ -111,3 +111,27 @@ TEST_CASE("a refit query answers exactly as one built on the moved mesh; another
   SurfaceQuery empty{TriangleMesh{}};
   CHECK_FALSE(empty.refit(m));
 }
+
+TEST_CASE("a mesh with a non-finite vertex: the closest point among its finite triangles", "[mesh][closest_point]") {
+  TriangleMesh m = make_icosphere(2, 1.0);
+  m.positions[0] = Vec3(NAN, 0, 0);
+  m.positions[5] = Vec3(0, std::numeric_limits<double>::infinity(), 0);
+  SurfaceQuery q(m);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-2, 2);
+  for (int i = 0; i < 200; ++i) {
+    const Vec3 p(u(rng), u(rng), u(rng));
+    double best = std::numeric_limits<double>::infinity();
+    for (const auto& t : m.triangles) {
+      const Vec3& a = m.positions[static_cast<std::size_t>(t[0])];
+      const Vec3& b = m.positions[static_cast<std::size_t>(t[1])];
+      const Vec3& c = m.positions[static_cast<std::size_t>(t[2])];
+      if (!a.allFinite() || !b.allFinite() || !c.allFinite()) continue;
+      best = std::min(best, (closest_point_on_triangle(p, a, b, c, nullptr) - p).norm());
+    }
+    const SurfacePoint sp = q.closest(p);
+    REQUIRE(sp.triangle >= 0);
+    CHECK(sp.point.allFinite());
+    CHECK(sp.distance == Approx(best).margin(1e-12));
+  }
+}

@@ -202,8 +202,9 @@ AUTOSCULPT_INLINE SurfacePoint SurfaceQuery::closest(const Vec3& q, int hint_tri
         const Vec3 p = closest_point_on_triangle(q, v[0], v[1], v[2], &bc);
         const double pd2 = (p - q).squaredNorm();
         // best.triangle < 0: the first candidate is taken even when its
-        // squared distance overflows (a query far out), so one is always found.
-        if (best.triangle < 0 || pd2 < best_d2 || (pd2 == best_d2 && t < best.triangle)) {
+        // squared distance overflows (a query far out), so one is always
+        // found; never a NaN one (a triangle with a non-finite vertex).
+        if ((best.triangle < 0 && !std::isnan(pd2)) || pd2 < best_d2 || (pd2 == best_d2 && t < best.triangle)) {
           best_d2 = pd2;
           best.point = p;
           best.triangle = t;
@@ -213,14 +214,15 @@ AUTOSCULPT_INLINE SurfacePoint SurfaceQuery::closest(const Vec3& q, int hint_tri
     } else {
       const double dl = s.nodes[static_cast<std::size_t>(n.left)].box.squaredExteriorDistance(q);
       const double dr = s.nodes[static_cast<std::size_t>(n.right)].box.squaredExteriorDistance(q);
-      // The nearer one on top of the stack: visited first, it tightens the bound for the other.
-      if (dl <= dr) {
-        if (dr <= best_d2) stack.push_back({dr, n.right});
-        if (dl <= best_d2) stack.push_back({dl, n.left});
-      } else {
-        if (dl <= best_d2) stack.push_back({dl, n.left});
-        if (dr <= best_d2) stack.push_back({dr, n.right});
-      }
+      // The nearer one on top of the stack: visited first, it tightens the
+      // bound for the other. A child is left out only when strictly farther
+      // than the best so far (a NaN distance, from a non-finite vertex, is
+      // visited, as the heap walk before did).
+      const bool left_first = !(dr < dl);
+      const Item first{left_first ? dl : dr, left_first ? n.left : n.right};
+      const Item second{left_first ? dr : dl, left_first ? n.right : n.left};
+      if (!(second.first > best_d2)) stack.push_back(second);
+      if (!(first.first > best_d2)) stack.push_back(first);
     }
   }
   if (best.triangle < 0 || !best.point.allFinite()) return SurfacePoint{};
