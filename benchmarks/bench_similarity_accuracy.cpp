@@ -4,7 +4,7 @@
 // Prints Markdown: one table per motion family, then an ablation table (the
 // tables in benchmarks/README.md come from `bench_similarity_accuracy`).
 //
-//   bench_similarity_accuracy [--seeds N] [--family rigid|bend|twist|growth|wave]
+//   bench_similarity_accuracy [--seeds N] [--family rigid|bend|twist|growth|wave|joint]
 //
 // Accuracy: the fraction of F(k)'s strokes whose primary correspondence is one
 // of the source strokes it re-brushes (an unmatched stroke counts as wrong;
@@ -64,7 +64,7 @@ const Variant kVariants[] = {
 };
 
 const syn::Motion kMotions[] = {syn::Motion::Rigid, syn::Motion::Bend, syn::Motion::Twist, syn::Motion::Growth,
-                                syn::Motion::Wave};
+                                syn::Motion::Wave, syn::Motion::Joint};
 
 // A stroke that re-brushes nothing (empty truth) is right when left unmatched.
 bool correct(const std::vector<int>& truth, int source) {
@@ -184,7 +184,7 @@ int main(int argc, char** argv) {
     } else if (!std::strcmp(argv[i], "--family") && i + 1 < argc) {
       only = argv[++i];
     } else {
-      std::fprintf(stderr, "usage: %s [--seeds N] [--family rigid|bend|twist|growth|wave]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--seeds N] [--family rigid|bend|twist|growth|wave|joint]\n", argv[0]);
       return 2;
     }
   }

@@ -143,6 +143,7 @@ std::string to_string(Motion m) {
     case Motion::Twist: return "twist";
     case Motion::Growth: return "growth";
     case Motion::Wave: return "wave";
+    case Motion::Joint: return "joint";
   }
   return "?";
 }
@@ -177,6 +178,19 @@ Vec3 move_point(Motion m, double a, const Vec3& p) {
     case Motion::Wave: {
       return {p.x() + a * 0.4 * std::sin(2.0 * kPi * p.z() / kHeight), p.y() + a * 0.2 * std::cos(kPi * p.z() / kHeight),
               p.z()};
+    }
+    case Motion::Joint: {
+      // Above the joint's band the body turns rigidly by 60 degrees about a
+      // horizontal axis through the joint (half the height); below it, it
+      // stays; within +-1 (a body radius) of the joint the angle goes
+      // smoothly from one to the other, as skinning blends an elbow (a
+      // narrower band folds the inner side over itself).
+      const double zj = 0.5 * kHeight, w = 1.0;
+      const double t = std::clamp((p.z() - (zj - w)) / (2 * w), 0.0, 1.0);
+      const double ang = a * (kPi / 3.0) * t * t * (3 - 2 * t);
+      const Eigen::AngleAxisd r(ang, Vec3(0.2, 1.0, 0.0).normalized());
+      const Vec3 c(0, 0, zj);
+      return r * (p - c) + c;
     }
   }
   return p;

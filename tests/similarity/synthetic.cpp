@@ -1,5 +1,7 @@
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <set>
 
 #include "autosculpt/similarity/synthetic.h"
@@ -8,7 +10,8 @@ using namespace autosculpt;
 namespace syn = autosculpt::synthetic;
 
 TEST_CASE("synthetic frame pairs carry a consistent ground truth", "[similarity][synthetic]") {
-  for (syn::Motion m : {syn::Motion::Rigid, syn::Motion::Bend, syn::Motion::Twist, syn::Motion::Growth, syn::Motion::Wave}) {
+  for (syn::Motion m : {syn::Motion::Rigid, syn::Motion::Bend, syn::Motion::Twist, syn::Motion::Growth, syn::Motion::Wave,
+                        syn::Motion::Joint}) {
     syn::CreatureOptions co;
     co.seed = 4;
     syn::FramePairOptions fo;
@@ -50,10 +53,38 @@ TEST_CASE("synthetic motions: rigid keeps distances, the others do not", "[simil
   const Vec3 a(0.3, 0.9, 0.5), b(-0.8, 0.2, 3.1);
   CHECK((syn::move_point(syn::Motion::Rigid, 1.0, a) - syn::move_point(syn::Motion::Rigid, 1.0, b)).norm() ==
         Approx((a - b).norm()));
-  for (syn::Motion m : {syn::Motion::Bend, syn::Motion::Twist, syn::Motion::Growth, syn::Motion::Wave}) {
+  for (syn::Motion m : {syn::Motion::Bend, syn::Motion::Twist, syn::Motion::Growth, syn::Motion::Wave, syn::Motion::Joint}) {
     CHECK(syn::move_point(m, 0.0, a).isApprox(a));
     CHECK((syn::move_point(m, 1.0, b) - b).norm() > 0.05);
   }
+}
+
+TEST_CASE("synthetic joint motion: still below the band, rigid above it, no fold within it", "[similarity][synthetic]") {
+  auto move = [](const Vec3& p) { return syn::move_point(syn::Motion::Joint, 1.0, p); };
+  // Below the band (z < 1): unmoved.
+  for (const Vec3& p : {Vec3(0.9, 0.3, 0.2), Vec3(-0.7, 0.6, 0.95)}) CHECK((move(p) - p).norm() < 1e-12);
+  // Above it (z > 3): one rigid motion, 60 degrees.
+  const Vec3 a(0.8, -0.5, 3.2), b(-0.9, 0.4, 3.9), c(0.1, 1.0, 3.5);
+  CHECK((move(a) - move(b)).norm() == Approx((a - b).norm()));
+  CHECK((move(a) - move(c)).norm() == Approx((a - c).norm()));
+  const Vec3 u = b - a, v = move(b) - move(a);
+  CHECK(std::acos(std::clamp(u.dot(v) / (u.norm() * v.norm()), -1.0, 1.0)) > 0.2);
+  // Within the band, on the body's surface (radius <= 1.15): the map keeps its
+  // orientation (a positive Jacobian determinant), so strokes do not fold.
+  double det_min = 1e9;
+  for (int i = 0; i < 48; ++i)
+    for (int k = 0; k <= 40; ++k) {
+      const double th = 2 * 3.14159265358979 * i / 48, z = 0.9 + 2.2 * k / 40.0, r = 1.15;
+      const Vec3 p(r * std::cos(th), r * std::sin(th), z);
+      Mat3 j;
+      for (int d = 0; d < 3; ++d) {
+        Vec3 e = Vec3::Zero();
+        e[d] = 1e-5;
+        j.col(d) = (move(p + e) - move(p - e)) / 2e-5;
+      }
+      det_min = std::min(det_min, j.determinant());
+    }
+  CHECK(det_min > 0.0);
 }
 
 TEST_CASE("resample_stroke keeps the ends and the spacing", "[similarity][synthetic]") {

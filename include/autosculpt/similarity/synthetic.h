@@ -24,8 +24,11 @@
 
 namespace autosculpt::synthetic {
 
-/// How the body moves from F(k-1) to F(k).
-enum class Motion { Rigid, Bend, Twist, Growth, Wave };
+/// How the body moves from F(k-1) to F(k). Joint: articulated, as a limb at
+/// an elbow: the body above the joint's band turns rigidly (60 degrees), the
+/// body below it stays, the angle blended over the band (a body radius each
+/// side of the joint, as skinning blends an elbow).
+enum class Motion { Rigid, Bend, Twist, Growth, Wave, Joint };
 std::string to_string(Motion m);
 
 struct CreatureOptions {
