@@ -24,7 +24,9 @@
 // With ACC_DEBUG set, prints on stderr per frame pair and method how many
 // hints were hits and how many of the stroke matches were right (and, for the
 // true-handles reference, its hits); ACC_DEBUG=2 adds per current stroke its
-// height, the source stroke it re-brushes and the one it was matched to.
+// height, the source stroke it re-brushes and the one it was matched to;
+// ACC_DEBUG=3 adds per not-yet-brushed source stroke its height and its
+// hint's error (and the true-handles reference's).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -126,6 +128,7 @@ struct Variant {
   double spacing;
   double scale;
   int shape;  // 0: F(k) already in its new shape, 1: the same at another resolution, 2: bare copy of F(k-1)
+  double trim = 0;  // each end of a re-brushed stroke trimmed or extended by up to trim/2 of its length
 };
 
 }  // namespace
@@ -157,9 +160,12 @@ int main(int argc, char** argv) {
       {"40% noisy", 0.4, true, 0, false, 0.3, 1, 1, 0},      {"40% resampled x2", 0.4, true, 0, false, 0, 2.0, 1, 0},
       {"40% scene x1000", 0.4, true, 0, false, 0, 1, 1000, 0}, {"40% other mesh resolution", 0.4, true, 0, false, 0, 1, 1, 1},
       {"40% F(k) bare", 0.4, true, 0, false, 0, 1, 1, 2},
+      {"40% trimmed", 0.4, true, 0, false, 0, 1, 1, 0, 0.5},
+      {"40% trimmed, other mesh resolution", 0.4, true, 0, false, 0, 1, 1, 1, 0.5},
+      {"40% trimmed, F(k) bare", 0.4, true, 0, false, 0, 1, 1, 2, 0.5},
   };
   std::vector<syn::Motion> motions = {syn::Motion::Rigid, syn::Motion::Bend, syn::Motion::Twist,
-                                            syn::Motion::Growth, syn::Motion::Wave};
+                                            syn::Motion::Growth, syn::Motion::Wave, syn::Motion::Joint};
   std::vector<std::string> methods = {"semi-causal", "semi-causal --refine", "causal", "identity",
                                             "rigid fit to truth (reference)", "deformation from true handles (reference)"};
   if (replay) methods = {"semi-causal replay"};
@@ -194,6 +200,7 @@ int main(int argc, char** argv) {
         fo.merge = v.merge;
         fo.noise = v.noise;
         fo.spacing_ratio = v.spacing;
+        fo.trim = v.trim;
         fo.seed = static_cast<std::uint32_t>(100 + seed);
         syn::FramePair pair = syn::make_frame_pair(co, fo);
         Eigen::Affine3d S = Eigen::Affine3d::Identity();
@@ -278,6 +285,9 @@ int main(int argc, char** argv) {
                 tally.add(100.0 * stroke_distance(moved[j], truth[j]) / diag);
                 ++dn;
                 dok += 100.0 * stroke_distance(moved[j], truth[j]) / diag <= 2.0;
+                if (std::getenv("ACC_DEBUG") && std::atoi(std::getenv("ACC_DEBUG")) >= 3)
+                  std::fprintf(stderr, "    true handles: source %ld error %.2f%%\n", static_cast<long>(src[j]->id),
+                               100.0 * stroke_distance(moved[j], truth[j]) / diag);
               }
             if (std::getenv("ACC_DEBUG")) std::fprintf(stderr, "DBG %s | true handles | seed %d: within2 %d/%d\n", v.name, seed, dok, dn);
             continue;
@@ -369,6 +379,16 @@ int main(int argc, char** argv) {
                 long want = pair.truth[c].empty() ? -1 : static_cast<long>(src[static_cast<std::size_t>(pair.truth[c][0])]->id);
                 std::fprintf(stderr, "    cur %ld z %.2f r %.2f n %zu: truth %ld got %ld %s\n", static_cast<long>(cs[c]->id), cen.z(),
                              std::hypot(cen.x(), cen.y()), cs[c]->samples.size(), want, got, want == got ? "" : "<<<");
+              }
+            // ACC_DEBUG=3: each not-yet-brushed source stroke's height and its hint's error.
+            if (std::getenv("ACC_DEBUG") && std::atoi(std::getenv("ACC_DEBUG")) >= 3)
+              for (std::size_t j = 0; j < src.size(); ++j) {
+                if (brushed[j]) continue;
+                Vec3 cen = Vec3::Zero();
+                for (const Sample& x : src[j]->samples) cen += x.p;
+                cen /= std::max<std::size_t>(1, src[j]->samples.size());
+                std::fprintf(stderr, "    source %ld (%s) z %.2f: error %.2f%%\n", static_cast<long>(src[j]->id),
+                             std::string(to_string(src[j]->brush)).c_str(), cen.z(), error_pct(j, by_source));
               }
           }
           for (std::size_t j = 0; j < src.size(); ++j) {
