@@ -394,6 +394,9 @@ int main(int argc, char** argv) {
           for (std::size_t j = 0; j < src.size(); ++j) {
             if (brushed[j]) {
               // A hint for a stroke the user has brushed again already repeats their work.
+              // (Not counted where the re-brush was trimmed: a hint for the
+              // part left unbrushed is what the user should get there.)
+              if (v.trim > 0) continue;
               ++table_repeat[method].first;
               table_repeat[method].second += by_source.count(src[j]->id) ? 1 : 0;
               continue;
@@ -420,7 +423,7 @@ int main(int argc, char** argv) {
       }
       std::printf(" **%.0f%%** (%.1f) |\n", all.total ? 100.0 * all.hits / all.total : 0.0, all.median());
     }
-    std::printf("\nBrushed strokes hinted anyway (repeating what the user did), all variants:");
+    std::printf("\nBrushed strokes hinted anyway (repeating what the user did), all variants but the trimmed ones:");
     for (const std::string& method : methods) {
       const auto& r = table_repeat[method];
       if (r.first > 0) std::printf(" %s %.0f%%;", method.c_str(), 100.0 * r.second / r.first);
