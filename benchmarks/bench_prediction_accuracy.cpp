@@ -134,6 +134,9 @@ struct Variant {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // ACC_DEBUG set: level 1 unless it names a higher one (read once).
+  const char* debug_env = std::getenv("ACC_DEBUG");
+  const int debug = debug_env ? std::max(1, std::atoi(debug_env)) : 0;
   // --quick: one seed; --variant TEXT / --motion NAME / --method TEXT: only the
   // variants (columns) and motions (tables) containing TEXT; --method NAME: that row only;
   // --seeds N: N seeds per cell instead of 3 (the tables in benchmarks/README.md use 3).
@@ -285,11 +288,11 @@ int main(int argc, char** argv) {
                 tally.add(100.0 * stroke_distance(moved[j], truth[j]) / diag);
                 ++dn;
                 dok += 100.0 * stroke_distance(moved[j], truth[j]) / diag <= 2.0;
-                if (std::getenv("ACC_DEBUG") && std::atoi(std::getenv("ACC_DEBUG")) >= 3)
+                if (debug >= 3)
                   std::fprintf(stderr, "    true handles: source %ld error %.2f%%\n", static_cast<long>(src[j]->id),
                                100.0 * stroke_distance(moved[j], truth[j]) / diag);
               }
-            if (std::getenv("ACC_DEBUG")) std::fprintf(stderr, "DBG %s | true handles | seed %d: within2 %d/%d\n", v.name, seed, dok, dn);
+            if (debug) std::fprintf(stderr, "DBG %s | true handles | seed %d: within2 %d/%d\n", v.name, seed, dok, dn);
             continue;
           }
           if (method.rfind("rigid", 0) == 0) {
@@ -353,7 +356,7 @@ int main(int argc, char** argv) {
           }
           std::map<StrokeId, const StrokeHint*> by_source;
           for (const StrokeHint& hint : h.hints) by_source[hint.source] = &hint;
-          if (std::getenv("ACC_DEBUG")) {
+          if (debug) {
             int n = 0, ok = 0, good = 0, wrong = 0;
             const std::vector<const Stroke*> cs = static_cast<const Keyframe&>(session.frames[1]).strokes();
             for (std::size_t j = 0; j < src.size(); ++j)
@@ -368,7 +371,7 @@ int main(int argc, char** argv) {
             }
             std::fprintf(stderr, "DBG %s | %s | seed %d: within2 %d/%d, matches right %d wrong %d (current strokes %zu)\n",
                          v.name, method.c_str(), seed, ok, n, good, wrong, cs.size());
-            if (std::getenv("ACC_DEBUG") && std::atoi(std::getenv("ACC_DEBUG")) >= 2)
+            if (debug >= 2)
               for (std::size_t c = 0; c < cs.size() && c < pair.truth.size(); ++c) {
                 Vec3 cen = Vec3::Zero();
                 for (const Sample& x : cs[c]->samples) cen += x.p;
@@ -381,7 +384,7 @@ int main(int argc, char** argv) {
                              std::hypot(cen.x(), cen.y()), cs[c]->samples.size(), want, got, want == got ? "" : "<<<");
               }
             // ACC_DEBUG=3: each not-yet-brushed source stroke's height and its hint's error.
-            if (std::getenv("ACC_DEBUG") && std::atoi(std::getenv("ACC_DEBUG")) >= 3)
+            if (debug >= 3)
               for (std::size_t j = 0; j < src.size(); ++j) {
                 if (brushed[j]) continue;
                 Vec3 cen = Vec3::Zero();
