@@ -140,19 +140,21 @@ int main(int argc, char** argv) {
   // --quick: one seed; --variant TEXT / --motion NAME / --method TEXT: only the
   // variants (columns) and motions (tables) containing TEXT; --method NAME: that row only;
   // --seeds N: N seeds per cell instead of 3 (the tables in benchmarks/README.md use 3).
-  bool quick = false, replay = false;
+  // --no-analogous-change: BrushPredictorOptions::Registration::analogous_change off.
+  bool quick = false, replay = false, analogous = true;
   int seed_count = 3;
   std::string only_variant, only_motion, only_method;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--quick") quick = true;
     else if (a == "--replay") replay = true;
+    else if (a == "--no-analogous-change") analogous = false;
     else if (a == "--variant" && i + 1 < argc) only_variant = argv[++i];
     else if (a == "--motion" && i + 1 < argc) only_motion = argv[++i];
     else if (a == "--method" && i + 1 < argc) only_method = argv[++i];
     else if (a == "--seeds" && i + 1 < argc) seed_count = std::max(1, std::atoi(argv[++i]));
     else {
-      std::fprintf(stderr, "usage: bench_prediction_accuracy [--quick] [--replay] [--seeds N] [--variant TEXT] [--motion NAME] [--method NAME]\n");
+      std::fprintf(stderr, "usage: bench_prediction_accuracy [--quick] [--replay] [--no-analogous-change] [--seeds N] [--variant TEXT] [--motion NAME] [--method NAME]\n");
       return 2;
     }
   }
@@ -317,6 +319,7 @@ int main(int argc, char** argv) {
             // every update uses (BrushPredictorOptions' defaults).
             BrushPredictorOptions bo;
             bo.similarity.neighbourhood = Neighbourhood::SemiCausal;
+            bo.registration.analogous_change = analogous;
             BrushPredictor bp(bo);
             bp.set_source(source_as_seen_by(session.frames[0], full));
             Keyframe target = full;
@@ -352,6 +355,7 @@ int main(int argc, char** argv) {
             } else {
               po.method = *parse_prediction_method(method);
             }
+            po.analogous_change = analogous;
             h = predict(session, 1, po);
           }
           std::map<StrokeId, const StrokeHint*> by_source;

@@ -207,6 +207,13 @@ Session scene_session(int n) {
 }
 
 void BM_Update(benchmark::State& state) { run_updates(state, BrushPredictorOptions{}, 1000); }
+// The same updates without the analogous change (Registration::analogous_change):
+// what it costs.
+void BM_Update_NoAnalogous(benchmark::State& state) {
+  BrushPredictorOptions o;
+  o.registration.analogous_change = false;
+  run_updates(state, o, 1000);
+}
 // F(k)'s mesh at another resolution: its surface as point-to-plane targets
 // (the full 12n system), against the same scene without them.
 void BM_UpdateOtherResolution(benchmark::State& state) { run_updates(state, BrushPredictorOptions{}, 1000, true); }
@@ -296,6 +303,7 @@ void BM_Update_CeresReduced(benchmark::State& state) {
 }  // namespace
 
 BENCHMARK(BM_Update)->Arg(500)->Arg(2000)->Arg(5000)->Arg(20000)->UseManualTime()->Iterations(3)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Update_NoAnalogous)->Arg(2000)->Arg(5000)->UseManualTime()->Iterations(3)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_UpdateOtherResolution)->Arg(500)->Arg(2000)->Arg(5000)->UseManualTime()->Iterations(3)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_UpdateOtherResolution_NoPlanes)->Arg(500)->Arg(2000)->Arg(5000)->UseManualTime()->Iterations(3)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ColdPredict)->Arg(500)->Arg(2000)->Arg(5000)->UseManualTime()->Iterations(5)->Unit(benchmark::kMillisecond);

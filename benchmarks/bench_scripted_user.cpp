@@ -19,7 +19,10 @@
 // vertex-to-surface distance, and the largest vertex-to-surface distance of
 // any frame, both in % of the bounding-box diagonal.
 //
-//   build/bin/bench_scripted_user [--tolerance R] [--quick] > table.md
+//   build/bin/bench_scripted_user [--tolerance R] [--quick] [--no-analogous-change] > table.md
+//
+// --no-analogous-change: the brush hint without
+// BrushPredictorOptions::Registration::analogous_change (to measure it).
 //
 // With SCRIPTED_DEBUG set, prints on stderr for every target stroke how many
 // hints there were and how far the nearest one was (in the target's radii).
@@ -301,9 +304,9 @@ void add_frame(SculptDocument& doc, const Sequence& q, int k) {
 }
 
 // Authors `q`; with `assist`, accepting hints as described at the top.
-SculptDocument author(const Sequence& q, bool assist, double tolerance, Tally& tally) {
+SculptDocument author(const Sequence& q, bool assist, double tolerance, Tally& tally, const BrushHintOptions& options) {
   SculptDocument doc;
-  BrushHintTool tool;
+  BrushHintTool tool(options);
   for (int k = 0; k < static_cast<int>(q.frames.size()); ++k) {
     add_frame(doc, q, k);
     const FrameScript& f = q.frames[static_cast<std::size_t>(k)];
@@ -401,11 +404,13 @@ SculptDocument author(const Sequence& q, bool assist, double tolerance, Tally& t
 int main(int argc, char** argv) {
   bool quick = false;
   double tolerance = 0.5;
+  BrushHintOptions options;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--quick") == 0) quick = true;
+    else if (std::strcmp(argv[i], "--no-analogous-change") == 0) options.predictor.registration.analogous_change = false;
     else if (std::strcmp(argv[i], "--tolerance") == 0 && i + 1 < argc) tolerance = std::atof(argv[++i]);
     else {
-      std::fprintf(stderr, "usage: bench_scripted_user [--tolerance R] [--quick]\n");
+      std::fprintf(stderr, "usage: bench_scripted_user [--tolerance R] [--quick] [--no-analogous-change]\n");
       return 2;
     }
   }
@@ -422,8 +427,8 @@ int main(int argc, char** argv) {
   for (const Sequence& q : seqs) {
     try {
       Tally ref_tally, tally;
-      const SculptDocument ref = author(q, false, tolerance, ref_tally);
-      const SculptDocument got = author(q, true, tolerance, tally);
+      const SculptDocument ref = author(q, false, tolerance, ref_tally, options);
+      const SculptDocument got = author(q, true, tolerance, tally, options);
       double mean = 0, worst = 0;
       for (int k = 0; k < got.frame_count(); ++k) {
         const ShapeDistance d = shape_distance(got.mesh(k).to_triangle_mesh(), ref.mesh(k).to_triangle_mesh());

@@ -12,6 +12,8 @@
 #include <cstdlib>
 #include <cstdio>
 
+#include <Eigen/Eigenvalues>
+
 #include "autosculpt/core/error.h"
 #include "autosculpt/core/frame_index.h"
 #include "autosculpt/core/point_index.h"
@@ -1204,6 +1206,222 @@ Hints BrushPredictor::predict(const Keyframe& target) {
     }
   }
 
+  // Analogous change (Registration::analogous_change). A stroke's base is
+  // where the deformation alone puts it: a surface stroke deformed; a
+  // freeform stroke (a limb pulled from its root) carried by the
+  // deformation's local affine map at its root, so its own bend and growth are
+  // the change (the graph, smooth over the shape, would spread one limb's
+  // swing to its neighbours in world space). Per hinted source stroke j, the
+  // offset to add to each deformed sample i (t its normalised arc length along
+  // the base): F * Lambda * (F^T (base_i - deformed_i) + mean(t)), F the
+  // base's frame, Lambda the per-row shrink, mean the analogous pairs'
+  // change as coefficients of 1, t, t^2.
+  struct Analogous {
+    Mat3 F = Mat3::Zero(), mean = Mat3::Zero();
+    Vec3 shrink = Vec3::Zero();
+    std::vector<double> t;
+    std::vector<Vec3> base;  // per sample (freeform: the root-carried position)
+  };
+  std::vector<Analogous> analogous(s.src_strokes.size());
+  std::vector<char> has_change(s.src_strokes.size(), 0);
+  if (registration && solved && ro.analogous_change && ro.analogous_ratio > 1 && !pairs.empty()) {
+    if (src_lines.size() != s.src_strokes.size()) make_source_lines();  // current: made after the last solve
+    // The base polyline of source stroke j and, per polyline point, its sample.
+    auto base_line = [&](std::size_t j, std::vector<int>* sample_of) {
+      const Stroke& st = *s.src_strokes[j];
+      if (st.mode != StrokeMode::Freeform) {
+        if (sample_of) {
+          sample_of->clear();
+          for (std::size_t i = 0; i < st.samples.size(); ++i)
+            if (s.src_point[j][i] >= 0) sample_of->push_back(static_cast<int>(i));
+        }
+        return src_lines[j];
+      }
+      std::vector<Vec3> p;
+      std::vector<double> r;
+      int root = -1;
+      Mat3 J = Mat3::Identity();
+      Vec3 d0 = Vec3::Zero();
+      if (sample_of) sample_of->clear();
+      for (std::size_t i = 0; i < st.samples.size(); ++i) {
+        const int pi = s.src_point[j][i];
+        if (pi < 0) continue;
+        if (root < 0) {
+          root = pi;
+          J = s.forward.point_jacobian(pi);
+          d0 = s.forward.deformed_point(pi);
+          if (!(J.allFinite() && d0.allFinite())) return detail::Polyline{};
+        }
+        p.push_back(d0 + J * (s.src_pts[static_cast<std::size_t>(pi)] - s.src_pts[static_cast<std::size_t>(root)]));
+        r.push_back(st.sample_radius(st.samples[i]) * align_scale);
+        if (sample_of) sample_of->push_back(static_cast<int>(i));
+      }
+      return detail::make_polyline(std::move(p), std::move(r), static_cast<int>(st.brush));
+    };
+    // The frame of a base polyline: its chord; the direction from the centre
+    // of F(k-1)'s deformed strokes to it, made orthogonal to the chord (the
+    // same for strokes set around a body, as a limb's own normal is not when
+    // the limb points out of the surface), or when that runs along the chord
+    // the strokes' axis of least spread; across. `lateral` false when neither
+    // is well off the chord.
+    Vec3 centre = Vec3::Zero();
+    std::size_t count = 0;
+    for (const detail::Polyline& l : src_lines)
+      for (const Vec3& q : l.p) centre += q, ++count;
+    centre /= static_cast<double>(std::max<std::size_t>(count, 1));
+    // The strokes' axis of least spread, when it is one (a ring of limbs: the
+    // ring's axis): the reference for strokes pointing away from the centre.
+    Vec3 axis = Vec3::Zero();
+    {
+      Mat3 C = Mat3::Zero();
+      for (const detail::Polyline& l : src_lines)
+        for (const Vec3& q : l.p) C += (q - centre) * (q - centre).transpose();
+      const Eigen::SelfAdjointEigenSolver<Mat3> es(C);
+      if (es.info() == Eigen::Success && es.eigenvalues()(0) < 0.5 * es.eigenvalues()(1)) axis = es.eigenvectors().col(0);
+    }
+    auto frame_of = [&](const detail::Polyline& l, bool* lateral) {
+      Mat3 F = Mat3::Zero();
+      *lateral = false;
+      if (l.p.size() < 2 || !(l.length() > 0)) return F;
+      Vec3 T = l.p.back() - l.p.front();
+      if (!(T.allFinite() && T.norm() > 0)) return F;
+      T.normalize();
+      Vec3 n = Vec3::Zero();
+      for (const Vec3& q : l.p) n += q;
+      n = n / static_cast<double>(l.p.size()) - centre;
+      F.col(0) = T;
+      for (const Vec3& m : {n, axis}) {
+        const Vec3 mt = m - m.dot(T) * T;
+        if (m.norm() > 0 && mt.norm() >= 0.5 * m.norm()) {
+          F.col(1) = mt.normalized();
+          F.col(2) = T.cross(F.col(1));
+          *lateral = true;
+          break;
+        }
+      }
+      return F;
+    };
+    auto mean_radius = [](const detail::Polyline& l) {
+      double r = 0;
+      for (double x : l.radius) r += x;
+      return l.radius.empty() ? 0.0 : r / static_cast<double>(l.radius.size());
+    };
+    constexpr int kGrid = 16;
+    // Least squares onto 1, t, t^2 over the grid: coef = P * values.
+    Eigen::Matrix<double, kGrid, 3> V;
+    for (int k = 0; k < kGrid; ++k) {
+      const double tk = static_cast<double>(k) / (kGrid - 1);
+      V(k, 0) = 1, V(k, 1) = tk, V(k, 2) = tk * tk;
+    }
+    const Eigen::Matrix<double, 3, kGrid> P = (V.transpose() * V).inverse() * V.transpose();
+    struct Change {
+      std::size_t source;
+      double length, radius;
+      bool lateral;
+      Mat3 coef;  // rows: along the chord, the normal, across; columns: 1, t, t^2
+    };
+    std::vector<Change> seen;
+    std::vector<double> jitter_energy;
+    std::vector<int> pairs_of_current(cur.size(), 0), pairs_of_source(s.src_strokes.size(), 0);
+    for (const detail::StrokePairing& p : pairs)
+      ++pairs_of_current[static_cast<std::size_t>(p.current)], ++pairs_of_source[static_cast<std::size_t>(p.source)];
+    for (const detail::StrokePairing& p : pairs) {
+      const std::size_t j = static_cast<std::size_t>(p.source);
+      const detail::Polyline& lc = cur_lines[static_cast<std::size_t>(p.current)];
+      // Wholly re-brushed (no hint left for a part of it), one to one (no split or merge).
+      if (pairs_of_current[static_cast<std::size_t>(p.current)] != 1 || pairs_of_source[j] != 1 || !src_matched[j] ||
+          lc.p.size() < 2 || !(lc.length() > 0))
+        continue;
+      const detail::Polyline ls = base_line(j, nullptr);
+      bool lateral = false;
+      const Mat3 F = frame_of(ls, &lateral);
+      if (F.col(0).squaredNorm() == 0) continue;
+      const bool reversed = p.c_at_u0 > p.c_at_u1;
+      Eigen::Matrix<double, kGrid, 3> r;
+      for (int k = 0; k < kGrid; ++k) {
+        const double tk = static_cast<double>(k) / (kGrid - 1);
+        const Vec3 d = detail::point_at(lc, (reversed ? 1 - tk : tk) * lc.length()) - detail::point_at(ls, tk * ls.length());
+        r.row(k) = (F.transpose() * d).transpose();
+      }
+      const Change c{j, ls.length(), mean_radius(ls), lateral, (P * r).transpose()};
+      if (c.coef.allFinite() && c.radius > 0) {
+        seen.push_back(c);
+        jitter_energy.push_back((r - V * c.coef.transpose()).squaredNorm());
+      }
+    }
+    const double scale = std::log(ro.analogous_ratio);
+    // Jitter: what the quadratic leaves of a pair's change (median over the
+    // pairs, per component and grid point) puts this much noise on each
+    // fitted curve (3 of the 16 degrees of freedom).
+    double jitter = 0;
+    if (!jitter_energy.empty()) {
+      std::vector<double> e = jitter_energy;
+      std::nth_element(e.begin(), e.begin() + static_cast<std::ptrdiff_t>(e.size() / 2), e.end());
+      jitter = e[e.size() / 2] / (3.0 * (kGrid - 3)) * 3.0;
+    }
+    for (std::size_t j = 0; j < s.src_strokes.size() && !seen.empty(); ++j) {
+      if (src_matched[j] || part[j].first != 0 || part[j].second != static_cast<int>(s.src_strokes[j]->samples.size()))
+        continue;  // a hint for a part: its stroke was re-brushed otherwise
+      std::vector<int> sample_of;
+      const detail::Polyline l = base_line(j, &sample_of);
+      Analogous& a = analogous[j];
+      bool lateral = false;
+      a.F = frame_of(l, &lateral);
+      if (a.F.col(0).squaredNorm() == 0) continue;
+      const double radius = mean_radius(l);
+      const Stroke& st = *s.src_strokes[j];
+      // Two groups of rows: along the chord (every pair), and the normal and
+      // across (the pairs whose frame has them, when this stroke's has them).
+      for (int g = 0; g < 2; ++g) {
+        if (g == 1 && !lateral) break;
+        Mat3 rows = Mat3::Zero();  // selects the group's rows
+        if (g == 0) rows(0, 0) = 1;
+        else rows(1, 1) = rows(2, 2) = 1;
+        const int nr = g == 0 ? 1 : 2;
+        double W = 0;
+        Mat3 mean = Mat3::Zero();
+        std::vector<std::pair<double, const Change*>> used;
+        for (const Change& c : seen) {
+          const Stroke& o = *s.src_strokes[c.source];
+          if (o.brush != st.brush || o.mode != st.mode || (g == 1 && !c.lateral)) continue;
+          const double x = std::log(l.length() / c.length) / scale, y = std::log(radius / c.radius) / scale;
+          const double w = std::exp(-x * x - y * y);
+          if (!(w > 1e-3)) continue;
+          W += w;
+          mean += w * (rows * c.coef);
+          used.push_back({w, &c});
+        }
+        if (!(W > 0)) continue;
+        mean /= W;
+        double w2 = 0;
+        for (const auto& u : used) w2 += u.first * u.first;
+        const double n_eff = W * W / w2;
+        // Agreement: the weighted spread of the pairs' change curves about the mean one.
+        const Eigen::Matrix<double, kGrid, 3> mc = V * mean.transpose();
+        const double m2 = mc.squaredNorm();
+        double spread = 0;
+        for (const auto& [w, c] : used) spread += w * (V * (rows * c->coef).transpose() - mc).squaredNorm();
+        spread /= W;
+        if (!(m2 > 0) || n_eff < ro.analogous_min_pairs) continue;
+        // The mean change stands out of the pairs' spread and their jitter
+        // (its own variance is their sum / n_eff).
+        const double noise = (spread + static_cast<double>(nr) * jitter) / n_eff;
+        const double shrink = W / (W + ro.analogous_prior) * std::max(0.0, 1.0 - ro.analogous_significance * noise / m2);
+        a.mean += mean;
+        if (g == 0) a.shrink[0] = shrink;
+        else a.shrink[1] = a.shrink[2] = shrink;
+      }
+      if (a.shrink.isZero() || !a.mean.allFinite()) continue;
+      a.t.assign(st.samples.size(), 0.0);
+      a.base.assign(st.samples.size(), Vec3::Zero());
+      for (std::size_t k = 0; k < sample_of.size(); ++k) {
+        a.t[static_cast<std::size_t>(sample_of[k])] = l.s[k] / l.length();
+        a.base[static_cast<std::size_t>(sample_of[k])] = l.p[k];
+      }
+      has_change[j] = 1;
+    }
+  }
+
   for (std::size_t j = 0; j < s.src_strokes.size(); ++j) {
     if (src_matched[j]) continue;
     const Stroke& src = *s.src_strokes[j];
@@ -1225,6 +1443,12 @@ Hints BrushPredictor::predict(const Keyframe& target) {
       o.has_normal = o.has_pressure = o.has_radius = true;
       if (solved) {
         o.p = s.forward.deformed_point(pi);
+        if (has_change[j]) {
+          const Analogous& a = analogous[j];
+          const double u = a.t[i];
+          const Vec3 rel = src.mode == StrokeMode::Freeform ? Vec3(a.F.transpose() * (a.base[i] - o.p)) : Vec3::Zero();
+          o.p += a.F * a.shrink.cwiseProduct(rel + a.mean * Vec3(1, u, u * u)).eval();
+        }
         const Mat3 J = s.forward.point_jacobian(pi);
         const double rs = std::cbrt(std::abs(J.determinant()));
         o.radius = src.samples[i].radius * (std::isfinite(rs) && rs > 0 ? rs : align_scale);

@@ -196,6 +196,7 @@ Hints predict(const Session& session, int frame, const PredictOptions& options) 
     bo.similarity.neighbourhood =
         options.method == PredictMethod::Causal ? Neighbourhood::Causal : Neighbourhood::SemiCausal;
     bo.refine = options.refine;
+    bo.registration.analogous_change = options.analogous_change;
     BrushPredictor bp(bo);
     bp.set_source(source);
     h = bp.predict(target);

@@ -2,7 +2,9 @@
 // pairs where the truth is known (similarity/synthetic.h).
 #include <catch2/catch.hpp>
 
+#include <array>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <set>
 
@@ -736,4 +738,128 @@ TEST_CASE("registration: a fresh registration that leaves strokes unpaired is re
     better += e3 < 0.5 * e1 && p3.stroke_pairs().size() > p1.stroke_pairs().size();
   }
   CHECK(better >= 1);
+}
+
+namespace {
+
+// Six limbs (freeform pulls) around a ball's equator and four surface strokes
+// across it. limb(k, length, sway): limb k pulled `length` out of the
+// surface, its tip swung `sway` around the ball's axis (quadratically along it).
+Stroke limb(int k, double length, double sway, StrokeId id, double scale = 1.0) {
+  const double phi = k * M_PI / 3;
+  const Vec3 root(std::cos(phi), std::sin(phi), 0);
+  const Vec3 out = Vec3(std::cos(phi), std::sin(phi), 0.3).normalized();
+  const Vec3 around(-std::sin(phi), std::cos(phi), 0);
+  Stroke s;
+  s.id = id;
+  s.brush = BrushType::Drag;
+  s.mode = StrokeMode::Freeform;
+  s.radius = 0.15 * scale;
+  for (int i = 0; i <= 6; ++i) {
+    const double f = i / 6.0;
+    Sample x;
+    x.p = scale * (root + f * length * out + f * f * sway * around);
+    x.n = root;
+    x.radius = s.radius;
+    s.samples.push_back(x);
+  }
+  return s;
+}
+
+Stroke band(int k, StrokeId id, double scale = 1.0) {
+  Stroke s;
+  s.id = id;
+  s.brush = BrushType::Clay;
+  s.mode = StrokeMode::Surface;
+  s.radius = 0.12 * scale;
+  for (int i = 0; i <= 10; ++i) {
+    const double a = 0.25 + 0.5 * k, b = -0.6 + 0.12 * i;
+    Sample x;
+    x.n = Vec3(std::cos(a) * std::cos(b), std::sin(a) * std::cos(b), std::sin(b));
+    x.p = scale * x.n;
+    x.radius = s.radius;
+    s.samples.push_back(x);
+  }
+  return s;
+}
+
+// F(k-1): the six limbs (length 0.6, no sway) and the four bands; F(k): the
+// bands again and limbs 0, 2, 4 re-brushed with the given lengths and sways.
+std::pair<Keyframe, Keyframe> limbs_pair(const std::array<double, 3>& length, const std::array<double, 3>& sway,
+                                         double scale = 1.0) {
+  Keyframe a, b;
+  a.index = 0;
+  b.index = 1;
+  for (int k = 0; k < 4; ++k) {
+    a.operations.emplace_back(band(k, static_cast<StrokeId>(k + 1), scale));
+    b.operations.emplace_back(band(k, static_cast<StrokeId>(k + 101), scale));
+  }
+  for (int k = 0; k < 6; ++k) a.operations.emplace_back(limb(k, 0.6, 0.0, static_cast<StrokeId>(k + 11), scale));
+  for (int k = 0; k < 3; ++k)
+    b.operations.emplace_back(limb(2 * k, length[static_cast<std::size_t>(k)], sway[static_cast<std::size_t>(k)],
+                                   static_cast<StrokeId>(2 * k + 111), scale));
+  return {a, b};
+}
+
+// Mean distance of the hints for limbs 1, 3, 5 (ids 12, 14, 16) to `truth`
+// (limb k as it should be), in limb radii; every one of them must be hinted.
+double limb_hint_error(const Hints& h, const std::function<Stroke(int)>& truth) {
+  double sum = 0;
+  int n = 0;
+  for (int k : {1, 3, 5}) {
+    const StrokeHint* hint = nullptr;
+    for (const StrokeHint& x : h.hints)
+      if (x.source == static_cast<StrokeId>(k + 11)) hint = &x;
+    REQUIRE(hint != nullptr);
+    const Stroke t = truth(k);
+    REQUIRE(hint->samples.size() == t.samples.size());
+    for (std::size_t i = 0; i < t.samples.size(); ++i) sum += (hint->samples[i].p - t.samples[i].p).norm() / t.radius;
+    n += static_cast<int>(t.samples.size());
+  }
+  return sum / n;
+}
+
+}  // namespace
+
+TEST_CASE("analogous change: limbs re-brushed alike carry their change to the limbs not re-brushed yet",
+          "[predict][registration]") {
+  BrushPredictorOptions off;
+  off.registration.analogous_change = false;
+  SECTION("grown and swung alike: the other limbs' hints grow and swing too") {
+    const auto [a, b] = limbs_pair({0.9, 0.9, 0.9}, {0.25, 0.25, 0.25});
+    const auto truth = [](int k) { return limb(k, 0.9, 0.25, 0); };
+    BrushPredictor on_p, off_p(off);
+    on_p.set_source(a);
+    off_p.set_source(a);
+    const double e_on = limb_hint_error(on_p.predict(b), truth);
+    const double e_off = limb_hint_error(off_p.predict(b), truth);
+    INFO("mean hint error " << e_on << " radii with the analogous change, " << e_off << " without");
+    CHECK(e_off > 0.5);  // the deformation alone cannot tell (limbs 60 degrees apart)
+    CHECK(e_on < 0.5 * e_off);
+    CHECK(e_on < 0.6);
+    // Scale-free: the same scene x1000 gives the same hints x1000.
+    const auto [a3, b3] = limbs_pair({0.9, 0.9, 0.9}, {0.25, 0.25, 0.25}, 1000.0);
+    BrushPredictor small, big;
+    small.set_source(a);
+    big.set_source(a3);
+    const Hints h1 = small.predict(b), h3 = big.predict(b3);
+    REQUIRE(h1.hints.size() == h3.hints.size());
+    for (std::size_t i = 0; i < h1.hints.size(); ++i)
+      for (std::size_t k = 0; k < h1.hints[i].samples.size(); ++k)
+        CHECK((h3.hints[i].samples[k].p - 1000.0 * h1.hints[i].samples[k].p).norm() <= 1e-6 * 1000.0);
+  }
+  SECTION("re-brushed each its own way (one trimmed, one extended, one swung back): nothing carried over") {
+    const auto [a, b] = limbs_pair({0.45, 0.75, 0.6}, {0.0, 0.0, -0.1});
+    BrushPredictor on_p, off_p(off);
+    on_p.set_source(a);
+    off_p.set_source(a);
+    const Hints h_on = on_p.predict(b), h_off = off_p.predict(b);
+    REQUIRE(h_on.hints.size() == h_off.hints.size());
+    double moved = 0;
+    for (std::size_t i = 0; i < h_on.hints.size(); ++i)
+      for (std::size_t k = 0; k < h_on.hints[i].samples.size(); ++k)
+        moved = std::max(moved, (h_on.hints[i].samples[k].p - h_off.hints[i].samples[k].p).norm() / h_off.hints[i].radius);
+    INFO("largest hint sample moved by the analogous change: " << moved << " radii");
+    CHECK(moved < 0.1);
+  }
 }

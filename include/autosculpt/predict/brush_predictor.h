@@ -208,6 +208,24 @@ struct BrushPredictorOptions {
     int alignment_icp_steps = 4;
     double covered_fraction = 0.8;  ///< a source stroke this much within inlier_radius of F(k)'s strokes is covered
     double min_hint_part = 0.3;
+    /// Analogous change (beyond the paper): what the deformation does not
+    /// explain of a wholly re-brushed stroke (the current stroke minus the
+    /// deformed source stroke, end to end by arc length, in the frame of the
+    /// deformed source stroke: along its chord, along its normal and across;
+    /// a quadratic in the arc length) is what the user changed in that stroke
+    /// itself (a limb grown longer, a tentacle swayed the other way). It is
+    /// carried over to the hints of the source strokes like it (same brush and
+    /// mode; lengths and radii within analogous_ratio, Gaussian weights in
+    /// their log ratios), shrunk by W / (W + analogous_prior) (W the summed
+    /// weights: one analogous pair carries 2/3 of its change) and by how much
+    /// the pairs agree (|mean|^2 / (|mean|^2 + spread^2)), so incoherent
+    /// residuals (jitter, registration error that varies over the shape) carry
+    /// almost nothing.
+    bool analogous_change = true;
+    double analogous_ratio = 1.5;
+    double analogous_prior = 0.5;
+    double analogous_significance = 4.0;
+    double analogous_min_pairs = 1.5;
   } registration;
 };
 

@@ -39,6 +39,9 @@ struct PredictOptions {
   /// The paper's weight schedule (halve after a flat step) to convergence
   /// instead of the per-step schedule every update uses (BrushPredictorOptions::refine).
   bool refine = false;
+  /// BrushPredictorOptions::Registration::analogous_change (on by default;
+  /// off to measure what it adds).
+  bool analogous_change = true;
 };
 
 /// The names parse_prediction_method accepts, in the order `autosculpt predict --help` lists them.
