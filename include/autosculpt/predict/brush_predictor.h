@@ -24,8 +24,11 @@
 //     annealed on the first update (stiff first: look-alike strokes are told
 //     apart once the rest is registered);
 //  4. output: each source stroke not covered by F(k)'s strokes, deformed (only
-//     its uncovered part when F(k) re-brushed part of it); surface strokes
-//     projected onto F(k)'s surface, freeform strokes starting on it.
+//     its uncovered part when F(k) re-brushed part of it), plus the change the
+//     user made to the wholly re-brushed strokes like it when they agree
+//     (Registration::analogous_change, beyond the paper: a limb grown, a
+//     tentacle swung); surface strokes projected onto F(k)'s surface, freeform
+//     strokes starting on it.
 // Registration::rounds = 0 gives the paper's passes instead: the similarity's
 // stroke correspondences as the matching, Eq. 16 targets, the backward ICP
 // pass (F(k)'s samples deformed onto F(k-1)'s) for the samples Eq. 16 leaves
