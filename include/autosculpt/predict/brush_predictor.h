@@ -219,14 +219,17 @@ struct BrushPredictorOptions {
     /// itself (a limb grown longer, a tentacle swayed the other way). It is
     /// carried over to the hints of the source strokes like it (same brush and
     /// mode; lengths and radii within analogous_ratio, Gaussian weights in
-    /// their log ratios), shrunk by W / (W + analogous_prior) (W the summed
-    /// weights: one analogous pair carries 2/3 of its change) and by how much
-    /// the pairs agree (|mean|^2 / (|mean|^2 + spread^2)), so incoherent
-    /// residuals (jitter, registration error that varies over the shape) carry
-    /// almost nothing.
+    /// their log ratios; at least analogous_min_pairs of weight: one trimmed
+    /// re-brush and one grown limb look alike), shrunk by W / (W +
+    /// analogous_prior) (W the summed weights) and by a significance test:
+    /// max(0, 1 - analogous_significance * (spread + jitter) / (n_eff |mean|^2))
+    /// (spread: the pairs' change curves about the mean; jitter: what the
+    /// quadratic leaves of them; n_eff the effective number of pairs), so
+    /// re-brushes trimmed or jittered each its own way carry almost nothing.
+    /// Measured in benchmarks/README.md, "Session 14".
     bool analogous_change = true;
     double analogous_ratio = 1.5;
-    double analogous_prior = 0.5;
+    double analogous_prior = 0.25;
     double analogous_significance = 4.0;
     double analogous_min_pairs = 1.5;
   } registration;
