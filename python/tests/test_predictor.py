@@ -66,10 +66,14 @@ def test_brush_predictor_gives_predicts_hints(demo_path):
     assert [x.source for x in h.hints] == [x.source for x in ref.hints]
     for x, y in zip(h.hints, ref.hints):
         assert np.array_equal(x.positions, y.positions) and np.array_equal(x.normals, y.normals)
+    # The analogous change moves hints, never adds or drops one.
+    off = a.predict(s, 4, analogous_change=False)
+    assert [x.source for x in off.hints] == [x.source for x in ref.hints]
 
 
 def test_brush_predictor_options():
     assert a.BrushPredictor(method="causal", refine=True) is not None
+    assert a.BrushPredictor(analogous_change=False) is not None
     with pytest.raises(ValueError, match="identity"):
         a.BrushPredictor(method="identity")
 
