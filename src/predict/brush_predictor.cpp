@@ -1319,6 +1319,7 @@ Hints BrushPredictor::predict(const Keyframe& target) {
       double length, radius;
       bool lateral;
       Mat3 coef;  // rows: along the chord, the normal, across; columns: 1, t, t^2
+      bool anchored;  // a freeform stroke re-brushed from where its root is
     };
     std::vector<Change> seen;
     std::vector<double> jitter_energy;
@@ -1343,7 +1344,9 @@ Hints BrushPredictor::predict(const Keyframe& target) {
         const Vec3 d = detail::point_at(lc, (reversed ? 1 - tk : tk) * lc.length()) - detail::point_at(ls, tk * ls.length());
         r.row(k) = (F.transpose() * d).transpose();
       }
-      const Change c{j, ls.length(), mean_radius(ls), lateral, (P * r).transpose()};
+      const double rr = mean_radius(ls);
+      const Change c{j, ls.length(), rr, lateral, (P * r).transpose(),
+                     s.src_strokes[j]->mode == StrokeMode::Freeform && r.row(0).norm() <= 0.25 * rr};
       if (c.coef.allFinite() && c.radius > 0) {
         seen.push_back(c);
         jitter_energy.push_back((r - V * c.coef.transpose()).squaredNorm());
@@ -1402,7 +1405,9 @@ Hints BrushPredictor::predict(const Keyframe& target) {
         double spread = 0;
         for (const auto& [w, c] : used) spread += w * (V * (rows * c->coef).transpose() - mc).squaredNorm();
         spread /= W;
-        if (!(m2 > 0) || n_eff < ro.analogous_min_pairs) continue;
+        bool anchored = true;
+        for (const auto& u : used) anchored = anchored && u.second->anchored;
+        if (!(m2 > 0) || (n_eff < ro.analogous_min_pairs && !anchored)) continue;
         // The mean change stands out of the pairs' spread and their jitter
         // (its own variance is their sum / n_eff).
         const double noise = (spread + static_cast<double>(nr) * jitter) / n_eff;

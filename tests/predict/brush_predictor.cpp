@@ -848,6 +848,32 @@ TEST_CASE("analogous change: limbs re-brushed alike carry their change to the li
       for (std::size_t k = 0; k < h1.hints[i].samples.size(); ++k)
         CHECK((h3.hints[i].samples[k].p - 1000.0 * h1.hints[i].samples[k].p).norm() <= 1e-6 * 1000.0);
   }
+  SECTION("one limb re-brushed grown from its root: the others' hints grow (a limb keeps its root)") {
+    auto [a, b] = limbs_pair({0.9, 0.9, 0.9}, {0.0, 0.0, 0.0});
+    b.operations.resize(b.operations.size() - 2);  // limb 0 only
+    const auto truth = [](int k) { return limb(k, 0.9, 0.0, 0); };
+    BrushPredictor on_p, off_p(off);
+    on_p.set_source(a);
+    off_p.set_source(a);
+    const double e_on = limb_hint_error(on_p.predict(b), truth);
+    const double e_off = limb_hint_error(off_p.predict(b), truth);
+    INFO("mean hint error " << e_on << " radii with the analogous change, " << e_off << " without");
+    CHECK(e_off > 0.5);
+    CHECK(e_on < 0.5 * e_off);
+  }
+  SECTION("one band re-brushed with its ends trimmed: a surface stroke's trim carries nothing") {
+    auto [a, b] = limbs_pair({0.6, 0.6, 0.6}, {0.0, 0.0, 0.0});
+    Stroke& band0 = std::get<Stroke>(b.operations[0]);
+    band0.samples = std::vector<Sample>(band0.samples.begin() + 2, band0.samples.end() - 2);
+    BrushPredictor on_p, off_p(off);
+    on_p.set_source(a);
+    off_p.set_source(a);
+    const Hints h_on = on_p.predict(b), h_off = off_p.predict(b);
+    REQUIRE(h_on.hints.size() == h_off.hints.size());
+    for (std::size_t i = 0; i < h_on.hints.size(); ++i)
+      for (std::size_t k = 0; k < h_on.hints[i].samples.size(); ++k)
+        CHECK((h_on.hints[i].samples[k].p - h_off.hints[i].samples[k].p).norm() <= 1e-9);
+  }
   SECTION("re-brushed each its own way (one trimmed, one extended, one swung back): nothing carried over") {
     const auto [a, b] = limbs_pair({0.45, 0.75, 0.6}, {0.0, 0.0, -0.1});
     BrushPredictor on_p, off_p(off);

@@ -219,8 +219,10 @@ struct BrushPredictorOptions {
     /// itself (a limb grown longer, a tentacle swayed the other way). It is
     /// carried over to the hints of the source strokes like it (same brush and
     /// mode; lengths and radii within analogous_ratio, Gaussian weights in
-    /// their log ratios; at least analogous_min_pairs of weight: one trimmed
-    /// re-brush and one grown limb look alike), shrunk by W / (W +
+    /// their log ratios; at least analogous_min_pairs of weight, as one
+    /// trimmed re-brush and one grown stroke look alike, unless every pair is
+    /// a freeform stroke re-brushed from its root, within a quarter radius: a
+    /// limb keeps its root), shrunk by W / (W +
     /// analogous_prior) (W the summed weights) and by a significance test:
     /// max(0, 1 - analogous_significance * (spread + jitter) / (n_eff |mean|^2))
     /// (spread: the pairs' change curves about the mean; jitter: what the
