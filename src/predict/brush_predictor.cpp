@@ -1353,14 +1353,16 @@ Hints BrushPredictor::predict(const Keyframe& target) {
       }
     }
     const double scale = std::log(ro.analogous_ratio);
-    // Jitter: what the quadratic leaves of a pair's change (median over the
-    // pairs, per component and grid point) puts this much noise on each
-    // fitted curve (3 of the 16 degrees of freedom).
+    // Jitter: what the quadratic leaves of a pair's change gives the noise
+    // variance per component and grid point (median over the pairs; 3
+    // components of kGrid - 3 residual degrees of freedom each); a fitted
+    // curve holds 3 of them: its expected noise energy per component.
     double jitter = 0;
     if (!jitter_energy.empty()) {
       std::vector<double> e = jitter_energy;
       std::nth_element(e.begin(), e.begin() + static_cast<std::ptrdiff_t>(e.size() / 2), e.end());
-      jitter = e[e.size() / 2] / (3.0 * (kGrid - 3)) * 3.0;
+      const double sigma2 = e[e.size() / 2] / (3.0 * (kGrid - 3));
+      jitter = 3.0 * sigma2;
     }
     for (std::size_t j = 0; j < s.src_strokes.size() && !seen.empty(); ++j) {
       if (src_matched[j] || part[j].first != 0 || part[j].second != static_cast<int>(s.src_strokes[j]->samples.size()))

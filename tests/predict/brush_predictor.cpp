@@ -821,42 +821,60 @@ double limb_hint_error(const Hints& h, const std::function<Stroke(int)>& truth) 
 
 }  // namespace
 
-TEST_CASE("analogous change: limbs re-brushed alike carry their change to the limbs not re-brushed yet",
-          "[predict][registration]") {
+namespace {
+
+// One cold prediction of b from a with the analogous change and one without.
+std::pair<Hints, Hints> with_and_without(const Keyframe& a, const Keyframe& b) {
   BrushPredictorOptions off;
   off.registration.analogous_change = false;
+  BrushPredictor on_p, off_p(off);
+  on_p.set_source(a);
+  off_p.set_source(a);
+  return {on_p.predict(b), off_p.predict(b)};
+}
+
+// The largest distance between the samples of two predictions' hints (the
+// same hints, in the same order), in each hint's radii.
+double largest_move(const Hints& x, const Hints& y) {
+  REQUIRE(x.hints.size() == y.hints.size());
+  double moved = 0;
+  for (std::size_t i = 0; i < x.hints.size(); ++i) {
+    REQUIRE(x.hints[i].samples.size() == y.hints[i].samples.size());
+    for (std::size_t k = 0; k < x.hints[i].samples.size(); ++k)
+      moved = std::max(moved, (x.hints[i].samples[k].p - y.hints[i].samples[k].p).norm() / y.hints[i].radius);
+  }
+  return moved;
+}
+
+}  // namespace
+
+TEST_CASE("analogous change: limbs re-brushed alike carry their change to the limbs not re-brushed yet",
+          "[predict][registration]") {
   SECTION("grown and swung alike: the other limbs' hints grow and swing too") {
     const auto [a, b] = limbs_pair({0.9, 0.9, 0.9}, {0.25, 0.25, 0.25});
     const auto truth = [](int k) { return limb(k, 0.9, 0.25, 0); };
-    BrushPredictor on_p, off_p(off);
-    on_p.set_source(a);
-    off_p.set_source(a);
-    const double e_on = limb_hint_error(on_p.predict(b), truth);
-    const double e_off = limb_hint_error(off_p.predict(b), truth);
+    const auto [h_on, h_off] = with_and_without(a, b);
+    const double e_on = limb_hint_error(h_on, truth), e_off = limb_hint_error(h_off, truth);
     INFO("mean hint error " << e_on << " radii with the analogous change, " << e_off << " without");
     CHECK(e_off > 0.5);  // the deformation alone cannot tell (limbs 60 degrees apart)
     CHECK(e_on < 0.5 * e_off);
     CHECK(e_on < 0.6);
     // Scale-free: the same scene x1000 gives the same hints x1000.
     const auto [a3, b3] = limbs_pair({0.9, 0.9, 0.9}, {0.25, 0.25, 0.25}, 1000.0);
-    BrushPredictor small, big;
-    small.set_source(a);
+    BrushPredictor big;
     big.set_source(a3);
-    const Hints h1 = small.predict(b), h3 = big.predict(b3);
-    REQUIRE(h1.hints.size() == h3.hints.size());
-    for (std::size_t i = 0; i < h1.hints.size(); ++i)
-      for (std::size_t k = 0; k < h1.hints[i].samples.size(); ++k)
-        CHECK((h3.hints[i].samples[k].p - 1000.0 * h1.hints[i].samples[k].p).norm() <= 1e-6 * 1000.0);
+    const Hints h3 = big.predict(b3);
+    REQUIRE(h_on.hints.size() == h3.hints.size());
+    for (std::size_t i = 0; i < h_on.hints.size(); ++i)
+      for (std::size_t k = 0; k < h_on.hints[i].samples.size(); ++k)
+        CHECK((h3.hints[i].samples[k].p - 1000.0 * h_on.hints[i].samples[k].p).norm() <= 1e-6 * 1000.0);
   }
   SECTION("one limb re-brushed grown from its root: the others' hints grow (a limb keeps its root)") {
     auto [a, b] = limbs_pair({0.9, 0.9, 0.9}, {0.0, 0.0, 0.0});
     b.operations.resize(b.operations.size() - 2);  // limb 0 only
     const auto truth = [](int k) { return limb(k, 0.9, 0.0, 0); };
-    BrushPredictor on_p, off_p(off);
-    on_p.set_source(a);
-    off_p.set_source(a);
-    const double e_on = limb_hint_error(on_p.predict(b), truth);
-    const double e_off = limb_hint_error(off_p.predict(b), truth);
+    const auto [h_on, h_off] = with_and_without(a, b);
+    const double e_on = limb_hint_error(h_on, truth), e_off = limb_hint_error(h_off, truth);
     INFO("mean hint error " << e_on << " radii with the analogous change, " << e_off << " without");
     CHECK(e_off > 0.5);
     CHECK(e_on < 0.5 * e_off);
@@ -865,26 +883,13 @@ TEST_CASE("analogous change: limbs re-brushed alike carry their change to the li
     auto [a, b] = limbs_pair({0.6, 0.6, 0.6}, {0.0, 0.0, 0.0});
     Stroke& band0 = std::get<Stroke>(b.operations[0]);
     band0.samples = std::vector<Sample>(band0.samples.begin() + 2, band0.samples.end() - 2);
-    BrushPredictor on_p, off_p(off);
-    on_p.set_source(a);
-    off_p.set_source(a);
-    const Hints h_on = on_p.predict(b), h_off = off_p.predict(b);
-    REQUIRE(h_on.hints.size() == h_off.hints.size());
-    for (std::size_t i = 0; i < h_on.hints.size(); ++i)
-      for (std::size_t k = 0; k < h_on.hints[i].samples.size(); ++k)
-        CHECK((h_on.hints[i].samples[k].p - h_off.hints[i].samples[k].p).norm() <= 1e-9);
+    const auto [h_on, h_off] = with_and_without(a, b);
+    CHECK(largest_move(h_on, h_off) <= 1e-9);
   }
   SECTION("re-brushed each its own way (one trimmed, one extended, one swung back): nothing carried over") {
     const auto [a, b] = limbs_pair({0.45, 0.75, 0.6}, {0.0, 0.0, -0.1});
-    BrushPredictor on_p, off_p(off);
-    on_p.set_source(a);
-    off_p.set_source(a);
-    const Hints h_on = on_p.predict(b), h_off = off_p.predict(b);
-    REQUIRE(h_on.hints.size() == h_off.hints.size());
-    double moved = 0;
-    for (std::size_t i = 0; i < h_on.hints.size(); ++i)
-      for (std::size_t k = 0; k < h_on.hints[i].samples.size(); ++k)
-        moved = std::max(moved, (h_on.hints[i].samples[k].p - h_off.hints[i].samples[k].p).norm() / h_off.hints[i].radius);
+    const auto [h_on, h_off] = with_and_without(a, b);
+    const double moved = largest_move(h_on, h_off);
     INFO("largest hint sample moved by the analogous change: " << moved << " radii");
     CHECK(moved < 0.1);
   }
