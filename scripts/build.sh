@@ -22,6 +22,9 @@ while [ $# -gt 0 ]; do
   esac
 done
 jobs="$(nproc 2>/dev/null || echo 2)"
+# ccache: paths under the checkout hashed relative to it, so a second clone
+# (CI's fresh checkout) reuses what an earlier one compiled.
+export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$here}"
 if [ ! -f "$dir/CMakeCache.txt" ]; then
   cmake -S "$here" -B "$dir" -DCMAKE_BUILD_TYPE="$type" "${extra[@]}" >/dev/null
 fi

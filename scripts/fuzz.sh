@@ -21,21 +21,36 @@ targets=()
 for n in "${names[@]}"; do targets+=(--target "fuzz_$n"); done
 cmake --build "$dir" -j "$(nproc 2>/dev/null || echo 2)" "${targets[@]}"
 mkdir -p "$dir/artifacts"
-status=0
-for n in "${names[@]}"; do
+# One harness per core at a time (each libFuzzer run is one process).
+run_one() {
+  local n="$1"
   mkdir -p "$dir/corpus/$n"
-  echo "fuzz: $n for ${secs}s"
-  dict=()
+  local dict=()
   if [ -f "$here/fuzz/$n.dict" ]; then dict=(-dict="$here/fuzz/$n.dict"); fi
-  if ! UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 "$dir/fuzz/fuzz_$n" -max_total_time="$secs" -rss_limit_mb=2048 \
-       -timeout=10 -print_final_stats=1 "${dict[@]}" \
-       -artifact_prefix="$dir/artifacts/$n-" "$dir/corpus/$n" "$here/fuzz/corpus/$n" \
-       >"$dir/$n.log" 2>&1; then
-    echo "fuzz: $n FAILED; see $dir/$n.log and $dir/artifacts/" >&2
-    tail -n 30 "$dir/$n.log" >&2
-    status=1
-  else
-    grep -E '^Done [0-9]+ runs' "$dir/$n.log" || true
-  fi
+  UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 "$dir/fuzz/fuzz_$n" -max_total_time="$secs" -rss_limit_mb=2048 \
+    -timeout=10 -print_final_stats=1 "${dict[@]}" \
+    -artifact_prefix="$dir/artifacts/$n-" "$dir/corpus/$n" "$here/fuzz/corpus/$n" \
+    >"$dir/$n.log" 2>&1
+}
+jobs="$(nproc 2>/dev/null || echo 2)"
+status=0
+for ((i = 0; i < ${#names[@]}; i += jobs)); do
+  pids=()
+  batch=("${names[@]:i:jobs}")
+  for n in "${batch[@]}"; do
+    echo "fuzz: $n for ${secs}s"
+    run_one "$n" &
+    pids+=($!)
+  done
+  for k in "${!batch[@]}"; do
+    n="${batch[$k]}"
+    if ! wait "${pids[$k]}"; then
+      echo "fuzz: $n FAILED; see $dir/$n.log and $dir/artifacts/" >&2
+      tail -n 30 "$dir/$n.log" >&2
+      status=1
+    else
+      echo "fuzz: $n: $(grep -E '^Done [0-9]+ runs' "$dir/$n.log" || echo 'no summary line')"
+    fi
+  done
 done
 exit $status

@@ -2,18 +2,22 @@
 # Quick start 2: install what is missing, build, run the whole test suite with ctest.
 #   scripts/test.sh             Release build in build/
 #   scripts/test.sh --sanitize  ASan + UBSan build in build-asan/
-#   scripts/test.sh --tsan      ThreadSanitizer build in build-tsan/: the library's
-#                               test programs, the CLI tests and test_viewer (the
-#                               worker, suggestion lifecycle, journal); not the
-#                               display tests (Mesa's llvmpipe threads are not
-#                               instrumented) nor the install test. Any report fails.
+#   scripts/test.sh --tsan      ThreadSanitizer build in build-tsan/: the test
+#                               programs whose code shares data between threads
+#                               (test_sculpt: the document's snapshots; test_editing:
+#                               the suggestion and save workers, the journal;
+#                               test_viewer and the short soak: the viewer's worker).
+#                               The single-threaded areas (core, mesh, io, predict,
+#                               similarity, autocomplete, the CLI) run under ASan +
+#                               UBSan only; so do the display tests (Mesa's llvmpipe
+#                               threads are not instrumented) and the consumer
+#                               tests. Any report fails.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 bash "$here/scripts/install-deps.sh"
 if [ "${1:-}" = "--tsan" ]; then
   dir="$here/build-tsan"
-  bash "$here/scripts/build.sh" --tsan test_core test_mesh test_io test_predict test_similarity test_sculpt \
-    test_autocomplete test_editing test_cli test_viewer viewer_soak autosculpt_cli
+  bash "$here/scripts/build.sh" --tsan test_sculpt test_editing test_viewer viewer_soak
   if command -v npm >/dev/null 2>&1 && [ ! -f "$dir/node/node_modules/gltf-validator/package.json" ]; then
     npm install --silent --no-audit --no-fund --prefix "$dir/node" gltf-validator@2.0.0-dev.3.10 >/dev/null 2>&1 \
       || echo "test.sh: could not install gltf-validator; the tests that need it will say so" >&2
@@ -27,7 +31,7 @@ if [ "${1:-}" = "--tsan" ]; then
   export OMP_NUM_THREADS=1 OMP_THREAD_LIMIT=1
   cd "$dir"
   ctest --output-on-failure -j "$(nproc 2>/dev/null || echo 2)" --timeout 1800 \
-    -E "^viewer display|install_consumer|_NOT_BUILT"
+    -E "^viewer display|install_consumer|header_only_consumer|session_format_spec_copy|_NOT_BUILT"
   exit $?
 fi
 dir="$here/build"
