@@ -50,6 +50,7 @@
 #include "autosculpt/core/session.h"
 #include "autosculpt/editing/suggestion_worker.h"
 #include "autosculpt/io/session_io.h"
+#include "autosculpt/mesh/closest_point.h"
 #include "autosculpt/predict/brush_predictor.h"
 #include "autosculpt/predict/predictor.h"
 #include "autosculpt/similarity/synthetic.h"
@@ -134,10 +135,24 @@ BrushPredictorOptions reference_options() {
   return o;
 }
 
+// The bent body of the scene at `rings` x 48 (F(k)'s shape at another topology).
+std::shared_ptr<const TriangleMesh> bent_body(int rings) {
+  TriangleMesh m = syn::make_body_mesh(rings, 48);
+  for (Vec3& p : m.positions) p = syn::move_point(syn::Motion::Bend, syn::FramePairOptions{}.amount, p);
+  m.compute_vertex_normals();
+  return std::make_shared<const TriangleMesh>(std::move(m));
+}
+
+// new_topology_rings > 0: F(k)'s mesh is a new object of another topology in
+// every update, as dynamic topology leaves it after each stroke: the bent body
+// at new_topology_rings and new_topology_rings + 1 rings, in turn (so its
+// surface index is rebuilt every update).
 void run_updates(benchmark::State& state, const BrushPredictorOptions& options, std::size_t max_updates,
-                 bool other_resolution = false) {
+                 bool other_resolution = false, int new_topology_rings = 0) {
   const Scene& sc = scene(static_cast<int>(state.range(0)), other_resolution);
   const std::size_t updates = std::min(max_updates, sc.strokes.size());
+  std::vector<std::shared_ptr<const TriangleMesh>> topologies;
+  if (new_topology_rings > 0) topologies = {bent_body(new_topology_rings), bent_body(new_topology_rings + 1)};
   std::vector<double> later, first;
   PredictionTimings sum;
   std::size_t timed = 0, hints = 0;
@@ -149,6 +164,7 @@ void run_updates(benchmark::State& state, const BrushPredictorOptions& options, 
     double total = 0;
     for (std::size_t k = 0; k < updates; ++k) {
       target.operations.push_back(sc.strokes[k]);
+      if (!topologies.empty()) target.current_mesh = topologies[k % 2];
       const double t0 = thread_seconds();
       const Hints h = predictor.predict(target);
       const double dt = 1e3 * (thread_seconds() - t0);
@@ -166,6 +182,7 @@ void run_updates(benchmark::State& state, const BrushPredictorOptions& options, 
       sum.backward += t.backward;
       sum.forward += t.forward;
       sum.output += t.output;
+      sum.surface += t.surface;
       ++timed;
     }
     state.SetIterationTime(1e-3 * total / static_cast<double>(updates));
@@ -181,6 +198,8 @@ void run_updates(benchmark::State& state, const BrushPredictorOptions& options, 
   state.counters["backward_ms"] = sum.backward / n;
   state.counters["forward_ms"] = sum.forward / n;
   state.counters["output_ms"] = sum.output / n;
+  state.counters["surface_ms"] = sum.surface / n;
+  if (!topologies.empty()) state.counters["triangles"] = static_cast<double>(topologies[0]->triangles.size());
   state.counters["hints"] = static_cast<double>(hints);
 }
 
@@ -221,6 +240,29 @@ void BM_UpdateOtherResolution_NoPlanes(benchmark::State& state) {
   BrushPredictorOptions o;
   o.surface_planes = false;
   run_updates(state, o, 1000, true);
+}
+
+// F(k)'s mesh of a new topology after every stroke (dynamic topology): the
+// second argument is the body's rings (48: about 4,600 triangles, as the
+// other benchmarks' meshes; 160: about 15,000).
+void BM_UpdateNewTopology(benchmark::State& state) {
+  run_updates(state, BrushPredictorOptions{}, 1000, false, static_cast<int>(state.range(1)));
+}
+
+// Building F(k)'s surface index (SurfaceQuery) over the bent body at R x 48.
+void BM_SurfaceQueryBuild(benchmark::State& state) {
+  const std::shared_ptr<const TriangleMesh> m = bent_body(static_cast<int>(state.range(0)));
+  std::vector<double> ms;
+  for (auto _ : state) {
+    const double t0 = thread_seconds();
+    SurfaceQuery q(*m);
+    const double dt = thread_seconds() - t0;
+    benchmark::DoNotOptimize(q.empty());
+    ms.push_back(1e3 * dt);
+    state.SetIterationTime(dt);
+  }
+  state.counters["p50_ms"] = percentile(ms, 0.5);
+  state.counters["triangles"] = static_cast<double>(m->triangles.size());
 }
 
 // A cold prediction as `autosculpt predict` runs it (graph build, matching,
@@ -306,6 +348,8 @@ BENCHMARK(BM_Update)->Arg(500)->Arg(2000)->Arg(5000)->Arg(20000)->UseManualTime(
 BENCHMARK(BM_Update_NoAnalogous)->Arg(2000)->Arg(5000)->UseManualTime()->Iterations(3)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_UpdateOtherResolution)->Arg(500)->Arg(2000)->Arg(5000)->UseManualTime()->Iterations(3)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_UpdateOtherResolution_NoPlanes)->Arg(500)->Arg(2000)->Arg(5000)->UseManualTime()->Iterations(3)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_UpdateNewTopology)->Args({2000, 48})->Args({2000, 160})->UseManualTime()->Iterations(3)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SurfaceQueryBuild)->Arg(48)->Arg(160)->Arg(1000)->UseManualTime()->Iterations(20)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ColdPredict)->Arg(500)->Arg(2000)->Arg(5000)->UseManualTime()->Iterations(5)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_WorkerCold)->Args({2000, 0})->Args({2000, 1})->UseManualTime()->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_WorkerWarm)->Args({2000, 0})->Args({2000, 1})->UseManualTime()->Iterations(1)->Unit(benchmark::kMillisecond);

@@ -628,7 +628,7 @@ PYBIND11_MODULE(autosculpt, m) {
         const PredictionTimings& t = p.predictor.timings();
         py::dict d;
         d["matching"] = t.matching, d["alignment"] = t.alignment, d["backward"] = t.backward;
-        d["forward"] = t.forward, d["output"] = t.output, d["total"] = t.total;
+        d["forward"] = t.forward, d["output"] = t.output, d["surface"] = t.surface, d["total"] = t.total;
         return d;
       }, "Where the last update's time went, milliseconds.")
       .def_property_readonly("stroke_pairs", [](PyBrushPredictor& p) {

@@ -555,7 +555,9 @@ Hints BrushPredictor::predict(const Keyframe& target) {
   // F(k)'s surface is evidence only where F(k)'s own strokes lie on it: a
   // frame still in its start shape while the strokes already show the new
   // pose (re-sculpted from a copy or the base) would pull hints back.
+  t = Clock::now();
   const SurfaceQuery* tsurf = s.target_surface(target);
+  s.timings.surface = ms_since(t);
   // Before F(k)'s first stroke: evidence where F(k-1)'s strokes, aligned, lie
   // on it (a copy of F(k-1), posed or imported), not where F(k) was started
   // afresh from a base shape the strokes have not shaped yet.

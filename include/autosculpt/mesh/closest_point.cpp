@@ -65,33 +65,56 @@ struct SurfaceQuery::Impl {
             mesh.positions[static_cast<std::size_t>(mesh.triangles[static_cast<std::size_t>(order[i])][k])];
   }
 
-  Box3 tri_box(int t) const {
-    Box3 b;
-    for (int k = 0; k < 3; ++k) b.extend(mesh.positions[static_cast<std::size_t>(mesh.triangles[static_cast<std::size_t>(t)][k])]);
-    return b;
+  // Boxes bottom-up from the corners (children come after their parent in
+  // build's pre-order): O(n) for the whole tree.
+  void fit_boxes() {
+    for (std::size_t id = nodes.size(); id-- > 0;) {
+      Node& n = nodes[id];
+      n.box.setEmpty();
+      if (n.left < 0) {
+        for (int i = 3 * n.begin; i < 3 * n.end; ++i) n.box.extend(corners[static_cast<std::size_t>(i)]);
+      } else {
+        n.box.extend(nodes[static_cast<std::size_t>(n.left)].box);
+        n.box.extend(nodes[static_cast<std::size_t>(n.right)].box);
+      }
+    }
   }
 
-  int build(int begin, int end, std::vector<Vec3>& centroids) {
-    Node n;
-    for (int i = begin; i < end; ++i) n.box.extend(tri_box(order[static_cast<std::size_t>(i)]));
+  // A triangle's centroid and index, contiguous for the partitioning.
+  struct Item {
+    Vec3 c;
+    int t;
+  };
+
+  // The tree over items[begin, end): leaves of at most 4 triangles, split
+  // along the longest side of the centroids' box at its middle (a linear
+  // partition), or at the median centroid (ties by triangle index) when the
+  // middle leaves less than an eighth on one side. Deterministic: the same
+  // mesh gives the same tree. Boxes are filled afterwards (fit_boxes).
+  int build(int begin, int end, std::vector<Item>& items) {
     const int id = static_cast<int>(nodes.size());
-    nodes.push_back(n);
+    nodes.push_back(Node{});
     if (end - begin <= 4) {
       nodes[static_cast<std::size_t>(id)].begin = begin;
       nodes[static_cast<std::size_t>(id)].end = end;
       return id;
     }
     Box3 cb;
-    for (int i = begin; i < end; ++i) cb.extend(centroids[static_cast<std::size_t>(order[static_cast<std::size_t>(i)])]);
+    for (int i = begin; i < end; ++i) cb.extend(items[static_cast<std::size_t>(i)].c);
     int axis = 0;
     cb.sizes().maxCoeff(&axis);
-    const int mid = (begin + end) / 2;
-    std::nth_element(order.begin() + begin, order.begin() + mid, order.begin() + end, [&](int x, int y) {
-      const double cx = centroids[static_cast<std::size_t>(x)][axis], cy = centroids[static_cast<std::size_t>(y)][axis];
-      return cx < cy || (cx == cy && x < y);
-    });
-    const int l = build(begin, mid, centroids);
-    const int r = build(mid, end, centroids);
+    const double middle = 0.5 * (cb.min()[axis] + cb.max()[axis]);
+    int mid = static_cast<int>(std::partition(items.begin() + begin, items.begin() + end,
+                                              [axis, middle](const Item& x) { return x.c[axis] < middle; }) -
+                               items.begin());
+    if (8 * (mid - begin) < end - begin || 8 * (end - mid) < end - begin) {
+      mid = (begin + end) / 2;
+      std::nth_element(items.begin() + begin, items.begin() + mid, items.begin() + end, [axis](const Item& x, const Item& y) {
+        return x.c[axis] < y.c[axis] || (x.c[axis] == y.c[axis] && x.t < y.t);
+      });
+    }
+    const int l = build(begin, mid, items);
+    const int r = build(mid, end, items);
     nodes[static_cast<std::size_t>(id)].left = l;
     nodes[static_cast<std::size_t>(id)].right = r;
     return id;
@@ -118,18 +141,19 @@ AUTOSCULPT_INLINE SurfaceQuery::SurfaceQuery(const TriangleMesh& mesh) : impl_(s
   if (s.mesh.normals.size() != s.mesh.positions.size()) s.mesh.compute_vertex_normals();
   const int nt = static_cast<int>(s.mesh.triangles.size());
   if (nt == 0) return;
-  std::vector<Vec3> centroids(static_cast<std::size_t>(nt));
+  std::vector<Impl::Item> items(static_cast<std::size_t>(nt));
   for (int t = 0; t < nt; ++t) {
     const auto& tr = s.mesh.triangles[static_cast<std::size_t>(t)];
-    centroids[static_cast<std::size_t>(t)] =
-        (s.mesh.positions[static_cast<std::size_t>(tr[0])] + s.mesh.positions[static_cast<std::size_t>(tr[1])] +
-         s.mesh.positions[static_cast<std::size_t>(tr[2])]) / 3.0;
+    items[static_cast<std::size_t>(t)] = {(s.mesh.positions[static_cast<std::size_t>(tr[0])] +
+                                           s.mesh.positions[static_cast<std::size_t>(tr[1])] +
+                                           s.mesh.positions[static_cast<std::size_t>(tr[2])]) / 3.0, t};
   }
-  s.order.resize(static_cast<std::size_t>(nt));
-  std::iota(s.order.begin(), s.order.end(), 0);
   s.nodes.reserve(static_cast<std::size_t>(2 * nt / 4 + 2));
-  s.build(0, nt, centroids);
+  s.build(0, nt, items);
+  s.order.resize(static_cast<std::size_t>(nt));
+  for (int i = 0; i < nt; ++i) s.order[static_cast<std::size_t>(i)] = items[static_cast<std::size_t>(i)].t;
   s.fill_corners();
+  s.fit_boxes();
 }
 
 AUTOSCULPT_INLINE bool SurfaceQuery::refit(const TriangleMesh& mesh) {
@@ -139,17 +163,7 @@ AUTOSCULPT_INLINE bool SurfaceQuery::refit(const TriangleMesh& mesh) {
   if (mesh.normals.size() == mesh.positions.size()) s.mesh.normals = mesh.normals;
   else s.mesh.compute_vertex_normals();
   s.fill_corners();
-  // Children come after their parent (build's pre-order): boxes bottom-up.
-  for (std::size_t id = s.nodes.size(); id-- > 0;) {
-    Impl::Node& n = s.nodes[id];
-    n.box.setEmpty();
-    if (n.left < 0) {
-      for (int i = 3 * n.begin; i < 3 * n.end; ++i) n.box.extend(s.corners[static_cast<std::size_t>(i)]);
-    } else {
-      n.box.extend(s.nodes[static_cast<std::size_t>(n.left)].box);
-      n.box.extend(s.nodes[static_cast<std::size_t>(n.right)].box);
-    }
-  }
+  s.fit_boxes();
   ++s.refits;
   return true;
 }

@@ -238,10 +238,14 @@ struct BrushPredictorOptions {
 };
 
 /// Where the time of the last update went (milliseconds): stroke matching,
-/// the robust global alignment, the backward pass, the forward pass (surface
-/// targets and the solve), the output (coverage check and hints).
+/// the robust global alignment, indexing F(k)'s shape (`surface`: a refit
+/// when only its vertices moved, a rebuild for a new topology, as dynamic
+/// topology gives after every stroke; 0 for the same mesh object), the
+/// backward pass, the forward pass (surface targets and the solve), the
+/// output (coverage check and hints). `total` is the whole update.
 struct PredictionTimings {
   double matching = 0, alignment = 0, backward = 0, forward = 0, output = 0, total = 0;
+  double surface = 0;
 };
 
 class BrushPredictor {
