@@ -28,7 +28,7 @@ const std::string kDemo = std::string(AUTOSCULPT_SOURCE_DIR) + "/examples/sessio
 }  // namespace
 
 TEST_CASE("every subcommand has --help and exits 0", "[cli]") {
-  for (const char* cmd : {"--help", "info --help", "validate --help", "predict --help", "demo --help"}) {
+  for (const char* cmd : {"--help", "info --help", "validate --help", "predict --help", "demo --help", "benchmark --help"}) {
     const Run r = run(cmd);
     INFO(cmd);
     CHECK(r.code == 0);
