@@ -40,7 +40,12 @@ def test_host_loop_one_hint_fewer_per_stroke():
             truth = source.strokes()[hint.source - 1].positions @ R.T + T
             d = np.linalg.norm(hint.positions[:, None, :] - truth[None, :, :], axis=2).min(axis=1)
             assert d.mean() < RADIUS
-        assert predictor.timings["total"] > 0
+        t = predictor.timings
+        assert t["total"] > 0
+        # Every bucket is a part of the update.
+        assert t["surface"] >= 0
+        parts = sum(t[k] for k in ("matching", "alignment", "surface", "backward", "forward", "output"))
+        assert parts <= t["total"] * 1.0001
     assert counts == [3, 2, 1, 0]
     assert [(m.stroke, m.source) for m in predictor.stroke_pairs] == [(11, 1), (12, 2), (13, 3), (14, 4)]
 
