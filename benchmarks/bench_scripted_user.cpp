@@ -264,33 +264,7 @@ Sequence bumps(int frames) {
 }
 
 // ------------------------------------------------------------ the scripted user
-std::vector<Vec3> resample(const Stroke& s, int n) {
-  std::vector<Vec3> pts;
-  for (const Sample& x : s.samples) pts.push_back(x.p);
-  std::vector<double> acc(pts.size(), 0.0);
-  for (std::size_t i = 1; i < pts.size(); ++i) acc[i] = acc[i - 1] + (pts[i] - pts[i - 1]).norm();
-  std::vector<Vec3> out;
-  for (int k = 0; k < n; ++k) {
-    const double at = acc.back() * k / (n - 1);
-    std::size_t i = 1;
-    while (i + 1 < pts.size() && acc[i] < at) ++i;
-    if (pts.size() == 1) {
-      out.push_back(pts[0]);
-      continue;
-    }
-    const double seg = acc[i] - acc[i - 1];
-    const double u = seg > 0 ? std::clamp((at - acc[i - 1]) / seg, 0.0, 1.0) : 0.0;
-    out.push_back((1 - u) * pts[i - 1] + u * pts[i]);
-  }
-  return out;
-}
-
-double path_distance(const Stroke& a, const Stroke& b) {
-  const std::vector<Vec3> x = resample(a, 16), y = resample(b, 16);
-  double d = 0;
-  for (int i = 0; i < 16; ++i) d += (x[static_cast<std::size_t>(i)] - y[static_cast<std::size_t>(i)]).norm();
-  return d / 16.0;
-}
+double path_distance(const Stroke& a, const Stroke& b) { return autosculpt::path_distance(a.samples, b.samples); }
 
 struct Tally {
   int manual = 0, autocompleted = 0, manip_manual = 0, manip_auto = 0, skipped = 0;

@@ -1,6 +1,8 @@
 #include "autosculpt/autocomplete/shape_distance.h"
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 
 #include "autosculpt/core/error.h"
 #include "autosculpt/mesh/closest_point.h"
@@ -26,6 +28,45 @@ ShapeDistance shape_distance(const TriangleMesh& a, const TriangleMesh& b) {
   box.extend(b.bounding_box());
   d.diagonal = box.diagonal().norm();
   return d;
+}
+
+namespace {
+
+std::vector<Vec3> resample_path(const std::vector<Sample>& samples, int n) {
+  std::vector<Vec3> p;
+  for (const Sample& s : samples)
+    if (s.p.allFinite()) p.push_back(s.p);
+  std::vector<Vec3> out;
+  if (p.empty()) return out;
+  std::vector<double> acc(p.size(), 0.0);
+  for (std::size_t i = 1; i < p.size(); ++i) acc[i] = acc[i - 1] + (p[i] - p[i - 1]).norm();
+  std::size_t i = 1;
+  for (int k = 0; k < n; ++k) {
+    if (p.size() == 1) {
+      out.push_back(p[0]);
+      continue;
+    }
+    const double at = acc.back() * k / (n - 1);
+    while (i + 1 < p.size() && acc[i] < at) ++i;
+    const double seg = acc[i] - acc[i - 1];
+    const double u = seg > 0 ? std::clamp((at - acc[i - 1]) / seg, 0.0, 1.0) : 0.0;
+    out.push_back((1 - u) * p[i - 1] + u * p[i]);
+  }
+  return out;
+}
+
+}  // namespace
+
+double path_distance(const std::vector<Sample>& a, const std::vector<Sample>& b, bool either_way) {
+  constexpr int n = 16;
+  const std::vector<Vec3> x = resample_path(a, n), y = resample_path(b, n);
+  if (x.empty() || y.empty()) return std::numeric_limits<double>::infinity();
+  double fwd = 0, rev = 0;
+  for (std::size_t k = 0; k < static_cast<std::size_t>(n); ++k) {
+    fwd += (x[k] - y[k]).norm();
+    rev += (x[k] - y[n - 1 - k]).norm();
+  }
+  return (either_way ? std::min(fwd, rev) : fwd) / n;
 }
 
 }  // namespace autosculpt

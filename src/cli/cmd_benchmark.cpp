@@ -12,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "autosculpt/autocomplete/shape_distance.h"
 #include "autosculpt/core/error.h"
 #include "autosculpt/predict/brush_predictor.h"
 #include "autosculpt/predict/predictor.h"
@@ -57,44 +58,7 @@ double percentile(std::vector<double> v, double q) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
   const std::size_t k = std::min(v.size() - 1, static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size())) - 1));
-  return v[std::max<std::size_t>(0, k)];
-}
-
-// A path resampled at n points evenly by arc length (finite samples only).
-std::vector<Vec3> resample(const std::vector<Sample>& samples, int n) {
-  std::vector<Vec3> p;
-  for (const Sample& s : samples)
-    if (s.p.allFinite()) p.push_back(s.p);
-  std::vector<Vec3> out;
-  if (p.empty()) return out;
-  std::vector<double> acc(p.size(), 0.0);
-  for (std::size_t i = 1; i < p.size(); ++i) acc[i] = acc[i - 1] + (p[i] - p[i - 1]).norm();
-  std::size_t i = 1;
-  for (int k = 0; k < n; ++k) {
-    const double at = acc.back() * k / (n - 1);
-    while (i + 1 < p.size() && acc[i] < at) ++i;
-    if (p.size() == 1) {
-      out.push_back(p[0]);
-      continue;
-    }
-    const double seg = acc[i] - acc[i - 1];
-    const double u = seg > 0 ? std::clamp((at - acc[i - 1]) / seg, 0.0, 1.0) : 0.0;
-    out.push_back((1 - u) * p[i - 1] + u * p[i]);
-  }
-  return out;
-}
-
-// Mean distance between two paths resampled alike; either way round when `either`.
-double path_distance(const std::vector<Sample>& a, const std::vector<Sample>& b, bool either) {
-  constexpr int n = 16;
-  const std::vector<Vec3> x = resample(a, n), y = resample(b, n);
-  if (x.empty() || y.empty()) return std::numeric_limits<double>::infinity();
-  double fwd = 0, rev = 0;
-  for (int k = 0; k < n; ++k) {
-    fwd += (x[static_cast<std::size_t>(k)] - y[static_cast<std::size_t>(k)]).norm();
-    rev += (x[static_cast<std::size_t>(k)] - y[static_cast<std::size_t>(n - 1 - k)]).norm();
-  }
-  return (either ? std::min(fwd, rev) : fwd) / n;
+  return v[k];
 }
 
 double mean_radius(const Stroke& s) {

@@ -1,6 +1,9 @@
 #pragma once
 // Distances between two shapes, for comparing in-betweens with keyframes and
 // with vertex blending whatever their topology.
+#include <vector>
+
+#include "autosculpt/core/stroke.h"
 #include "autosculpt/mesh/triangle_mesh.h"
 
 namespace autosculpt {
@@ -14,5 +17,12 @@ struct ShapeDistance {
 /// Symmetric vertex-to-surface distance between meshes a and b (exact closest
 /// points, through SurfaceQuery). Both must be non-empty.
 ShapeDistance shape_distance(const TriangleMesh& a, const TriangleMesh& b);
+
+/// Mean distance between two stroke paths, both resampled at 16 points evenly
+/// by arc length (their finite samples), point k to point k; with
+/// `either_way`, the smaller of that and of b taken the other way round (a
+/// surface stroke brushed backwards). How far a hint is from the stroke it
+/// suggests. Infinity when either path has no finite sample.
+double path_distance(const std::vector<Sample>& a, const std::vector<Sample>& b, bool either_way = false);
 
 }  // namespace autosculpt
