@@ -76,6 +76,15 @@ endforeach()
 
 add_library(autosculpt ${AUTOSCULPT_SOURCES})
 add_library(autosculpt::autosculpt ALIAS autosculpt)
+# The deformation solver's dense factorisation also built for AVX2 + FMA, used
+# when the processor has them (src/predict/dense_cholesky.h); the rest of the
+# library stays at the baseline instruction set.
+include(CheckCXXCompilerFlag)
+check_cxx_compiler_flag("-mavx2 -mfma" AUTOSCULPT_HAVE_AVX2_FLAGS)
+if(AUTOSCULPT_HAVE_AVX2_FLAGS AND CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64|i.86)$")
+  set_source_files_properties(${PROJECT_SOURCE_DIR}/src/predict/dense_cholesky_avx2.cpp
+                              PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
+endif()
 target_include_directories(autosculpt
   PUBLIC  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
           $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>

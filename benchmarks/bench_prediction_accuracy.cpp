@@ -141,7 +141,9 @@ int main(int argc, char** argv) {
   // variants (columns) and motions (tables) containing TEXT; --method NAME: that row only;
   // --seeds N: N seeds per cell instead of 3 (the tables in benchmarks/README.md use 3).
   // --no-analogous-change: BrushPredictorOptions::Registration::analogous_change off.
+  // --portable-kernel: the solver's portable dense factorisation (DenseKernel::Portable).
   bool quick = false, replay = false, analogous = true;
+  DenseKernel kernel = DenseKernel::Auto;
   int seed_count = 3;
   std::string only_variant, only_motion, only_method;
   for (int i = 1; i < argc; ++i) {
@@ -149,12 +151,13 @@ int main(int argc, char** argv) {
     if (a == "--quick") quick = true;
     else if (a == "--replay") replay = true;
     else if (a == "--no-analogous-change") analogous = false;
+    else if (a == "--portable-kernel") kernel = DenseKernel::Portable;
     else if (a == "--variant" && i + 1 < argc) only_variant = argv[++i];
     else if (a == "--motion" && i + 1 < argc) only_motion = argv[++i];
     else if (a == "--method" && i + 1 < argc) only_method = argv[++i];
     else if (a == "--seeds" && i + 1 < argc) seed_count = std::max(1, std::atoi(argv[++i]));
     else {
-      std::fprintf(stderr, "usage: bench_prediction_accuracy [--quick] [--replay] [--no-analogous-change] [--seeds N] [--variant TEXT] [--motion NAME] [--method NAME]\n");
+      std::fprintf(stderr, "usage: bench_prediction_accuracy [--quick] [--replay] [--no-analogous-change] [--portable-kernel] [--seeds N] [--variant TEXT] [--motion NAME] [--method NAME]\n");
       return 2;
     }
   }
@@ -320,6 +323,7 @@ int main(int argc, char** argv) {
             BrushPredictorOptions bo;
             bo.similarity.neighbourhood = Neighbourhood::SemiCausal;
             bo.registration.analogous_change = analogous;
+            bo.solve.dense_kernel = kernel;
             BrushPredictor bp(bo);
             bp.set_source(source_as_seen_by(session.frames[0], full));
             Keyframe target = full;
@@ -356,6 +360,7 @@ int main(int argc, char** argv) {
               po.method = *parse_prediction_method(method);
             }
             po.analogous_change = analogous;
+            po.dense_kernel = kernel;
             h = predict(session, 1, po);
           }
           std::map<StrokeId, const StrokeHint*> by_source;

@@ -54,6 +54,7 @@
 #include "autosculpt/predict/brush_predictor.h"
 #include "autosculpt/predict/predictor.h"
 #include "autosculpt/similarity/synthetic.h"
+#include "predict/dense_cholesky.h"
 
 using namespace autosculpt;
 namespace syn = autosculpt::synthetic;
@@ -201,6 +202,7 @@ void run_updates(benchmark::State& state, const BrushPredictorOptions& options, 
   state.counters["surface_ms"] = sum.surface / n;
   if (!topologies.empty()) state.counters["triangles"] = static_cast<double>(topologies[0]->triangles.size());
   state.counters["hints"] = static_cast<double>(hints);
+  state.SetLabel(detail::resolve_dense_kernel(options.solve.dense_kernel) == DenseKernel::Avx2 ? "avx2" : "portable");
 }
 
 // The scene as a session: F(k-1) with its body mesh, F(k) a copy of it with
@@ -242,6 +244,19 @@ void BM_UpdateOtherResolution_NoPlanes(benchmark::State& state) {
   run_updates(state, o, 1000, true);
 }
 
+// The same updates with the dense factorisation's portable build (no AVX2 +
+// FMA; DeformationSolveOptions::dense_kernel): the baseline of that build's
+// gain, in the same run. The default (Auto) rows use AVX2 where it runs.
+BrushPredictorOptions portable_kernel() {
+  BrushPredictorOptions o;
+  o.solve.dense_kernel = DenseKernel::Portable;
+  return o;
+}
+void BM_Update_PortableKernel(benchmark::State& state) { run_updates(state, portable_kernel(), 1000); }
+void BM_UpdateOtherResolution_PortableKernel(benchmark::State& state) {
+  run_updates(state, portable_kernel(), 1000, true);
+}
+
 // F(k)'s mesh of a new topology after every stroke (dynamic topology): the
 // second argument is the body's rings (48: about 4,600 triangles, as the
 // other benchmarks' meshes; 160: about 15,000).
@@ -263,6 +278,33 @@ void BM_SurfaceQueryBuild(benchmark::State& state) {
   }
   state.counters["p50_ms"] = percentile(ms, 0.5);
   state.counters["triangles"] = static_cast<double>(m->triangles.size());
+}
+
+// One dense factorisation and solve of a Gauss-Newton step's size (12 x
+// nodes unknowns with point-to-plane targets, 9 x nodes without; 24 nodes by
+// default), by the portable build (second argument 0) and the AVX2 + FMA one (1).
+void BM_DenseCholesky(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const DenseKernel kernel = state.range(1) ? DenseKernel::Avx2 : DenseKernel::Portable;
+  Eigen::MatrixXd A = Eigen::MatrixXd::Random(n, n);
+  const Eigen::MatrixXd H = A * A.transpose() + n * Eigen::MatrixXd::Identity(n, n);
+  const Eigen::VectorXd b = Eigen::VectorXd::Ones(n);
+  Eigen::MatrixXd W;
+  std::vector<double> ms;
+  for (auto _ : state) {
+    W = H;
+    const double t0 = thread_seconds();
+    detail::DenseCholesky llt;
+    const bool ok = llt.compute(W, kernel);
+    const Eigen::VectorXd x = llt.solve(b);
+    const double dt = thread_seconds() - t0;
+    benchmark::DoNotOptimize(x.data());
+    if (!ok) state.SkipWithError("not positive definite");
+    ms.push_back(1e3 * dt);
+    state.SetIterationTime(dt);
+  }
+  state.counters["p50_ms"] = percentile(ms, 0.5);
+  state.SetLabel(detail::resolve_dense_kernel(kernel) == DenseKernel::Avx2 ? "avx2" : "portable");
 }
 
 // A cold prediction as `autosculpt predict` runs it (graph build, matching,
@@ -347,8 +389,11 @@ void BM_Update_CeresReduced(benchmark::State& state) {
 BENCHMARK(BM_Update)->Arg(500)->Arg(2000)->Arg(5000)->Arg(20000)->UseManualTime()->Iterations(3)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Update_NoAnalogous)->Arg(2000)->Arg(5000)->UseManualTime()->Iterations(3)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_UpdateOtherResolution)->Arg(500)->Arg(2000)->Arg(5000)->UseManualTime()->Iterations(3)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Update_PortableKernel)->Arg(2000)->Arg(5000)->UseManualTime()->Iterations(3)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_UpdateOtherResolution_PortableKernel)->Arg(2000)->Arg(5000)->UseManualTime()->Iterations(3)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_UpdateOtherResolution_NoPlanes)->Arg(500)->Arg(2000)->Arg(5000)->UseManualTime()->Iterations(3)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_UpdateNewTopology)->Args({2000, 48})->Args({2000, 160})->UseManualTime()->Iterations(3)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DenseCholesky)->ArgsProduct({{216, 288, 576}, {0, 1}})->UseManualTime()->Iterations(200)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SurfaceQueryBuild)->Arg(48)->Arg(160)->Arg(1000)->UseManualTime()->Iterations(20)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ColdPredict)->Arg(500)->Arg(2000)->Arg(5000)->UseManualTime()->Iterations(5)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_WorkerCold)->Args({2000, 0})->Args({2000, 1})->UseManualTime()->Iterations(1)->Unit(benchmark::kMillisecond);
@@ -370,6 +415,20 @@ int main(int argc, char** argv) {
   }
   int n = static_cast<int>(args.size());
   benchmark::Initialize(&n, args.data());
+  // Untimed, one pass of warm updates first: the process's first predictions
+  // ran up to a third slower (heap growth, caches), which favoured whichever
+  // benchmark came later in comparisons within the run.
+  {
+    const Scene& sc = scene(2000);
+    BrushPredictor warm_up;
+    warm_up.set_source(sc.source);
+    Keyframe target = sc.target;
+    target.operations.clear();
+    for (const Operation& op : sc.strokes) {
+      target.operations.push_back(op);
+      benchmark::DoNotOptimize(warm_up.predict(target).hints.data());
+    }
+  }
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
   return 0;

@@ -55,3 +55,11 @@ add_test(NAME install_consumer
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer_test.cmake)
 set_tests_properties(install_consumer
   PROPERTIES TIMEOUT 600)
+
+# The AVX2 build of the dense factorisation shares no inline code with the
+# rest of the library (tests/predict/dense_cholesky_symbols.cmake).
+if(CMAKE_NM)
+  add_test(NAME dense_cholesky_avx2_symbols
+    COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} "-DOBJECTS=$<JOIN:$<TARGET_OBJECTS:autosculpt>,|>"
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/predict/dense_cholesky_symbols.cmake)
+endif()

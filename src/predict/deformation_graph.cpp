@@ -17,6 +17,7 @@
 #include "autosculpt/core/error.h"
 #include "autosculpt/core/point_index.h"
 #include "predict/deformation_costs.h"
+#include "predict/dense_cholesky.h"
 
 namespace autosculpt {
 
@@ -152,6 +153,7 @@ struct DeformationSolver::Impl {
   // sum_edges |V^T X - d^T|^2 = tr(X^T Kreg X) - 2 tr(X^T Greg) + const.
   Eigen::MatrixXd Kreg;
   Eigen::MatrixXd Greg;  // 4n x 3
+  DenseKernel kernel = DenseKernel::Auto;  // the current solve's (DeformationSolveOptions::dense_kernel)
   double lambda = 1e-4;  // LM damping, kept between solves
   double nu = 2.0;       // its growth factor after a rejected step
 
@@ -417,8 +419,8 @@ double DeformationSolver::Impl::lm_step(const std::vector<Term>& terms, const En
     rhs.resize(n9);
     for (int r = 0; r < 3; ++r) rhs.segment(r * n3, n3) = -gA.segment(r * n3, n3) + KAd * gdz.col(r);
     // In place (H is rebuilt for every trial): no 9n x 9n copy per step.
-    Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> lh(H);
-    if (lh.info() != Eigen::Success) {
+    detail::DenseCholesky lh;
+    if (!lh.compute(H, kernel)) {
       lambda *= 10;
       continue;
     }
@@ -517,8 +519,8 @@ double DeformationSolver::Impl::lm_step_full(const std::vector<Term>& terms, con
     ++*solves;
     H = Hfull;
     for (int q = 0; q < N; ++q) H(q, q) += lambda * dfull(q) + floor;
-    Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> lh(H);
-    if (lh.info() != Eigen::Success) {
+    detail::DenseCholesky lh;
+    if (!lh.compute(H, kernel)) {
       lambda *= 10;
       continue;
     }
@@ -752,6 +754,7 @@ DeformationReport DeformationSolver::solve(std::vector<PointTarget> fitness, con
 
   // Representatives of the fitness targets and how many targets each stands for.
   const bool ref = options.reference;
+  s.kernel = options.dense_kernel;
   std::vector<Term> terms;
   auto build_terms = [&]() {
     terms.clear();

@@ -197,6 +197,7 @@ Hints predict(const Session& session, int frame, const PredictOptions& options) 
         options.method == PredictMethod::Causal ? Neighbourhood::Causal : Neighbourhood::SemiCausal;
     bo.refine = options.refine;
     bo.registration.analogous_change = options.analogous_change;
+    bo.solve.dense_kernel = options.dense_kernel;
     BrushPredictor bp(bo);
     bp.set_source(source);
     h = bp.predict(target);

@@ -92,6 +92,12 @@ struct EnergyWeights {
 
 enum class DeformationBackend { GaussNewton, Ceres };
 enum class WeightSchedule { PerStep, WhenFlat };
+/// The dense factorisation of a Gauss-Newton step: Eigen's LLT either way,
+/// compiled for the baseline instruction set (Portable) or for AVX2 + FMA
+/// (Avx2; falls back to Portable where the processor or the build lacks them).
+/// Auto: Avx2 where it runs. The two round differently (FMA): the same input
+/// gives bitwise the same result on one machine, not across the two kernels.
+enum class DenseKernel { Auto, Portable, Avx2 };
 
 struct DeformationSolveOptions {
   EnergyWeights weights;
@@ -123,6 +129,8 @@ struct DeformationSolveOptions {
   /// thinned to one representative per cell of half the node spacing, weighted
   /// by how many it stands for. <= 0: never thin.
   double max_fitness_per_node = 3.0;
+  /// Which build of the dense factorisation the GaussNewton backend's steps use.
+  DenseKernel dense_kernel = DenseKernel::Auto;
   /// The naive reference configuration, for benchmarks only: the global R, T
   /// as unknowns (Eq. 5 as written), the confidences phi as Ceres parameters
   /// (bounded to [0, 1], with E_conf as residuals), automatic differentiation,

@@ -22,6 +22,7 @@
 
 #include "autosculpt/core/hints.h"
 #include "autosculpt/core/session.h"
+#include "autosculpt/predict/deformation_graph.h"
 
 namespace autosculpt {
 
@@ -42,6 +43,10 @@ struct PredictOptions {
   /// BrushPredictorOptions::Registration::analogous_change (on by default;
   /// off to measure what it adds).
   bool analogous_change = true;
+  /// The solver's dense factorisation (DeformationSolveOptions::dense_kernel):
+  /// Auto uses the AVX2 + FMA build where the processor has it; Portable gives
+  /// bitwise the same hints on every x86-64 processor.
+  DenseKernel dense_kernel = DenseKernel::Auto;
 };
 
 /// The names parse_prediction_method accepts, in the order `autosculpt predict --help` lists them.
