@@ -202,7 +202,7 @@ void run_updates(benchmark::State& state, const BrushPredictorOptions& options, 
   state.counters["surface_ms"] = sum.surface / n;
   if (!topologies.empty()) state.counters["triangles"] = static_cast<double>(topologies[0]->triangles.size());
   state.counters["hints"] = static_cast<double>(hints);
-  state.SetLabel(detail::resolve_dense_kernel(options.solve.dense_kernel) == DenseKernel::Avx2 ? "avx2" : "portable");
+  state.SetLabel(resolve_dense_kernel(options.solve.dense_kernel) == DenseKernel::Avx2 ? "avx2" : "portable");
 }
 
 // The scene as a session: F(k-1) with its body mesh, F(k) a copy of it with
@@ -304,7 +304,7 @@ void BM_DenseCholesky(benchmark::State& state) {
     state.SetIterationTime(dt);
   }
   state.counters["p50_ms"] = percentile(ms, 0.5);
-  state.SetLabel(detail::resolve_dense_kernel(kernel) == DenseKernel::Avx2 ? "avx2" : "portable");
+  state.SetLabel(resolve_dense_kernel(kernel) == DenseKernel::Avx2 ? "avx2" : "portable");
 }
 
 // A cold prediction as `autosculpt predict` runs it (graph build, matching,

@@ -579,20 +579,24 @@ PYBIND11_MODULE(autosculpt, m) {
   m.def("parse_hints", &parse_hints, py::arg("text"), py::arg("name") = "<string>");
 
   // ---------------------------------------------------------------- prediction
-  m.def("predict", [](const Session& session, int frame, const py::object& method, bool refine, bool analogous_change) {
+  m.def("predict", [](const Session& session, int frame, const py::object& method, bool refine, bool analogous_change,
+                      bool portable_kernel) {
           PredictOptions o;
           o.method = method_from(method);
           o.refine = refine;
           o.analogous_change = analogous_change;
+          if (portable_kernel) o.dense_kernel = DenseKernel::Portable;
           const Session work = session;
           py::gil_scoped_release release;
           return predict(work, frame, o);
         }, py::arg("session"), py::arg("frame"), py::arg("method") = "semi-causal", py::arg("refine") = false,
-        py::arg("analogous_change") = true,
+        py::arg("analogous_change") = true, py::arg("portable_kernel") = false,
         "Predicts the strokes still missing from the frame with timeline index `frame`, from\n"
         "the frame before it. method: a PredictMethod or its name (prediction_methods()).\n"
         "analogous_change: carry what the user changed in wholly re-brushed strokes to the\n"
         "hints of the strokes like them (BrushPredictorOptions.registration.analogous_change).\n"
+        "portable_kernel: the solver's portable build only (no AVX2 + FMA), for bitwise the\n"
+        "same hints on every x86-64 processor (`autosculpt predict --portable`).\n"
         "The same hints as `autosculpt predict SESSION --frame K` once the session is\n"
         "replayed (replay_session). Releases the GIL.");
 
@@ -600,7 +604,7 @@ PYBIND11_MODULE(autosculpt, m) {
                                "The paper's brush prediction across frames, stateful: set_source(F(k-1)) once per\n"
                                "frame, then predict(F(k)) after each stroke the user brushes in F(k); each update\n"
                                "continues from the previous one (a few milliseconds).")
-      .def(py::init([](const py::object& method, bool refine, bool analogous_change) {
+      .def(py::init([](const py::object& method, bool refine, bool analogous_change, bool portable_kernel) {
              const PredictMethod pm = method_from(method);
              if (pm == PredictMethod::Identity)
                throw py::value_error("BrushPredictor: method 'identity' is not a BrushPredictor method (use predict())");
@@ -608,9 +612,11 @@ PYBIND11_MODULE(autosculpt, m) {
              o.similarity.neighbourhood = pm == PredictMethod::Causal ? Neighbourhood::Causal : Neighbourhood::SemiCausal;
              o.refine = refine;
              o.registration.analogous_change = analogous_change;
+             if (portable_kernel) o.solve.dense_kernel = DenseKernel::Portable;
              return std::make_unique<PyBrushPredictor>(o);
            }),
-           py::arg("method") = "semi-causal", py::arg("refine") = false, py::arg("analogous_change") = true)
+           py::arg("method") = "semi-causal", py::arg("refine") = false, py::arg("analogous_change") = true,
+           py::arg("portable_kernel") = false)
       .def("set_source", [](PyBrushPredictor& p, const Keyframe& source) {
         const Keyframe work = source;
         py::gil_scoped_release release;

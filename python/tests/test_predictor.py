@@ -76,9 +76,29 @@ def test_brush_predictor_gives_predicts_hints(demo_path):
     assert [x.source for x in off.hints] == [x.source for x in ref.hints]
 
 
+def test_portable_kernel_gives_the_same_hints_to_rounding(demo_path):
+    s = a.read_session(str(demo_path))
+    a.replay_session(s)
+    ref = a.predict(s, 4)
+    por = a.predict(s, 4, portable_kernel=True)
+    assert [x.source for x in por.hints] == [x.source for x in ref.hints]
+    for x, y in zip(por.hints, ref.hints):
+        assert np.allclose(x.positions, y.positions, rtol=0, atol=1e-6)
+    # Each kernel is deterministic.
+    again = a.predict(s, 4, portable_kernel=True)
+    for x, y in zip(por.hints, again.hints):
+        assert np.array_equal(x.positions, y.positions)
+    p = a.BrushPredictor(portable_kernel=True)
+    p.set_source(s.frames[0])
+    h = p.predict(s.frames[1])
+    for x, y in zip(h.hints, por.hints):
+        assert np.array_equal(x.positions, y.positions)
+
+
 def test_brush_predictor_options():
     assert a.BrushPredictor(method="causal", refine=True) is not None
     assert a.BrushPredictor(analogous_change=False) is not None
+    assert a.BrushPredictor(portable_kernel=True) is not None
     with pytest.raises(ValueError, match="identity"):
         a.BrushPredictor(method="identity")
 

@@ -25,7 +25,8 @@ using namespace autosculpt;
 namespace {
 
 constexpr const char* kUsage =
-    "usage: autosculpt benchmark SESSION [--frame K] [--runs N] [--tolerance R] [--method NAME] [--json FILE]\n"
+    "usage: autosculpt benchmark SESSION [--frame K] [--runs N] [--tolerance R] [--method NAME] [--portable]\n"
+    "                            [--json FILE]\n"
     "Measures the brush prediction on the session's own frames: for each frame with\n"
     "an earlier frame (or only frame K), from the frame before it:\n"
     "  cold     what `autosculpt predict` computes (without reading and writing\n"
@@ -48,6 +49,8 @@ constexpr const char* kUsage =
     "  --tolerance R    in brush radii (finite, > 0; default 0.5)\n"
     "  --method NAME    prediction method: semi-causal, causal, identity (default\n"
     "                   semi-causal; identity is replayed cold at every update)\n"
+    "  --portable       the solver's portable build only (as `predict --portable`;\n"
+    "                   default: its AVX2 + FMA build where the processor has them)\n"
     "  --json FILE      also write the figures as JSON (atomically)\n"
     "Exit status: 0 success, 2 bad input or usage (one line on stderr), 1 internal error.\n";
 
@@ -105,6 +108,7 @@ FrameFigures measure_frame(const Session& s, int pos, int src_pos, int runs, dou
   bo.similarity.neighbourhood = opt.method == PredictMethod::Causal ? Neighbourhood::Causal : Neighbourhood::SemiCausal;
   bo.refine = opt.refine;
   bo.registration.analogous_change = opt.analogous_change;
+  bo.solve.dense_kernel = opt.dense_kernel;
   std::unique_ptr<BrushPredictor> bp;
   if (opt.method != PredictMethod::Identity) {
     bp = std::make_unique<BrushPredictor>(bo);
@@ -182,6 +186,7 @@ int run(const std::vector<std::string>& argv) {
   const std::string tol_s = a.value("--tolerance");
   const std::string method = a.value("--method");
   const std::string json_out = a.value("--json");
+  const bool portable = a.flag("--portable");
   a.expect_positionals(1, "SESSION");
   a.finish();
   int runs = 5;
@@ -195,6 +200,7 @@ int run(const std::vector<std::string>& argv) {
     if (!(tol > 0)) throw cli::UsageError("--tolerance: must be > 0 (brush radii)");
   }
   PredictOptions opt;
+  if (portable) opt.dense_kernel = DenseKernel::Portable;
   if (!method.empty()) {
     const auto m = parse_prediction_method(method);
     if (!m) throw cli::UsageError("--method: unknown method '" + method + "'");
@@ -239,8 +245,9 @@ int run(const std::vector<std::string>& argv) {
     if (todo.empty()) throw Error(path, "frames", "the benchmark needs two frames (a frame and one before it)");
   }
 
-  std::printf("autosculpt benchmark %s: method %s, tolerance %.3g radii, %d cold runs per frame\n", path.c_str(),
-              std::string(to_string(opt.method)).c_str(), tol, runs);
+  const char* kernel = resolve_dense_kernel(opt.dense_kernel) == DenseKernel::Avx2 ? "avx2" : "portable";
+  std::printf("autosculpt benchmark %s: method %s, tolerance %.3g radii, %d cold runs per frame, solver kernel %s\n",
+              path.c_str(), std::string(to_string(opt.method)).c_str(), tol, runs, kernel);
   std::printf("| frame | from | strokes | source samples | cold median / slowest ms | first update ms | "
               "updates p50 / p95 ms | stages (match / align / surface / backward / forward / output) ms | autocompleted | hinted again |\n");
   std::printf("|---:|---:|---:|---:|---|---:|---|---|---:|---:|\n");
@@ -250,6 +257,7 @@ int run(const std::vector<std::string>& argv) {
   j["method"] = std::string(to_string(opt.method));
   j["tolerance_radii"] = tol;
   j["cold_runs"] = runs;
+  j["dense_kernel"] = kernel;
   j["frames"] = nlohmann::json::array();
   std::vector<double> all_cold, all_updates;
   std::size_t strokes = 0;

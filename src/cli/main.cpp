@@ -172,13 +172,16 @@ int cmd_predict(const std::vector<std::string>& argv) {
               "  --output FILE    write the hints here (atomically: never a partial file)\n"
               "  --method NAME    prediction method: " +
                   method_list() + " (default: " + std::string(to_string(PredictOptions{}.method)) + ")\n"
-              "  --refine         the paper's weight schedule (halve when flat) to convergence\n                   instead of the per-step schedule every update uses\n");
+              "  --refine         the paper's weight schedule (halve when flat) to convergence\n                   instead of the per-step schedule every update uses\n"
+              "  --portable       the solver's portable build only (no AVX2 + FMA): bitwise the\n"
+              "                   same hints on every x86-64 processor\n");
   if (a.help()) return 0;
   const std::string frame_s = a.value("--frame", /*required=*/true);
   const std::string output = a.value("--output");
   PredictOptions opt;
   const std::string method = a.value("--method");
   opt.refine = a.flag("--refine");
+  if (a.flag("--portable")) opt.dense_kernel = DenseKernel::Portable;
   a.expect_positionals(1, "SESSION");
   a.finish();
   const int frame = cli::parse_int(frame_s, "--frame");

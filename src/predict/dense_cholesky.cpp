@@ -23,11 +23,6 @@ bool dense_kernel_available(DenseKernel kernel) {
   return llt_avx2_compiled() && cpu_has_avx2_fma();
 }
 
-DenseKernel resolve_dense_kernel(DenseKernel kernel) {
-  if (kernel == DenseKernel::Portable) return DenseKernel::Portable;
-  return dense_kernel_available(DenseKernel::Avx2) ? DenseKernel::Avx2 : DenseKernel::Portable;
-}
-
 bool DenseCholesky::compute(Eigen::Ref<Eigen::MatrixXd> H, DenseKernel kernel) {
   data_ = H.data();
   n_ = H.rows();
@@ -57,3 +52,12 @@ Eigen::VectorXd DenseCholesky::solve(const Eigen::VectorXd& b) const {
 }
 
 }  // namespace autosculpt::detail
+
+namespace autosculpt {
+
+DenseKernel resolve_dense_kernel(DenseKernel kernel) {
+  if (kernel == DenseKernel::Portable) return DenseKernel::Portable;
+  return detail::dense_kernel_available(DenseKernel::Avx2) ? DenseKernel::Avx2 : DenseKernel::Portable;
+}
+
+}  // namespace autosculpt

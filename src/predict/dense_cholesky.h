@@ -12,8 +12,6 @@ namespace autosculpt::detail {
 /// True when `kernel` runs as asked here (Avx2: compiled in and the processor
 /// and OS support AVX2 and FMA; Auto and Portable: always).
 bool dense_kernel_available(DenseKernel kernel);
-/// The kernel `kernel` resolves to on this machine (Portable or Avx2).
-DenseKernel resolve_dense_kernel(DenseKernel kernel);
 
 /// In-place Cholesky factorisation of a symmetric positive definite matrix:
 /// reads the lower triangle of `H` and overwrites it with L (H = L L^T); the

@@ -70,6 +70,27 @@ TEST_CASE("predict writes a hints file that reads back", "[cli]") {
   CHECK(h2.hints.size() == h.hints.size());
 }
 
+TEST_CASE("predict --portable gives the same hints to rounding, the same ones every run", "[cli]") {
+  const Run d = run("predict " + quote(kDemo) + " --frame 4");
+  const Run p = run("predict " + quote(kDemo) + " --frame 4 --portable");
+  const Run q = run("predict " + quote(kDemo) + " --frame 4 --portable");
+  REQUIRE(d.code == 0);
+  REQUIRE(p.code == 0);
+  REQUIRE(q.code == 0);
+  const autosculpt::Hints hd = autosculpt::parse_hints(d.out, "default"), hp = autosculpt::parse_hints(p.out, "portable"),
+                          hq = autosculpt::parse_hints(q.out, "portable again");
+  REQUIRE(hp.hints.size() == hd.hints.size());
+  REQUIRE(hq.hints.size() == hp.hints.size());
+  for (std::size_t i = 0; i < hp.hints.size(); ++i) {
+    CHECK(hp.hints[i].source == hd.hints[i].source);
+    REQUIRE(hp.hints[i].samples.size() == hd.hints[i].samples.size());
+    for (std::size_t k = 0; k < hp.hints[i].samples.size(); ++k) {
+      CHECK((hp.hints[i].samples[k].p - hd.hints[i].samples[k].p).norm() <= 1e-6);
+      CHECK(hq.hints[i].samples[k].p == hp.hints[i].samples[k].p);
+    }
+  }
+}
+
 TEST_CASE("predict on bad input exits 2 and never touches the output file", "[cli]") {
   const std::string out = scratch_dir() + "/keep" + std::to_string(::getpid()) + ".hints.json";
   { std::ofstream(out) << "previous contents\n"; }

@@ -98,6 +98,9 @@ enum class WeightSchedule { PerStep, WhenFlat };
 /// Auto: Avx2 where it runs. The two round differently (FMA): the same input
 /// gives bitwise the same result on one machine, not across the two kernels.
 enum class DenseKernel { Auto, Portable, Avx2 };
+/// What `kernel` runs as here: Portable, or Avx2 where both this build and the
+/// processor (and OS) have AVX2 + FMA.
+DenseKernel resolve_dense_kernel(DenseKernel kernel);
 
 struct DeformationSolveOptions {
   EnergyWeights weights;
