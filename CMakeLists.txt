@@ -82,8 +82,11 @@ add_library(autosculpt::autosculpt ALIAS autosculpt)
 include(CheckCXXCompilerFlag)
 check_cxx_compiler_flag("-mavx2 -mfma" AUTOSCULPT_HAVE_AVX2_FLAGS)
 if(AUTOSCULPT_HAVE_AVX2_FLAGS AND CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64|i.86)$")
+  # -fno-exceptions: Eigen then reports a failed allocation through the
+  # library's operator new instead of constructing std::bad_alloc inline here
+  # (inline code this file must not share; tests/predict/dense_cholesky_symbols.cmake).
   set_source_files_properties(${PROJECT_SOURCE_DIR}/src/predict/dense_cholesky_avx2.cpp
-                              PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
+                              PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma;-fno-exceptions")
 endif()
 target_include_directories(autosculpt
   PUBLIC  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>

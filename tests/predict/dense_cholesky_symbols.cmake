@@ -23,7 +23,10 @@ set(entry_points 0)
 foreach(line IN LISTS lines)
   if(line MATCHES "^[0-9a-fA-F]+ [WVuiv] (.*)$")
     set(name "${CMAKE_MATCH_1}")
-    if(NOT name MATCHES "autosculpt_avx2_eigen" AND NOT name STREQUAL "DW.ref.__gxx_personality_v0")
+    # Type descriptors (clang's -fsanitize=function emits them for function
+    # types) are data, the same whatever the instruction set: harmless.
+    if(NOT name MATCHES "autosculpt_avx2_eigen" AND NOT name STREQUAL "DW.ref.__gxx_personality_v0"
+       AND NOT name MATCHES "^typeinfo (name )?for ")
       list(APPEND shared "${name}")
     endif()
   endif()
