@@ -681,6 +681,12 @@ Hints BrushPredictor::predict(const Keyframe& target) {
       if (level < final_level) {
         fwd.weight_decay = 1.0;
         fwd.max_iterations = ro.steps_per_level;
+      } else if (s.opt.refine) {
+        // --refine: the last level run to convergence (the per-step schedule
+        // stops once a step gains under 0.3%; without this, refine changed
+        // nothing on the registration loop's path).
+        fwd.schedule = WeightSchedule::WhenFlat;
+        fwd.convergence_tolerance = std::min(fwd.convergence_tolerance, DeformationSolveOptions{}.convergence_tolerance);
       }
     } else if (warm && !s.opt.refine && fwd.schedule == WeightSchedule::PerStep) {
       // Warm from the previous solve: the stiffest steps of the schedule only
