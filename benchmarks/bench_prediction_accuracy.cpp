@@ -320,11 +320,10 @@ int main(int argc, char** argv) {
             const Keyframe& full = session.frames[1];
             // predict()'s options for its default method: the one budget
             // every update uses (BrushPredictorOptions' defaults).
-            BrushPredictorOptions bo;
-            bo.similarity.neighbourhood = Neighbourhood::SemiCausal;
-            bo.registration.analogous_change = analogous;
-            bo.solve.dense_kernel = kernel;
-            BrushPredictor bp(bo);
+            PredictOptions po;
+            po.analogous_change = analogous;
+            po.dense_kernel = kernel;
+            BrushPredictor bp(brush_predictor_options(po));
             bp.set_source(source_as_seen_by(session.frames[0], full));
             Keyframe target = full;
             target.operations.clear();

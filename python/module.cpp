@@ -608,12 +608,12 @@ PYBIND11_MODULE(autosculpt, m) {
              const PredictMethod pm = method_from(method);
              if (pm == PredictMethod::Identity)
                throw py::value_error("BrushPredictor: method 'identity' is not a BrushPredictor method (use predict())");
-             BrushPredictorOptions o;
-             o.similarity.neighbourhood = pm == PredictMethod::Causal ? Neighbourhood::Causal : Neighbourhood::SemiCausal;
+             PredictOptions o;
+             o.method = pm;
              o.refine = refine;
-             o.registration.analogous_change = analogous_change;
-             if (portable_kernel) o.solve.dense_kernel = DenseKernel::Portable;
-             return std::make_unique<PyBrushPredictor>(o);
+             o.analogous_change = analogous_change;
+             if (portable_kernel) o.dense_kernel = DenseKernel::Portable;
+             return std::make_unique<PyBrushPredictor>(brush_predictor_options(o));
            }),
            py::arg("method") = "semi-causal", py::arg("refine") = false, py::arg("analogous_change") = true,
            py::arg("portable_kernel") = false)

@@ -104,11 +104,7 @@ FrameFigures measure_frame(const Session& s, int pos, int src_pos, int runs, dou
   for (int r = 0; r < runs; ++r) f.cold_ms.push_back(predict(s, target.index, opt).elapsed_ms);
 
   // Replay: the frame as the user built it, a warm predictor updated before each stroke.
-  BrushPredictorOptions bo;
-  bo.similarity.neighbourhood = opt.method == PredictMethod::Causal ? Neighbourhood::Causal : Neighbourhood::SemiCausal;
-  bo.refine = opt.refine;
-  bo.registration.analogous_change = opt.analogous_change;
-  bo.solve.dense_kernel = opt.dense_kernel;
+  const BrushPredictorOptions bo = brush_predictor_options(opt);
   std::unique_ptr<BrushPredictor> bp;
   if (opt.method != PredictMethod::Identity) {
     bp = std::make_unique<BrushPredictor>(bo);

@@ -173,6 +173,15 @@ Hints predict_identity(const Keyframe& target, const Keyframe& source) {
 
 }  // namespace
 
+BrushPredictorOptions brush_predictor_options(const PredictOptions& options) {
+  BrushPredictorOptions bo;
+  bo.similarity.neighbourhood = options.method == PredictMethod::Causal ? Neighbourhood::Causal : Neighbourhood::SemiCausal;
+  bo.refine = options.refine;
+  bo.registration.analogous_change = options.analogous_change;
+  bo.solve.dense_kernel = options.dense_kernel;
+  return bo;
+}
+
 Hints predict(const Session& session, int frame, const PredictOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   const int pos = session.find_frame(frame);
@@ -192,13 +201,7 @@ Hints predict(const Session& session, int frame, const PredictOptions& options) 
   if (options.method == PredictMethod::Identity) {
     h = predict_identity(target, source);
   } else {
-    BrushPredictorOptions bo;
-    bo.similarity.neighbourhood =
-        options.method == PredictMethod::Causal ? Neighbourhood::Causal : Neighbourhood::SemiCausal;
-    bo.refine = options.refine;
-    bo.registration.analogous_change = options.analogous_change;
-    bo.solve.dense_kernel = options.dense_kernel;
-    BrushPredictor bp(bo);
+    BrushPredictor bp(brush_predictor_options(options));
     bp.set_source(source);
     h = bp.predict(target);
   }

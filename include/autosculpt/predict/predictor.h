@@ -22,7 +22,7 @@
 
 #include "autosculpt/core/hints.h"
 #include "autosculpt/core/session.h"
-#include "autosculpt/predict/deformation_graph.h"
+#include "autosculpt/predict/brush_predictor.h"
 
 namespace autosculpt {
 
@@ -48,6 +48,11 @@ struct PredictOptions {
   /// bitwise the same hints on every x86-64 processor.
   DenseKernel dense_kernel = DenseKernel::Auto;
 };
+
+/// The BrushPredictor options predict() runs for `options` (method Causal or
+/// SemiCausal; Identity is no BrushPredictor method and maps as SemiCausal),
+/// for callers keeping a predictor warm with the same budget.
+BrushPredictorOptions brush_predictor_options(const PredictOptions& options);
 
 /// The names parse_prediction_method accepts, in the order `autosculpt predict --help` lists them.
 std::vector<std::string> prediction_methods();
