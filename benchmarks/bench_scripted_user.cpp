@@ -1,7 +1,9 @@
 // The scripted-user benchmark (the paper's Fig. 21, measured): target
 // animations generated in code are authored stroke by stroke as a user would,
 // with the autocomplete tools on. Before each target stroke the user looks at
-// the across-frame brush hint (BrushHintTool) and accepts the hinted stroke
+// the brush hint (BrushHintTool: the across-frame hints, plus the within-frame
+// repetition's next element where they do not cover it; in the first frame
+// only the latter) and accepts the hinted stroke
 // nearest the stroke they were about to brush when it lies within a
 // tolerance of it (same brush, mean distance between the two paths, both
 // resampled by arc length, at most `--tolerance` times the target's radius);
@@ -19,10 +21,11 @@
 // vertex-to-surface distance, and the largest vertex-to-surface distance of
 // any frame, both in % of the bounding-box diagonal.
 //
-//   build/bin/bench_scripted_user [--tolerance R] [--quick] [--no-analogous-change] > table.md
+//   build/bin/bench_scripted_user [--tolerance R] [--quick] [--no-analogous-change] [--no-within-frame] > table.md
 //
 // --no-analogous-change: the brush hint without
 // BrushPredictorOptions::Registration::analogous_change (to measure it).
+// --no-within-frame: the across-frame hints alone (BrushHintOptions::within_frame off).
 //
 // With SCRIPTED_DEBUG set, prints on stderr for every target stroke how many
 // hints there were and how far the nearest one was (in the target's radii).
@@ -328,7 +331,7 @@ SculptDocument author(const Sequence& q, bool assist, double tolerance, Tally& t
         continue;
       }
       const Stroke& target = std::get<Stroke>(*op);
-      if (assist && k > 0) {
+      if (assist) {
         const auto t0 = std::chrono::steady_clock::now();
         const Suggestion& sg = tool.update(doc);
         tally.hint_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -382,9 +385,10 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--quick") == 0) quick = true;
     else if (std::strcmp(argv[i], "--no-analogous-change") == 0) options.predictor.registration.analogous_change = false;
+    else if (std::strcmp(argv[i], "--no-within-frame") == 0) options.within_frame = false;
     else if (std::strcmp(argv[i], "--tolerance") == 0 && i + 1 < argc) tolerance = std::atof(argv[++i]);
     else {
-      std::fprintf(stderr, "usage: bench_scripted_user [--tolerance R] [--quick] [--no-analogous-change]\n");
+      std::fprintf(stderr, "usage: bench_scripted_user [--tolerance R] [--quick] [--no-analogous-change] [--no-within-frame]\n");
       return 2;
     }
   }

@@ -1,6 +1,7 @@
 #include "autosculpt/autocomplete/brush_hint.h"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <string>
 
@@ -26,8 +27,9 @@ struct BrushHintTool::Impl {
   int target_index = 0;
   Suggestion suggestion;
   Hints hints;
+  WithinFrameHint within;
 
-  explicit Impl(const BrushHintOptions& o) : options(o), predictor(o.predictor) {}
+  explicit Impl(const BrushHintOptions& o) : options(o), predictor(o.predictor), within(o.within) {}
 };
 
 BrushHintTool::BrushHintTool(const BrushHintOptions& options) : impl_(std::make_unique<Impl>(options)) {}
@@ -69,29 +71,31 @@ const Suggestion& BrushHintTool::update(const Session& s, int pos) {
   const Keyframe& target = s.frames[static_cast<std::size_t>(pos)];
   // The frame before it on the timeline (frames are in timeline order).
   const int src_pos = pos - 1;
-  if (src_pos < 0) return m.suggestion;
-  const Keyframe& source = s.frames[static_cast<std::size_t>(src_pos)];
-  std::vector<StrokeId> ops;
-  for (const Operation& op : source.operations) ops.push_back(operation_id(op));
-  if (m.source_pos != src_pos || m.target_pos != pos || ops != m.source_ops || source.current_mesh != m.source_mesh ||
-      target.start.kind != m.target_start || target.index != m.target_index) {
-    m.predictor.set_source(source_for(source, target));
-    m.source_pos = src_pos;
-    m.target_pos = pos;
-    m.source_ops = ops;
-    m.source_mesh = source.current_mesh;
-    m.target_start = target.start.kind;
-    m.target_index = target.index;
+  if (src_pos >= 0) {
+    const Keyframe& source = s.frames[static_cast<std::size_t>(src_pos)];
+    std::vector<StrokeId> ops;
+    for (const Operation& op : source.operations) ops.push_back(operation_id(op));
+    if (m.source_pos != src_pos || m.target_pos != pos || ops != m.source_ops || source.current_mesh != m.source_mesh ||
+        target.start.kind != m.target_start || target.index != m.target_index) {
+      m.predictor.set_source(source_for(source, target));
+      m.source_pos = src_pos;
+      m.target_pos = pos;
+      m.source_ops = ops;
+      m.source_mesh = source.current_mesh;
+      m.target_start = target.start.kind;
+      m.target_index = target.index;
+    }
+    try {
+      m.hints = m.predictor.predict(target);
+    } catch (...) {
+      reset();  // the next update starts afresh
+      throw;
+    }
+    m.hints.frame = target.index;
+    m.hints.source_frame = source.index;
+    m.suggestion = suggestion_from_hints(m.hints, pos, SuggestionTool::BrushHintAcross);
   }
-  try {
-    m.hints = m.predictor.predict(target);
-  } catch (...) {
-    reset();  // the next update starts afresh
-    throw;
-  }
-  m.hints.frame = target.index;
-  m.hints.source_frame = source.index;
-  m.suggestion = suggestion_from_hints(m.hints, pos, SuggestionTool::BrushHintAcross);
+  if (m.options.within_frame) merge_within_frame(m.suggestion, m.within.update(s, pos), target, m.options.covered_radii);
   return m.suggestion;
 }
 
@@ -105,6 +109,40 @@ double mean_nearest(const Stroke& a, const Stroke& b) {
     sum += best;
   }
   return a.samples.empty() ? 0.0 : sum / static_cast<double>(a.samples.size());
+}
+
+// The mean distance from a's samples to b's path (its polyline; its point
+// when it has one sample), or +inf once it is certain to exceed `limit`
+// (bounding boxes farther apart than that).
+double mean_to_path(const Stroke& a, const Stroke& b, double limit) {
+  Eigen::AlignedBox3d ba, bb;
+  for (const Sample& x : a.samples) ba.extend(x.p);
+  for (const Sample& y : b.samples) bb.extend(y.p);
+  if (ba.exteriorDistance(bb) > limit) return std::numeric_limits<double>::infinity();
+  double sum = 0;
+  for (const Sample& x : a.samples) {
+    double best = (x.p - b.samples.front().p).norm();
+    for (std::size_t i = 1; i < b.samples.size(); ++i) {
+      const Vec3 p = b.samples[i - 1].p, d = b.samples[i].p - p;
+      const double len2 = d.squaredNorm();
+      const double t = len2 > 0 ? std::clamp((x.p - p).dot(d) / len2, 0.0, 1.0) : 0.0;
+      best = std::min(best, (p + t * d - x.p).norm());
+    }
+    sum += best;
+  }
+  return sum / static_cast<double>(a.samples.size());
+}
+
+// Whether a stroke of `others` (same brush) covers x: x's mean distance to
+// its path is within `limit(r)`, r the larger of the two radii.
+template <class Limit>
+bool covered_by_any(const Stroke& x, const std::vector<const Stroke*>& others, Limit limit) {
+  for (const Stroke* y : others) {
+    if (y->brush != x.brush || y->samples.empty()) continue;
+    const double l = limit(std::max(x.radius, y->radius));
+    if (mean_to_path(x, *y, l) <= l) return true;
+  }
+  return false;
 }
 
 bool covered_by(const Suggestion& a, const Suggestion& b, double radii) {
@@ -128,6 +166,38 @@ bool same_suggestion(const Suggestion& a, const Suggestion& b, double radii) {
 }
 
 }  // namespace
+
+int merge_within_frame(Suggestion& across, const Suggestion& within, const Keyframe& frame, double radii) {
+  if (!(radii >= 0) || !std::isfinite(radii)) throw Error("merge_within_frame: covered radii must be finite and >= 0");
+  const std::vector<const Stroke*> brushed = frame.strokes();
+  // Against the across-frame hints only (the within-frame strokes appended
+  // here continue the row, they do not cover one another).
+  std::vector<const Stroke*> across_strokes;
+  for (const SuggestedStroke& s : across.strokes) across_strokes.push_back(&s.stroke);
+  std::vector<SuggestedStroke> appended;
+  for (const SuggestedStroke& w : within.strokes) {
+    const Stroke& x = w.stroke;
+    if (x.samples.empty()) continue;
+    // The step from the stroke it continues: the frame's last stroke of its brush.
+    double step = std::numeric_limits<double>::infinity();
+    for (auto it = brushed.rbegin(); it != brushed.rend(); ++it)
+      if ((*it)->brush == x.brush && !(*it)->samples.empty()) {
+        step = (x.centroid() - (*it)->centroid()).norm();
+        break;
+      }
+    auto limit = [&](double r) { return std::min(radii * r, 0.5 * step); };
+    if (covered_by_any(x, across_strokes, limit) || covered_by_any(x, brushed, limit)) continue;
+    appended.push_back(w);
+  }
+  const int added = static_cast<int>(appended.size());
+  for (SuggestedStroke& w : appended) across.strokes.push_back(std::move(w));
+  if (added > 0) {
+    double sum = 0;
+    for (const SuggestedStroke& s : across.strokes) sum += s.confidence;
+    across.score = sum / static_cast<double>(across.strokes.size());
+  }
+  return added;
+}
 
 SuggestionSet alternative_brush_hints(const Session& session, int pos, int n, const AlternativeHintOptions& options) {
   if (pos < 0 || pos >= static_cast<int>(session.frames.size()))

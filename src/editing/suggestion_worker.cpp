@@ -293,14 +293,18 @@ SuggestionResult across_result(const SuggestionRequest& r, const std::function<S
     res.error = std::string(to_string(r.tool)) + " is not in this build";
     return res;
   }
-  if (r.frame_pos == 0) {
-    res.error = "the first frame has no earlier frame to predict from";
-    return res;
-  }
   const auto t0 = std::chrono::steady_clock::now();
+  // In the first frame only the within-frame repetition (BrushHintTool's
+  // merge) has something to offer.
   Suggestion first = best();
   first.score = 1.0;
   if (!first.empty()) res.suggestions.alternatives.push_back(std::move(first));
+  if (r.frame_pos == 0) {
+    if (res.suggestions.empty())
+      res.error = "the first frame has no earlier frame to predict from (and no repeated pattern yet)";
+    res.elapsed_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    return res;
+  }
   if (r.method != PredictMethod::Identity) {
     PredictOptions o;
     o.method = PredictMethod::Identity;
@@ -317,10 +321,22 @@ SuggestionResult across_result(const SuggestionRequest& r, const std::function<S
 
 SuggestionResult SuggestionWorker::predict_across(const SuggestionRequest& r) {
   return across_result(r, [&r] {
-    PredictOptions o;
-    o.method = r.method;
-    const int index = r.session->frames[static_cast<std::size_t>(r.frame_pos)].index;
-    return suggestion_from_hints(predict(*r.session, index, o), r.frame_pos, r.tool);
+    // What BrushHintTool gives from scratch: the across-frame hints, then the
+    // within-frame repetition where they do not cover it.
+    const BrushHintOptions defaults;
+    Suggestion sg;
+    sg.tool = r.tool;
+    sg.frame = r.frame_pos;
+    if (r.frame_pos > 0) {
+      PredictOptions o;
+      o.method = r.method;
+      const int index = r.session->frames[static_cast<std::size_t>(r.frame_pos)].index;
+      sg = suggestion_from_hints(predict(*r.session, index, o), r.frame_pos, r.tool);
+    }
+    if (defaults.within_frame)
+      merge_within_frame(sg, hint_within_frame(*r.session, r.frame_pos, defaults.within),
+                         r.session->frames[static_cast<std::size_t>(r.frame_pos)], defaults.covered_radii);
+    return sg;
   });
 }
 

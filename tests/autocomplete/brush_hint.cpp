@@ -283,3 +283,120 @@ TEST_CASE("brush hint: another frame at the same position (a frame inserted befo
   CHECK_THROWS_AS(tool.update(b, 2), Error);
   CHECK(tool.update(b, 0).empty());
 }
+
+namespace {
+
+// A dab (one sample) on the equator at longitude phi.
+Stroke equator_dab(const SculptDocument& doc, double phi) {
+  return across(doc, BrushType::Draw, 0.15, 0.6, {Vec3(std::cos(phi), std::sin(phi), 0)});
+}
+
+Stroke dab_at(const Vec3& p, double radius) {
+  Sample s;
+  s.p = p;
+  s.n = p.normalized();
+  return make_stroke(BrushType::Draw, radius, 0.6, {s});
+}
+
+}  // namespace
+
+TEST_CASE("brush hint: the within-frame repetition's next element, in the first frame and where no across-frame hint covers it",
+          "[brush_hint]") {
+  const double step = 0.4;
+  SculptDocument doc;
+  doc.add_frame_from_mesh(0, make_icosphere(3));
+  for (int k = 0; k < 5; ++k) doc.apply(equator_dab(doc, k * step));
+  // The first frame: nothing to predict from across frames, but the row goes on.
+  BrushHintTool tool;
+  const Suggestion first = tool.update(doc);
+  REQUIRE(first.strokes.size() == 1);
+  CHECK(first.tool == SuggestionTool::BrushHintAcross);
+  CHECK(first.strokes[0].provenance.tool == SuggestionTool::BrushHintWithin);
+  const Vec3 next(std::cos(5 * step), std::sin(5 * step), 0);
+  CHECK((first.strokes[0].stroke.samples.at(0).p - next).norm() < 0.25 * step);
+  CHECK(first.score == Approx(first.strokes[0].confidence));
+  BrushHintOptions across_only;
+  across_only.within_frame = false;
+  BrushHintTool without(across_only);
+  CHECK(without.update(doc).empty());
+
+  // Frame 1 re-brushes the first three: the across-frame hints are the other
+  // two; the repetition's next element is the fourth, which they cover.
+  doc.add_frame_from_mesh(1, make_icosphere(3));
+  for (int k = 0; k < 3; ++k) doc.apply(equator_dab(doc, k * step));
+  const Suggestion second = tool.update(doc);
+  CHECK(second.strokes.size() == 2);
+  for (const SuggestedStroke& s : second.strokes) CHECK(s.provenance.tool == SuggestionTool::BrushHintAcross);
+  CHECK(second.strokes.size() == without.update(doc).strokes.size());
+  // All five re-brushed, and a sixth beyond frame 0's row: nothing left
+  // across frames; the row's next element is new, so it is offered.
+  for (int k = 3; k < 6; ++k) doc.apply(equator_dab(doc, k * step));
+  const Suggestion third = tool.update(doc);
+  CHECK(without.update(doc).empty());
+  REQUIRE(third.strokes.size() == 1);
+  CHECK(third.strokes[0].provenance.tool == SuggestionTool::BrushHintWithin);
+  CHECK(third.strokes[0].provenance.source_frame == 1);
+  const Vec3 seventh(std::cos(6 * step), std::sin(6 * step), 0);
+  CHECK((third.strokes[0].stroke.samples.at(0).p - seventh).norm() < 0.25 * step);
+}
+
+TEST_CASE("brush hint: merge_within_frame drops what the frame or the across-frame hints already have", "[brush_hint]") {
+  const double r = 0.1;
+  Keyframe frame;
+  for (int k = 0; k < 3; ++k) frame.operations.emplace_back(dab_at(Vec3(1, 0.5 * k, 0), r));
+  auto within_at = [&](const Vec3& p, double confidence) {
+    Suggestion w;
+    w.tool = SuggestionTool::BrushHintWithin;
+    SuggestedStroke s;
+    s.stroke = dab_at(p, r);
+    s.provenance.tool = SuggestionTool::BrushHintWithin;
+    s.confidence = confidence;
+    w.strokes.push_back(s);
+    return w;
+  };
+  Suggestion across_sg;
+  SuggestedStroke a;
+  a.stroke = dab_at(Vec3(1, 2.0, 0), r);
+  a.confidence = 1.0;
+  across_sg.strokes.push_back(a);
+  // A new place: appended, the score the mean of all.
+  {
+    Suggestion s = across_sg;
+    CHECK(merge_within_frame(s, within_at(Vec3(1, 1.5, 0), 0.5), frame) == 1);
+    REQUIRE(s.strokes.size() == 2);
+    CHECK(s.strokes[1].provenance.tool == SuggestionTool::BrushHintWithin);
+    CHECK(s.score == Approx(0.75));
+  }
+  // On an across-frame hint (0.3 radii off): dropped.
+  {
+    Suggestion s = across_sg;
+    CHECK(merge_within_frame(s, within_at(Vec3(1, 2.03, 0), 0.5), frame) == 0);
+    CHECK(s.strokes.size() == 1);
+  }
+  // On a stroke already brushed (the row wrapped round onto its start): dropped.
+  {
+    Suggestion s = across_sg;
+    CHECK(merge_within_frame(s, within_at(Vec3(1, 0.02, 0), 0.5), frame) == 0);
+  }
+  // Another brush is no cover.
+  {
+    Suggestion s = across_sg;
+    Suggestion w = within_at(Vec3(1, 2.0, 0), 0.5);
+    w.strokes[0].stroke.brush = BrushType::Clay;
+    CHECK(merge_within_frame(s, w, frame) == 1);
+  }
+  // A dense row of dabs (0.4 radii apart) continues: the next dab is 0.4
+  // radii from the last one, which does not cover it.
+  {
+    Keyframe dense;
+    for (int k = 0; k < 4; ++k) dense.operations.emplace_back(dab_at(Vec3(1, 0.04 * k, 0), r));
+    Suggestion s;
+    CHECK(merge_within_frame(s, within_at(Vec3(1, 0.16, 0), 0.5), dense) == 1);
+  }
+  // Bad input.
+  Suggestion s;
+  CHECK_THROWS_AS(merge_within_frame(s, within_at(Vec3(1, 1.5, 0), 0.5), frame, -1.0), Error);
+  CHECK_THROWS_AS(merge_within_frame(s, within_at(Vec3(1, 1.5, 0), 0.5), frame, std::nan("")), Error);
+  Suggestion nan_within = within_at(Vec3(std::nan(""), 0, 0), 0.5);
+  CHECK_NOTHROW(merge_within_frame(s, nan_within, frame));
+}

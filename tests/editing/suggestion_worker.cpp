@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "autosculpt/io/session_io.h"
+#include "autosculpt/mesh/icosphere.h"
 #include "autosculpt/predict/brush_predictor.h"
 #include "autosculpt/sculpt/sculpt_document.h"
 
@@ -79,6 +80,45 @@ TEST_CASE("the predictor hints the example session's last frame, with the baseli
   const SuggestionResult none = SuggestionWorker::predict_across(r);
   CHECK(none.suggestions.empty());
   CHECK_FALSE(none.error.empty());
+}
+
+TEST_CASE("the across-frame tool in the first frame offers the within-frame repetition, cold and warm", "[worker]") {
+  SculptDocument doc;
+  doc.add_frame_from_mesh(0, make_icosphere(3));
+  for (int k = 0; k < 4; ++k) {
+    const double phi = 0.4 * k;
+    const Vec3 d(std::cos(phi), std::sin(phi), 0);
+    const auto hit = doc.mesh().pick(3.0 * d, -d);
+    REQUIRE(hit);
+    Stroke st;
+    st.brush = BrushType::Draw;
+    st.mode = default_mode(st.brush);
+    st.radius = 0.15;
+    Sample x;
+    x.p = hit->point;
+    x.n = d;
+    x.radius = st.radius;
+    st.samples = {x};
+    doc.apply(st);
+  }
+  SuggestionRequest r;
+  r.session = std::make_shared<const Session>(doc.session());
+  r.frame_pos = 0;
+  const SuggestionResult cold = SuggestionWorker::predict_across(r);
+  CHECK(cold.error.empty());
+  REQUIRE(cold.suggestions.alternatives.size() == 1);  // no identity baseline without an earlier frame
+  REQUIRE(cold.suggestions.alternatives[0].strokes.size() == 1);
+  CHECK(cold.suggestions.alternatives[0].strokes[0].provenance.tool == SuggestionTool::BrushHintWithin);
+  SuggestionWorker w;
+  w.request(r);
+  REQUIRE(w.wait_idle(60000));
+  const std::optional<SuggestionResult> warm = w.take();
+  REQUIRE(warm);
+  CHECK(warm->error.empty());
+  REQUIRE(warm->suggestions.alternatives.size() == 1);
+  REQUIRE(warm->suggestions.alternatives[0].strokes.size() == 1);
+  CHECK(warm->suggestions.alternatives[0].strokes[0].stroke.samples.at(0).p ==
+        cold.suggestions.alternatives[0].strokes[0].stroke.samples.at(0).p);
 }
 
 TEST_CASE("the default worker keeps the across-frame predictor warm between requests", "[worker]") {

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "autosculpt/autocomplete/suggestion.h"
+#include "autosculpt/autocomplete/within_frame_hint.h"
 #include "autosculpt/core/session.h"
 #include "autosculpt/predict/brush_predictor.h"
 
@@ -27,7 +28,29 @@ Keyframe source_for(const Keyframe& source, const Keyframe& target);
 
 struct BrushHintOptions {
   BrushPredictorOptions predictor;  ///< the one budget every update uses
+  /// Also offer the within-frame repetition's next element (within_frame_hint.h)
+  /// where no across-frame hint covers it: a new bump in a row, a new rib,
+  /// which no earlier frame has (merge_within_frame). In the first frame the
+  /// suggestion is that element alone.
+  bool within_frame = true;
+  WithinFrameHintOptions within;
+  /// A within-frame hint is covered (dropped) by an across-frame hint or a
+  /// stroke already brushed in the frame of the same brush whose path lies,
+  /// on average, within this many brush radii of its own (and within half
+  /// the step from the stroke it continues).
+  double covered_radii = 0.5;
 };
+
+/// Appends to `across` the strokes of `within` (a within-frame hint for the
+/// same frame, `frame`) that neither a stroke of `across` nor a stroke of
+/// `frame` covers: same brush, mean distance from the within-frame stroke's
+/// samples to the other's path at most `radii` times the larger radius and
+/// at most half the distance between the within-frame stroke's centroid and
+/// the frame's last stroke of its brush (so a dense row of dabs is not
+/// mistaken for its own repetition). The appended strokes keep their
+/// provenance (BrushHintWithin) and confidence; `across.score` becomes the
+/// mean confidence of all its strokes. Returns how many were appended.
+int merge_within_frame(Suggestion& across, const Suggestion& within, const Keyframe& frame, double radii = 0.5);
 
 /// The across-frame brush hint of a document's current frame F(k), predicted
 /// from the frame before it, F(k-1). Stateful: the predictor (matcher,
@@ -41,7 +64,9 @@ public:
   BrushHintTool& operator=(BrushHintTool&&) noexcept;
 
   /// Recomputes the suggestion for doc's current frame (call after every
-  /// stroke). Empty when the current frame is the first one or there is none.
+  /// stroke): the across-frame hints, plus the within-frame repetition's
+  /// next element where they do not cover it (BrushHintOptions::within_frame).
+  /// The first frame gets only the latter. Empty when there is no frame.
   const Suggestion& update(const SculptDocument& doc);
   /// The same for session.frames[pos], predicted from the frame before it on
   /// the timeline (as predict() and `autosculpt predict` take it), for callers that hold a session rather
@@ -55,7 +80,8 @@ public:
   const Suggestion& update(const Session& session, int pos);
   /// The last suggestion computed.
   const Suggestion& suggestion() const;
-  /// The hints behind it (matches included).
+  /// The across-frame hints behind it (matches included; the within-frame
+  /// strokes appended to the suggestion are not among them).
   const Hints& hints() const;
   const PredictionTimings& timings() const;
   /// Forgets the state (the next update rebuilds the predictor).
