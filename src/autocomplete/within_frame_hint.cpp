@@ -99,9 +99,17 @@ double context_distance2(const Context& x, const Context& y) {
   return d;
 }
 
-double size_similarity(const Element& a, const Element& b) {
-  const double lr = std::log(a.radius / b.radius);
-  const double dl = (a.length - b.length) / std::max({a.length, b.length, b.radius});
+// The extent an element's length is compared by (a dab's is its radius).
+double extent(const Element& e) { return std::max(e.length, e.radius); }
+
+// How well element n's size fits the pattern seen at element j, in [0, 1]:
+// the same brush radius, and the same change of length from the element
+// before (n from n-1 as j from j-1), so that a row whose elements lengthen
+// or shorten steadily (branches up a trunk, spikes along a back) is still
+// read as one pattern.
+double size_similarity(const std::vector<Element>& el, std::size_t j, std::size_t n) {
+  const double lr = std::log(el[n].radius / el[j].radius);
+  const double dl = std::log(extent(el[n]) / extent(el[n - 1])) - std::log(extent(el[j]) / extent(el[j - 1]));
   return std::exp(-(lr * lr) / (0.3 * 0.3) - (dl * dl) / (0.5 * 0.5));
 }
 
@@ -171,7 +179,7 @@ Suggestion WithinFrameHint::Impl::compute(const Session& session, int frame, int
       // With three elements only the step can be compared; from four on, the
       // turn too, and a candidate must show both.
       if (n >= 3 && !cj.has_b) continue;
-      const double sim = std::exp(-context_distance2(cj, cn) / sigma2) * size_similarity(el[j], el[n]);
+      const double sim = std::exp(-context_distance2(cj, cn) / sigma2) * size_similarity(el, j, n);
       if (sim >= s.opt.min_similarity) ranked.emplace_back(sim, j);
     }
     // Best first (ties: the most recent j); the first step may take the
@@ -189,6 +197,10 @@ Suggestion WithinFrameHint::Impl::compute(const Session& session, int frame, int
     const Vec3 d = ej.F.transpose() * (next.o - ej.o);
     const Mat3 turn = ej.F.transpose() * next.F;
     const double g = cur.radius / ej.radius;  // a pattern that grows keeps growing
+    // ...and one whose elements lengthen or shorten keeps doing so: the
+    // repeated shape is stretched along its own direction by the length
+    // change from j to the latest element (beyond the radius change g).
+    const double stretch = next.own_direction ? (extent(cur) / extent(ej)) / g : 1.0;
     const Vec3 o = cur.o + g * (cur.F * d);
     Mat3 F = cur.F * turn;
     Vec3 normal = F.col(1);
@@ -206,7 +218,7 @@ Suggestion WithinFrameHint::Impl::compute(const Session& session, int frame, int
     ss.stroke.radius = next.stroke.radius * g;
     for (std::size_t i = 0; i < ss.stroke.samples.size(); ++i) {
       Sample& smp = ss.stroke.samples[i];
-      smp.p = o + g * (F * next.q[i]);
+      smp.p = o + g * (F * Vec3(stretch * next.q[i].x(), next.q[i].y(), next.q[i].z()));
       smp.n = (F * next.qn[i]).normalized();
       smp.radius *= g;
       smp.frame = f.index;

@@ -128,6 +128,32 @@ TEST_CASE("within-frame hint: ribs keep their spacing and orientation across a s
   }
 }
 
+TEST_CASE("within-frame hint: a row whose elements shorten steadily is continued shorter still", "[autocomplete][within]") {
+  // Ribs along a latitude of the unit sphere, each 0.8 times as long as the
+  // one before (spikes along a back, branches up a trunk): the next one is
+  // where the row goes, 0.8 times the last one's length (not a copy of it).
+  const Vec3 axes(1.0, 1.0, 1.0);
+  auto mesh = ellipsoid(axes);
+  const SurfaceQuery q(*mesh);
+  auto tapered_rib = [&](StrokeId id, int k) {
+    const double h = 0.2 * std::pow(0.8, k);  // radians of latitude: 4 radii, then shorter
+    return surface_stroke(id, BrushType::Draw, kR, 5, [&](int i) { return on_ellipsoid(axes, 0.4 - h / 2 + h * i / 4, 0.3 * k); },
+                          q);
+  };
+  std::vector<Stroke> ribs;
+  for (int k = 0; k < 5; ++k) ribs.push_back(tapered_rib(k + 1, k));
+  const Suggestion sg = hint_within_frame(one_frame(mesh, ribs), 0);
+  REQUIRE(sg.strokes.size() == 1);
+  const Stroke& got = sg.strokes[0].stroke;
+  const Stroke expected = tapered_rib(0, 5);
+  const double spacing = (ribs[1].centroid() - ribs[0].centroid()).norm();
+  INFO("length " << got.arc_length() << " expected " << expected.arc_length() << " (last rib " << ribs.back().arc_length() << ")");
+  CHECK(std::abs(got.arc_length() - expected.arc_length()) < 0.05 * expected.arc_length());
+  CHECK((got.centroid() - expected.centroid()).norm() < 0.15 * spacing);
+  CHECK(max_sample_distance(got, expected) < 0.15 * spacing);
+  CHECK(sg.strokes[0].confidence > 0.5);
+}
+
 TEST_CASE("within-frame hint: scale-free", "[autocomplete][within]") {
   // The same row scaled by 1000 gives the same hint scaled by 1000.
   const Vec3 axes(1.0, 0.8, 0.7);

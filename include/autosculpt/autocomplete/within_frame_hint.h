@@ -13,11 +13,14 @@
 // units of the pattern's median spacing) and the previous element's own
 // direction. The latest element's context is matched against the earlier
 // elements' contexts (a Gaussian of width sigma of the difference, times a
-// similarity of radius and length); the best match j says what came next there:
-// the step d = F_j^T (o_(j+1) - o_j) and the turn F_j^T F_(j+1). The hint is
-// element j+1's shape (samples in its frame) placed at o_n + F_n d, turned
-// likewise, snapped to the surface, so the pattern keeps its spacing and
-// orientation across a curved surface. With count > 1 the prediction is
+// similarity of radius and of the change of length from the element before,
+// so a row that lengthens or shortens steadily is still one pattern); the
+// best match j says what came next there: the step d = F_j^T (o_(j+1) - o_j)
+// and the turn F_j^T F_(j+1). The hint is element j+1's shape (samples in
+// its frame) placed at o_n + F_n d, turned likewise, scaled by the radius
+// change from j to n and stretched along its direction by the length change,
+// snapped to the surface, so the pattern keeps its spacing, orientation and
+// taper across a curved surface. With count > 1 the prediction is
 // repeated from the predicted element.
 //
 // No hint below min_elements elements, when the elements are more than
