@@ -47,10 +47,12 @@
 #include <memory>
 #include <vector>
 
+#include "autosculpt/autocomplete/within_frame_hint.h"
 #include "autosculpt/core/session.h"
 #include "autosculpt/editing/suggestion_worker.h"
 #include "autosculpt/io/session_io.h"
 #include "autosculpt/mesh/closest_point.h"
+#include "autosculpt/mesh/icosphere.h"
 #include "autosculpt/predict/brush_predictor.h"
 #include "autosculpt/predict/predictor.h"
 #include "autosculpt/similarity/synthetic.h"
@@ -280,6 +282,62 @@ void BM_SurfaceQueryBuild(benchmark::State& state) {
   state.counters["triangles"] = static_cast<double>(m->triangles.size());
 }
 
+// The within-frame hint that BrushHintTool runs after every stroke (a row of
+// 12 dabs on an icosphere of the given subdivision level: 4, 6, 7 = 5,120,
+// 81,920, 327,680 triangles), the frame's mesh a new object (same triangles,
+// moved vertices) each update as the editor gives it. Second argument 1: one
+// WithinFrameHint kept, its surface query refitted to each new mesh
+// (SurfaceCache); 0: a new WithinFrameHint per update (the query built again);
+// 2: the query given, refitted outside the timing (BrushHintTool passes its
+// predictor's, which the predictor's update indexed already): the hint's own cost.
+void BM_WithinFrameHint(benchmark::State& state) {
+  const int level = static_cast<int>(state.range(0));
+  const int mode = static_cast<int>(state.range(1));
+  const TriangleMesh sphere = make_icosphere(level);
+  Session s;
+  Keyframe f;
+  f.index = 0;
+  f.current_mesh = std::make_shared<const TriangleMesh>(sphere);
+  for (int k = 0; k < 12; ++k) {
+    Stroke st;
+    st.id = static_cast<StrokeId>(k + 1);
+    st.brush = BrushType::Draw;
+    st.mode = default_mode(st.brush);
+    st.radius = 0.08;
+    Sample x;
+    x.p = Vec3(std::cos(0.2 * k), std::sin(0.2 * k), 0);
+    x.n = x.p;
+    x.radius = st.radius;
+    st.samples = {x};
+    f.operations.emplace_back(st);
+  }
+  s.frames = {f};
+  WithinFrameHint hint;
+  SurfaceQuery given(sphere);
+  std::vector<double> ms;
+  int step = 0;
+  benchmark::DoNotOptimize(hint.update(s, 0).strokes.size());  // the kept query's first build, untimed
+  for (auto _ : state) {
+    TriangleMesh moved = sphere;
+    const double a = 1.0 + 1e-3 * (++step % 7);
+    for (Vec3& p : moved.positions) p.z() *= a;
+    moved.compute_vertex_normals();
+    s.frames[0].current_mesh = std::make_shared<const TriangleMesh>(std::move(moved));
+    if (mode == 2) given.refit(*s.frames[0].current_mesh);
+    const double t0 = thread_seconds();
+    std::size_t n = 0;
+    if (mode == 1) n = hint.update(s, 0).strokes.size();
+    else if (mode == 2) n = hint.update(s, 0, &given).strokes.size();
+    else n = WithinFrameHint().update(s, 0).strokes.size();
+    const double dt = thread_seconds() - t0;
+    if (n != 1) state.SkipWithError("the row was not continued");
+    ms.push_back(1e3 * dt);
+    state.SetIterationTime(dt);
+  }
+  state.counters["p50_ms"] = percentile(ms, 0.5);
+  state.counters["triangles"] = static_cast<double>(sphere.triangles.size());
+}
+
 // One dense factorisation and solve of a Gauss-Newton step's size (12 x
 // nodes unknowns with point-to-plane targets, 9 x nodes without; 24 nodes by
 // default), by the portable build (second argument 0) and the AVX2 + FMA one (1).
@@ -393,6 +451,7 @@ BENCHMARK(BM_Update_PortableKernel)->Arg(2000)->Arg(5000)->UseManualTime()->Iter
 BENCHMARK(BM_UpdateOtherResolution_PortableKernel)->Arg(2000)->Arg(5000)->UseManualTime()->Iterations(3)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_UpdateOtherResolution_NoPlanes)->Arg(500)->Arg(2000)->Arg(5000)->UseManualTime()->Iterations(3)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_UpdateNewTopology)->Args({2000, 48})->Args({2000, 160})->UseManualTime()->Iterations(3)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_WithinFrameHint)->ArgsProduct({{4, 6, 7}, {0, 1, 2}})->UseManualTime()->Iterations(10)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_DenseCholesky)->ArgsProduct({{216, 288, 576}, {0, 1}})->UseManualTime()->Iterations(200)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SurfaceQueryBuild)->Arg(48)->Arg(160)->Arg(1000)->UseManualTime()->Iterations(20)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ColdPredict)->Arg(500)->Arg(2000)->Arg(5000)->UseManualTime()->Iterations(5)->Unit(benchmark::kMillisecond);

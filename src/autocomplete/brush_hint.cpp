@@ -95,7 +95,12 @@ const Suggestion& BrushHintTool::update(const Session& s, int pos) {
     m.hints.source_frame = source.index;
     m.suggestion = suggestion_from_hints(m.hints, pos, SuggestionTool::BrushHintAcross);
   }
-  if (m.options.within_frame) merge_within_frame(m.suggestion, m.within.update(s, pos), target, m.options.covered_radii);
+  // The within-frame element, snapped with the predictor's query of F(k)'s
+  // mesh when it has one (indexing a 300,000-triangle mesh twice per stroke
+  // costs about 14 ms more).
+  if (m.options.within_frame)
+    merge_within_frame(m.suggestion, m.within.update(s, pos, src_pos >= 0 ? m.predictor.target_surface(target.current_mesh) : nullptr),
+                       target, m.options.covered_radii);
   return m.suggestion;
 }
 

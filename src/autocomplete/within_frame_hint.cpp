@@ -120,8 +120,9 @@ struct WithinFrameHint::Impl {
   detail::SurfaceCache surfaces;
   Suggestion suggestion;
 
-  // The hint whose first step follows the rank-th best matching context.
-  Suggestion compute(const Session& session, int frame, int rank);
+  // The hint whose first step follows the rank-th best matching context
+  // (snapped to `given` when not null, else to the cached query).
+  Suggestion compute(const Session& session, int frame, int rank, const SurfaceQuery* given = nullptr);
 };
 
 WithinFrameHint::WithinFrameHint(const WithinFrameHintOptions& options) : impl_(std::make_unique<Impl>()) {
@@ -135,7 +136,7 @@ WithinFrameHint& WithinFrameHint::operator=(WithinFrameHint&&) noexcept = defaul
 const Suggestion& WithinFrameHint::suggestion() const { return impl_->suggestion; }
 const WithinFrameHintOptions& WithinFrameHint::options() const { return impl_->opt; }
 
-Suggestion WithinFrameHint::Impl::compute(const Session& session, int frame, int rank) {
+Suggestion WithinFrameHint::Impl::compute(const Session& session, int frame, int rank, const SurfaceQuery* given) {
   Impl& s = *this;
   if (frame < 0 || frame >= static_cast<int>(session.frames.size()))
     throw Error("brush hint: frame position " + std::to_string(frame) + " is not in the session (it has " +
@@ -164,7 +165,7 @@ Suggestion WithinFrameHint::Impl::compute(const Session& session, int frame, int
   const double h = steps[steps.size() / 2];
   if (!(h > 0) || !std::isfinite(h) || h > s.opt.max_spacing * el.back().radius) return out;
 
-  const SurfaceQuery* surface = s.opt.place_on_surface ? s.surfaces.get(f.current_mesh) : nullptr;
+  const SurfaceQuery* surface = !s.opt.place_on_surface ? nullptr : given ? given : s.surfaces.get(f.current_mesh);
   const double sigma2 = s.opt.sigma * s.opt.sigma;
 
   for (int c = 0; c < s.opt.count; ++c) {
@@ -245,8 +246,10 @@ Suggestion WithinFrameHint::Impl::compute(const Session& session, int frame, int
   return out;
 }
 
-const Suggestion& WithinFrameHint::update(const Session& session, int frame) {
-  impl_->suggestion = impl_->compute(session, frame, 0);
+const Suggestion& WithinFrameHint::update(const Session& session, int frame) { return update(session, frame, nullptr); }
+
+const Suggestion& WithinFrameHint::update(const Session& session, int frame, const SurfaceQuery* surface) {
+  impl_->suggestion = impl_->compute(session, frame, 0, surface);
   return impl_->suggestion;
 }
 

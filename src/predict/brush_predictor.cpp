@@ -299,6 +299,10 @@ BrushPredictor::BrushPredictor(BrushPredictor&&) noexcept = default;
 BrushPredictor& BrushPredictor::operator=(BrushPredictor&&) noexcept = default;
 
 const PredictionTimings& BrushPredictor::timings() const { return impl_->timings; }
+
+const SurfaceQuery* BrushPredictor::target_surface(const std::shared_ptr<const TriangleMesh>& mesh) const {
+  return mesh && mesh == impl_->tgt_mesh ? impl_->tgt_surface.get() : nullptr;
+}
 const BrushPredictorOptions& BrushPredictor::options() const { return impl_->opt; }
 const DeformationSolver& BrushPredictor::forward_deformation() const { return impl_->forward; }
 const std::vector<StrokeMatch>& BrushPredictor::stroke_pairs() const { return impl_->pairs; }

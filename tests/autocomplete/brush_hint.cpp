@@ -338,6 +338,12 @@ TEST_CASE("brush hint: the within-frame repetition's next element, in the first 
   CHECK(third.strokes[0].provenance.source_frame == 1);
   const Vec3 seventh(std::cos(6 * step), std::sin(6 * step), 0);
   CHECK((third.strokes[0].stroke.samples.at(0).p - seventh).norm() < 0.25 * step);
+  // Snapped with the predictor's query of the frame's mesh, it is the
+  // one-shot within-frame hint's element (its own query), bit for bit.
+  const Suggestion alone = hint_within_frame(doc.session(), 1);
+  REQUIRE(alone.strokes.size() == 1);
+  CHECK(alone.strokes[0].stroke.samples.at(0).p == third.strokes[0].stroke.samples.at(0).p);
+  CHECK(alone.strokes[0].confidence == third.strokes[0].confidence);
 }
 
 TEST_CASE("brush hint: merge_within_frame drops what the frame or the across-frame hints already have", "[brush_hint]") {

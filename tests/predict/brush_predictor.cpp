@@ -136,6 +136,24 @@ TEST_CASE("semi-causal: surface hints lie on F(k)'s surface, freeform hints star
   CHECK(freeform > 0);
 }
 
+TEST_CASE("BrushPredictor::target_surface: the query of the mesh the last update indexed, no other", "[predict]") {
+  const Session s = pair_session(syn::Motion::Bend, 0.4, true);
+  BrushPredictor p;
+  p.set_source(s.frames[0]);
+  const std::shared_ptr<const TriangleMesh>& mesh = s.frames[1].current_mesh;
+  CHECK(p.target_surface(mesh) == nullptr);  // nothing predicted yet
+  p.predict(s.frames[1]);
+  const SurfaceQuery* q = p.target_surface(mesh);
+  REQUIRE(q != nullptr);
+  CHECK(q->mesh().triangles == mesh->triangles);
+  CHECK(q->mesh().positions == mesh->positions);
+  // Another mesh object (even with the same contents) is not the one indexed.
+  CHECK(p.target_surface(std::make_shared<const TriangleMesh>(*mesh)) == nullptr);
+  CHECK(p.target_surface(nullptr) == nullptr);
+  p.set_source(s.frames[0]);
+  CHECK(p.target_surface(mesh) == nullptr);  // forgotten with the state
+}
+
 TEST_CASE("E_sculpt alone pulls a point onto its target within 1e-3 of the radius", "[predict][deformation]") {
   // A freeform stroke leaving a surface; its first sample must land on a point
   // 0.3 away; nothing else is constrained.

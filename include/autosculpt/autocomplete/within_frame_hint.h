@@ -33,6 +33,8 @@
 
 namespace autosculpt {
 
+class SurfaceQuery;
+
 struct WithinFrameHintOptions {
   /// Elements of the pattern needed before a hint (two steps that agree).
   int min_elements = 3;
@@ -64,6 +66,10 @@ public:
   /// empty when there is no repetition). Throws Error when the position is
   /// not a frame of `session`.
   const Suggestion& update(const Session& session, int frame);
+  /// The same, snapping to `surface` when it is given: a query over
+  /// frames[frame].current_mesh the caller already keeps (BrushHintTool passes
+  /// its predictor's), instead of indexing that mesh again. Null: its own.
+  const Suggestion& update(const Session& session, int frame, const SurfaceQuery* surface);
   const Suggestion& suggestion() const;
   const WithinFrameHintOptions& options() const;
 

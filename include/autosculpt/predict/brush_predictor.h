@@ -51,6 +51,10 @@
 #include "autosculpt/similarity/similarity_options.h"
 
 namespace autosculpt {
+class SurfaceQuery;
+}
+
+namespace autosculpt {
 
 struct BrushPredictorOptions {
   SimilarityOptions similarity;     ///< Neighbourhood::Causal gives the "causal" method
@@ -266,6 +270,13 @@ public:
 
   const PredictionTimings& timings() const;
   const BrushPredictorOptions& options() const;
+
+  /// The predictor's surface query over `mesh` when it is the mesh the last
+  /// predict() indexed (F(k)'s current_mesh), else null: for tools that query
+  /// the same surface after each update (BrushHintTool's within-frame
+  /// element) instead of indexing it a second time. Valid until the next
+  /// predict() or set_source().
+  const SurfaceQuery* target_surface(const std::shared_ptr<const TriangleMesh>& mesh) const;
 
   /// Every stroke pair of the last update (current stroke id, source stroke
   /// id, score in [0, 1]), grouped by current stroke in F(k)'s order, each
