@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <string>
 
 #include "autosculpt/core/error.h"
@@ -14,12 +15,34 @@ namespace autosculpt {
 Keyframe source_for(const Keyframe& source, const Keyframe& target) { return source_as_seen_by(source, target); }
 
 struct BrushHintTool::Impl {
+  // One candidate source frame: F(k-1), F(k-2), ...
+  struct Source {
+    BrushPredictor predictor;
+    bool predictor_set = false;
+    int pos = -1;
+    // What the source frame looked like when it was read.
+    std::vector<StrokeId> ops;
+    std::shared_ptr<const TriangleMesh> mesh;
+    Keyframe seen;                // source_for(source frame, target)
+    std::vector<Stroke> carried;  // seen's strokes carried by the target's manipulations
+    Eigen::Matrix4d carry = Eigen::Matrix4d::Constant(std::numeric_limits<double>::quiet_NaN());
+    std::map<StrokeId, double> repeat;  // per target stroke: how closely it repeats a carried stroke, in radii
+    explicit Source(const BrushPredictorOptions& o) : predictor(o) {}
+    void forget() {
+      predictor_set = false;
+      pos = -1;
+      ops.clear();
+      mesh.reset();
+      seen = {};
+      carried.clear();
+      carry = Eigen::Matrix4d::Constant(std::numeric_limits<double>::quiet_NaN());
+      repeat.clear();
+    }
+  };
   BrushHintOptions options;
-  BrushPredictor predictor;
-  int source_pos = -1, target_pos = -1;
-  // What the source frame looked like when the predictor was given it.
-  std::vector<StrokeId> source_ops;
-  std::shared_ptr<const TriangleMesh> source_mesh;
+  std::vector<Source> sources;
+  std::size_t chosen = 0;
+  int target_pos = -1;
   // The target's start kind decides how the source is seen (source_for);
   // its timeline index tells another frame at the same position (a frame
   // inserted or deleted before it).
@@ -29,7 +52,9 @@ struct BrushHintTool::Impl {
   Hints hints;
   WithinFrameHint within;
 
-  explicit Impl(const BrushHintOptions& o) : options(o), predictor(o.predictor), within(o.within) {}
+  explicit Impl(const BrushHintOptions& o) : options(o), within(o.within) {
+    for (int c = 0; c < std::max(1, o.period_frames); ++c) sources.emplace_back(o.predictor);
+  }
 };
 
 BrushHintTool::BrushHintTool(const BrushHintOptions& options) : impl_(std::make_unique<Impl>(options)) {}
@@ -39,15 +64,35 @@ BrushHintTool& BrushHintTool::operator=(BrushHintTool&&) noexcept = default;
 
 const Suggestion& BrushHintTool::suggestion() const { return impl_->suggestion; }
 const Hints& BrushHintTool::hints() const { return impl_->hints; }
-const PredictionTimings& BrushHintTool::timings() const { return impl_->predictor.timings(); }
+const PredictionTimings& BrushHintTool::timings() const { return impl_->sources[impl_->chosen].predictor.timings(); }
 
 void BrushHintTool::reset() {
-  impl_->source_pos = impl_->target_pos = -1;
-  impl_->source_ops.clear();
-  impl_->source_mesh.reset();
+  for (Impl::Source& src : impl_->sources) src.forget();
+  impl_->chosen = 0;
+  impl_->target_pos = -1;
   impl_->suggestion = {};
   impl_->hints = {};
 }
+
+namespace {
+double mean_to_path(const Stroke& a, const Stroke& b, double limit);
+
+// How closely `stroke` repeats one of `carried` (same brush), in the
+// stroke's radii, at most `cap`: the smaller of the two mean distances from
+// one's samples to the other's path, so that a stroke brushed longer or
+// shorter (growth, a trimmed re-brush) repeats the one it extends.
+double repeat_distance(const Stroke& stroke, const std::vector<Stroke>& carried, double cap) {
+  if (!(stroke.radius > 0) || !std::isfinite(stroke.radius) || stroke.samples.empty()) return cap;
+  const double limit = cap * stroke.radius;
+  double best = limit;
+  for (const Stroke& c : carried) {
+    if (c.brush != stroke.brush || c.samples.empty()) continue;
+    const double d = std::min(mean_to_path(stroke, c, limit), mean_to_path(c, stroke, limit));
+    if (d < best) best = d;
+  }
+  return best / stroke.radius;
+}
+}  // namespace
 
 const Suggestion& BrushHintTool::update(const SculptDocument& doc) {
   const int pos = doc.current_frame();
@@ -69,24 +114,71 @@ const Suggestion& BrushHintTool::update(const Session& s, int pos) {
   m.suggestion.frame = pos;
   m.hints = {};
   const Keyframe& target = s.frames[static_cast<std::size_t>(pos)];
-  // The frame before it on the timeline (frames are in timeline order).
-  const int src_pos = pos - 1;
-  if (src_pos >= 0) {
+  const bool same_target = m.target_pos == pos && target.start.kind == m.target_start && target.index == m.target_index;
+  if (!same_target) reset();
+  m.target_pos = pos;
+  m.target_start = target.start.kind;
+  m.target_index = target.index;
+  // The candidate source frames before it on the timeline (frames are in
+  // timeline order): F(k-1), and for a frame that starts afresh (a copy
+  // carries F(k-1)'s shape) the earlier ones once it has strokes.
+  const std::vector<const Stroke*> brushed = target.strokes();
+  std::size_t candidates = 0;
+  for (std::size_t c = 0; c < m.sources.size(); ++c) {
+    const int src_pos = pos - 1 - static_cast<int>(c);
+    if (src_pos < 0 || (c > 0 && (brushed.empty() || target.start.kind == StartShape::Kind::Copy))) break;
+    Impl::Source& src = m.sources[c];
     const Keyframe& source = s.frames[static_cast<std::size_t>(src_pos)];
     std::vector<StrokeId> ops;
     for (const Operation& op : source.operations) ops.push_back(operation_id(op));
-    if (m.source_pos != src_pos || m.target_pos != pos || ops != m.source_ops || source.current_mesh != m.source_mesh ||
-        target.start.kind != m.target_start || target.index != m.target_index) {
-      m.predictor.set_source(source_for(source, target));
-      m.source_pos = src_pos;
-      m.target_pos = pos;
-      m.source_ops = ops;
-      m.source_mesh = source.current_mesh;
-      m.target_start = target.start.kind;
-      m.target_index = target.index;
+    if (src.pos != src_pos || ops != src.ops || source.current_mesh != src.mesh) {
+      src.forget();
+      src.seen = source_for(source, target);
+      src.pos = src_pos;
+      src.ops = std::move(ops);
+      src.mesh = source.current_mesh;
+    }
+    ++candidates;
+  }
+  // Cyclic motion: an earlier frame whose strokes F(k)'s repeat clearly more
+  // closely than F(k-1)'s, while F(k-1)'s are not repeated already.
+  m.chosen = 0;
+  const BrushHintOptions& o = m.options;
+  const bool periodic = std::isfinite(o.period_ratio) && std::isfinite(o.period_min) && std::isfinite(o.period_cap) &&
+                        o.period_cap > 0;
+  if (candidates > 1 && periodic) {
+    const Eigen::Affine3d carry = frame_manipulation_transform(target);
+    std::vector<double> sum(candidates, 0.0);
+    for (std::size_t c = 0; c < candidates; ++c) {
+      Impl::Source& src = m.sources[c];
+      if (src.carry != carry.matrix()) {
+        src.carried.clear();
+        for (const Stroke* st : src.seen.strokes()) {
+          src.carried.push_back(*st);
+          transform_stroke(src.carried.back(), carry);
+        }
+        src.carry = carry.matrix();
+        src.repeat.clear();
+      }
+      for (const Stroke* b : brushed) {
+        auto it = src.repeat.find(b->id);
+        if (it == src.repeat.end()) it = src.repeat.emplace(b->id, repeat_distance(*b, src.carried, m.options.period_cap)).first;
+        sum[c] += it->second;
+      }
+    }
+    for (std::size_t c = 1; c < candidates; ++c)
+      if (sum[c] < m.options.period_ratio * sum[0] && sum[0] - sum[c] > m.options.period_min && sum[c] < sum[m.chosen])
+        m.chosen = c;
+  }
+  Impl::Source& src = m.sources[m.chosen];
+  if (candidates > 0) {
+    const Keyframe& source = s.frames[static_cast<std::size_t>(src.pos)];
+    if (!src.predictor_set) {
+      src.predictor.set_source(src.seen);
+      src.predictor_set = true;
     }
     try {
-      m.hints = m.predictor.predict(target);
+      m.hints = src.predictor.predict(target);
     } catch (...) {
       reset();  // the next update starts afresh
       throw;
@@ -99,7 +191,7 @@ const Suggestion& BrushHintTool::update(const Session& s, int pos) {
   // mesh when it has one (indexing a 300,000-triangle mesh twice per stroke
   // costs about 14 ms more).
   if (m.options.within_frame)
-    merge_within_frame(m.suggestion, m.within.update(s, pos, src_pos >= 0 ? m.predictor.target_surface(target.current_mesh) : nullptr),
+    merge_within_frame(m.suggestion, m.within.update(s, pos, candidates > 0 ? src.predictor.target_surface(target.current_mesh) : nullptr),
                        target, m.options.covered_radii);
   return m.suggestion;
 }

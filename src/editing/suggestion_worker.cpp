@@ -319,10 +319,21 @@ SuggestionResult across_result(const SuggestionRequest& r, const std::function<S
 
 }  // namespace
 
+namespace {
+// The brush hint's options for a request's method (the identity baseline has no tool).
+BrushHintOptions hint_options(PredictMethod method) {
+  BrushHintOptions o;
+  o.predictor.similarity.neighbourhood = method == PredictMethod::Causal ? Neighbourhood::Causal : Neighbourhood::SemiCausal;
+  return o;
+}
+}  // namespace
+
 SuggestionResult SuggestionWorker::predict_across(const SuggestionRequest& r) {
   return across_result(r, [&r] {
-    // What BrushHintTool gives from scratch: the across-frame hints, then the
-    // within-frame repetition where they do not cover it.
+    // What BrushHintTool gives from scratch (the across-frame hints, the
+    // source frame chosen among the earlier ones, the within-frame element
+    // where they do not cover it); the identity baseline by predict().
+    if (r.method != PredictMethod::Identity) return BrushHintTool(hint_options(r.method)).update(*r.session, r.frame_pos);
     const BrushHintOptions defaults;
     Suggestion sg;
     sg.tool = r.tool;
@@ -344,10 +355,7 @@ SuggestionResult SuggestionWorker::predict_across_warm(const SuggestionRequest& 
   return across_result(r, [&] {
     Warm& w = *warm_;
     if (!w.tool || w.method != r.method) {
-      BrushHintOptions o;
-      o.predictor.similarity.neighbourhood =
-          r.method == PredictMethod::Causal ? Neighbourhood::Causal : Neighbourhood::SemiCausal;
-      w.tool = std::make_unique<BrushHintTool>(o);
+      w.tool = std::make_unique<BrushHintTool>(hint_options(r.method));
       w.method = r.method;
     }
     return w.tool->update(*r.session, r.frame_pos);

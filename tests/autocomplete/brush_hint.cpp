@@ -4,6 +4,7 @@
 
 #include "autocomplete/autocomplete_test_util.h"
 #include "autosculpt/autocomplete/brush_hint.h"
+#include "autosculpt/autocomplete/shape_distance.h"
 #include "autosculpt/core/error.h"
 #include "autosculpt/mesh/icosphere.h"
 #include "autosculpt/predict/predictor.h"
@@ -405,4 +406,69 @@ TEST_CASE("brush hint: merge_within_frame drops what the frame or the across-fra
   CHECK_THROWS_AS(merge_within_frame(s, within_at(Vec3(1, 1.5, 0), 0.5), frame, std::nan("")), Error);
   Suggestion nan_within = within_at(Vec3(std::nan(""), 0, 0), 0.5);
   CHECK_NOTHROW(merge_within_frame(s, nan_within, frame));
+}
+
+TEST_CASE("brush hint: a frame that repeats the one before last (a sway swinging back) is hinted from it", "[brush_hint]") {
+  // Four tentacles pulled down from around the equator, swung sideways one
+  // way in frames 0 and 2 and the other way in frame 1; each frame afresh
+  // from the sphere. Once frame 2's first tentacle shows the swing of frame
+  // 0, the other three are hinted from frame 0, where they are.
+  auto tentacle = [](const SculptDocument& doc, int t, int frame) {
+    const double phi = M_PI / 2 * t;
+    const Vec3 out(std::cos(phi), std::sin(phi), 0), side(-std::sin(phi), std::cos(phi), 0);
+    const double swing = frame % 2 ? -0.6 : 0.6;
+    return pull(doc, BrushType::Drag, out - Vec3(0, 0, 0.3), out + swing * side, 0.8, 0.2, 4);
+  };
+  SculptDocument doc;
+  for (int f = 0; f < 3; ++f) {
+    doc.add_frame_from_mesh(f, make_icosphere(3));
+    if (f < 2)
+      for (int t = 0; t < 4; ++t) doc.apply(tentacle(doc, t, f));
+  }
+  BrushHintTool tool;
+  BrushHintOptions one;
+  one.period_frames = 1;
+  BrushHintTool previous_only(one);
+  // No stroke yet: nothing tells the sources apart, F(k-1) it is.
+  CHECK(tool.update(doc).strokes.size() == 4);
+  CHECK(tool.hints().source_frame == 1);
+  doc.apply(tentacle(doc, 0, 2));
+  const Suggestion& sg = tool.update(doc);
+  CHECK(tool.hints().source_frame == 0);
+  CHECK(previous_only.update(doc).strokes.size() == 3);
+  CHECK(previous_only.hints().source_frame == 1);
+  REQUIRE(sg.strokes.size() == 3);
+  for (const SuggestedStroke& h : sg.strokes) {
+    CHECK(h.provenance.source_frame == 0);
+    // Where frame 0's tentacle lies (the same sphere, the same swing).
+    double best = std::numeric_limits<double>::infinity();
+    for (const Stroke* src : doc.session().frames[0].strokes())
+      best = std::min(best, path_distance(h.stroke.samples, src->samples) / src->radius);
+    CHECK(best < 0.5);
+  }
+  // A frame copying frame 1 carries frame 1's shape: hinted from it, whatever the strokes.
+  SculptDocument chain;
+  for (int f = 0; f < 2; ++f) {
+    chain.add_frame_from_mesh(f, make_icosphere(3));
+    for (int t = 0; t < 4; ++t) chain.apply(tentacle(chain, t, f));
+  }
+  chain.add_frame_copy(2, 1);
+  chain.apply(tentacle(chain, 0, 2));
+  BrushHintTool tool_copy;
+  tool_copy.update(chain);
+  CHECK(tool_copy.hints().source_frame == 1);
+  // Growth (each frame's tentacles longer, no swing) repeats F(k-1) best: kept.
+  auto grown = [](const SculptDocument& d, int t, int frame) {
+    const double phi = M_PI / 2 * t;
+    const Vec3 out(std::cos(phi), std::sin(phi), 0);
+    return pull(d, BrushType::Drag, out - Vec3(0, 0, 0.3), out - Vec3(0, 0, 0.3), 0.4 + 0.3 * frame, 0.2, 4);
+  };
+  SculptDocument growing;
+  for (int f = 0; f < 3; ++f) {
+    growing.add_frame_from_mesh(f, make_icosphere(3));
+    for (int t = 0; t < (f < 2 ? 4 : 1); ++t) growing.apply(grown(growing, t, f));
+  }
+  BrushHintTool tool_growing;
+  CHECK(tool_growing.update(growing).strokes.size() == 3);
+  CHECK(tool_growing.hints().source_frame == 1);
 }

@@ -39,6 +39,23 @@ struct BrushHintOptions {
   /// on average, within this many brush radii of its own (and within half
   /// the step from the stroke it continues).
   double covered_radii = 0.5;
+  /// Cyclic motion (a pulse, a sway swinging back, a walk cycle) repeats an
+  /// earlier frame rather than the one just before. For a frame that starts
+  /// afresh (not a copy) and has strokes, F(k-2) ... F(k-period_frames) are
+  /// compared with F(k-1) by how closely F(k)'s strokes repeat theirs, carried
+  /// by F(k)'s manipulations: per stroke of F(k), the nearest stroke of the
+  /// same brush by the smaller of the two mean distances from one's samples
+  /// to the other's path (so a stroke brushed longer or shorter repeats the
+  /// one it extends), in the stroke's radii, at most period_cap; summed over
+  /// F(k)'s strokes. The hints come from the candidate with the smallest sum
+  /// when it is below period_ratio times F(k-1)'s and smaller than it by more
+  /// than period_min radii; otherwise from F(k-1). Only the chosen source
+  /// runs its predictor (a switch starts it cold once); the distances are
+  /// kept per stroke. 1: F(k-1) only.
+  int period_frames = 2;
+  double period_ratio = 0.5;
+  double period_min = 0.25;
+  double period_cap = 4.0;
 };
 
 /// Appends to `across` the strokes of `within` (a within-frame hint for the

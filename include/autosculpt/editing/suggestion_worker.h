@@ -115,10 +115,11 @@ public:
   /// Blocks until idle or `timeout_ms` passed; true when idle.
   bool wait_idle(int timeout_ms);
 
-  /// The across-frame predictor (predict.h) on the request's frame from the
-  /// frame before it, cold (one predict() per request), as the ranked
-  /// alternatives `method` first, then the identity baseline (cheap) as an
-  /// alternative. A worker made without a Compute of its own does not call
+  /// The across-frame brush hint on the request's frame, cold (a fresh
+  /// BrushHintTool per request: the predictor from the frame before it, or
+  /// from an earlier one the frame's strokes repeat, plus the within-frame
+  /// element), as the ranked alternatives `method` first, then the identity
+  /// baseline (cheap) as an alternative. A worker made without a Compute of its own does not call
   /// this for the across-frame hint: it keeps the predictor warm between
   /// requests (BrushHintTool: the matcher, the caches and the deformation
   /// carried from the last request while the source frame is unchanged), the
