@@ -21,11 +21,13 @@
 // vertex-to-surface distance, and the largest vertex-to-surface distance of
 // any frame, both in % of the bounding-box diagonal.
 //
-//   build/bin/bench_scripted_user [--tolerance R] [--quick] [--no-analogous-change] [--no-within-frame] > table.md
+//   build/bin/bench_scripted_user [--tolerance R] [--quick] [--no-analogous-change] [--no-within-frame]
+//                                 [--period-frames N] > table.md
 //
 // --no-analogous-change: the brush hint without
 // BrushPredictorOptions::Registration::analogous_change (to measure it).
 // --no-within-frame: the across-frame hints alone (BrushHintOptions::within_frame off).
+// --period-frames N: BrushHintOptions::period_frames (1: hints from F(k-1) only; default 2).
 //
 // With SCRIPTED_DEBUG set, prints on stderr for every target stroke how many
 // hints there were and how far the nearest one was (in the target's radii).
@@ -386,9 +388,10 @@ int main(int argc, char** argv) {
     if (std::strcmp(argv[i], "--quick") == 0) quick = true;
     else if (std::strcmp(argv[i], "--no-analogous-change") == 0) options.predictor.registration.analogous_change = false;
     else if (std::strcmp(argv[i], "--no-within-frame") == 0) options.within_frame = false;
+    else if (std::strcmp(argv[i], "--period-frames") == 0 && i + 1 < argc) options.period_frames = std::atoi(argv[++i]);
     else if (std::strcmp(argv[i], "--tolerance") == 0 && i + 1 < argc) tolerance = std::atof(argv[++i]);
     else {
-      std::fprintf(stderr, "usage: bench_scripted_user [--tolerance R] [--quick] [--no-analogous-change] [--no-within-frame]\n");
+      std::fprintf(stderr, "usage: bench_scripted_user [--tolerance R] [--quick] [--no-analogous-change] [--no-within-frame] [--period-frames N]\n");
       return 2;
     }
   }
