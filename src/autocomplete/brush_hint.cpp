@@ -26,7 +26,19 @@ struct BrushHintTool::Impl {
     Keyframe seen;                // source_for(source frame, target)
     std::vector<Stroke> carried;  // seen's strokes carried by the target's manipulations
     Eigen::Matrix4d carry = Eigen::Matrix4d::Constant(std::numeric_limits<double>::quiet_NaN());
-    std::map<StrokeId, double> repeat;  // per target stroke: how closely it repeats a carried stroke, in radii
+    // Per target stroke: how closely it repeats a carried stroke, in radii,
+    // with what the stroke looked like (an edited stroke keeps its id).
+    struct Repeat {
+      double value = 0;
+      std::size_t samples = 0;
+      Vec3 first = Vec3::Zero(), last = Vec3::Zero();
+      double radius = 0;
+      bool same_as(const Stroke& s) const {
+        return s.samples.size() == samples && !s.samples.empty() && s.samples.front().p == first &&
+               s.samples.back().p == last && s.radius == radius;
+      }
+    };
+    std::map<StrokeId, Repeat> repeat;
     explicit Source(const BrushPredictorOptions& o) : predictor(o) {}
     void forget() {
       predictor_set = false;
@@ -161,13 +173,19 @@ const Suggestion& BrushHintTool::update(const Session& s, int pos) {
         src.repeat.clear();
       }
       for (const Stroke* b : brushed) {
-        auto it = src.repeat.find(b->id);
-        if (it == src.repeat.end()) it = src.repeat.emplace(b->id, repeat_distance(*b, src.carried, m.options.period_cap)).first;
-        sum[c] += it->second;
+        Impl::Source::Repeat& r = src.repeat[b->id];
+        if (!r.same_as(*b)) {
+          r.value = repeat_distance(*b, src.carried, o.period_cap);
+          r.samples = b->samples.size();
+          r.first = b->samples.empty() ? Vec3::Zero() : b->samples.front().p;
+          r.last = b->samples.empty() ? Vec3::Zero() : b->samples.back().p;
+          r.radius = b->radius;
+        }
+        sum[c] += r.value;
       }
     }
     for (std::size_t c = 1; c < candidates; ++c)
-      if (sum[c] < m.options.period_ratio * sum[0] && sum[0] - sum[c] > m.options.period_min && sum[c] < sum[m.chosen])
+      if (sum[c] < o.period_ratio * sum[0] && sum[0] - sum[c] > o.period_min && sum[c] < sum[m.chosen])
         m.chosen = c;
   }
   Impl::Source& src = m.sources[m.chosen];

@@ -446,6 +446,18 @@ TEST_CASE("brush hint: a frame that repeats the one before last (a sway swinging
       best = std::min(best, path_distance(h.stroke.samples, src->samples) / src->radius);
     CHECK(best < 0.5);
   }
+  // The stroke edited in place (its id kept) into frame 1's swing: from frame 1 again.
+  Session edited = doc.session();
+  auto& ops = edited.frames[2].operations;
+  for (auto it = ops.rbegin(); it != ops.rend(); ++it)
+    if (auto* st = std::get_if<Stroke>(&*it)) {
+      st->samples = edited.frames[1].strokes().front()->samples;
+      break;
+    }
+  tool.update(edited, 2);
+  CHECK(tool.hints().source_frame == 1);
+  tool.update(doc.session(), 2);
+  CHECK(tool.hints().source_frame == 0);
   // A frame copying frame 1 carries frame 1's shape: hinted from it, whatever the strokes.
   SculptDocument chain;
   for (int f = 0; f < 2; ++f) {
