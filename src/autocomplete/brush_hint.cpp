@@ -23,8 +23,9 @@ struct BrushHintTool::Impl {
     // What the source frame looked like when it was read.
     std::vector<StrokeId> ops;
     std::shared_ptr<const TriangleMesh> mesh;
-    Keyframe seen;                // source_for(source frame, target)
-    std::vector<Stroke> carried;  // seen's strokes carried by the target's manipulations
+    // The source frame's strokes as source_for gives them, carried by the
+    // target's manipulations (`carry`): what F(k)'s strokes are compared with.
+    std::vector<Stroke> carried;
     Eigen::Matrix4d carry = Eigen::Matrix4d::Constant(std::numeric_limits<double>::quiet_NaN());
     // Per target stroke: how closely it repeats a carried stroke, in radii,
     // with what the stroke looked like (an edited stroke keeps its id).
@@ -45,7 +46,6 @@ struct BrushHintTool::Impl {
       pos = -1;
       ops.clear();
       mesh.reset();
-      seen = {};
       carried.clear();
       carry = Eigen::Matrix4d::Constant(std::numeric_limits<double>::quiet_NaN());
       repeat.clear();
@@ -60,6 +60,10 @@ struct BrushHintTool::Impl {
   // inserted or deleted before it).
   StartShape::Kind target_start = StartShape::Kind::Base;
   int target_index = 0;
+  // frame_manipulation_transform(target), kept while these are unchanged.
+  std::vector<double> target_manip;
+  std::shared_ptr<const TriangleMesh> target_start_mesh;
+  Eigen::Affine3d target_carry = Eigen::Affine3d::Identity();
   Suggestion suggestion;
   Hints hints;
   WithinFrameHint within;
@@ -82,6 +86,8 @@ void BrushHintTool::reset() {
   for (Impl::Source& src : impl_->sources) src.forget();
   impl_->chosen = 0;
   impl_->target_pos = -1;
+  impl_->target_manip.clear();
+  impl_->target_start_mesh.reset();
   impl_->suggestion = {};
   impl_->hints = {};
 }
@@ -145,7 +151,6 @@ const Suggestion& BrushHintTool::update(const Session& s, int pos) {
     for (const Operation& op : source.operations) ops.push_back(operation_id(op));
     if (src.pos != src_pos || ops != src.ops || source.current_mesh != src.mesh) {
       src.forget();
-      src.seen = source_for(source, target);
       src.pos = src_pos;
       src.ops = std::move(ops);
       src.mesh = source.current_mesh;
@@ -159,13 +164,31 @@ const Suggestion& BrushHintTool::update(const Session& s, int pos) {
   const bool periodic = std::isfinite(o.period_ratio) && std::isfinite(o.period_min) && std::isfinite(o.period_cap) &&
                         o.period_cap > 0;
   if (candidates > 1 && periodic) {
-    const Eigen::Affine3d carry = frame_manipulation_transform(target);
+    // The target's composed manipulations (O(vertices) for the centroid):
+    // again only when its start shape or its manipulations change.
+    std::vector<double> manip;  // every manipulation's parameters, in order
+    for (const Manipulation* mp : target.manipulations()) {
+      const Vec3 c = mp->center.value_or(Vec3::Zero());
+      manip.insert(manip.end(), {static_cast<double>(mp->op), mp->translation.x(), mp->translation.y(), mp->translation.z(),
+                                 mp->axis.x(), mp->axis.y(), mp->axis.z(), mp->angle, mp->factor.x(), mp->factor.y(),
+                                 mp->factor.z(), mp->center ? 1.0 : 0.0, c.x(), c.y(), c.z()});
+    }
+    if (manip != m.target_manip || target.start_mesh != m.target_start_mesh) {
+      m.target_carry = frame_manipulation_transform(target);
+      m.target_manip = std::move(manip);
+      m.target_start_mesh = target.start_mesh;
+    }
+    const Eigen::Affine3d& carry = m.target_carry;
     std::vector<double> sum(candidates, 0.0);
     for (std::size_t c = 0; c < candidates; ++c) {
       Impl::Source& src = m.sources[c];
       if (src.carry != carry.matrix()) {
+        // The strokes only: source_for without the mesh (which it would copy).
+        Keyframe light = s.frames[static_cast<std::size_t>(src.pos)];
+        light.current_mesh.reset();
+        const Keyframe seen = source_for(light, target);
         src.carried.clear();
-        for (const Stroke* st : src.seen.strokes()) {
+        for (const Stroke* st : seen.strokes()) {
           src.carried.push_back(*st);
           transform_stroke(src.carried.back(), carry);
         }
@@ -192,7 +215,7 @@ const Suggestion& BrushHintTool::update(const Session& s, int pos) {
   if (candidates > 0) {
     const Keyframe& source = s.frames[static_cast<std::size_t>(src.pos)];
     if (!src.predictor_set) {
-      src.predictor.set_source(src.seen);
+      src.predictor.set_source(source_for(source, target));
       src.predictor_set = true;
     }
     try {
