@@ -9,13 +9,16 @@ dir="$here/build"
 type="Release"
 extra=()
 targets=()
+# Sanitizer builds keep line tables only (-g1): enough for the reports' file:line
+# stacks, and a fraction of full debug info's disk (the ASan build was 4.5 GB).
+g1="-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -g1 -DNDEBUG"
 while [ $# -gt 0 ]; do
   case "$1" in
     --sanitize) dir="$here/build-asan"; type="RelWithDebInfo"
                 extra+=(-DAUTOSCULPT_SANITIZE=ON -DAUTOSCULPT_BUILD_BENCHMARKS=OFF -DAUTOSCULPT_BUILD_EXAMPLES=OFF
-                        -DAUTOSCULPT_BUILD_VIEWER=OFF); shift ;;
+                        -DAUTOSCULPT_BUILD_VIEWER=OFF "$g1"); shift ;;
     --tsan) dir="$here/build-tsan"; type="RelWithDebInfo"
-            extra+=(-DAUTOSCULPT_TSAN=ON -DAUTOSCULPT_BUILD_BENCHMARKS=OFF -DAUTOSCULPT_BUILD_EXAMPLES=OFF); shift ;;
+            extra+=(-DAUTOSCULPT_TSAN=ON -DAUTOSCULPT_BUILD_BENCHMARKS=OFF -DAUTOSCULPT_BUILD_EXAMPLES=OFF "$g1"); shift ;;
     --dir) dir="$2"; shift 2 ;;
     --type) type="$2"; shift 2 ;;
     *) targets+=("$1"); shift ;;
