@@ -47,6 +47,7 @@
 #include <memory>
 #include <vector>
 
+#include "autosculpt/autocomplete/mirror_hint.h"
 #include "autosculpt/autocomplete/within_frame_hint.h"
 #include "autosculpt/core/session.h"
 #include "autosculpt/editing/suggestion_worker.h"
@@ -338,6 +339,75 @@ void BM_WithinFrameHint(benchmark::State& state) {
   state.counters["triangles"] = static_cast<double>(sphere.triangles.size());
 }
 
+// The mirror hint (mirror_hint.h) on an ellipsoid (mirrored about its three
+// axis planes) of 5,120 / 81,920 / 327,680 triangles (first argument: the
+// icosphere's level), with the frame's query given, as BrushHintTool passes
+// it. Second argument 0: a pair of eyes, then one leg (the common case: one
+// pair, one plane tested); 1: twelve mirrored pairs of dabs over the body,
+// then a dab (the history's 24 strokes, 276 pairs: the most pairs and planes
+// an update reads).
+void BM_MirrorHint(benchmark::State& state) {
+  const int level = static_cast<int>(state.range(0));
+  const bool many = state.range(1) != 0;
+  TriangleMesh body = make_icosphere(level);
+  for (Vec3& p : body.positions) p = p.cwiseProduct(Vec3(1.0, 0.8, 0.7));
+  body.compute_vertex_normals();
+  const SurfaceQuery query(body);
+  auto stroke_at = [&](StrokeId id, BrushType b, const std::vector<Vec3>& dirs) {
+    Stroke st;
+    st.id = id;
+    st.brush = b;
+    st.mode = StrokeMode::Surface;
+    st.radius = 0.08;
+    for (const Vec3& d : dirs) {
+      const SurfacePoint sp = query.closest(2.0 * d.normalized());
+      Sample x;
+      x.p = sp.point;
+      x.n = sp.normal;
+      x.radius = st.radius;
+      st.samples.push_back(x);
+    }
+    return st;
+  };
+  Keyframe f;
+  f.index = 0;
+  f.current_mesh = std::make_shared<const TriangleMesh>(body);
+  StrokeId id = 1;
+  if (!many) {
+    f.operations.emplace_back(stroke_at(id++, BrushType::Draw, {Vec3(0.8, 0.4, 0.5), Vec3(0.8, 0.45, 0.5)}));
+    f.operations.emplace_back(stroke_at(id++, BrushType::Draw, {Vec3(0.8, -0.4, 0.5), Vec3(0.8, -0.45, 0.5)}));
+    Stroke leg = stroke_at(id++, BrushType::SnakeHook, {Vec3(0.3, 0.8, -0.5)});
+    leg.mode = StrokeMode::Freeform;
+    for (int i = 1; i <= 4; ++i) {
+      Sample x = leg.samples[0];
+      x.p += 0.1 * i * Vec3(0.2, 0.6, -0.7).normalized();
+      leg.samples.push_back(x);
+    }
+    f.operations.emplace_back(leg);
+  } else {
+    for (int k = 0; k < 12; ++k) {
+      const double lon = 0.3 + 0.21 * k, lat = -0.6 + 0.1 * k;
+      const Vec3 d(std::cos(lat) * std::cos(lon), std::cos(lat) * std::sin(lon), std::sin(lat));
+      f.operations.emplace_back(stroke_at(id++, BrushType::Clay, {d}));
+      f.operations.emplace_back(stroke_at(id++, BrushType::Clay, {Vec3(d.x(), -d.y(), d.z())}));
+    }
+    f.operations.emplace_back(stroke_at(id++, BrushType::Clay, {Vec3(-0.2, 0.5, 0.8)}));
+  }
+  Session s;
+  s.frames = {f};
+  std::vector<double> ms;
+  for (auto _ : state) {
+    const double t0 = thread_seconds();
+    const std::size_t n = hint_mirror(s, 0, {}, &query).strokes.size();
+    const double dt = thread_seconds() - t0;
+    if (n != 1) state.SkipWithError("the mirror image was not hinted");
+    ms.push_back(1e3 * dt);
+    state.SetIterationTime(dt);
+  }
+  state.counters["p50_ms"] = percentile(ms, 0.5);
+  state.counters["triangles"] = static_cast<double>(body.triangles.size());
+}
+
 // One dense factorisation and solve of a Gauss-Newton step's size (12 x
 // nodes unknowns with point-to-plane targets, 9 x nodes without; 24 nodes by
 // default), by the portable build (second argument 0) and the AVX2 + FMA one (1).
@@ -452,6 +522,7 @@ BENCHMARK(BM_UpdateOtherResolution_PortableKernel)->Arg(2000)->Arg(5000)->UseMan
 BENCHMARK(BM_UpdateOtherResolution_NoPlanes)->Arg(500)->Arg(2000)->Arg(5000)->UseManualTime()->Iterations(3)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_UpdateNewTopology)->Args({2000, 48})->Args({2000, 160})->UseManualTime()->Iterations(3)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_WithinFrameHint)->ArgsProduct({{4, 6, 7}, {0, 1, 2}})->UseManualTime()->Iterations(10)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MirrorHint)->ArgsProduct({{4, 6, 7}, {0, 1}})->UseManualTime()->Iterations(10)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_DenseCholesky)->ArgsProduct({{216, 288, 576}, {0, 1}})->UseManualTime()->Iterations(200)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SurfaceQueryBuild)->Arg(48)->Arg(160)->Arg(1000)->UseManualTime()->Iterations(20)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ColdPredict)->Arg(500)->Arg(2000)->Arg(5000)->UseManualTime()->Iterations(5)->Unit(benchmark::kMillisecond);

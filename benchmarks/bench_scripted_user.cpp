@@ -2,8 +2,8 @@
 // animations generated in code are authored stroke by stroke as a user would,
 // with the autocomplete tools on. Before each target stroke the user looks at
 // the brush hint (BrushHintTool: the across-frame hints, plus the within-frame
-// repetition's next element where they do not cover it; in the first frame
-// only the latter) and accepts the hinted stroke
+// repetition's next element, or else the last stroke's mirror image, where
+// they do not cover it; in the first frame only the latter) and accepts the hinted stroke
 // nearest the stroke they were about to brush when it lies within a
 // tolerance of it (same brush, mean distance between the two paths, both
 // resampled by arc length, at most `--tolerance` times the target's radius);
@@ -22,11 +22,12 @@
 // any frame, both in % of the bounding-box diagonal.
 //
 //   build/bin/bench_scripted_user [--tolerance R] [--quick] [--no-analogous-change] [--no-within-frame]
-//                                 [--period-frames N] > table.md
+//                                 [--no-mirror] [--period-frames N] > table.md
 //
 // --no-analogous-change: the brush hint without
 // BrushPredictorOptions::Registration::analogous_change (to measure it).
 // --no-within-frame: the across-frame hints alone (BrushHintOptions::within_frame off).
+// --no-mirror: without the last stroke's mirror image (BrushHintOptions::mirror off).
 // --period-frames N: BrushHintOptions::period_frames (1: hints from F(k-1) only; default 2).
 //
 // With SCRIPTED_DEBUG set, prints on stderr for every target stroke how many
@@ -388,10 +389,11 @@ int main(int argc, char** argv) {
     if (std::strcmp(argv[i], "--quick") == 0) quick = true;
     else if (std::strcmp(argv[i], "--no-analogous-change") == 0) options.predictor.registration.analogous_change = false;
     else if (std::strcmp(argv[i], "--no-within-frame") == 0) options.within_frame = false;
+    else if (std::strcmp(argv[i], "--no-mirror") == 0) options.mirror = false;
     else if (std::strcmp(argv[i], "--period-frames") == 0 && i + 1 < argc) options.period_frames = std::atoi(argv[++i]);
     else if (std::strcmp(argv[i], "--tolerance") == 0 && i + 1 < argc) tolerance = std::atof(argv[++i]);
     else {
-      std::fprintf(stderr, "usage: bench_scripted_user [--tolerance R] [--quick] [--no-analogous-change] [--no-within-frame] [--period-frames N]\n");
+      std::fprintf(stderr, "usage: bench_scripted_user [--tolerance R] [--quick] [--no-analogous-change] [--no-within-frame] [--no-mirror] [--period-frames N]\n");
       return 2;
     }
   }

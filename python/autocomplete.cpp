@@ -18,6 +18,7 @@
 #include "autosculpt/autocomplete/interpolation.h"
 #include "autosculpt/autocomplete/manipulation_hint.h"
 #include "autosculpt/autocomplete/suggestion.h"
+#include "autosculpt/autocomplete/mirror_hint.h"
 #include "autosculpt/autocomplete/within_frame_hint.h"
 #include "autosculpt/autocomplete/workflow_clone.h"
 
@@ -102,6 +103,18 @@ void bind_autocomplete(py::module_& m) {
         py::arg("place_on_surface") = true,
         "The next `count` elements of a pattern repeated within frame position `frame` (a row\n"
         "of bumps, ribs): the spatial-repetition hint of the 2018 paper. Empty without repetition.");
+
+  m.def("hint_mirror", [](const Session& session, int frame, bool place_on_surface) {
+          MirrorHintOptions o;
+          o.place_on_surface = place_on_surface;
+          const Session work = session;
+          py::gil_scoped_release release;
+          return hint_mirror(work, frame, o);
+        }, py::arg("session"), py::arg("frame"), py::arg("place_on_surface") = true,
+        "The mirror image of the last stroke of frame position `frame` across the plane its\n"
+        "mirrored pairs of strokes (eyes, a pair of legs) and its body are mirrored about: the\n"
+        "second of a pair. Empty without such a plane, when the image is already brushed or is\n"
+        "the stroke itself, or when the frame has no mesh.");
 
   py::class_<Locked<WithinFrameHint>>(m, "WithinFrameHint",
                                       "The within-frame hint as an editor runs it: update() after each stroke,\n"

@@ -87,6 +87,22 @@ def test_within_frame_hint_continues_a_row():
     assert a.hint_within_frame(session(a.Keyframe(0, bumps[:2])), 0).empty()
 
 
+def test_mirror_hint_gives_the_second_of_a_pair():
+    eyes = [stroke(1, a.BrushType.Draw, 0.06, on_sphere(0.3, [0.5, 0.55])),
+            stroke(2, a.BrushType.Draw, 0.06, on_sphere(0.3, [-0.5, -0.55]))]
+    ear = stroke(3, a.BrushType.Clay, 0.08, on_sphere([0.6, 0.7], [0.9, 1.0]))
+    s = session(a.Keyframe(0, eyes + [ear]))
+    h = a.hint_mirror(s, 0)
+    assert h.tool == a.SuggestionTool.BrushHintWithin and len(h.strokes) == 1
+    c = h.strokes[0].stroke.centroid()
+    want = np.mean(on_sphere([0.6, 0.7], [-0.9, -1.0]), axis=0)  # the ear mirrored across y = 0
+    assert np.linalg.norm(c / np.linalg.norm(c) - want / np.linalg.norm(want)) < 0.03
+    assert h.strokes[0].provenance.source_strokes == [3]
+    assert a.hint_mirror(session(a.Keyframe(0, eyes)), 0).empty()  # nothing one-sided yet
+    with pytest.raises(a.Error):
+        a.hint_mirror(s, 3)
+
+
 def test_manipulation_hint_extrapolates_the_turn():
     frames = [a.Keyframe(0, [stroke(1, a.BrushType.Clay, 0.1, on_sphere(0.3, [0.0, 0.2, 0.4]))])]
     for k in range(1, 4):

@@ -6,6 +6,8 @@
 #include <map>
 #include <string>
 
+#include "autocomplete/surface_cache.h"
+#include "autosculpt/autocomplete/mirror_hint.h"
 #include "autosculpt/core/error.h"
 #include "autosculpt/predict/predictor.h"
 #include "autosculpt/sculpt/sculpt_document.h"
@@ -67,6 +69,7 @@ struct BrushHintTool::Impl {
   Suggestion suggestion;
   Hints hints;
   WithinFrameHint within;
+  detail::SurfaceCache surfaces;  // F(k)'s query when there is no source frame
 
   explicit Impl(const BrushHintOptions& o) : options(o), within(o.within) {
     for (int c = 0; c < std::max(1, o.period_frames); ++c) sources.emplace_back(o.predictor);
@@ -231,9 +234,22 @@ const Suggestion& BrushHintTool::update(const Session& s, int pos) {
   // The within-frame element, snapped with the predictor's query of F(k)'s
   // mesh when it has one (indexing a 300,000-triangle mesh twice per stroke
   // costs about 14 ms more).
-  if (m.options.within_frame)
-    merge_within_frame(m.suggestion, m.within.update(s, pos, candidates > 0 ? src.predictor.target_surface(target.current_mesh) : nullptr),
-                       target, m.options.covered_radii);
+  // In the first frame (no predictor) the tool's own query, shared by both.
+  const SurfaceQuery* surface =
+      candidates > 0 ? src.predictor.target_surface(target.current_mesh) : m.surfaces.get(target.current_mesh);
+  bool row = false;
+  if (m.options.within_frame) {
+    const Suggestion& w = m.within.update(s, pos, surface);
+    row = !w.empty();
+    merge_within_frame(m.suggestion, w, target, m.options.covered_radii);
+  }
+  // The last stroke's mirror image where nothing else covers it, unless the
+  // stroke continues a row: on a body mirrored about many planes (a sphere)
+  // a row's strokes pair up about its middle, and the image of its latest
+  // element is the row run backwards.
+  if (m.options.within_frame && m.options.mirror && !row)
+    merge_within_frame(m.suggestion, hint_mirror(s, pos, m.options.mirror_options, surface), target,
+                       m.options.covered_radii);
   return m.suggestion;
 }
 

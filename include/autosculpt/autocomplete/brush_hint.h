@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "autosculpt/autocomplete/mirror_hint.h"
 #include "autosculpt/autocomplete/suggestion.h"
 #include "autosculpt/autocomplete/within_frame_hint.h"
 #include "autosculpt/core/session.h"
@@ -39,6 +40,16 @@ struct BrushHintOptions {
   /// on average, within this many brush radii of its own (and within half
   /// the step from the stroke it continues).
   double covered_radii = 0.5;
+  /// With within_frame, also offer the mirror image of the frame's last
+  /// stroke across the plane the frame's mirrored pairs of strokes and its
+  /// body give (mirror_hint.h: the second of a pair of legs, of eyes), where
+  /// neither an across-frame hint nor a brushed stroke covers it
+  /// (covered_radii), and only when the within-frame hint has no element: a
+  /// stroke that continues a row is not mirrored (on a body mirrored about
+  /// many planes, a sphere, a row's strokes pair up about its middle and the
+  /// image of its latest element would be the row run backwards).
+  bool mirror = true;
+  MirrorHintOptions mirror_options;
   /// Cyclic motion (a pulse, a sway swinging back, a walk cycle) repeats an
   /// earlier frame rather than the one just before. For a frame that starts
   /// afresh (not a copy) and has strokes, F(k-2) ... F(k-period_frames) are
