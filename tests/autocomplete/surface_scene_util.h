@@ -63,6 +63,16 @@ inline Keyframe frame_with_mesh(int index, std::shared_ptr<const TriangleMesh> m
   return f;
 }
 
+/// A session of one frame (timeline index 0) with shape `mesh` and `strokes`.
+inline Session one_frame(std::shared_ptr<const TriangleMesh> mesh, std::vector<Stroke> strokes) {
+  Keyframe f = frame_with_mesh(0, std::move(mesh));
+  for (Stroke& st : strokes) f.operations.emplace_back(std::move(st));
+  Session s;
+  s.frames = {f};
+  s.reindex();
+  return s;
+}
+
 /// Applies a rigid (or any affine) map to a stroke's positions and normals.
 inline Stroke moved(const Stroke& s, const Eigen::Affine3d& t, StrokeId id) {
   Stroke o = s;

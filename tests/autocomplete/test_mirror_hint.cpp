@@ -20,15 +20,6 @@ namespace {
 const Vec3 kAxes(1.0, 0.8, 0.7);  // mirrored about x = 0, y = 0 and z = 0 only
 constexpr double kR = 0.08;
 
-Session one_frame(std::shared_ptr<const TriangleMesh> mesh, std::vector<Stroke> strokes) {
-  Keyframe f = frame_with_mesh(0, std::move(mesh));
-  for (Stroke& s : strokes) f.operations.emplace_back(std::move(s));
-  Session s;
-  s.frames = {f};
-  s.reindex();
-  return s;
-}
-
 // A short surface stroke (an eye) around latitude lat, longitude lon.
 Stroke eye(StrokeId id, const SurfaceQuery& q, double lat, double lon, double dir) {
   return surface_stroke(id, BrushType::Draw, kR, 4, [&](int i) { return on_ellipsoid(kAxes, lat, lon + dir * 0.04 * i); }, q);

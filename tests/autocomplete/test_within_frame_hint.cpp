@@ -17,15 +17,6 @@ namespace {
 
 constexpr double kR = 0.05;
 
-Session one_frame(std::shared_ptr<const TriangleMesh> mesh, std::vector<Stroke> strokes) {
-  Keyframe f = frame_with_mesh(0, std::move(mesh));
-  for (Stroke& s : strokes) f.operations.emplace_back(std::move(s));
-  Session s;
-  s.frames = {f};
-  s.reindex();
-  return s;
-}
-
 // A dab (one sample) at latitude lat, longitude lon of the ellipsoid.
 Stroke dab(StrokeId id, const Vec3& axes, const SurfaceQuery& q, double lat, double lon) {
   return surface_stroke(id, BrushType::Clay, kR, 1, [&](int) { return on_ellipsoid(axes, lat, lon); }, q);
