@@ -7,6 +7,7 @@
 #include <string>
 
 #include "autocomplete/surface_cache.h"
+#include "predict/stroke_registration.h"
 #include "autosculpt/autocomplete/mirror_hint.h"
 #include "autosculpt/core/error.h"
 #include "autosculpt/predict/predictor.h"
@@ -276,12 +277,8 @@ double mean_to_path(const Stroke& a, const Stroke& b, double limit) {
   double sum = 0;
   for (const Sample& x : a.samples) {
     double best = (x.p - b.samples.front().p).norm();
-    for (std::size_t i = 1; i < b.samples.size(); ++i) {
-      const Vec3 p = b.samples[i - 1].p, d = b.samples[i].p - p;
-      const double len2 = d.squaredNorm();
-      const double t = len2 > 0 ? std::clamp((x.p - p).dot(d) / len2, 0.0, 1.0) : 0.0;
-      best = std::min(best, (p + t * d - x.p).norm());
-    }
+    for (std::size_t i = 1; i < b.samples.size(); ++i)
+      best = std::min(best, detail::closest_on_segment(b.samples[i - 1].p, b.samples[i].p, x.p).distance);
     sum += best;
   }
   return sum / static_cast<double>(a.samples.size());

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "predict/stroke_registration.h"
+
 namespace autosculpt::detail {
 
 Mat3 orthonormal_frame(const Vec3& tangent, const Vec3& normal) {
@@ -56,15 +58,11 @@ double PolylineFrame::closest(const Vec3& q, Vec3* point, double* distance) cons
   double best = std::numeric_limits<double>::infinity(), best_u = 0;
   Vec3 best_p = points_.empty() ? Vec3::Zero() : points_[0];
   for (std::size_t k = 0; k + 1 < points_.size(); ++k) {
-    const Vec3 d = points_[k + 1] - points_[k];
-    const double len2 = d.squaredNorm();
-    const double a = len2 > 0 ? std::clamp((q - points_[k]).dot(d) / len2, 0.0, 1.0) : 0.0;
-    const Vec3 c = points_[k] + a * d;
-    const double dist = (q - c).norm();
-    if (dist < best) {
-      best = dist;
-      best_u = arc_[k] + a * std::sqrt(len2);
-      best_p = c;
+    const SegmentPoint sp = closest_on_segment(points_[k], points_[k + 1], q);
+    if (sp.distance < best) {
+      best = sp.distance;
+      best_u = arc_[k] + sp.t * (points_[k + 1] - points_[k]).norm();
+      best_p = points_[k] + sp.t * (points_[k + 1] - points_[k]);
     }
   }
   if (point) *point = best_p;

@@ -5,6 +5,7 @@
 
 #include "autosculpt/core/error.h"
 #include "autosculpt/sculpt/sculpt_document.h"
+#include "predict/stroke_registration.h"
 
 namespace autosculpt {
 
@@ -73,11 +74,9 @@ bool within_selection(const Vec3& p, const Stroke& sel) {
   const auto& v = sel.samples;
   if (v.size() == 1) return (p - v[0].p).norm() <= sample_radius(sel, 0);
   for (std::size_t i = 1; i < v.size(); ++i) {
-    const Vec3 a = v[i - 1].p, ab = v[i].p - a;
-    const double len2 = ab.squaredNorm();
-    const double u = len2 > 0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
-    const double r = (1.0 - u) * sample_radius(sel, i - 1) + u * sample_radius(sel, i);
-    if ((a + u * ab - p).norm() <= r) return true;
+    const detail::SegmentPoint sp = detail::closest_on_segment(v[i - 1].p, v[i].p, p);
+    const double r = (1.0 - sp.t) * sample_radius(sel, i - 1) + sp.t * sample_radius(sel, i);
+    if (sp.distance <= r) return true;
   }
   return false;
 }
