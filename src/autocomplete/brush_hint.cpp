@@ -7,11 +7,11 @@
 #include <string>
 
 #include "autocomplete/surface_cache.h"
-#include "predict/stroke_registration.h"
 #include "autosculpt/autocomplete/mirror_hint.h"
 #include "autosculpt/core/error.h"
 #include "autosculpt/predict/predictor.h"
 #include "autosculpt/sculpt/sculpt_document.h"
+#include "predict/stroke_registration.h"
 
 namespace autosculpt {
 
@@ -235,20 +235,18 @@ const Suggestion& BrushHintTool::update(const Session& s, int pos) {
   // The within-frame element, snapped with the predictor's query of F(k)'s
   // mesh when it has one (indexing a 300,000-triangle mesh twice per stroke
   // costs about 14 ms more).
-  // In the first frame (no predictor) the tool's own query, shared by both.
-  const SurfaceQuery* surface =
-      candidates > 0 ? src.predictor.target_surface(target.current_mesh) : m.surfaces.get(target.current_mesh);
-  bool row = false;
-  if (m.options.within_frame) {
-    const Suggestion& w = m.within.update(s, pos, surface);
-    row = !w.empty();
-    merge_within_frame(m.suggestion, w, target, m.options.covered_radii);
-  }
+  if (!m.options.within_frame) return m.suggestion;
+  // Else (the first frame, no predictor; or a mesh the predictor did not
+  // index) the tool's own query, kept and refitted, shared with the mirror image.
+  const SurfaceQuery* surface = candidates > 0 ? src.predictor.target_surface(target.current_mesh) : nullptr;
+  if (!surface) surface = m.surfaces.get(target.current_mesh);
+  const Suggestion& row = m.within.update(s, pos, surface);
+  merge_within_frame(m.suggestion, row, target, m.options.covered_radii);
   // The last stroke's mirror image where nothing else covers it, unless the
   // stroke continues a row: on a body mirrored about many planes (a sphere)
   // a row's strokes pair up about its middle, and the image of its latest
   // element is the row run backwards.
-  if (m.options.within_frame && m.options.mirror && !row)
+  if (m.options.mirror && row.empty())
     merge_within_frame(m.suggestion, hint_mirror(s, pos, m.options.mirror_options, surface), target,
                        m.options.covered_radii);
   return m.suggestion;

@@ -4,8 +4,6 @@
 #include <cmath>
 #include <memory>
 #include <string>
-#include <cstdio>
-#include <cstdlib>
 
 #include "autocomplete/surface_placement.h"
 #include "autosculpt/autocomplete/shape_distance.h"
@@ -15,6 +13,8 @@
 namespace autosculpt {
 
 namespace {
+
+constexpr double kPi = 3.14159265358979323846;
 
 bool usable(const Stroke& s) {
   if (s.samples.empty() || !std::isfinite(s.radius) || !(s.radius > 0)) return false;
@@ -90,6 +90,8 @@ Suggestion hint_mirror(const Session& session, int pos, const MirrorHintOptions&
     if (usable(**it)) seq.push_back(*it);
   std::reverse(seq.begin(), seq.end());
 
+  std::vector<Vec3> centroid;
+  for (const Stroke* st : seq) centroid.push_back(st->centroid());
   std::vector<Pair> pairs;
   for (std::size_t i = 0; i < seq.size(); ++i)
     for (std::size_t j = i + 1; j < seq.size(); ++j) {
@@ -98,7 +100,8 @@ Suggestion hint_mirror(const Session& session, int pos, const MirrorHintOptions&
       if (a.brush != b.brush || a.mode != b.mode) continue;
       const double r = std::max(a.radius, b.radius);
       if (r > 1.3 * std::min(a.radius, b.radius)) continue;
-      const Vec3 ca = a.centroid(), cb = b.centroid();
+      const Vec3& ca = centroid[i];
+      const Vec3& cb = centroid[j];
       if (!((cb - ca).norm() >= r)) continue;  // one place (a re-brush), or not finite
       const Plane p = bisector(ca, cb);
       const double d = mirror_distance(reflected(a, p), b);
@@ -114,7 +117,7 @@ Suggestion hint_mirror(const Session& session, int pos, const MirrorHintOptions&
   if (!surface || surface->empty()) return out;  // no body to be symmetric
 
   // The plane most pairs propose; none when another is proposed as often.
-  const double cos_tol = std::cos(o.plane_angle_deg * M_PI / 180.0);
+  const double cos_tol = std::cos(o.plane_angle_deg * kPi / 180.0);
   auto same = [&](const Pair& x, const Pair& y) {
     const double dot = x.plane.n.dot(y.plane.n);
     const double c = dot >= 0 ? y.plane.c : -y.plane.c;
