@@ -263,6 +263,17 @@ void BM_UpdateOtherResolution_PortableKernel(benchmark::State& state) {
 // F(k)'s mesh of a new topology after every stroke (dynamic topology): the
 // second argument is the body's rings (48: about 4,600 triangles, as the
 // other benchmarks' meshes; 160: about 15,000).
+// The warm solve's schedule as it was before session 19 (BrushPredictorOptions::
+// warm_skip_steps = 2, two Gauss-Newton steps more per warm update): the
+// baseline of that change's gain, in the same run.
+BrushPredictorOptions warm_skip_2() {
+  BrushPredictorOptions o;
+  o.warm_skip_steps = 2;
+  return o;
+}
+void BM_Update_WarmSkip2(benchmark::State& state) { run_updates(state, warm_skip_2(), 1000); }
+void BM_UpdateOtherResolution_WarmSkip2(benchmark::State& state) { run_updates(state, warm_skip_2(), 1000, true); }
+
 void BM_UpdateNewTopology(benchmark::State& state) {
   run_updates(state, BrushPredictorOptions{}, 1000, false, static_cast<int>(state.range(1)));
 }
@@ -520,6 +531,8 @@ BENCHMARK(BM_UpdateOtherResolution)->Arg(500)->Arg(2000)->Arg(5000)->UseManualTi
 BENCHMARK(BM_Update_PortableKernel)->Arg(2000)->Arg(5000)->UseManualTime()->Iterations(3)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_UpdateOtherResolution_PortableKernel)->Arg(2000)->Arg(5000)->UseManualTime()->Iterations(3)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_UpdateOtherResolution_NoPlanes)->Arg(500)->Arg(2000)->Arg(5000)->UseManualTime()->Iterations(3)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Update_WarmSkip2)->Arg(2000)->Arg(5000)->UseManualTime()->Iterations(3)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_UpdateOtherResolution_WarmSkip2)->Arg(2000)->Arg(5000)->UseManualTime()->Iterations(3)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_UpdateNewTopology)->Args({2000, 48})->Args({2000, 160})->UseManualTime()->Iterations(3)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_WithinFrameHint)->ArgsProduct({{4, 6, 7}, {0, 1, 2}})->UseManualTime()->Iterations(10)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_MirrorHint)->ArgsProduct({{4, 6, 7}, {0, 1}})->UseManualTime()->Iterations(10)->Unit(benchmark::kMillisecond);

@@ -79,8 +79,16 @@ struct BrushPredictorOptions {
   bool refine = false;
   int refine_iterations = 80;
   /// A warm update (the forward state is the previous update's solution)
-  /// starts the per-step schedule this many steps in (weights x decay^k).
-  int warm_skip_steps = 2;
+  /// starts the per-step schedule this many steps in (weights x decay^k):
+  /// 4 starts one step above the final weights (alpha 1000/256), so a warm
+  /// solve takes about 4 Gauss-Newton steps instead of 6. Measured, session
+  /// 19 (bench_prediction_accuracy --replay --seeds 20, 2 -> 4): every
+  /// family's pooled share within 2% unchanged (95/82/80/82/84/76%, rigid
+  /// to joint), single cells within -4..+4 points; bench_scripted_user 116
+  /// strokes either way; BM_UpdateOtherResolution/2000 p50 9.3-10.5 ->
+  /// 7.9-8.5 ms, BM_Update/2000 5.1-5.8 -> 4.5-5.3 ms. 6 (start at the
+  /// final weights) lost up to 27 points on single cells (rigid trimmed, F(k) bare).
+  int warm_skip_steps = 4;
   /// The first solve of a source/target pair (from the pre-alignment, no warm
   /// state) runs the paper's WhenFlat schedule to convergence (the paper's
   /// passes only: the registration loop anneals instead).
