@@ -38,10 +38,12 @@ Plane bisector(const Vec3& a, const Vec3& b) {
   return p;
 }
 
+Vec3 reflect(const Vec3& x, const Plane& p) { return x - 2.0 * (p.n.dot(x) - p.c) * p.n; }
+
 Stroke reflected(const Stroke& s, const Plane& p) {
   Stroke r = s;
   for (Sample& x : r.samples) {
-    x.p -= 2.0 * (p.n.dot(x.p) - p.c) * p.n;
+    x.p = reflect(x.p, p);
     if (x.n.allFinite()) x.n -= 2.0 * p.n.dot(x.n) * p.n;
   }
   return r;
@@ -76,11 +78,6 @@ Suggestion hint_mirror(const Session& session, int pos, const MirrorHintOptions&
   out.tool = SuggestionTool::BrushHintWithin;
   out.frame = pos;
   const Keyframe& frame = session.frames[static_cast<std::size_t>(pos)];
-  auto none = [&] {
-    out.strokes.clear();
-    out.score = 0;
-    return out;
-  };
   const std::vector<const Stroke*> all = frame.strokes();
   if (all.size() < 3 || !usable(*all.back())) return out;
   const Stroke& last = *all.back();
@@ -90,8 +87,15 @@ Suggestion hint_mirror(const Session& session, int pos, const MirrorHintOptions&
     if (usable(**it)) seq.push_back(*it);
   std::reverse(seq.begin(), seq.end());
 
+  // Each stroke's centroid and resampled path once (a pair's test reflects
+  // the 16 points, not the stroke).
   std::vector<Vec3> centroid;
-  for (const Stroke* st : seq) centroid.push_back(st->centroid());
+  std::vector<std::vector<Vec3>> path;
+  for (const Stroke* st : seq) {
+    centroid.push_back(st->centroid());
+    path.push_back(resampled_path(st->samples));
+  }
+  std::vector<Vec3> image;
   std::vector<Pair> pairs;
   for (std::size_t i = 0; i < seq.size(); ++i)
     for (std::size_t j = i + 1; j < seq.size(); ++j) {
@@ -104,7 +108,9 @@ Suggestion hint_mirror(const Session& session, int pos, const MirrorHintOptions&
       const Vec3& cb = centroid[j];
       if (!((cb - ca).norm() >= r)) continue;  // one place (a re-brush), or not finite
       const Plane p = bisector(ca, cb);
-      const double d = mirror_distance(reflected(a, p), b);
+      image.clear();
+      for (const Vec3& x : path[i]) image.push_back(reflect(x, p));
+      const double d = resampled_path_distance(image, path[j], a.mode == StrokeMode::Surface);
       if (d <= o.pair_radii * r) pairs.push_back({p, r, 1.0 - d / (o.pair_radii * r)});
     }
   if (pairs.empty()) return out;
@@ -138,7 +144,7 @@ Suggestion hint_mirror(const Session& session, int pos, const MirrorHintOptions&
     const double tol = o.body_radii * p.radius;
     std::size_t off = 0, on = 0;
     for (std::size_t v = 0; v < vertices.size(); v += stride) {
-      const Vec3 x = vertices[v] - 2.0 * (p.plane.n.dot(vertices[v]) - p.plane.c) * p.plane.n;
+      const Vec3 x = reflect(vertices[v], p.plane);
       if (surface->closest(x).distance <= tol) ++on;
       else if (++off > allowed_off) return false;
       if (on + allowed_off >= n) return true;
@@ -187,7 +193,10 @@ Suggestion hint_mirror(const Session& session, int pos, const MirrorHintOptions&
   SuggestedStroke ss;
   ss.stroke = reflected(last, plane);
   // The last stroke on the plane: its image is itself.
-  if (mirror_distance(ss.stroke, last) <= o.pair_radii * last.radius) return none();
+  if (mirror_distance(ss.stroke, last) <= o.pair_radii * last.radius) {
+    out.score = 0;
+    return out;
+  }
   ss.stroke.id = 0;
   ss.stroke.origin = StrokeOrigin::Hint;
   ss.stroke.has_origin = true;
@@ -198,7 +207,10 @@ Suggestion hint_mirror(const Session& session, int pos, const MirrorHintOptions&
   std::vector<const Stroke*> existing;
   for (const Stroke* s : all)
     if (usable(*s)) existing.push_back(s);
-  if (detail::overlaps_existing(ss.stroke, existing)) return none();
+  if (detail::overlaps_existing(ss.stroke, existing)) {
+    out.score = 0;
+    return out;
+  }
   ss.confidence = std::clamp(out.score, 0.0, 1.0) * detail::placement_confidence(moved);
   ss.provenance.tool = SuggestionTool::BrushHintWithin;
   ss.provenance.source_frame = frame.index;

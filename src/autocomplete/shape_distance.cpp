@@ -57,16 +57,21 @@ std::vector<Vec3> resample_path(const std::vector<Sample>& samples, int n) {
 
 }  // namespace
 
-double path_distance(const std::vector<Sample>& a, const std::vector<Sample>& b, bool either_way) {
-  constexpr int n = 16;
-  const std::vector<Vec3> x = resample_path(a, n), y = resample_path(b, n);
-  if (x.empty() || y.empty()) return std::numeric_limits<double>::infinity();
+std::vector<Vec3> resampled_path(const std::vector<Sample>& samples) { return resample_path(samples, 16); }
+
+double resampled_path_distance(const std::vector<Vec3>& x, const std::vector<Vec3>& y, bool either_way) {
+  const std::size_t n = x.size();
+  if (n == 0 || y.size() != n) return std::numeric_limits<double>::infinity();
   double fwd = 0, rev = 0;
-  for (std::size_t k = 0; k < static_cast<std::size_t>(n); ++k) {
+  for (std::size_t k = 0; k < n; ++k) {
     fwd += (x[k] - y[k]).norm();
     rev += (x[k] - y[n - 1 - k]).norm();
   }
-  return (either_way ? std::min(fwd, rev) : fwd) / n;
+  return (either_way ? std::min(fwd, rev) : fwd) / static_cast<double>(n);
+}
+
+double path_distance(const std::vector<Sample>& a, const std::vector<Sample>& b, bool either_way) {
+  return resampled_path_distance(resampled_path(a), resampled_path(b), either_way);
 }
 
 }  // namespace autosculpt

@@ -25,4 +25,13 @@ ShapeDistance shape_distance(const TriangleMesh& a, const TriangleMesh& b);
 /// suggests. Infinity when either path has no finite sample.
 double path_distance(const std::vector<Sample>& a, const std::vector<Sample>& b, bool either_way = false);
 
+/// The 16 points path_distance compares: the finite sample positions
+/// resampled evenly by arc length (empty when none is finite). For comparing
+/// one path with many others (resample once).
+std::vector<Vec3> resampled_path(const std::vector<Sample>& samples);
+/// path_distance on two resampled_path results (the same points a rigid
+/// motion or a reflection of the samples would give moved alike); infinity
+/// when either is empty or their sizes differ.
+double resampled_path_distance(const std::vector<Vec3>& a, const std::vector<Vec3>& b, bool either_way = false);
+
 }  // namespace autosculpt
