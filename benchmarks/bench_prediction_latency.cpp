@@ -260,9 +260,6 @@ void BM_UpdateOtherResolution_PortableKernel(benchmark::State& state) {
   run_updates(state, portable_kernel(), 1000, true);
 }
 
-// F(k)'s mesh of a new topology after every stroke (dynamic topology): the
-// second argument is the body's rings (48: about 4,600 triangles, as the
-// other benchmarks' meshes; 160: about 15,000).
 // The warm solve's schedule as it was before session 19 (BrushPredictorOptions::
 // warm_skip_steps = 2, two Gauss-Newton steps more per warm update): the
 // baseline of that change's gain, in the same run.
@@ -274,6 +271,9 @@ BrushPredictorOptions warm_skip_2() {
 void BM_Update_WarmSkip2(benchmark::State& state) { run_updates(state, warm_skip_2(), 1000); }
 void BM_UpdateOtherResolution_WarmSkip2(benchmark::State& state) { run_updates(state, warm_skip_2(), 1000, true); }
 
+// F(k)'s mesh of a new topology after every stroke (dynamic topology): the
+// second argument is the body's rings (48: about 4,600 triangles, as the
+// other benchmarks' meshes; 160: about 15,000).
 void BM_UpdateNewTopology(benchmark::State& state) {
   run_updates(state, BrushPredictorOptions{}, 1000, false, static_cast<int>(state.range(1)));
 }

@@ -85,9 +85,11 @@ struct BrushPredictorOptions {
   /// 19 (bench_prediction_accuracy --replay --seeds 20, 2 -> 4): every
   /// family's pooled share within 2% unchanged (95/82/80/82/84/76%, rigid
   /// to joint), single cells within -4..+4 points; bench_scripted_user 116
-  /// strokes either way; BM_UpdateOtherResolution/2000 p50 9.3-10.5 ->
-  /// 7.9-8.5 ms, BM_Update/2000 5.1-5.8 -> 4.5-5.3 ms. 6 (start at the
-  /// final weights) lost up to 27 points on single cells (rigid trimmed, F(k) bare).
+  /// strokes either way; p50 at 2,000 samples 0.83x (F(k) at another
+  /// resolution, 9.7 ms) and 0.89x (shared topology, 6.1 ms) of the old
+  /// schedule's, interleaved in one process (bench_prediction_latency
+  /// BM_*_WarmSkip2). 6 (start at the final weights) lost up to 27 points on
+  /// single cells (rigid trimmed, F(k) bare).
   int warm_skip_steps = 4;
   /// The first solve of a source/target pair (from the pre-alignment, no warm
   /// state) runs the paper's WhenFlat schedule to convergence (the paper's
