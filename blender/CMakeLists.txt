@@ -31,6 +31,13 @@ if(AUTOSCULPT_BUILD_TESTS)
               --python ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_addon.py --
               --addons ${PROJECT_BINARY_DIR}/blender/addons --cli $<TARGET_FILE:autosculpt_cli>
               --out ${CMAKE_CURRENT_BINARY_DIR}/test_out_dyntopo --scenario dyntopo)
+    # hint jobs while Python switches modes: a Python worker thread crashed Blender 3.4.1 here
+    add_test(NAME blender_addon_threads
+      COMMAND ${AUTOSCULPT_XVFB_RUN} -a -s "-screen 0 800x600x24"
+              ${AUTOSCULPT_BLENDER} --factory-startup
+              --python ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_threads.py --
+              --addons ${PROJECT_BINARY_DIR}/blender/addons
+              --session ${PROJECT_SOURCE_DIR}/examples/sessions/demo.autosculpt.json --seconds 20)
     # scripts/build-blender-addon.sh --install into a throwaway user folder, then enabled from there
     add_test(NAME blender_addon_install
       COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_install.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
@@ -41,9 +48,13 @@ if(AUTOSCULPT_BUILD_TESTS)
       COMMAND sh -c "echo 'blender_addon_install: SKIPPED: blender or xvfb-run not found'; exit 77")
     add_test(NAME blender_addon_dyntopo
       COMMAND sh -c "echo 'blender_addon_dyntopo: SKIPPED: blender or xvfb-run not found'; exit 77")
-    set_tests_properties(blender_addon blender_addon_install blender_addon_dyntopo PROPERTIES SKIP_RETURN_CODE 77)
+    add_test(NAME blender_addon_threads
+      COMMAND sh -c "echo 'blender_addon_threads: SKIPPED: blender or xvfb-run not found'; exit 77")
+    set_tests_properties(blender_addon blender_addon_install blender_addon_dyntopo blender_addon_threads
+      PROPERTIES SKIP_RETURN_CODE 77)
   endif()
   set_tests_properties(blender_addon PROPERTIES TIMEOUT 180 LABELS "blender;python")
   set_tests_properties(blender_addon_install PROPERTIES TIMEOUT 60 LABELS "blender;python")
   set_tests_properties(blender_addon_dyntopo PROPERTIES TIMEOUT 90 LABELS "blender;python")
+  set_tests_properties(blender_addon_threads PROPERTIES TIMEOUT 90 LABELS "blender;python")
 endif()

@@ -8,7 +8,7 @@ if(NOT TARGET pybind11::module)
 endif()
 
 # NO_EXTRAS: no link-time optimisation (a serial LTO link cost CI minutes for nothing measured).
-pybind11_add_module(autosculpt_python NO_EXTRAS module.cpp autocomplete.cpp document.cpp)
+pybind11_add_module(autosculpt_python NO_EXTRAS module.cpp autocomplete.cpp document.cpp hint_job.cpp)
 set_target_properties(autosculpt_python PROPERTIES
   OUTPUT_NAME autosculpt
   LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python)

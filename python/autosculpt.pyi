@@ -5,7 +5,7 @@ List and array attributes return copies: assign them back to change an object.
 from __future__ import annotations
 
 import enum
-from typing import Optional, Sequence, Tuple, Union, overload
+from typing import Any, Optional, Sequence, Tuple, Union, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -254,6 +254,17 @@ class BrushPredictor:
     def timings(self) -> dict[str, float]: ...
     @property
     def stroke_pairs(self) -> list[StrokeMatch]: ...
+
+
+class HintJob:
+    """The hints of one frame on a library thread that runs no Python (Blender's add-on)."""
+    def __init__(self, text: str, frame: int, across: bool = True, within: bool = False,
+                 propagation: bool = False, manipulation: bool = False, name: str = "<string>") -> None: ...
+    def done(self) -> bool: ...
+    def wait(self, timeout: float = -1.0) -> bool: ...
+    def result(self) -> dict[str, Any]: ...
+    @property
+    def frame(self) -> int: ...
 
 
 class StrokeCorrespondence:

@@ -44,6 +44,7 @@ using namespace autosculpt_py;
 namespace autosculpt_py {
 void bind_autocomplete(py::module_& m);  // autocomplete.cpp
 void bind_document(py::module_& m);      // document.cpp
+void bind_hint_job(py::module_& m);      // hint_job.cpp
 }
 
 namespace {
@@ -703,4 +704,5 @@ PYBIND11_MODULE(autosculpt, m) {
 
   bind_autocomplete(m);
   bind_document(m);
+  bind_hint_job(m);
 }

@@ -2,7 +2,8 @@
 
 Records the sculpt strokes of a tracked mesh per keyframe, predicts the strokes
 still missing (libautosculpt's across-frame and within-frame predictors, run in
-a background thread), draws them in yellow, and performs them on request.
+a thread of the library's own that runs no Python), draws them in yellow, and
+performs them on request.
 """
 bl_info = {
     "name": "Autosculpt",

@@ -1,13 +1,12 @@
 """The add-on's runtime: the workflow of the tracked object, its hints, and the
-background worker that computes them after each stroke.
+library jobs that compute them after each stroke.
 
-The worker thread runs the library (the bindings release the GIL); Blender data
-is only read and written on the main thread, by the timer poll().
+A job (autosculpt.HintJob) runs on a thread of the library's own that runs no
+Python; Blender data and every Python object are only touched on the main
+thread, by the timer poll().
 """
 import json
 import os
-import queue
-import threading
 import time
 
 import bpy
@@ -55,39 +54,51 @@ def _hints_of_suggestion(suggestion, tool, origin):
     return out
 
 
-def compute_hints(session_text, cur, tools, predictor_cache, inverted=frozenset()):
-    """Worker side: parses the session and runs the enabled tools for frame position `cur`.
+def start_hints(session_text, cur, tools):
+    """Starts the library's hint job for frame position `cur` (see hints_of_job)."""
+    return lib.HintJob(session_text, cur, across=bool(tools["across"]), within=bool(tools["within"]),
+                       propagation=bool(tools["propagation"]), manipulation=bool(tools["manipulation"]),
+                       name="<blender workflow>")
 
+
+def hints_of_job(job, inverted=frozenset()):
+    """Main thread: the hints of a finished HintJob as the overlay draws them.
+
+    The job ran on a thread of the library's own that runs no Python: a Python
+    thread beside Blender's main thread crashed Blender 3.4.1 (bpy.ops called
+    from Python run without the GIL, and an operator's C code calling Python
+    back, e.g. a mode switch, raced the thread; blender/tests/test_threads.py).
+    The across-frame hints come from a fresh predictor per update: a function
+    of the session alone, the ones `autosculpt predict` gives on the exported file.
     inverted: ids of the inverted strokes; a hint takes its source stroke's sign.
     """
     t0 = time.perf_counter()
-    session = lib.parse_session(session_text, name="<blender workflow>")
+    r = job.result()
     hints, info = [], {}
-    src = cur - 1 if cur > 0 else None
-    if tools["across"] and src is not None:
-        # A fresh predictor per update: the hints are a function of the session alone, the
-        # ones `autosculpt predict` gives on the exported file. (A predictor kept across
-        # strokes carries state from earlier targets and can answer differently.)
-        p = lib.BrushPredictor()
-        p.set_source(session.frames[src])
-        h = p.predict(session.frames[cur])
+    h = r["across"]
+    if h is not None:
         info["across_ms"] = h.elapsed_ms
         info["matches"] = [(m.stroke, m.source) for m in h.matches]
         for x in h.hints:
             hints.append(Hint("across", "hint", lib.spec_name(x.brush), lib.spec_name(x.mode), x.radius, x.strength,
                               x.positions, x.normals, x.pressures, x.radii, source=x.source,
                               confidence=x.confidence))
-    if tools["propagation"] and src is not None and session.frames[src].strokes():
-        hints += _hints_of_suggestion(lib.propagate_to_frame(session, src, cur), "propagation", "propagation")
-    if tools["within"] and len(session.frames[cur].strokes()) >= 3:
-        hints += _hints_of_suggestion(lib.hint_within_frame(session, cur, count=1), "within", "hint")
-    if tools["manipulation"] and cur >= 2:
-        m = lib.manipulation_hint(session, cur)
+    if r["propagation"] is not None:
+        hints += _hints_of_suggestion(r["propagation"], "propagation", "propagation")
+    if r["within"] is not None:
+        hints += _hints_of_suggestion(r["within"], "within", "hint")
+    m = r["manipulation"]
+    if m is not None:
         info["manipulation"] = np.array(m.start_to_suggested).tolist() if not m.suggestion.empty() else None
-    for h in hints:
-        h.invert = h.source in inverted
-    info["compute_ms"] = (time.perf_counter() - t0) * 1000.0
+    for x in hints:
+        x.invert = x.source in inverted
+    info["compute_ms"] = r["elapsed_ms"] + (time.perf_counter() - t0) * 1000.0
     return hints, info
+
+
+def compute_hints(session_text, cur, tools, inverted=frozenset()):
+    """The hints for frame position `cur`, waited for (scripts and tests; the add-on polls)."""
+    return hints_of_job(start_hints(session_text, cur, tools), inverted)
 
 
 class Controller:
@@ -101,13 +112,9 @@ class Controller:
         self.last_update_ms = None  # stroke end -> hints ready, wall time
         self.updates = 0
         self.generation = 0
-        self._jobs = queue.Queue()
-        self._results = queue.Queue()
-        self._busy = False
-        self._pending = None
+        self._job = None  # (generation, HintJob, json_ms, inverted): the one running
+        self._pending = None  # the newest request made while it runs (the older ones are dropped)
         self._requested_at = None
-        self._worker = None
-        self._cache = {}
         # Undo: the mesh right after each stroke recorded in this Blender session (stroke id ->
         # float32 coords), and the strokes an undo took back (for redo).
         self._after = {}
@@ -148,7 +155,7 @@ class Controller:
         w.current = 0
         self.workflow = w
         self.hints, self.info, self.error = [], {}, None
-        self._cache, self._after, self._redo = {}, {}, []
+        self._after, self._redo = {}, []
         self.save()
 
     def save(self):
@@ -157,7 +164,7 @@ class Controller:
 
     def load(self):
         self.workflow = Workflow.load_from_blend()
-        self.hints, self.info, self._cache = [], {}, {}
+        self.hints, self.info = [], {}
         self._after, self._redo = {}, []
         self.error = LIB_ERROR
 
@@ -281,7 +288,8 @@ class Controller:
         return self.workflow.session_dict(shapes)
 
     def request_update(self):
-        """Snapshots the workflow (main thread) and queues a prediction for the worker."""
+        """Snapshots the workflow (main thread) and starts a hint job (or keeps it for when
+        the running one ends)."""
         if lib is None or self.workflow is None:
             return
         scene = bpy.context.scene
@@ -296,10 +304,7 @@ class Controller:
             self.error = str(e)
             return
         # The session text is made here, on the main thread: it fits poses with
-        # numpy (BLAS), and a BLAS call on the worker while the main thread's
-        # handlers call BLAS too crashed Blender 3.4.1 (a segfault in fit_pose
-        # on the worker during an undo, seen once under load). The worker then
-        # runs only the library, which releases the GIL and uses no BLAS.
+        # numpy (BLAS); the job then runs only the library.
         t0 = time.perf_counter()
         try:
             text = json.dumps(self.workflow.session_dict(shapes))
@@ -310,43 +315,51 @@ class Controller:
         inverted = self.workflow.inverted_ids()
         self.generation += 1
         self._requested_at = time.perf_counter()
-        job = (self.generation, text, json_ms, inverted, self.workflow.current, tools)
-        if self._worker is None or not self._worker.is_alive():
-            self._worker = threading.Thread(target=self._work, name="autosculpt-hints", daemon=True)
-            self._worker.start()
-        self._jobs.put(job)
+        request = (self.generation, text, json_ms, inverted, self.workflow.current, tools)
+        if self._job is None:
+            self._start(request)
+        else:
+            self._pending = request  # only the newest request matters
 
-    def _work(self):
-        while True:
-            job = self._jobs.get()
-            while not self._jobs.empty():  # only the newest request matters
-                job = self._jobs.get()
-            gen, text, json_ms, inverted, cur, tools = job
-            try:
-                hints, info = compute_hints(text, cur, tools, self._cache, inverted)
-                info["json_ms"] = json_ms
-                if DEBUG:
-                    print("[autosculpt] worker: json %.1f ms, compute %.1f ms" % (info["json_ms"], info["compute_ms"]),
-                          flush=True)
-                self._results.put((gen, hints, info, None))
-            except Exception as e:  # a library error: shown in the panel
-                self._results.put((gen, [], {}, "autosculpt: %s" % e))
+    def _start(self, request):
+        gen, text, json_ms, inverted, cur, tools = request
+        try:
+            self._job = (gen, start_hints(text, cur, tools), json_ms, inverted)
+        except Exception as e:  # a library error: shown in the panel
+            self._job = None
+            if gen == self.generation:
+                self.hints, self.info, self.error = [], {}, "autosculpt: %s" % e
+                self._finish()
+
+    def _finish(self):
+        self.last_update_ms = (time.perf_counter() - self._requested_at) * 1000.0
+        self._requested_at = None
+        self.updates += 1
 
     def busy(self):
         return self._requested_at is not None
 
     def poll(self):
-        """Main thread (a timer): takes finished predictions; True when hints changed."""
+        """Main thread (a timer): takes a finished job, starts the pending request; True when hints changed."""
+        if self._job is None or not self._job[1].done():
+            return False
+        gen, job, json_ms, inverted = self._job
+        self._job = None
         changed = False
-        while not self._results.empty():
-            gen, hints, info, err = self._results.get()
-            if gen != self.generation:
-                continue
-            self.hints, self.info, self.error = hints, info, err
-            self.last_update_ms = (time.perf_counter() - self._requested_at) * 1000.0
-            self._requested_at = None
-            self.updates += 1
+        if gen == self.generation:
+            try:
+                hints, info = hints_of_job(job, inverted)
+                info["json_ms"] = json_ms
+                if DEBUG:
+                    print("[autosculpt] job: json %.1f ms, compute %.1f ms" % (json_ms, info["compute_ms"]), flush=True)
+                self.hints, self.info, self.error = hints, info, None
+            except Exception as e:  # a library error: shown in the panel
+                self.hints, self.info, self.error = [], {}, "autosculpt: %s" % e
+            self._finish()
             changed = True
+        if self._pending is not None:
+            request, self._pending = self._pending, None
+            self._start(request)
         return changed
 
 
