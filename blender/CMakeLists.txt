@@ -57,4 +57,6 @@ if(AUTOSCULPT_BUILD_TESTS)
   set_tests_properties(blender_addon_install PROPERTIES TIMEOUT 60 LABELS "blender;python")
   set_tests_properties(blender_addon_dyntopo PROPERTIES TIMEOUT 90 LABELS "blender;python")
   set_tests_properties(blender_addon_threads PROPERTIES TIMEOUT 90 LABELS "blender;python")
+  # The longest tests start first (ctest orders by COST when a fresh build has no timings).
+  set_tests_properties(blender_addon blender_addon_dyntopo blender_addon_threads PROPERTIES COST 100)
 endif()

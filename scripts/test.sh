@@ -14,6 +14,9 @@
 #                               tests. Any report fails.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+# Read before OMP_NUM_THREADS is set below: GNU nproc honours it (the TSan suite
+# ran one test at a time for sessions because of that).
+jobs="$(nproc 2>/dev/null || echo 2)"
 bash "$here/scripts/install-deps.sh"
 if [ "${1:-}" = "--tsan" ]; then
   dir="$here/build-tsan"
@@ -30,7 +33,7 @@ if [ "${1:-}" = "--tsan" ]; then
   # own threads (the viewer's worker, the journal) are still all checked.
   export OMP_NUM_THREADS=1 OMP_THREAD_LIMIT=1
   cd "$dir"
-  ctest --output-on-failure -j "$(nproc 2>/dev/null || echo 2)" --timeout 1800 \
+  ctest --output-on-failure -j "$jobs" --timeout 1800 \
     -E "^viewer display|install_consumer|header_only_consumer|session_format_spec_copy|_NOT_BUILT"
   exit $?
 fi
@@ -38,7 +41,7 @@ dir="$here/build"
 if [ "${1:-}" = "--sanitize" ]; then dir="$here/build-asan"; fi
 bash "$here/scripts/build.sh" "$@"
 # CI compiles and tests the optional tablet example too (examples/tablet/; needs the viewer and libXi).
-cmake -S "$here" -B "$dir" -DAUTOSCULPT_BUILD_TABLET_EXAMPLE=ON >/dev/null && cmake --build "$dir" -j "$(nproc 2>/dev/null || echo 2)"
+cmake -S "$here" -B "$dir" -DAUTOSCULPT_BUILD_TABLET_EXAMPLE=ON >/dev/null && cmake --build "$dir" -j "$jobs"
 # The Khronos glTF-Validator (npm) for the export tests; skipped without node.
 if command -v npm >/dev/null 2>&1 && [ ! -f "$dir/node/node_modules/gltf-validator/package.json" ]; then
   npm install --silent --no-audit --no-fund --prefix "$dir/node" gltf-validator@2.0.0-dev.3.10 >/dev/null 2>&1 \
@@ -47,4 +50,4 @@ fi
 export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1}"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
 cd "$dir"
-ctest --output-on-failure -j "$(nproc 2>/dev/null || echo 2)" --timeout 900
+ctest --output-on-failure -j "$jobs" --timeout 900

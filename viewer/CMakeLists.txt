@@ -61,7 +61,8 @@ if(AUTOSCULPT_BUILD_TESTS)
   set_target_properties(viewer_soak PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
   add_test(NAME "viewer soak: short"
     COMMAND viewer_soak ${CMAKE_CURRENT_BINARY_DIR}/tmp-soak --ops 200 --kills 5 --seed 7 --frames 8)
-  set_tests_properties("viewer soak: short" PROPERTIES TIMEOUT 600)
+  # COST: started first (166 s under TSan, the suite's longest; ctest has no timings in a fresh build).
+  set_tests_properties("viewer soak: short" PROPERTIES TIMEOUT 600 COST 1000)
 
   # In a real X server (Xvfb, Mesa llvmpipe): pixels, scripts, kill -9 recovery.
   add_executable(test_viewer_display ${_vt}/display.cpp)
@@ -85,4 +86,5 @@ if(AUTOSCULPT_BUILD_TESTS)
     set_tests_properties("viewer display: ${_case}" PROPERTIES TIMEOUT 300
       ENVIRONMENT "AUTOSCULPT_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp-display-${_case}")
   endforeach()
+  set_tests_properties("viewer display: dialogs" "viewer display: dyntopo" PROPERTIES COST 50)
 endif()
