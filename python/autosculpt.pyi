@@ -267,6 +267,9 @@ class HintJob:
     def frame(self) -> int: ...
 
 
+def wait_for_hint_jobs(timeout: float = 10.0) -> bool: ...
+
+
 class StrokeCorrespondence:
     @property
     def current(self) -> int: ...

@@ -99,24 +99,54 @@ struct HintJobState {
   std::exception_ptr error;
 };
 
+/// The jobs' threads still running: the interpreter's exit waits for them
+/// (atexit, registered with the module), so none is still computing while the
+/// process runs its static destructors.
+struct RunningJobs {
+  std::mutex mutex;
+  std::condition_variable cv;
+  int count = 0;
+};
+RunningJobs& running_jobs() {
+  static RunningJobs* r = new RunningJobs;  // never destroyed: a thread may still signal it at exit
+  return *r;
+}
+
 class HintJob {
 public:
   explicit HintJob(HintJobInput in) : state_(std::make_shared<HintJobState>()) {
     state_->input = std::move(in);
-    std::thread([s = state_] {
-      HintJobOutput out;
-      std::exception_ptr err;
-      try {
-        out = compute_hint_job(s->input);
-      } catch (...) {
-        err = std::current_exception();
-      }
-      std::lock_guard<std::mutex> lock(s->mutex);
-      s->output = std::move(out);
-      s->error = err;
-      s->done = true;
-      s->cv.notify_all();
-    }).detach();
+    {
+      std::lock_guard<std::mutex> lock(running_jobs().mutex);
+      ++running_jobs().count;
+    }
+    try {
+      std::thread([s = state_]() mutable {
+        HintJobOutput out;
+        std::exception_ptr err;
+        try {
+          out = compute_hint_job(s->input);
+        } catch (...) {
+          err = std::current_exception();
+        }
+        {
+          std::lock_guard<std::mutex> lock(s->mutex);
+          s->output = std::move(out);
+          s->error = err;
+          s->done = true;
+          s->cv.notify_all();
+        }
+        s.reset();  // what the job holds goes before it counts as ended
+        RunningJobs& r = running_jobs();
+        std::lock_guard<std::mutex> lock(r.mutex);
+        --r.count;
+        r.cv.notify_all();
+      }).detach();
+    } catch (...) {  // no thread to be had: the job never ran
+      std::lock_guard<std::mutex> lock(running_jobs().mutex);
+      --running_jobs().count;
+      throw;
+    }
   }
 
   bool done() const {
@@ -157,6 +187,14 @@ private:
 
 }  // namespace
 
+/// Waits up to timeout_s seconds for every running job; true when none runs.
+bool wait_for_hint_jobs(double timeout_s) {
+  py::gil_scoped_release release;
+  RunningJobs& r = running_jobs();
+  std::unique_lock<std::mutex> lock(r.mutex);
+  return r.cv.wait_for(lock, std::chrono::duration<double>(timeout_s), [&r] { return r.count == 0; });
+}
+
 void bind_hint_job(py::module_& m) {
   py::class_<HintJob>(m, "HintJob",
                       "The hints of frame position `frame` of a session (JSON text), computed on a thread of\n"
@@ -187,6 +225,10 @@ void bind_hint_job(py::module_& m) {
         return std::string("<autosculpt.HintJob frame ") + std::to_string(j.frame()) +
                (j.done() ? ", done>" : ", running>");
       });
+  m.def("wait_for_hint_jobs", &wait_for_hint_jobs, py::arg("timeout") = 10.0,
+        "Waits up to `timeout` seconds until no HintJob runs; True when none does. Called at\n"
+        "the interpreter's exit (atexit), so that no job computes while the process ends.");
+  py::module_::import("atexit").attr("register")(py::cpp_function([] { wait_for_hint_jobs(10.0); }));
 }
 
 }  // namespace autosculpt_py

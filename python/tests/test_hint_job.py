@@ -59,3 +59,18 @@ def test_a_dropped_job_runs_to_its_end_without_harm(demo_path):
     while not job.done() and time.monotonic() - t0 < 60:
         time.sleep(0.01)
     assert job.done() and job.result()["across"] is not None
+
+
+def test_wait_for_hint_jobs(demo_path):
+    job = a.HintJob(demo_path.read_text(), 1)
+    assert a.wait_for_hint_jobs(60.0) and job.done()
+    assert a.wait_for_hint_jobs(0.0)  # none runs
+
+
+def test_the_interpreter_exits_while_a_job_runs(demo_path, tmp_path):
+    import subprocess
+    import sys
+    code = ("import autosculpt, sys; t = open(sys.argv[1]).read(); jobs = [autosculpt.HintJob(t, 1) for _ in range(3)]; "
+            "print('started')")
+    p = subprocess.run([sys.executable, "-c", code, str(demo_path)], capture_output=True, text=True, timeout=120)
+    assert p.returncode == 0 and p.stdout.strip() == "started", p.stderr
