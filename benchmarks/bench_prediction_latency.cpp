@@ -205,7 +205,7 @@ void run_updates(benchmark::State& state, const BrushPredictorOptions& options, 
   state.counters["surface_ms"] = sum.surface / n;
   if (!topologies.empty()) state.counters["triangles"] = static_cast<double>(topologies[0]->triangles.size());
   state.counters["hints"] = static_cast<double>(hints);
-  state.SetLabel(resolve_dense_kernel(options.solve.dense_kernel) == DenseKernel::Avx2 ? "avx2" : "portable");
+  state.SetLabel(to_string(resolve_dense_kernel(options.solve.dense_kernel)));
 }
 
 // The scene as a session: F(k-1) with its body mesh, F(k) a copy of it with
@@ -443,7 +443,7 @@ void BM_DenseCholesky(benchmark::State& state) {
     state.SetIterationTime(dt);
   }
   state.counters["p50_ms"] = percentile(ms, 0.5);
-  state.SetLabel(resolve_dense_kernel(kernel) == DenseKernel::Avx2 ? "avx2" : "portable");
+  state.SetLabel(to_string(resolve_dense_kernel(kernel)));
 }
 
 // A cold prediction as `autosculpt predict` runs it (graph build, matching,
@@ -556,12 +556,14 @@ int main(int argc, char** argv) {
     }
     args.push_back(argv[i]);
   }
+  bool listing = false;  // --benchmark_list_tests runs nothing: no warm-up either
+  for (char* a : args) listing = listing || std::strncmp(a, "--benchmark_list_tests", 22) == 0;
   int n = static_cast<int>(args.size());
   benchmark::Initialize(&n, args.data());
   // Untimed, one pass of warm updates first: the process's first predictions
   // ran up to a third slower (heap growth, caches), which favoured whichever
   // benchmark came later in comparisons within the run.
-  {
+  if (!listing) {
     const Scene& sc = scene(2000);
     BrushPredictor warm_up;
     warm_up.set_source(sc.source);

@@ -241,7 +241,7 @@ int run(const std::vector<std::string>& argv) {
     if (todo.empty()) throw Error(path, "frames", "the benchmark needs two frames (a frame and one before it)");
   }
 
-  const char* kernel = resolve_dense_kernel(opt.dense_kernel) == DenseKernel::Avx2 ? "avx2" : "portable";
+  const char* kernel = to_string(resolve_dense_kernel(opt.dense_kernel));
   std::printf("autosculpt benchmark %s: method %s, tolerance %.3g radii, %d cold runs per frame, solver kernel %s\n",
               path.c_str(), std::string(to_string(opt.method)).c_str(), tol, runs, kernel);
   std::printf("| frame | from | strokes | source samples | cold median / slowest ms | first update ms | "

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <random>
+#include <string>
 #include <vector>
 
 #include <Eigen/Cholesky>
@@ -46,6 +47,9 @@ TEST_CASE("Auto resolves to the AVX2 build exactly where it runs", "[predict][de
   CHECK(a == (dense_kernel_available(DenseKernel::Avx2) ? DenseKernel::Avx2 : DenseKernel::Portable));
   CHECK(resolve_dense_kernel(DenseKernel::Avx2) == a);
   if (!dense_kernel_available(DenseKernel::Avx2)) WARN("no AVX2 + FMA here: both kernels run the portable build");
+  CHECK(std::string(to_string(DenseKernel::Auto)) == "auto");
+  CHECK(std::string(to_string(DenseKernel::Portable)) == "portable");
+  CHECK(std::string(to_string(DenseKernel::Avx2)) == "avx2");
 }
 
 TEST_CASE("both kernels factor in place and solve to the precision of Eigen's LLT", "[predict][dense]") {

@@ -101,6 +101,15 @@ enum class DenseKernel { Auto, Portable, Avx2 };
 /// What `kernel` runs as here: Portable, or Avx2 where both this build and the
 /// processor (and OS) have AVX2 + FMA.
 DenseKernel resolve_dense_kernel(DenseKernel kernel);
+/// "auto", "portable" or "avx2" (what benchmarks and the CLI print).
+inline const char* to_string(DenseKernel kernel) {
+  switch (kernel) {
+    case DenseKernel::Portable: return "portable";
+    case DenseKernel::Avx2: return "avx2";
+    case DenseKernel::Auto: break;
+  }
+  return "auto";
+}
 
 struct DeformationSolveOptions {
   EnergyWeights weights;
