@@ -96,11 +96,6 @@ def hints_of_job(job, inverted=frozenset()):
     return hints, info
 
 
-def compute_hints(session_text, cur, tools, inverted=frozenset()):
-    """The hints for frame position `cur`, waited for (scripts and tests; the add-on polls)."""
-    return hints_of_job(start_hints(session_text, cur, tools), inverted)
-
-
 class Controller:
     """One per Blender session; tracks one object at a time."""
 
