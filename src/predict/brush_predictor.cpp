@@ -1007,6 +1007,12 @@ Hints BrushPredictor::predict(const Keyframe& target) {
         const std::size_t j = static_cast<std::size_t>(p.source);
         matched[j] = 1;
         if (coarse && p.margin < ro.ambiguity_margin) continue;
+        if (level >= 0 && level < final_level && own_shape && p.cosine < ro.partial_pair_cosine) {
+          const double c_len = cur_lines[static_cast<std::size_t>(p.current)].length();
+          const bool partial = p.u0 > 0 || p.u1 < src_lines[j].length() || std::min(p.c_at_u0, p.c_at_u1) > 0 ||
+                               std::max(p.c_at_u0, p.c_at_u1) < c_len;
+          if (partial) continue;
+        }
         const detail::Polyline& L = src_lines[j];
         for (std::size_t k = 0; k < L.p.size(); ++k) {
           const int pi = src_line_point[j][k];

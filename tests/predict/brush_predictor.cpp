@@ -386,6 +386,46 @@ TEST_CASE("F(k) at another resolution: its surface held by plane targets helps, 
   }
 }
 
+TEST_CASE("partial pairs wait for the final level only where F(k)'s surface is evidence", "[predict][registration]") {
+  auto hints_with = [](const Session& s, double cosine) {
+    BrushPredictorOptions o;
+    o.registration.partial_pair_cosine = cosine;
+    BrushPredictor bp(o);
+    bp.set_source(s.frames[0]);
+    return bp.predict(s.frames[1]);
+  };
+  auto same = [](const Hints& a, const Hints& b) {
+    if (a.hints.size() != b.hints.size()) return false;
+    for (std::size_t k = 0; k < a.hints.size(); ++k) {
+      if (a.hints[k].samples.size() != b.hints[k].samples.size()) return false;
+      for (std::size_t i = 0; i < a.hints[k].samples.size(); ++i)
+        if (a.hints[k].samples[i].p != b.hints[k].samples[i].p) return false;
+    }
+    return true;
+  };
+  // F(k) bare (no surface of its own): the option changes nothing.
+  for (std::uint32_t seed : {3u, 4u}) {
+    const Session bare = pair_session(syn::Motion::Twist, 0.4, false, 1.0, seed);
+    CHECK(same(hints_with(bare, 0.95), hints_with(bare, 0.0)));
+  }
+  // F(k) at another resolution, twist: pooled over seeds, no worse, and it acts.
+  double with_sum = 0, without_sum = 0;
+  int changed = 0;
+  for (std::uint32_t seed = 1; seed <= 6; ++seed) {
+    const Session s = pair_session(syn::Motion::Twist, 0.4, true, 1.0, seed, 23);
+    const Hints w = hints_with(s, 0.95), wo = hints_with(s, 0.0);
+    for (const StrokeHint& hint : w.hints)
+      for (const Sample& x : hint.samples) REQUIRE(x.p.allFinite());
+    changed += !same(w, wo);
+    with_sum += mean_error(s, w, syn::Motion::Twist);
+    without_sum += mean_error(s, wo, syn::Motion::Twist);
+  }
+  INFO("twist, other resolution, mean error: with " << with_sum / 6 << ", without " << without_sum / 6 << "; "
+                                                    << changed << " of 6 seeds changed");
+  CHECK(changed > 0);
+  CHECK(with_sum <= without_sum);
+}
+
 TEST_CASE("frames posed afresh from the base: hints carry the relative pose, not the whole pose", "[predict]") {
   // F(k-1) and F(k) both start from the base; each holds its pose in its own
   // rotation. F(k-1)'s strokes were brushed on its posed shape.

@@ -181,6 +181,17 @@ struct BrushPredictorOptions {
     /// the deformation only when it is this much cheaper than its current
     /// stroke's next choice (look-alike strokes wait for a finer registration).
     double ambiguity_margin = 0.25;
+    /// When F(k)'s own surface is evidence (its mesh has its own shape), a
+    /// pair that leaves an end of either stroke uncovered and whose chords
+    /// over the covered part differ in direction (|cos| below this) pins the
+    /// deformation only from the final level of the annealing on: in the
+    /// stiff levels it is as often a look-alike neighbour or a stroke the
+    /// motion has not reached yet, and the surface and the other pairs carry
+    /// the deformation there.
+    /// 0: every pair from the first level (bench_prediction_accuracy
+    /// --seeds 20, cold, other mesh resolution, twist / joint 68 / 46 ->
+    /// 72 / 49% within 2%; benchmarks/README.md, session 21).
+    double partial_pair_cosine = 0.95;
     /// A cold registration (from the pre-alignment) is annealed: the weights
     /// start at their initial values and are lowered x1/4 per round (this
     /// many Gauss-Newton steps each) down to the paper's final ones, the pairs
