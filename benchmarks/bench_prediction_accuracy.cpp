@@ -175,7 +175,8 @@ int main(int argc, char** argv) {
   std::vector<syn::Motion> motions = {syn::Motion::Rigid, syn::Motion::Bend, syn::Motion::Twist,
                                             syn::Motion::Growth, syn::Motion::Wave, syn::Motion::Joint};
   std::vector<std::string> methods = {"semi-causal", "semi-causal --refine", "causal", "identity",
-                                            "rigid fit to truth (reference)", "deformation from true handles (reference)"};
+                                            "rigid fit to truth (reference)", "deformation from true handles (reference)",
+                                            "deformation from true handles, re-brushed parts only (reference)"};
   if (replay) methods = {"semi-causal replay"};
   const int seeds = quick ? 1 : seed_count;
   auto keep = [](auto& v, const std::string& text, auto name) {
@@ -264,7 +265,34 @@ int main(int argc, char** argv) {
           if (method.rfind("deformation from true handles", 0) == 0) {
             // The solver alone: the predictor's graph and energy with the
             // true positions of the brushed strokes' samples as the handles
-            // (perfect matching), the paper's schedule to convergence.
+            // (perfect matching), the paper's schedule to convergence. The
+            // "re-brushed parts only" row keeps only the samples whose true
+            // position F(k)'s strokes pass over (within a quarter of the
+            // radius, plus the variant's jitter): a trimmed re-brush says
+            // nothing about the part it left out (where nothing is trimmed,
+            // the same handles as the first row).
+            const bool covered_only = method.find("re-brushed parts only") != std::string::npos;
+            std::vector<std::vector<const Stroke*>> rebrushed_by(src.size());
+            {
+              const std::vector<const Stroke*> cur_strokes = static_cast<const Keyframe&>(pair.current).strokes();
+              for (std::size_t c = 0; c < pair.truth.size() && c < cur_strokes.size(); ++c)
+                for (int j : pair.truth[c]) rebrushed_by[static_cast<std::size_t>(j)].push_back(cur_strokes[c]);
+            }
+            auto covered = [&](std::size_t j, std::size_t k) {
+              const Vec3& q = truth[j][k];
+              const double tol = (0.25 + 1.5 * v.noise) * src[j]->sample_radius(src[j]->samples[k]);
+              for (const Stroke* c : rebrushed_by[j]) {
+                const auto& cs = c->samples;
+                for (std::size_t i = 0; i < cs.size(); ++i) {
+                  if ((cs[i].p - q).norm() <= tol) return true;
+                  if (i + 1 == cs.size()) break;
+                  const Vec3 e = cs[i + 1].p - cs[i].p;
+                  const double t = e.squaredNorm() > 0 ? std::clamp((q - cs[i].p).dot(e) / e.squaredNorm(), 0.0, 1.0) : 0.0;
+                  if ((cs[i].p + t * e - q).norm() <= tol) return true;
+                }
+              }
+              return false;
+            };
             std::vector<Vec3> pts;
             std::vector<int> stroke_of;
             for (std::size_t j = 0; j < src.size(); ++j)
@@ -279,7 +307,7 @@ int main(int argc, char** argv) {
             for (std::size_t i = 0; i < pts.size(); ++i) {
               const std::size_t j = static_cast<std::size_t>(stroke_of[i]);
               const std::size_t k = next[j]++;
-              if (brushed[j]) handles.push_back({static_cast<int>(i), truth[j][k]});
+              if (brushed[j] && (!covered_only || covered(j, k))) handles.push_back({static_cast<int>(i), truth[j][k]});
             }
             DeformationSolveOptions so;
             so.schedule = WeightSchedule::WhenFlat;
