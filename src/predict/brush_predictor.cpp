@@ -875,13 +875,18 @@ Hints BrushPredictor::predict(const Keyframe& target) {
         }
       cur_lines[c] = detail::make_polyline(std::move(p), std::move(r), static_cast<int>(cur[c]->brush));
     }
-    std::vector<std::vector<double>> prior(cur.size(), std::vector<double>(s.src_strokes.size(), 0.0));
+    detail::StrokePrior prior(cur.size());
     for (const StrokeCorrespondence& c : match.strokes)
       if (c.current >= 0 && c.current < static_cast<int>(cur.size()) && c.source >= 0 &&
-          c.source < static_cast<int>(s.src_strokes.size())) {
-        double& v = prior[static_cast<std::size_t>(c.current)][static_cast<std::size_t>(c.source)];
-        v = std::max(v, c.score);
-      }
+          c.source < static_cast<int>(s.src_strokes.size()) && c.score > 0)  // no score (or NaN): absent, 0
+        prior[static_cast<std::size_t>(c.current)].push_back({c.source, c.score});
+    for (auto& row : prior) {
+      // Sorted by source stroke, one entry each (the best score).
+      std::sort(row.begin(), row.end(), [](const auto& a, const auto& b) {
+        return a.first != b.first ? a.first < b.first : a.second > b.second;
+      });
+      row.erase(std::unique(row.begin(), row.end(), [](const auto& a, const auto& b) { return a.first == b.first; }), row.end());
+    }
     detail::StrokeRegistrationOptions so;
     so.inlier_radius = ro.inlier_radius;
     so.residual_factor = ro.residual_factor;

@@ -84,10 +84,16 @@ double overlap(double a0, double a1, double b0, double b1) {
 
 }  // namespace
 
+double prior_score(const StrokePrior& prior, int c, int j) {
+  if (c < 0 || static_cast<std::size_t>(c) >= prior.size()) return 0.0;
+  const auto& row = prior[static_cast<std::size_t>(c)];
+  const auto it = std::lower_bound(row.begin(), row.end(), j, [](const std::pair<int, double>& e, int v) { return e.first < v; });
+  return it != row.end() && it->first == j ? it->second : 0.0;
+}
+
 std::vector<StrokePairing> register_strokes(const std::vector<Polyline>& source, const PolylineIndex& sindex,
-                                            const std::vector<Polyline>& current,
-                                            const std::vector<std::vector<double>>& prior, double residual,
-                                            const StrokeRegistrationOptions& o) {
+                                            const std::vector<Polyline>& current, const StrokePrior& prior,
+                                            double residual, const StrokeRegistrationOptions& o) {
   std::vector<double> src_radius(source.size());
   for (std::size_t j = 0; j < source.size(); ++j) src_radius[j] = mean_radius(source[j]);
   const double res_tol = o.residual_factor * (std::isfinite(residual) ? std::max(0.0, residual) : 0.0);
@@ -190,8 +196,7 @@ std::vector<StrokePairing> register_strokes(const std::vector<Polyline>& source,
       if (cc.norm() > 0.5 * rr && cj.norm() > 0.5 * rr) cosine = std::abs(cc.dot(cj)) / (cc.norm() * cj.norm());
       const double share_c = static_cast<double>(k) / n;
       const double share_j = J.length() > 0 ? std::clamp((p.u1 - p.u0) / J.length(), 0.0, 1.0) : 1.0;
-      double pr = 0;
-      if (c < prior.size() && j < prior[c].size()) pr = std::clamp(prior[c][j], 0.0, 1.0);
+      const double pr = std::clamp(prior_score(prior, static_cast<int>(c), static_cast<int>(j)), 0.0, 1.0);
       p.share_current = share_c;
       p.share_source = share_j;
       p.cosine = cosine;
@@ -239,6 +244,9 @@ std::vector<StrokePairing> register_strokes(const std::vector<Polyline>& source,
     return std::tie(a.cost, a.current, a.source) < std::tie(b.cost, b.current, b.source);
   });
   std::vector<std::vector<const StrokePairing*>> by_current(current.size()), by_source(source.size());
+  // Every candidate pair of each current stroke, cheapest first (for the margins).
+  std::vector<std::vector<const StrokePairing*>> candidates_of(current.size());
+  for (const StrokePairing& q : pairs) candidates_of[static_cast<std::size_t>(q.current)].push_back(&q);
   std::vector<StrokePairing> out;
   out.reserve(pairs.size());
   for (const StrokePairing& p : pairs) {
@@ -251,10 +259,9 @@ std::vector<StrokePairing> register_strokes(const std::vector<Polyline>& source,
     out.push_back(p);
     StrokePairing& a = out.back();
     a.margin = std::numeric_limits<double>::infinity();
-    for (const StrokePairing& q : pairs)
-      if (q.current == p.current && q.source != p.source &&
-          overlap(p.c_first, p.c_last + 1, q.c_first, q.c_last + 1) > o.max_overlap)
-        a.margin = std::min(a.margin, q.cost - p.cost);
+    for (const StrokePairing* q : candidates_of[static_cast<std::size_t>(p.current)])
+      if (q->source != p.source && overlap(p.c_first, p.c_last + 1, q->c_first, q->c_last + 1) > o.max_overlap)
+        a.margin = std::min(a.margin, q->cost - p.cost);
     by_current[static_cast<std::size_t>(p.current)].push_back(&p);
     by_source[static_cast<std::size_t>(p.source)].push_back(&p);
   }

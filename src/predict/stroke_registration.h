@@ -124,13 +124,20 @@ struct StrokePairing {
   double margin = 0;
 };
 
-/// prior[c][j]: the similarity's score of (c, j) in [0, 1] (0 where absent);
-/// may be empty (no prior). residual >= 0, in scene units.
+/// The similarity's scores in [0, 1]: per current stroke, (source stroke,
+/// score) sorted by source stroke; a pair not listed scores 0. Sparse: a
+/// frame's strokes each have a few candidates, and a dense current x source
+/// table grew to gigabytes on frames of thousands of strokes.
+using StrokePrior = std::vector<std::vector<std::pair<int, double>>>;
+
+/// The score of (current c, source j) in `prior` (0 where absent).
+double prior_score(const StrokePrior& prior, int c, int j);
+
+/// `prior` may be empty (no prior). residual >= 0, in scene units.
 /// `index` is PolylineIndex(source).
 std::vector<StrokePairing> register_strokes(const std::vector<Polyline>& source, const PolylineIndex& index,
-                                            const std::vector<Polyline>& current,
-                                            const std::vector<std::vector<double>>& prior, double residual,
-                                            const StrokeRegistrationOptions& options = {});
+                                            const std::vector<Polyline>& current, const StrokePrior& prior,
+                                            double residual, const StrokeRegistrationOptions& options = {});
 
 /// What a registration is still off by, seen from F(k): the `quantile` (0.5: median) over the
 /// current polylines' points of the distance to the nearest source polyline

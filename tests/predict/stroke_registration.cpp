@@ -42,9 +42,14 @@ int pairs_of_current(const std::vector<StrokePairing>& pairs, int current) {
   return n;
 }
 
+// `dense[c][j]`: the prior's score of (c, j), 0 for none.
 std::vector<StrokePairing> run(const std::vector<Polyline>& src, const std::vector<Polyline>& cur,
-                               const std::vector<std::vector<double>>& prior = {}, double residual = 0) {
+                               const std::vector<std::vector<double>>& dense = {}, double residual = 0) {
   const PolylineIndex index(src);
+  StrokePrior prior(dense.size());
+  for (std::size_t c = 0; c < dense.size(); ++c)
+    for (std::size_t j = 0; j < dense[c].size(); ++j)
+      if (dense[c][j] > 0) prior[c].push_back({static_cast<int>(j), dense[c][j]});
   return register_strokes(src, index, cur, prior, residual);
 }
 
