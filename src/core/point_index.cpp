@@ -110,8 +110,10 @@ std::vector<int> PointIndex::within(const Vec3& q, double radius, std::vector<do
   if (distances) distances->clear();
   if (!impl_ || !impl_->tree || !(radius >= 0) || !q.allFinite()) return out;
   std::vector<std::pair<std::size_t, double>> matches;
+  // Unsorted: the points kept are sorted below by (distance, index), a total
+  // order; nanoflann's own sort by squared distance would be a second one.
   nanoflann::SearchParams params;
-  params.sorted = true;
+  params.sorted = false;
   // nanoflann works in squared distances with a strict bound: search slightly
   // wider, then keep exactly the points whose real distance is <= radius.
   const double r2 = radius * radius * (1.0 + 1e-9) + std::numeric_limits<double>::denorm_min();
@@ -129,6 +131,19 @@ std::vector<int> PointIndex::within(const Vec3& q, double radius, std::vector<do
     if (distances) distances->push_back(d);
   }
   return out;
+}
+
+void PointIndex::within_unordered(const Vec3& q, double radius, std::vector<int>& out) const {
+  out.clear();
+  if (!impl_ || !impl_->tree || !(radius >= 0) || !q.allFinite()) return;
+  thread_local std::vector<std::pair<std::size_t, double>> matches;
+  matches.clear();
+  nanoflann::SearchParams params;
+  params.sorted = false;
+  const double r2 = radius * radius * (1.0 + 1e-9) + std::numeric_limits<double>::denorm_min();
+  impl_->tree->radiusSearch(q.data(), r2, matches, params);
+  for (const auto& m : matches)
+    if ((impl_->cloud.pts[m.first] - q).norm() <= radius) out.push_back(static_cast<int>(m.first));
 }
 
 }  // namespace autosculpt

@@ -113,6 +113,12 @@ std::vector<StrokePairing> register_strokes(const std::vector<Polyline>& source,
   std::vector<int> touched;
   std::vector<long> seen(source.size(), -1);
   long stamp = -1;
+  struct NearestOf {
+    double d;
+    int id;
+  };
+  std::vector<NearestOf> nearest_of(source.size(), {0.0, -1});
+  std::vector<int> found, near_j;
 
   std::vector<StrokePairing> pairs;
   std::vector<std::pair<int, double>> in;  // (sample, source arc length) of the inliers
@@ -134,12 +140,25 @@ std::vector<StrokePairing> register_strokes(const std::vector<Polyline>& source,
       const double reach = std::max(o.inlier_radius * std::max(rq, max_src_radius), res_tol) + 0.5 * max_seg;
       if (!(reach > 0) || !std::isfinite(reach)) continue;
       ++stamp;  // one per current sample: each source stroke once, at its nearest point
-      for (int id : B.index.within(q, reach)) {
-        const auto [j, k] = B.ref[static_cast<std::size_t>(id)];
+      // Each source stroke's nearest point within reach (ties: the lower index).
+      B.index.within_unordered(q, reach, found);
+      near_j.clear();
+      for (int id : found) {
+        const int j = B.ref[static_cast<std::size_t>(id)].first;
+        const double d = (source[static_cast<std::size_t>(j)].p[static_cast<std::size_t>(B.ref[static_cast<std::size_t>(id)].second)] - q).norm();
+        NearestOf& nj = nearest_of[static_cast<std::size_t>(j)];
+        if (seen[static_cast<std::size_t>(j)] != stamp) {
+          seen[static_cast<std::size_t>(j)] = stamp;
+          nj = {d, id};
+          near_j.push_back(j);
+        } else if (d < nj.d || (d == nj.d && id < nj.id)) {
+          nj = {d, id};
+        }
+      }
+      for (int j : near_j) {
+        const auto k = B.ref[static_cast<std::size_t>(nearest_of[static_cast<std::size_t>(j)].id)].second;
         const Polyline& J = source[static_cast<std::size_t>(j)];
-        if (seen[static_cast<std::size_t>(j)] == stamp) continue;
-        seen[static_cast<std::size_t>(j)] = stamp;  // the nearest point of j comes first
-        double best = (J.p[static_cast<std::size_t>(k)] - q).norm(), best_s = J.s[static_cast<std::size_t>(k)];
+        double best = nearest_of[static_cast<std::size_t>(j)].d, best_s = J.s[static_cast<std::size_t>(k)];
         for (int o2 : {k - 1, k}) {
           if (o2 < 0 || o2 + 1 >= static_cast<int>(J.p.size())) continue;
           const std::size_t a = static_cast<std::size_t>(o2);

@@ -40,6 +40,31 @@ TEST_CASE("nearest and within agree with brute force, with real distances", "[co
   }
 }
 
+TEST_CASE("within_unordered: the same set as within, into a reused vector", "[core][point_index]") {
+  std::vector<Vec3> pts = random_points(400, 5, 1.0);
+  for (int i = 0; i < 30; ++i) pts.push_back(pts[static_cast<std::size_t>(i)]);  // exact duplicates
+  const PointIndex idx(pts);
+  std::vector<int> out = {7, 7, 7};  // stale content is replaced
+  for (double r : {0.0, 0.05, 0.3, 1.0, 10.0}) {
+    for (int k = 0; k < 20; ++k) {
+      const Vec3 q = pts[static_cast<std::size_t>(k * 13)] + Vec3(0.01, -0.02, 0.005) * k;
+      std::vector<int> sorted = idx.within(q, r);
+      idx.within_unordered(q, r, out);
+      std::vector<int> got = out;
+      std::sort(sorted.begin(), sorted.end());
+      std::sort(got.begin(), got.end());
+      CHECK(got == sorted);
+    }
+  }
+  idx.within_unordered(Vec3(NAN, 0, 0), 1.0, out);
+  CHECK(out.empty());
+  idx.within_unordered(Vec3::Zero(), -1.0, out);
+  CHECK(out.empty());
+  PointIndex empty;
+  empty.within_unordered(Vec3::Zero(), 1.0, out);
+  CHECK(out.empty());
+}
+
 TEST_CASE("empty index and degenerate queries return nothing", "[core][point_index]") {
   PointIndex idx;
   CHECK(idx.nearest(Vec3::Zero(), 3).empty());

@@ -44,6 +44,10 @@ public:
   /// All points within Euclidean distance `radius` of `q` (inclusive), nearest first.
   std::vector<int> within(const Vec3& q, double radius,
                           std::vector<double>* distances = nullptr) const;
+  /// The same points in no particular order, into `out` (cleared first,
+  /// its storage reused): for query loops that need the set, not the order
+  /// (sorting was most of a query's time on densely sampled strokes).
+  void within_unordered(const Vec3& q, double radius, std::vector<int>& out) const;
 
 private:
   struct Impl;
