@@ -108,27 +108,16 @@ int PointIndex::nearest_one(const Vec3& q, double* distance) const {
 std::vector<int> PointIndex::within(const Vec3& q, double radius, std::vector<double>* distances) const {
   std::vector<int> out;
   if (distances) distances->clear();
-  if (!impl_ || !impl_->tree || !(radius >= 0) || !q.allFinite()) return out;
-  std::vector<std::pair<std::size_t, double>> matches;
-  // Unsorted: the points kept are sorted below by (distance, index), a total
-  // order; nanoflann's own sort by squared distance would be a second one.
-  nanoflann::SearchParams params;
-  params.sorted = false;
-  // nanoflann works in squared distances with a strict bound: search slightly
-  // wider, then keep exactly the points whose real distance is <= radius.
-  const double r2 = radius * radius * (1.0 + 1e-9) + std::numeric_limits<double>::denorm_min();
-  impl_->tree->radiusSearch(q.data(), r2, matches, params);
-  std::vector<std::pair<double, std::size_t>> kept;
-  kept.reserve(matches.size());
-  for (const auto& m : matches) {
-    const double d = (impl_->cloud.pts[m.first] - q).norm();
-    if (d <= radius) kept.push_back({d, m.first});
-  }
+  within_unordered(q, radius, out);
+  // Nearest first, ties by index (a total order: the same result whatever
+  // order the tree returned them in).
+  std::vector<std::pair<double, int>> kept;
+  kept.reserve(out.size());
+  for (int i : out) kept.push_back({(impl_->cloud.pts[static_cast<std::size_t>(i)] - q).norm(), i});
   std::sort(kept.begin(), kept.end());
-  out.reserve(kept.size());
-  for (const auto& [d, i] : kept) {
-    out.push_back(static_cast<int>(i));
-    if (distances) distances->push_back(d);
+  for (std::size_t k = 0; k < kept.size(); ++k) {
+    out[k] = kept[k].second;
+    if (distances) distances->push_back(kept[k].first);
   }
   return out;
 }
@@ -138,8 +127,11 @@ void PointIndex::within_unordered(const Vec3& q, double radius, std::vector<int>
   if (!impl_ || !impl_->tree || !(radius >= 0) || !q.allFinite()) return;
   thread_local std::vector<std::pair<std::size_t, double>> matches;
   matches.clear();
+  // Unsorted (callers sort by real distance when they need an order).
   nanoflann::SearchParams params;
   params.sorted = false;
+  // nanoflann works in squared distances with a strict bound: search slightly
+  // wider, then keep exactly the points whose real distance is <= radius.
   const double r2 = radius * radius * (1.0 + 1e-9) + std::numeric_limits<double>::denorm_min();
   impl_->tree->radiusSearch(q.data(), r2, matches, params);
   for (const auto& m : matches)
